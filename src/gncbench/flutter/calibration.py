@@ -1,23 +1,21 @@
-"""Calibration of the model's two fitted parameters against the measured flutter points.
+"""Calibration of the model's one fitted factor against the measured flutter points.
 
-The finite-span lag factor (``AeroModel.finite_span_lag_factor``) scales the circulation-delay
-amplitudes of R. T. Jones' approximation for the low aspect ratio of the wing; the lag Mach
-exponent (``AeroModel.lag_mach_exponent``) sets how the circulation delay slows with Mach
-number (``beta**p``, theory ``p = 2``). Flutter of this heavy wing (mass ratio 700-4000) is a
-weakly coupled pitch-mode instability whose onset is set by the small aerodynamic pitch
-damping, which comes mostly from the circulation delay; both parameters are therefore
-identified from the measured flutter *dynamic pressures* only.
-The measured flutter *frequencies* are not used: they follow from the lift slope and the
-aerodynamic centre (the aerodynamic stiffness, vortex-lattice theory, not calibrated), and so
-check the model.
+The doublet-lattice forces are those of a thin lifting surface; a real NACA 0012 section
+carries somewhat more lift per unit angle in inviscid flow (thickness) and somewhat less in a
+real boundary layer. The model therefore has one factor, ``AeroModel.section_factor``
+(``kappa``), on every aerodynamic force, identified from the measured flutter *dynamic
+pressures* of ``data/papa_naca0012_flutter_air.csv`` (five air points). No Mach or density
+exponents are fitted. The measured flutter *frequencies* are not used: they check the model.
 
-:func:`calibrate_aero` minimises the sum of squared relative errors of the flutter dynamic
-pressure over the points of ``data/papa_naca0012_flutter_air.csv``; its result is
-:data:`~gncbench.flutter.aerodynamics.FINITE_SPAN_LAG_FACTOR` and
-:data:`~gncbench.flutter.aerodynamics.LAG_MACH_EXPONENT`, and a test re-runs it.
+At a fixed Mach number and speed of sound the airspeed is fixed and every aerodynamic force
+is proportional to ``kappa q``, so the model's flutter pressure is exactly
+``q_f(kappa) = q_f(1) / kappa`` and the frequency does not change. The least-squares fit of
+the relative errors ``q_f(1) / (kappa q_meas) - 1`` is then closed-form,
+``kappa = sum r_i**2 / sum r_i`` with ``r_i = q_f,i(1) / q_meas,i``, and so is its
+leave-one-out error (each point predicted by the factor fitted on the other four).
 
-Hand-written rather than a generic fitting tool: a two-parameter bounded least-squares problem
-(SciPy) around the boundary solver.
+:func:`calibrate_section_factor` returns the factor, the errors and the leave-one-out errors;
+its result is :data:`~gncbench.flutter.wing.SECTION_FACTOR`, and a test re-runs it.
 """
 
 from __future__ import annotations
@@ -29,9 +27,8 @@ from importlib import resources
 from typing import Any
 
 import numpy as np
-from scipy.optimize import least_squares
 
-from ..errors import ConvergenceError
+from ..errors import InputError
 from .boundary import flutter_boundary
 from .wing import DEFAULT_WING, Wing
 
@@ -39,10 +36,10 @@ __all__ = [
     "DATA_FILE",
     "CalibrationResult",
     "MeasuredFlutterPoint",
-    "calibrate_aero",
+    "calibrate_section_factor",
     "compare_with_data",
     "load_flutter_data",
-    "with_aero",
+    "with_section_factor",
 ]
 
 DATA_FILE = "papa_naca0012_flutter_air.csv"
@@ -135,73 +132,62 @@ def compare_with_data(
 
 @dataclass(frozen=True)
 class CalibrationResult:
-    """Result of :func:`calibrate_aero`.
+    """Result of :func:`calibrate_section_factor`.
 
     Attributes
     ----------
-    finite_span_lag_factor : float
-        Calibrated factor on the lag amplitudes (-).
-    lag_mach_exponent : float
-        Calibrated exponent ``p`` of the compressible lag-rate scaling ``beta**p`` (-).
+    section_factor : float
+        Calibrated factor ``kappa`` on every aerodynamic force (-).
     rms_q_error : float
         RMS relative error of the flutter dynamic pressure at the optimum (-).
+    max_abs_q_error : float
+        Largest absolute relative error of the flutter dynamic pressure (-).
+    leave_one_out_q_errors : tuple of float
+        Relative error at each point of the factor fitted on the other points (-).
+    uncalibrated_q_errors : tuple of float
+        Relative errors with ``kappa = 1`` (-).
     comparison : list of dict
         :func:`compare_with_data` at the optimum.
-    diagnostics : dict
-        ``converged``, ``nfev``, ``status``, ``message``, ``cost``.
     """
 
-    finite_span_lag_factor: float
-    lag_mach_exponent: float
+    section_factor: float
     rms_q_error: float
+    max_abs_q_error: float
+    leave_one_out_q_errors: tuple[float, ...]
+    uncalibrated_q_errors: tuple[float, ...]
     comparison: list[dict[str, Any]]
-    diagnostics: dict[str, Any]
 
 
-def with_aero(wing: Wing, finite_span_lag_factor: float, lag_mach_exponent: float) -> Wing:
-    """A copy of ``wing`` with the two calibrated aerodynamic parameters replaced.
+def with_section_factor(wing: Wing, section_factor: float) -> Wing:
+    """A copy of ``wing`` with the calibrated factor replaced.
 
     Parameters
     ----------
     wing : Wing
         Parameter set to copy.
-    finite_span_lag_factor : float
-        Factor on the lag amplitudes (-).
-    lag_mach_exponent : float
-        Exponent of ``beta`` on the lag rates (-).
+    section_factor : float
+        Factor on every aerodynamic force (-).
     """
     return dataclasses.replace(
-        wing,
-        aero=dataclasses.replace(
-            wing.aero,
-            finite_span_lag_factor=float(finite_span_lag_factor),
-            lag_mach_exponent=float(lag_mach_exponent),
-        ),
-    )
+        wing, aero=dataclasses.replace(wing.aero, section_factor=float(section_factor)))
 
 
-def calibrate_aero(
+def _fit(r: np.ndarray) -> float:
+    return float(np.sum(r**2) / np.sum(r))
+
+
+def calibrate_section_factor(
     wing: Wing = DEFAULT_WING,
     data: tuple[MeasuredFlutterPoint, ...] | None = None,
-    x0: tuple[float, float] = (0.3, 2.0),
-    bounds: tuple[tuple[float, float], tuple[float, float]] = ((0.02, 1.0), (0.0, 4.0)),
 ) -> CalibrationResult:
-    """Fit the finite-span lag factor and the lag Mach exponent to the flutter pressures.
-
-    Nonlinear least squares (:func:`scipy.optimize.least_squares`, trust-region reflective)
-    of the relative errors of the flutter dynamic pressure; the flutter frequencies are not
-    used. Everything else in ``wing`` is fixed.
+    """Fit the section factor to the measured flutter pressures (closed form, module doc).
 
     Parameters
     ----------
     wing : Wing
-        Parameter set to calibrate.
+        Parameter set to calibrate (its own ``section_factor`` is replaced by 1 first).
     data : tuple of MeasuredFlutterPoint, optional
-        Default: the packaged data file.
-    x0 : (float, float)
-        Start: (factor, exponent); the default exponent is Leishman's 2.
-    bounds : ((float, float), (float, float))
-        Bounds of the factor and of the exponent.
+        Default: the packaged data file (at least two points).
 
     Returns
     -------
@@ -209,26 +195,23 @@ def calibrate_aero(
 
     Raises
     ------
-    ConvergenceError
-        If the optimiser fails or an optimum lies on a bound.
+    InputError
+        With fewer than two data points.
     """
-    pts = load_flutter_data() if data is None else data
-
-    def resid(x: np.ndarray) -> np.ndarray:
-        return np.array([c["q_error"] for c in compare_with_data(with_aero(wing, *x), pts)])
-
-    lo = [b[0] for b in bounds]
-    hi = [b[1] for b in bounds]
-    res = least_squares(resid, np.asarray(x0, dtype=float), bounds=(lo, hi), x_scale=[0.1, 1.0],
-                        diff_step=1e-4, xtol=1e-10, ftol=1e-12)
-    eps, p = (float(v) for v in res.x)
-    diag = {"converged": bool(res.success), "nfev": int(res.nfev), "status": int(res.status),
-            "message": str(res.message), "cost": float(res.cost)}
-    on_bound = any(min(abs(v - a), abs(v - b)) < 1e-6 for v, (a, b) in zip(res.x, bounds,
-                                                                              strict=True))
-    if not res.success or on_bound:
-        raise ConvergenceError("calibration of the aerodynamic lag parameters failed", diag)
-    comp = compare_with_data(with_aero(wing, eps, p), pts)
-    rms = float(np.sqrt(np.mean([c["q_error"] ** 2 for c in comp])))
-    return CalibrationResult(finite_span_lag_factor=eps, lag_mach_exponent=p, rms_q_error=rms,
-                             comparison=comp, diagnostics=diag)
+    pts = load_flutter_data() if data is None else tuple(data)
+    if len(pts) < 2:
+        raise InputError("data", len(pts), "at least 2 measured flutter points")
+    base = compare_with_data(with_section_factor(wing, 1.0), pts)
+    r = np.array([c["q_model_psf"] / c["q_measured_psf"] for c in base])
+    kappa = _fit(r)
+    loo = tuple(float(r[i] / _fit(np.delete(r, i)) - 1.0) for i in range(r.size))
+    comp = compare_with_data(with_section_factor(wing, kappa), pts)
+    err = np.array([c["q_error"] for c in comp])
+    return CalibrationResult(
+        section_factor=kappa,
+        rms_q_error=float(np.sqrt(np.mean(err**2))),
+        max_abs_q_error=float(np.abs(err).max()),
+        leave_one_out_q_errors=loo,
+        uncalibrated_q_errors=tuple(float(x - 1.0) for x in r),
+        comparison=comp,
+    )

@@ -1,34 +1,46 @@
 """Linear state-space model of the benchmark wing on the PAPA mount, with actuator.
 
-States, in this order (SI)::
+States, in this order (SI), for ``n`` lag terms of the rational approximation::
 
-    x = [h, theta, hdot, thetadot, lag1, lag2, delta, deltadot]
+    x = [h, theta, hdot, thetadot, lag1_h, lag1_theta, lag1_delta, ..., lagn_delta,
+         delta, deltadot]
 
-* ``h`` -- plunge of the pitch axis, m, **positive down** (Theodorsen's convention);
-* ``theta`` -- pitch angle, rad, **positive nose up**;
+* ``h`` -- plunge of the pitch axis, m, **positive down**;
+* ``theta`` -- pitch angle, rad, **positive nose up** (the note's ``x2``; ``thetadot`` is
+  ``x4``);
 * ``hdot``, ``thetadot`` -- their rates, m/s and rad/s;
-* ``lag1``, ``lag2`` -- aerodynamic lag states, rad: first-order lags (rates ``b1 V / b``,
-  ``b2 V / b``) of the three-quarter-chord downwash angle ``Q / V``;
+* ``lagl_h``, ``lagl_theta``, ``lagl_delta`` -- aerodynamic lag states of lag ``l``, in the unit
+  of their coordinate (m, rad, rad): ``p / (p + gamma_l)`` applied to ``h``, ``theta``,
+  ``delta`` (``p = s b / U``);
 * ``delta`` -- trailing-edge control-surface deflection, rad, **positive trailing edge down**;
 * ``deltadot`` -- its rate, rad/s.
 
 Inputs: ``delta_cmd`` (commanded deflection, rad) and, with ``gust=True``, ``w_gust`` (vertical
-gust velocity, m/s, **positive up**). Outputs by name: ``accel`` (vertical acceleration of the
-accelerometer point, m/s^2, positive down like ``h``: ``d2/dt2 (h + x_a theta)`` with ``x_a``
-the distance of the accelerometer aft of the pitch axis), and any state.
+gust velocity, m/s, **positive up**). Outputs by name (:data:`OUTPUT_NAMES`): ``accel``
+(vertical acceleration at the feedback accelerometer, ``WingAssumptions.accelerometer_chord_
+fraction``, m/s^2, positive down like ``h``), ``accel_le``, ``accel_3c4``, ``accel_te`` (the same
+at the leading edge, three-quarter chord and trailing edge), and the structural and actuator
+states.
 
-Equations (derivation in ``docs/flutter_plant.md``): two rigid degrees of freedom with
-structural mass, damping and stiffness; Theodorsen's non-circulatory strip loads of wing and
-flap (flap loads over the flap span only); circulatory lift ``q c s CL_alpha y`` at the
-aerodynamic centre, where ``y`` is R. T. Jones' two-lag response to the three-quarter-chord
-downwash angle including the flap terms (``T10``, ``T11``) and the gust; second-order actuator
-``deltaddot = wa**2 (delta_cmd - delta) - 2 za wa deltadot``. The corrections (compressibility,
-finite span) are in :mod:`gncbench.flutter.aerodynamics`.
+Equations (derivation in ``docs/flutter_plant.md``). With ``xi = [h, theta, delta]``,
+``V`` the airspeed, ``b`` the semichord and ``A_i`` the Roger coefficients of the
+doublet-lattice forces at the Mach number (:mod:`gncbench.flutter.rfa`), the generalised
+aerodynamic forces on ``h`` and ``theta`` are
+
+    F = q [A0 xi + A1 (b/V) xidot + A2 (b/V)^2 xiddot + sum_l A_(l+2) x_l],
+    x_l' = xidot - gamma_l (V/b) x_l,
+
+with the structural equations ``M_s [hdd, thdd] + C_s [hd, thd] + K_s [h, th] = F`` and the
+second-order actuator ``deltaddot = wa**2 (delta_cmd - delta) - 2 za wa deltadot``. The gust
+is a vertical velocity uniform over the wing: it enters as the plunge-rate normalwash it
+equals, ``hdot -> hdot + w_gust`` in the ``A1`` and lag terms of the plunge column (the
+apparent-mass term of the gust's own acceleration is neglected). The control surface's own
+inertia and the hinge moment do not act on the structure (the actuator is stiff).
 
 The matrix core :func:`plant_matrices` works on arrays of dynamic pressure at one Mach number
 (used by the boundary solver); :func:`plant` wraps one condition in a python-control
-``StateSpace`` with names. Hand-written rather than generated: the model is a few dozen lines
-of algebra and must be fast (< 1 ms per plant).
+``StateSpace`` with names. Hand-written: the assembly of a rational aeroelastic model is a
+few dozen lines of algebra, must be fast (< 1 ms per plant) and exists in no library.
 """
 
 from __future__ import annotations
@@ -42,8 +54,9 @@ from numpy.typing import ArrayLike, NDArray
 
 from .._validate import check_choice
 from ..errors import InputError
-from .aerodynamics import AeroCoefficients, aero_coefficients, t_functions
+from .aero_tables import table_for
 from .conditions import FlightCondition
+from .rfa import RogerFit, roger_fit_cached
 from .wing import DEFAULT_WING, Wing
 
 if TYPE_CHECKING:
@@ -57,20 +70,58 @@ __all__ = [
     "STATE_NAMES",
     "STATE_UNITS",
     "PlantMatrices",
+    "aero_coefficients",
     "plant",
     "plant_matrices",
+    "rational_fit",
+    "state_names",
+    "state_units",
 ]
 
-STATE_NAMES: tuple[str, ...] = (
-    "h", "theta", "hdot", "thetadot", "lag1", "lag2", "delta", "deltadot",
-)
-STATE_UNITS: tuple[str, ...] = ("m", "rad", "m/s", "rad/s", "rad", "rad", "rad", "rad/s")
+_COORDS: tuple[str, ...] = ("h", "theta", "delta")
+_COORD_UNITS: tuple[str, ...] = ("m", "rad", "rad")
+
+
+def state_names(n_lags: int) -> tuple[str, ...]:
+    """State names of the plant with ``n_lags`` lag terms (module docstring).
+
+    Parameters
+    ----------
+    n_lags : int
+        Number of lag terms.
+    """
+    lags = tuple(f"lag{l + 1}_{c}" for l in range(n_lags) for c in _COORDS)
+    return ("h", "theta", "hdot", "thetadot", *lags, "delta", "deltadot")
+
+
+def state_units(n_lags: int) -> tuple[str, ...]:
+    """Units of :func:`state_names` (SI).
+
+    Parameters
+    ----------
+    n_lags : int
+        Number of lag terms.
+    """
+    return ("m", "rad", "m/s", "rad/s", *(_COORD_UNITS * n_lags), "rad", "rad/s")
+
+
+STATE_NAMES: tuple[str, ...] = state_names(DEFAULT_WING.aero.n_lags)
+"""State names of the default plant (four lags: 18 states)."""
+STATE_UNITS: tuple[str, ...] = state_units(DEFAULT_WING.aero.n_lags)
+"""Their units."""
 INPUT_NAMES: tuple[str, ...] = ("delta_cmd", "w_gust")
 INPUT_UNITS: tuple[str, ...] = ("rad", "m/s")
+SENSORS: dict[str, float | None] = {
+    "accel": None, "accel_le": 0.0, "accel_3c4": 0.75, "accel_te": 1.0,
+}
+"""Accelerometer outputs and their chordwise positions (fraction of chord from the leading
+edge); ``accel`` is at ``WingAssumptions.accelerometer_chord_fraction``."""
 OUTPUT_NAMES: tuple[str, ...] = (
-    "accel", "h", "theta", "hdot", "thetadot", "delta", "deltadot",
+    *SENSORS, "h", "theta", "hdot", "thetadot", "delta", "deltadot",
 )
-OUTPUT_UNITS: tuple[str, ...] = ("m/s^2", "m", "rad", "m/s", "rad/s", "rad", "rad/s")
+OUTPUT_UNITS: tuple[str, ...] = (
+    "m/s^2", "m/s^2", "m/s^2", "m/s^2", "m", "rad", "m/s", "rad/s", "rad", "rad/s",
+)
 
 
 @dataclass(frozen=True)
@@ -79,21 +130,65 @@ class PlantMatrices:
 
     Attributes
     ----------
-    A : ndarray, shape (..., 8, 8)
-    B : ndarray, shape (..., 8, 2)
+    A : ndarray, shape (..., n, n)
+        ``n = 6 + 3 n_lags`` states, :func:`state_names` order.
+    B : ndarray, shape (..., n, 2)
         Columns: ``delta_cmd`` (rad), ``w_gust`` (m/s).
-    C : ndarray, shape (..., 7, 8)
+    C : ndarray, shape (..., 10, n)
         Rows in :data:`OUTPUT_NAMES` order.
-    D : ndarray, shape (..., 7, 2)
-    aero : AeroCoefficients
-        The aerodynamic coefficients used.
+    D : ndarray, shape (..., 10, 2)
+    aero : ndarray, shape (3 + n_lags, 3, 3)
+        The Roger coefficients used (after the factors of ``Wing.aero``), in the units of
+        :class:`gncbench.flutter.aero_tables.AeroTable`.
+    poles : ndarray, shape (n_lags,)
+        Lag poles ``gamma_l`` (-).
     """
 
     A: NDArray[np.float64]
     B: NDArray[np.float64]
     C: NDArray[np.float64]
     D: NDArray[np.float64]
-    aero: AeroCoefficients
+    aero: NDArray[np.float64]
+    poles: NDArray[np.float64]
+
+
+def rational_fit(wing: Wing = DEFAULT_WING) -> RogerFit:
+    """Roger's approximation of the wing's doublet-lattice table (cached per geometry).
+
+    Parameters
+    ----------
+    wing : Wing
+        Parameter set (its geometry selects the table, ``aero.n_lags`` the fit).
+    """
+    return roger_fit_cached(table_for(wing.geometry()), wing.aero.n_lags)
+
+
+def aero_coefficients(mach: float, wing: Wing = DEFAULT_WING) -> NDArray[np.float64]:
+    """Roger coefficients at one Mach number with the factors of ``wing.aero`` applied.
+
+    Parameters
+    ----------
+    mach : float
+        Mach number (-).
+    wing : Wing
+        Parameter set.
+
+    Returns
+    -------
+    ndarray, shape (3 + n_lags, 3, 3)
+        ``A0, A1, A2, A3, ...``; rows and columns ``h, theta, delta`` (SI, per unit dynamic
+        pressure).
+    """
+    a = wing.aero
+    c = rational_fit(wing).at_mach(mach) * a.section_factor
+    if a.flap_effectiveness != 1.0:
+        c[:, :, 2] *= a.flap_effectiveness
+    if a.centre_shift != 0.0:
+        # Lift moved aft by dx c: the nose-up moment changes by -L dx c = F_h dx c.
+        c[:, 1, :] += a.centre_shift * wing.data.chord * c[:, 0, :]
+    if a.lag_amplitude != 1.0:
+        c[3:] *= a.lag_amplitude
+    return c
 
 
 def plant_matrices(
@@ -101,7 +196,8 @@ def plant_matrices(
 ) -> PlantMatrices:
     """Matrices of the plant at one Mach number for one or many dynamic pressures (SI core).
 
-    No input validation (use :class:`FlightCondition` and :func:`plant` at the API edge).
+    No input validation beyond the Mach range of the table (use :class:`FlightCondition` and
+    :func:`plant` at the API edge).
 
     Parameters
     ----------
@@ -122,99 +218,77 @@ def plant_matrices(
     q = np.asarray(q_pa, dtype=float)
     scalar = q.ndim == 0
     q = np.atleast_1d(q)
-    n = q.shape[0]
+    nq = q.shape[0]
     d, s = wing.data, wing.assumptions
+    c = aero_coefficients(mach, wing)
+    gam = rational_fit(wing).poles
+    nl = gam.size
+    ns = 6 + 3 * nl
+    iv = ns - 2  # index of delta
     V = float(mach) * float(speed_of_sound)
-    rho = 2.0 * q / V**2
     b = d.semichord
-    span = d.span
-    a = d.a_pitch_axis
-    co = aero_coefficients(mach, span, d.chord, wing.aero)
-    tf = t_functions(2.0 * s.flap_hinge_fraction - 1.0)
-    ch = tf.c
-    sig = s.flap_span_fraction
-    lever = (d.pitch_axis_fraction - co.aerodynamic_center) * d.chord
-    x_acc = (s.accelerometer_chord_fraction - d.pitch_axis_fraction) * d.chord
+    w = V / b
     wa = s.actuator_natural_frequency
     za = s.actuator_damping_ratio
 
-    # Structural matrices.
+    # Structure.
     m, ia, sth = d.mass, d.inertia_pitch, s.static_unbalance
-    ks = np.diag([d.stiffness_plunge, d.stiffness_pitch])
-    cs = np.diag([
-        2.0 * s.damping_ratio_plunge * np.sqrt(d.stiffness_plunge * m),
-        2.0 * s.damping_ratio_pitch * np.sqrt(d.stiffness_pitch * ia),
-    ])
-    pr = np.pi * rho[:, None, None] * b**2 * span  # (n,1,1)
-    mtot = np.array([[m, sth], [sth, ia]]) + pr * np.array(
-        [[1.0, -b * a], [-b * a, b**2 * (0.125 + a * a)]]
-    )
-    ctot = cs + pr * np.array([[0.0, V], [0.0, V * b * (0.5 - a)]])
+    kh, kt = wing.stiffnesses()
+    ms = np.array([[m, sth], [sth, ia]])
+    ks = np.diag([kh, kt])
+    cs = np.diag([2.0 * s.damping_ratio_plunge * np.sqrt(kh * m),
+                  2.0 * s.damping_ratio_pitch * np.sqrt(kt * ia)])
 
-    # Flap non-circulatory generalized forces per (delta, deltadot, deltaddot): (n,2,3).
-    rb = (rho * b**2 * span * sig)[:, None, None]
-    fflap = rb * np.array([
-        [0.0, V * tf.T4, b * tf.T1],
-        [
-            -(tf.T4 + tf.T10) * V**2,
-            -(tf.T1 - tf.T8 - (ch - a) * tf.T4 + 0.5 * tf.T11) * V * b,
-            (tf.T7 + (ch - a) * tf.T1) * b**2,
-        ],
-    ])
+    qq = q[:, None, None]
+    a0, a1, a2 = c[0, :2], c[1, :2], c[2, :2]  # rows h, theta: (2, 3)
+    mtot = ms[None] - qq * (a2[None, :, :2] / w**2)
+    # Right-hand side of mtot [hdd, thdd] = R x + Ru u.
+    r = np.zeros((nq, 2, ns))
+    ru = np.zeros((nq, 2, 2))
+    r[:, :, 0:2] = -ks + qq * a0[None, :, :2]
+    r[:, :, 2:4] = -cs + qq * (a1[None, :, :2] / w)
+    for l in range(nl):
+        r[:, :, 4 + 3 * l:7 + 3 * l] = qq * c[3 + l, :2][None]
+    # Control-surface mode: delta, deltadot and deltaddot from the actuator.
+    f0, f1, f2 = a0[:, 2], a1[:, 2] / w, a2[:, 2] / w**2
+    r[:, :, iv] += q[:, None] * (f0 - wa**2 * f2)[None]
+    r[:, :, iv + 1] += q[:, None] * (f1 - 2.0 * za * wa * f2)[None]
+    ru[:, :, 0] = q[:, None] * (wa**2 * f2)[None]
+    # Gust: plunge-rate normalwash in the A1 term of the plunge column.
+    ru[:, :, 1] = q[:, None] * (a1[:, 0] / w)[None]
+    acc = np.linalg.solve(mtot, np.concatenate([r, ru], axis=2))  # (nq, 2, ns+2)
 
-    # Downwash angle Q/V as a row over the 8 states, and over the inputs.
-    qv = np.zeros(8)
-    qv[1] = 1.0
-    qv[2] = 1.0 / V
-    qv[3] = b * (0.5 - a) / V
-    qv[6] = sig * tf.T10 / np.pi
-    qv[7] = sig * b * tf.T11 / (2.0 * np.pi * V)
-    qv_u = np.array([0.0, 1.0 / V])
-    dlag = 1.0 - co.a1 - co.a2
-    # Circulatory response y = dlag * Q/V + a1 lag1 + a2 lag2.
-    yx = dlag * qv
-    yx[4] += co.a1
-    yx[5] += co.a2
-    yu = dlag * qv_u
-    # Circulatory generalized force per unit y: (n,2).
-    g = (q * d.chord * span * co.lift_slope)[:, None] * np.array([-1.0, lever])
-
-    # Right-hand side of mtot [hdd, thdd] = R x + Ru u, with deltaddot from the actuator.
-    r = np.zeros((n, 2, 8))
-    r[:, :, 0:2] -= ks
-    r[:, :, 2:4] -= ctot
-    r += g[:, :, None] * yx[None, None, :]
-    r[:, :, 6] += fflap[:, :, 0] - wa**2 * fflap[:, :, 2]
-    r[:, :, 7] += fflap[:, :, 1] - 2.0 * za * wa * fflap[:, :, 2]
-    ru = g[:, :, None] * yu[None, None, :]
-    ru[:, :, 0] += wa**2 * fflap[:, :, 2]
-    acc = np.linalg.solve(mtot, np.concatenate([r, ru], axis=2))  # (n,2,10)
-
-    A = np.zeros((n, 8, 8))
-    B = np.zeros((n, 8, 2))
+    A = np.zeros((nq, ns, ns))
+    B = np.zeros((nq, ns, 2))
     A[:, 0, 2] = 1.0
     A[:, 1, 3] = 1.0
-    A[:, 2:4, :] = acc[:, :, :8]
-    B[:, 2:4, :] = acc[:, :, 8:]
-    w = V / b
-    for rate, row in ((co.b1, 4), (co.b2, 5)):
-        A[:, row, :] = rate * w * qv
-        A[:, row, row] -= rate * w
-        B[:, row, :] = rate * w * qv_u
-    A[:, 6, 7] = 1.0
-    A[:, 7, 6] = -(wa**2)
-    A[:, 7, 7] = -2.0 * za * wa
-    B[:, 7, 0] = wa**2
+    A[:, 2:4, :] = acc[:, :, :ns]
+    B[:, 2:4, :] = acc[:, :, ns:]
+    rate_rows = (2, 3, iv + 1)  # hdot, thetadot, deltadot
+    for l in range(nl):
+        for j, src in enumerate(rate_rows):
+            row = 4 + 3 * l + j
+            A[:, row, src] = 1.0
+            A[:, row, row] = -gam[l] * w
+        B[:, 4 + 3 * l, 1] = 1.0  # gust: hdot -> hdot + w_gust
+    A[:, iv, iv + 1] = 1.0
+    A[:, iv + 1, iv] = -(wa**2)
+    A[:, iv + 1, iv + 1] = -2.0 * za * wa
+    B[:, iv + 1, 0] = wa**2
 
-    C = np.zeros((n, 7, 8))
-    D = np.zeros((n, 7, 2))
-    C[:, 0, :] = A[:, 2, :] + x_acc * A[:, 3, :]
-    D[:, 0, :] = B[:, 2, :] + x_acc * B[:, 3, :]
-    for i, k in enumerate((0, 1, 2, 3, 6, 7)):
-        C[:, i + 1, k] = 1.0
+    no = len(OUTPUT_NAMES)
+    C = np.zeros((nq, no, ns))
+    D = np.zeros((nq, no, 2))
+    for i, frac in enumerate(SENSORS.values()):
+        xf = s.accelerometer_chord_fraction if frac is None else frac
+        x_acc = (xf - d.pitch_axis_fraction) * d.chord
+        C[:, i, :] = A[:, 2, :] + x_acc * A[:, 3, :]
+        D[:, i, :] = B[:, 2, :] + x_acc * B[:, 3, :]
+    for i, k in enumerate((0, 1, 2, 3, iv, iv + 1)):
+        C[:, len(SENSORS) + i, k] = 1.0
     if scalar:
-        return PlantMatrices(A[0], B[0], C[0], D[0], co)
-    return PlantMatrices(A, B, C, D, co)
+        return PlantMatrices(A[0], B[0], C[0], D[0], c, gam)
+    return PlantMatrices(A, B, C, D, c, gam)
 
 
 def plant(
@@ -243,7 +317,7 @@ def plant(
     Returns
     -------
     control.StateSpace
-        States :data:`STATE_NAMES`, inputs ``delta_cmd`` (rad) [, ``w_gust`` (m/s)], the
+        States :func:`state_names`, inputs ``delta_cmd`` (rad) [, ``w_gust`` (m/s)], the
         requested outputs.
 
     Raises
@@ -256,7 +330,7 @@ def plant(
     >>> from gncbench.flutter.conditions import DESIGN_POINTS
     >>> sys = plant(DESIGN_POINTS.max_q_point)
     >>> sys.nstates, sys.input_labels, sys.output_labels
-    (8, ['delta_cmd'], ['accel'])
+    (18, ['delta_cmd'], ['accel'])
     """
     import control
 
@@ -270,7 +344,7 @@ def plant(
     cols = [0, 1] if gust else [0]
     return control.StateSpace(
         pm.A, pm.B[:, cols], pm.C[rows, :], pm.D[np.ix_(rows, cols)],
-        states=list(STATE_NAMES),
+        states=list(state_names(pm.poles.size)),
         inputs=[INPUT_NAMES[c] for c in cols],
         outputs=outs,
         name=f"bact_M{condition.mach:g}_q{condition.q_psf:g}".replace(".", "p"),

@@ -13,14 +13,18 @@ Two frozen parameter sets, kept apart on purpose:
 (:class:`gncbench.flutter.aerodynamics.AeroModel`). :data:`DEFAULT_WING` is the model used
 everywhere unless a caller passes another one (``dataclasses.replace`` makes variants).
 
-Static unbalance. The published masses and stiffnesses give uncoupled wind-off frequencies of
+Structure. The published masses and stiffnesses give uncoupled wind-off frequencies of
 3.348 Hz (plunge) and 5.138 Hz (pitch); the measured ones are 3.36 Hz and 5.20 Hz, both *higher*.
 A static unbalance couples the two modes and always spreads them apart (the plunge frequency
 goes down, the pitch frequency up), so it cannot explain two measured frequencies that are both
-above the uncoupled ones; the differences (0.4 % and 1.2 %) are within what the rounding of the
-published data and the mount's unmodelled stiffness allow. The model therefore takes the static
-unbalance as zero, as the flutter spec recommends, and the structural-only limit reproduces the
-published-data frequencies exactly and the measured ones within 1.2 %.
+above the uncoupled ones. The model takes the static unbalance as zero (as the flutter spec
+recommends) and, by default (``WingAssumptions.stiffness_source = "published"``), uses the
+published masses and stiffnesses as given: they are the structural inputs of the published
+test case, and the model treats every measured dynamic quantity (the wind-off frequencies, the
+flutter frequencies) as a check, not an input. ``"measured-frequencies"`` takes the stiffnesses
+from the measured frequencies and the published masses instead, ``K = m (2 pi f)**2``
+(+0.7 % plunge, +2.4 % pitch stiffness); the flutter pressure then rises by 3.6-6.1 %
+(``docs/flutter_plant.md``; tested).
 """
 
 from __future__ import annotations
@@ -28,14 +32,19 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
-from .._validate import check_finite, check_positive, check_range
+from .._validate import check_choice, check_finite, check_int, check_positive, check_range
+from ..errors import InputError
 from ..units import FT, INCH, LBF, SLUG, SLUG_FT2
-from .aerodynamics import AeroModel
+from .dlm import PlanformGeometry
 
 __all__ = [
+    "DEFAULT_AERO",
     "DEFAULT_ASSUMPTIONS",
     "DEFAULT_WING",
     "PUBLISHED",
+    "STIFFNESS_SOURCES",
+    "SECTION_FACTOR",
+    "AeroModel",
     "PublishedWingData",
     "Wing",
     "WingAssumptions",
@@ -118,6 +127,15 @@ class PublishedWingData:
         return math.sqrt(self.stiffness_pitch / self.inertia_pitch) / (2.0 * math.pi)
 
 
+STIFFNESS_SOURCES: tuple[str, ...] = ("published", "measured-frequencies")
+"""How the model's stiffnesses are obtained (module docstring)."""
+
+SECTION_FACTOR: float = 1.0662
+"""The one calibrated factor of the model, on every aerodynamic force (-): set by
+:func:`gncbench.flutter.calibration.calibrate_section_factor` on the five measured air
+flutter points (value and leave-one-out error in ``docs/flutter_plant.md``)."""
+
+
 @dataclass(frozen=True)
 class WingAssumptions:
     """Every assumed (unpublished) parameter of the plant, each with its reason.
@@ -129,17 +147,21 @@ class WingAssumptions:
         pitch axis, kg m. 0: not published; a static unbalance cannot explain the measured
         wind-off frequencies (module docstring), and the flutter spec says take 0 unless
         justified.
+    stiffness_source : {"published", "measured-frequencies"}
+        The published stiffnesses (default), or stiffnesses from the measured wind-off
+        frequencies and the published masses (module docstring).
     damping_ratio_plunge, damping_ratio_pitch : float
-        Viscous structural damping ratios (-). 0.0005 each: not published, "small" per the
-        spec (the PAPA is a rod-flexure mount, very lightly damped). Flutter onset of this heavy
-        wing is sensitive to them (0.001 instead raises the flutter pressure by several per
-        cent); the calibrated aerodynamic lag parameters were fitted with this value, so a
-        change of it needs a re-calibration (``docs/flutter_plant.md``).
+        Viscous structural damping ratios (-). 0.0015 each: not published, "small" per the
+        spec; the middle of 0.001-0.002, typical of a rod-flexure mount. Over that range the
+        flutter pressure moves by about +-3 % (``docs/flutter_plant.md``).
     flap_chord_fraction : float
-        Trailing-edge control-surface chord / wing chord (-). 0.25 (literature on BACT: about
-        25 % chord).
-    flap_span_fraction : float
-        Control-surface span / wing span (-). 0.30 (literature on BACT: about 30 % of span).
+        Trailing-edge control-surface chord / wing chord (-). 0.25 (BACT literature: about
+        25 % chord); the hinge line at 75 % chord.
+    flap_span_start, flap_span_end : float
+        Inboard and outboard edges of the control surface, fractions of the span from the
+        wall (-). 0.35-0.65: "about 30 % of span" in the BACT literature, centred on the
+        half span (its position is not published; the verdicts' sensitivity to it is in the
+        report).
     actuator_natural_frequency_hz : float
         Natural frequency of the second-order control-surface actuator, Hz. 25 Hz: about five
         times the flutter frequency, so that the actuator barely shifts the flutter-mode phase;
@@ -154,20 +176,28 @@ class WingAssumptions:
     """
 
     static_unbalance: float = 0.0
-    damping_ratio_plunge: float = 0.0005
-    damping_ratio_pitch: float = 0.0005
+    stiffness_source: str = "published"
+    damping_ratio_plunge: float = 0.0015
+    damping_ratio_pitch: float = 0.0015
     flap_chord_fraction: float = 0.25
-    flap_span_fraction: float = 0.30
+    flap_span_start: float = 0.35
+    flap_span_end: float = 0.65
     actuator_natural_frequency_hz: float = 25.0
     actuator_damping_ratio: float = 0.7
     accelerometer_chord_fraction: float = 1.0
 
     def __post_init__(self) -> None:
         check_finite("static_unbalance", self.static_unbalance)
+        check_choice("stiffness_source", self.stiffness_source, STIFFNESS_SOURCES)
         check_range("damping_ratio_plunge", self.damping_ratio_plunge, 0.0, 1.0)
         check_range("damping_ratio_pitch", self.damping_ratio_pitch, 0.0, 1.0)
-        check_range("flap_chord_fraction", self.flap_chord_fraction, 0.0, 1.0, lo_open=True)
-        check_range("flap_span_fraction", self.flap_span_fraction, 0.0, 1.0)
+        check_range("flap_chord_fraction", self.flap_chord_fraction, 0.0, 1.0, lo_open=True,
+                    hi_open=True)
+        check_range("flap_span_start", self.flap_span_start, 0.0, 1.0, hi_open=True)
+        check_range("flap_span_end", self.flap_span_end, 0.0, 1.0, lo_open=True)
+        if self.flap_span_end <= self.flap_span_start:
+            raise InputError("flap_span_end", self.flap_span_end,
+                             f"> flap_span_start = {self.flap_span_start:g}")
         check_positive("actuator_natural_frequency_hz", self.actuator_natural_frequency_hz)
         check_range("actuator_damping_ratio", self.actuator_damping_ratio, 0.0, None,
                     lo_open=True)
@@ -177,6 +207,11 @@ class WingAssumptions:
     def flap_hinge_fraction(self) -> float:
         """Hinge-line position, fraction of chord from the leading edge (0.75)."""
         return 1.0 - self.flap_chord_fraction
+
+    @property
+    def flap_span_fraction(self) -> float:
+        """Control-surface span over the wing span (-)."""
+        return self.flap_span_end - self.flap_span_start
 
     @property
     def actuator_natural_frequency(self) -> float:
@@ -189,15 +224,20 @@ class WingAssumptions:
             "static_unbalance": f"Static unbalance S_theta = {self.static_unbalance:g} kg m "
             "(not published; a static unbalance would spread the wind-off frequencies apart, "
             "but both measured ones lie above the uncoupled published-data ones).",
+            "stiffness_source": f"Stiffnesses: {self.stiffness_source} (default: the published "
+            "ones, wind-off 3.348 Hz and 5.138 Hz against the measured 3.36 Hz and 5.20 Hz; "
+            "stiffnesses from the measured frequencies raise the flutter pressure by 3.6-6.1 %).",
             "damping_ratio_plunge": f"Plunge structural damping ratio {self.damping_ratio_plunge:g}"
-            " (not published; 'small' per the spec, lightly damped flexure mount).",
+            " (not published; 'small' per the spec, lightly damped flexure mount; +-3 % in "
+            "flutter q over 0.001-0.002).",
             "damping_ratio_pitch": f"Pitch structural damping ratio {self.damping_ratio_pitch:g}"
-            " (not published; 'small' per the spec, lightly damped flexure mount).",
+            " (not published; as plunge).",
             "flap_chord_fraction": "Control-surface chord "
             f"{self.flap_chord_fraction:g} c, hinge at {self.flap_hinge_fraction:g} c "
             "(BACT literature: about 25 % chord).",
-            "flap_span_fraction": f"Control-surface span {self.flap_span_fraction:g} of the span "
-            "(BACT literature: about 30 %); its loads are strip loads on that span.",
+            "flap_span": f"Control surface from {self.flap_span_start:g} to "
+            f"{self.flap_span_end:g} of the span from the wall (BACT literature: about 30 % of "
+            "span; position not published, centred).",
             "actuator_natural_frequency_hz": "Second-order actuator, natural frequency "
             f"{self.actuator_natural_frequency_hz:g} Hz (about five times the flutter frequency; "
             "assumed).",
@@ -209,10 +249,52 @@ class WingAssumptions:
         }
 
 
+@dataclass(frozen=True)
+class AeroModel:
+    """Settings of the aerodynamic model: the rational approximation and its factors.
+
+    The forces come from the doublet-lattice table of the wing's geometry
+    (:func:`gncbench.flutter.aero_tables.table_for`) through Roger's approximation
+    (:mod:`gncbench.flutter.rfa`). The factors other than ``section_factor`` are 1 (or 0) in the
+    nominal model and exist so that a study can perturb the aerodynamics through the plant
+    interface (:mod:`gncbench.flutter.robustness`).
+
+    Attributes
+    ----------
+    n_lags : int
+        Lag terms of Roger's approximation (0-12; default 5, chosen by accuracy:
+        :data:`gncbench.flutter.rfa.DEFAULT_LAGS`).
+    section_factor : float
+        Factor on every aerodynamic force (-): a section lift-slope / thickness correction of
+        the thin lifting-surface theory, calibrated (:data:`SECTION_FACTOR`).
+    flap_effectiveness : float
+        Factor on the forces of the control-surface mode (-). 1.
+    centre_shift : float
+        Aft shift of the point of action of every lift force, fraction of chord. 0.
+    lag_amplitude : float
+        Factor on the lag (circulation-delay) terms of the approximation (-). 1.
+    """
+
+    n_lags: int = 5
+    section_factor: float = SECTION_FACTOR
+    flap_effectiveness: float = 1.0
+    centre_shift: float = 0.0
+    lag_amplitude: float = 1.0
+
+    def __post_init__(self) -> None:
+        check_int("n_lags", self.n_lags, 0, 12)
+        check_range("section_factor", self.section_factor, 0.5, 2.0)
+        check_range("flap_effectiveness", self.flap_effectiveness, 0.0, 2.0)
+        check_range("centre_shift", self.centre_shift, -0.5, 0.5)
+        check_range("lag_amplitude", self.lag_amplitude, 0.0, 2.0)
+
+
 PUBLISHED = PublishedWingData()
 """The published data (Bennett; Rivera et al.)."""
 DEFAULT_ASSUMPTIONS = WingAssumptions()
 """The package's assumptions."""
+DEFAULT_AERO = AeroModel()
+"""The calibrated aerodynamic settings."""
 
 
 @dataclass(frozen=True)
@@ -222,14 +304,30 @@ class Wing:
     Attributes
     ----------
     data : PublishedWingData
+        Geometry, masses, stiffnesses and measured frequencies.
     assumptions : WingAssumptions
+        Every unpublished parameter.
     aero : AeroModel
-        Aerodynamic corrections (compressibility, finite span, lag model).
+        Rational approximation and its factors.
     """
 
     data: PublishedWingData = field(default_factory=PublishedWingData)
     assumptions: WingAssumptions = field(default_factory=WingAssumptions)
     aero: AeroModel = field(default_factory=AeroModel)
+
+    def geometry(self) -> PlanformGeometry:
+        """The planform and control surface, for the aerodynamic table (m)."""
+        d, s = self.data, self.assumptions
+        return PlanformGeometry(d.chord, d.span, d.pitch_axis_fraction, s.flap_hinge_fraction,
+                                s.flap_span_start, s.flap_span_end)
+
+    def stiffnesses(self) -> tuple[float, float]:
+        """Plunge and pitch stiffness of the model, N/m and N m/rad (``stiffness_source``)."""
+        d = self.data
+        if self.assumptions.stiffness_source == "published":
+            return d.stiffness_plunge, d.stiffness_pitch
+        return (d.mass * (2.0 * math.pi * d.freq_plunge_measured_hz) ** 2,
+                d.inertia_pitch * (2.0 * math.pi * d.freq_pitch_measured_hz) ** 2)
 
 
 DEFAULT_WING = Wing()
