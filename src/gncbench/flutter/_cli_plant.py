@@ -1,8 +1,11 @@
-"""Flutter commands owned by the plant part of the package: ``boundary`` and ``plant``."""
+"""Flutter commands owned by the plant part of the package: ``boundary``, ``plant``,
+``diagnostics`` and ``build-aero``."""
 
 from __future__ import annotations
 
 import argparse
+import sys
+from typing import Any
 
 import numpy as np
 
@@ -11,12 +14,48 @@ from .conditions import MEDIA, FlightCondition
 __all__ = ["add_commands"]
 
 
+def _wing(args: argparse.Namespace) -> Any:
+    from .wing import DEFAULT_WING
+
+    if getattr(args, "wing", None) is None:
+        return DEFAULT_WING
+    from .wing_file import load_wing
+
+    return load_wing(args.wing)
+
+
+def _compare(args: argparse.Namespace) -> int:
+    from ..cli import emit
+    from .calibration import compare_with_data
+
+    rows = compare_with_data(_wing(args))
+    lines = [f"{'mach':>6} {'a_ftps':>8} {'q_meas':>8} {'q_model':>8} {'q_err%':>7} "
+             f"{'f_meas':>7} {'f_model':>7} {'f_err%':>7}"]
+    lines += [f"{c['mach']:6.2f} {c['speed_of_sound_ftps']:8.1f} {c['q_measured_psf']:8.1f} "
+              f"{c['q_model_psf']:8.1f} {100 * c['q_error']:+7.1f} {c['f_measured_hz']:7.2f} "
+              f"{c['f_model_hz']:7.2f} {100 * c['f_error']:+7.1f}" for c in rows]
+    qe = max(abs(c["q_error"]) for c in rows)
+    fe = max(abs(c["f_error"]) for c in rows)
+    lines.append(f"max |q error| {100 * qe:.1f} %, max |f error| {100 * fe:.1f} % "
+                 f"at {len(rows)} measured air points")
+    emit(args, rows, "\n".join(lines))
+    return 0
+
+
 def _boundary(args: argparse.Namespace) -> int:
     from ..cli import emit
     from .boundary import flutter_boundary
 
+    if args.compare_data:
+        return _compare(args)
+    if not args.mach:
+        from ..errors import InputError
+
+        raise InputError("--mach", None, "one or more Mach numbers (or --compare-data)")
+    wing = _wing(args)
     pts = [
-        flutter_boundary(m, medium=args.medium, speed_of_sound_ftps=args.speed_of_sound)
+        flutter_boundary(m, medium=args.medium, speed_of_sound_ftps=args.speed_of_sound,
+                         wing=wing)
         for m in args.mach
     ]
     obj = [
@@ -54,13 +93,16 @@ def _plant(args: argparse.Namespace) -> int:
         INPUT_UNITS,
         OUTPUT_NAMES,
         OUTPUT_UNITS,
-        STATE_NAMES,
-        STATE_UNITS,
         plant_matrices,
+        state_names,
+        state_units,
     )
 
     fc = FlightCondition(args.mach, args.q_psf, args.medium, args.speed_of_sound)
-    pm = plant_matrices(fc.mach, fc.q_pa, fc.speed_of_sound)
+    wing = _wing(args)
+    pm = plant_matrices(fc.mach, fc.q_pa, fc.speed_of_sound, wing)
+    nl = pm.poles.size
+    STATE_NAMES, STATE_UNITS = state_names(nl), state_units(nl)
     eig = np.linalg.eigvals(pm.A)
     obj = {
         "condition": {
@@ -91,6 +133,61 @@ def _plant(args: argparse.Namespace) -> int:
     return 0
 
 
+def _diagnostics(args: argparse.Namespace) -> int:
+    from ..cli import emit
+    from .conditions import DESIGN_POINTS
+    from .diagnostics import control_derivatives, flutter_mode_residue
+
+    wing = _wing(args)
+    derivs = control_derivatives(args.mach, wing)
+    residues = [flutter_mode_residue(fc, args.sensor, wing) for fc in DESIGN_POINTS]
+    obj = {
+        "control_derivatives": [vars(d) for d in derivs],
+        "sensor": args.sensor,
+        "residues": [{"mach": r.mach, "q_psf": r.q_psf, "pole_re": r.pole.real,
+                      "pole_im": r.pole.imag, "magnitude": r.magnitude,
+                      "phase_deg": r.phase_deg} for r in residues],
+    }
+    lines = [f"{'mach':>6} {'CL_alpha':>9} {'x_ac/c':>7} {'CL_delta':>9} {'Cm_delta':>9}"]
+    lines += [f"{d.mach:6.3f} {d.cl_alpha:9.4f} {d.x_ac:7.4f} {d.cl_delta:9.4f} "
+              f"{d.cm_delta:+9.5f}" for d in derivs]
+    lines.append(f"\nflutter-mode residue, delta_cmd -> {args.sensor} (design points, air)")
+    lines.append(f"{'mach':>6} {'q_psf':>6} {'Re pole':>8} {'f_Hz':>6} {'|res|':>9} "
+                 f"{'phase':>7}")
+    lines += [f"{r.mach:6.2f} {r.q_psf:6.0f} {r.pole.real:+8.3f} "
+              f"{r.pole.imag / (2 * np.pi):6.3f} {r.magnitude:9.3g} {r.phase_deg:+7.1f}"
+              for r in residues]
+    emit(args, obj, "\n".join(lines))
+    return 0
+
+
+def _build_aero(args: argparse.Namespace) -> int:
+    from .aero_tables import SHIPPED_TABLE, TABLE_MACHS, TABLE_REDUCED_FREQUENCIES, build_table
+    from .dlm import Mesh
+
+    wing = _wing(args)
+    machs = TABLE_MACHS[::4] if args.coarse else TABLE_MACHS
+    ks = TABLE_REDUCED_FREQUENCIES[::4] if args.coarse else TABLE_REDUCED_FREQUENCIES
+    mesh = Mesh(*args.mesh)
+    tab = build_table(wing.geometry(), mesh, machs, ks, progress=not args.no_progress)
+    if args.out is None:
+        from importlib import resources
+
+        out = resources.files("gncbench").joinpath("data", SHIPPED_TABLE)
+    else:
+        out = args.out
+    path = tab.save(str(out))
+    print(f"table: {path} ({len(machs)} Mach x {len(ks)} k, mesh {mesh.n_chord} x "
+          f"{mesh.n_span}, {tab.source})", file=sys.stderr)
+    return 0
+
+
+def _add_wing(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--wing", default=None, metavar="FILE",
+                   help="TOML file of another rectangular wall-mounted wing "
+                   "(docs/flutter_plant.md)")
+
+
 def _add_medium(p: argparse.ArgumentParser) -> None:
     p.add_argument("--medium", default="air", choices=sorted(MEDIA),
                    help="test medium (default: %(default)s)")
@@ -103,9 +200,12 @@ def _add_medium(p: argparse.ArgumentParser) -> None:
 def add_commands(cmds: argparse._SubParsersAction) -> None:
     """Add ``boundary`` and ``plant`` to the ``flutter`` group."""
     pb = cmds.add_parser("boundary", help="open-loop flutter boundary of the plant model")
-    pb.add_argument("--mach", type=float, nargs="+", required=True, metavar="M",
+    pb.add_argument("--mach", type=float, nargs="+", default=[], metavar="M",
                     help="Mach number(s), subsonic model: 0.05 <= M <= 0.85")
+    pb.add_argument("--compare-data", action="store_true",
+                    help="compare with the measured air flutter points instead")
     _add_medium(pb)
+    _add_wing(pb)
     pb.set_defaults(func=_boundary)
 
     pp = cmds.add_parser("plant", help="state-space matrices of the plant at one condition")
@@ -113,4 +213,28 @@ def add_commands(cmds: argparse._SubParsersAction) -> None:
     pp.add_argument("--q-psf", dest="q_psf", type=float, required=True, metavar="Q",
                     help="dynamic pressure, psf")
     _add_medium(pp)
+    _add_wing(pp)
     pp.set_defaults(func=_plant)
+
+    pd = cmds.add_parser("diagnostics", help="control-surface derivatives and flutter-mode "
+                         "residues of the plant")
+    pd.add_argument("--mach", type=float, nargs="+", default=[0.3, 0.5, 0.6, 0.7, 0.77, 0.82],
+                    metavar="M", help="Mach numbers of the derivatives (default: %(default)s)")
+    pd.add_argument("--sensor", default="accel",
+                    choices=["accel", "accel_le", "accel_3c4", "accel_te", "theta", "thetadot"],
+                    help="output of the residues (default: %(default)s)")
+    pd.add_argument("--json", action="store_true", help="print one JSON document")
+    _add_wing(pd)
+    pd.set_defaults(func=_diagnostics)
+
+    pa = cmds.add_parser("build-aero", help="regenerate the doublet-lattice table (needs the "
+                         "aero extra)")
+    pa.add_argument("--out", default=None, metavar="FILE",
+                    help="output .npz (default: the package's shipped table)")
+    pa.add_argument("--mesh", type=int, nargs=2, default=[12, 14], metavar=("NC", "NS"),
+                    help="chordwise and half-span boxes (default: 12 14)")
+    pa.add_argument("--coarse", action="store_true",
+                    help="every fourth Mach number and reduced frequency only (tests)")
+    pa.add_argument("--no-progress", action="store_true", help="no progress bar")
+    _add_wing(pa)
+    pa.set_defaults(func=_build_aero)

@@ -159,7 +159,7 @@ def _share(n: int, lengths: Sequence[float]) -> list[int]:
     rest = n - len(live)
     ideal = {i: rest * lengths[i] / total for i in live}
     for i in live:
-        counts[i] += int(math.floor(ideal[i]))
+        counts[i] += math.floor(ideal[i])
     left = n - sum(counts)
     order = sorted(live, key=lambda i: ideal[i] - math.floor(ideal[i]), reverse=True)
     for i in order[:left]:

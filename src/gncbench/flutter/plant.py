@@ -2,16 +2,15 @@
 
 States, in this order (SI), for ``n`` lag terms of the rational approximation::
 
-    x = [h, theta, hdot, thetadot, lag1_h, lag1_theta, lag1_delta, ..., lagn_delta,
-         delta, deltadot]
+    x = [h, theta, hdot, thetadot, lag1_fh, lag1_ftheta, ..., lagn_ftheta, delta, deltadot]
 
 * ``h`` -- plunge of the pitch axis, m, **positive down**;
 * ``theta`` -- pitch angle, rad, **positive nose up** (the note's ``x2``; ``thetadot`` is
   ``x4``);
 * ``hdot``, ``thetadot`` -- their rates, m/s and rad/s;
-* ``lagl_h``, ``lagl_theta``, ``lagl_delta`` -- aerodynamic lag states of lag ``l``, in the unit
-  of their coordinate (m, rad, rad): ``p / (p + gamma_l)`` applied to ``h``, ``theta``,
-  ``delta`` (``p = s b / U``);
+* ``lagl_fh``, ``lagl_ftheta`` -- aerodynamic lag states of lag ``l`` (-): the part of the
+  generalised force on ``h`` (over ``q c s``) and on ``theta`` (over ``q c^2 s``) carried by
+  Roger's lag term ``l``;
 * ``delta`` -- trailing-edge control-surface deflection, rad, **positive trailing edge down**;
 * ``deltadot`` -- its rate, rad/s.
 
@@ -27,10 +26,13 @@ Equations (derivation in ``docs/flutter_plant.md``). With ``xi = [h, theta, delt
 doublet-lattice forces at the Mach number (:mod:`gncbench.flutter.rfa`), the generalised
 aerodynamic forces on ``h`` and ``theta`` are
 
-    F = q [A0 xi + A1 (b/V) xidot + A2 (b/V)^2 xiddot + sum_l A_(l+2) x_l],
-    x_l' = xidot - gamma_l (V/b) x_l,
+    F = q [A0 xi + A1 (b/V) xidot + A2 (b/V)^2 xiddot + S sum_l z_l],
+    z_l' = S^-1 A_(l+2) xidot - gamma_l (V/b) z_l,     S = diag(c s, c^2 s),
 
-with the structural equations ``M_s [hdd, thdd] + C_s [hd, thd] + K_s [h, th] = F`` and the
+(Roger's per-coordinate lag states ``x_l = p / (p + gamma_l) xi`` enter the forces only through
+the two rows of ``A_(l+2)``, so the model keeps those two combinations, ``z_l = S^-1 A_(l+2)
+x_l``: the third combination acts on no force, and keeping it would leave one unobservable,
+uncontrollable mode per lag), with the structural equations ``M_s [hdd, thdd] + C_s [hd, thd] + K_s [h, th] = F`` and the
 second-order actuator ``deltaddot = wa**2 (delta_cmd - delta) - 2 za wa deltadot``. The gust
 is a vertical velocity uniform over the wing: it enters as the plunge-rate normalwash it
 equals, ``hdot -> hdot + w_gust`` in the ``A1`` and lag terms of the plunge column (the
@@ -78,8 +80,7 @@ __all__ = [
     "state_units",
 ]
 
-_COORDS: tuple[str, ...] = ("h", "theta", "delta")
-_COORD_UNITS: tuple[str, ...] = ("m", "rad", "rad")
+_LAG_ROWS: tuple[str, ...] = ("fh", "ftheta")
 
 
 def state_names(n_lags: int) -> tuple[str, ...]:
@@ -90,7 +91,7 @@ def state_names(n_lags: int) -> tuple[str, ...]:
     n_lags : int
         Number of lag terms.
     """
-    lags = tuple(f"lag{l + 1}_{c}" for l in range(n_lags) for c in _COORDS)
+    lags = tuple(f"lag{j + 1}_{c}" for j in range(n_lags) for c in _LAG_ROWS)
     return ("h", "theta", "hdot", "thetadot", *lags, "delta", "deltadot")
 
 
@@ -102,11 +103,11 @@ def state_units(n_lags: int) -> tuple[str, ...]:
     n_lags : int
         Number of lag terms.
     """
-    return ("m", "rad", "m/s", "rad/s", *(_COORD_UNITS * n_lags), "rad", "rad/s")
+    return ("m", "rad", "m/s", "rad/s", *(("-", "-") * n_lags), "rad", "rad/s")
 
 
 STATE_NAMES: tuple[str, ...] = state_names(DEFAULT_WING.aero.n_lags)
-"""State names of the default plant (four lags: 18 states)."""
+"""State names of the default plant (five lags: 16 states)."""
 STATE_UNITS: tuple[str, ...] = state_units(DEFAULT_WING.aero.n_lags)
 """Their units."""
 INPUT_NAMES: tuple[str, ...] = ("delta_cmd", "w_gust")
@@ -131,7 +132,7 @@ class PlantMatrices:
     Attributes
     ----------
     A : ndarray, shape (..., n, n)
-        ``n = 6 + 3 n_lags`` states, :func:`state_names` order.
+        ``n = 6 + 2 n_lags`` states, :func:`state_names` order.
     B : ndarray, shape (..., n, 2)
         Columns: ``delta_cmd`` (rad), ``w_gust`` (m/s).
     C : ndarray, shape (..., 10, n)
@@ -223,7 +224,7 @@ def plant_matrices(
     c = aero_coefficients(mach, wing)
     gam = rational_fit(wing).poles
     nl = gam.size
-    ns = 6 + 3 * nl
+    ns = 6 + 2 * nl
     iv = ns - 2  # index of delta
     V = float(mach) * float(speed_of_sound)
     b = d.semichord
@@ -247,8 +248,10 @@ def plant_matrices(
     ru = np.zeros((nq, 2, 2))
     r[:, :, 0:2] = -ks + qq * a0[None, :, :2]
     r[:, :, 2:4] = -cs + qq * (a1[None, :, :2] / w)
-    for l in range(nl):
-        r[:, :, 4 + 3 * l:7 + 3 * l] = qq * c[3 + l, :2][None]
+    sc = np.array([d.chord * d.span, d.chord**2 * d.span])  # S: force, moment scales
+    for lag in range(nl):
+        r[:, 0, 4 + 2 * lag] = q * sc[0]
+        r[:, 1, 5 + 2 * lag] = q * sc[1]
     # Control-surface mode: delta, deltadot and deltaddot from the actuator.
     f0, f1, f2 = a0[:, 2], a1[:, 2] / w, a2[:, 2] / w**2
     r[:, :, iv] += q[:, None] * (f0 - wa**2 * f2)[None]
@@ -264,13 +267,14 @@ def plant_matrices(
     A[:, 1, 3] = 1.0
     A[:, 2:4, :] = acc[:, :, :ns]
     B[:, 2:4, :] = acc[:, :, ns:]
-    rate_rows = (2, 3, iv + 1)  # hdot, thetadot, deltadot
-    for l in range(nl):
-        for j, src in enumerate(rate_rows):
-            row = 4 + 3 * l + j
-            A[:, row, src] = 1.0
-            A[:, row, row] = -gam[l] * w
-        B[:, 4 + 3 * l, 1] = 1.0  # gust: hdot -> hdot + w_gust
+    rate_cols = (2, 3, iv + 1)  # hdot, thetadot, deltadot
+    for lag in range(nl):
+        al = c[3 + lag, :2] / sc[:, None]  # (2, 3)
+        rows = slice(4 + 2 * lag, 6 + 2 * lag)
+        for j, col in enumerate(rate_cols):
+            A[:, rows, col] = al[:, j]
+        A[:, rows, rows] = -gam[lag] * w * np.eye(2)
+        B[:, rows, 1] = al[:, 0]  # gust: hdot -> hdot + w_gust
     A[:, iv, iv + 1] = 1.0
     A[:, iv + 1, iv] = -(wa**2)
     A[:, iv + 1, iv + 1] = -2.0 * za * wa
@@ -330,7 +334,7 @@ def plant(
     >>> from gncbench.flutter.conditions import DESIGN_POINTS
     >>> sys = plant(DESIGN_POINTS.max_q_point)
     >>> sys.nstates, sys.input_labels, sys.output_labels
-    (18, ['delta_cmd'], ['accel'])
+    (16, ['delta_cmd'], ['accel'])
     """
     import control
 

@@ -142,8 +142,8 @@ class RogerFit:
         c = self.at_mach(mach)
         p = 1j * np.asarray(k, dtype=float)[..., None, None]
         out = c[0] + c[1] * p + c[2] * p**2
-        for l, g in enumerate(self.poles):
-            out = out + c[3 + l] * p / (p + g)
+        for j, g in enumerate(self.poles):
+            out = out + c[3 + j] * p / (p + g)
         return out
 
 

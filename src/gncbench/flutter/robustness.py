@@ -20,12 +20,10 @@ systems can still destabilise); the study does not run the nonlinear simulation 
 
 Uncertainties (ranges and reasons: :class:`UncertaintyModel`, ``docs/flutter_robustness.md``):
 structural frequencies (plunge and pitch stiffness), structural damping, the aerodynamic
-derivatives (lift-curve slope, aerodynamic centre, control-surface effectiveness, the two lag
-parameters of the circulation delay) and the actuator (bandwidth and damping). Every one but
-the aerodynamic centre is a parameter of :class:`gncbench.flutter.wing.Wing`; the
-aerodynamic-centre shift is applied by :func:`shift_aerodynamic_centre`, which adds the exact
-change of the circulatory pitching moment to the plant matrices (the plant module keeps the
-centre internal; the hook is checked against a plant built with the shifted centre).
+forces (their overall level, the point of action of the lift, the control-surface
+effectiveness, the circulation-delay terms) and the actuator (bandwidth and damping). Every one
+is a parameter of :class:`gncbench.flutter.wing.Wing`, so the perturbed plant is the plant
+itself built with a perturbed wing (:func:`perturbed_wing`): one plant interface.
 
 Optionally (:class:`FlutterDataFilter`) the draws are conditioned on the measured open-loop
 flutter pressures: a draw is kept only if the perturbed model still reproduces them within a
@@ -57,7 +55,6 @@ from .._validate import check_int, check_range
 from ..errors import ConvergenceError, InputError
 from ..sweep import MAX_CASES, run_sweep, wilson_interval
 from ..units import FT, PSF
-from .aerodynamics import aero_coefficients, t_functions
 from .conditions import DESIGN_POINTS, FlightCondition
 from .plant import PlantMatrices, plant_matrices
 from .wing import DEFAULT_WING, Wing
@@ -87,11 +84,10 @@ __all__ = [
     "prepare_study",
     "run_robustness",
     "sample_perturbation",
-    "shift_aerodynamic_centre",
     "summarise",
 ]
 
-STUDY_VERSION: str = "2"
+STUDY_VERSION: str = "3"
 """Version of the case function's computation; part of the results-file fingerprint, so a
 results file of an older computation is never resumed by a newer one."""
 
@@ -172,41 +168,35 @@ _PITCH_FREQUENCY = ParameterRange(
     "frequency")
 
 _DAMPING_PLUNGE = ParameterRange(
-    -0.00025, 0.0005, "absolute", "fraction of critical",
-    "not published; 'small' (lightly damped flexure mount): a factor of 2 either side of "
-    "the assumed 0.0005, the span of the plant's own sensitivity study (0 to 0.001)")
+    -0.0005, 0.0005, "absolute", "fraction of critical",
+    "not published; 'small' (lightly damped flexure mount): 0.001-0.002 of critical around "
+    "the assumed 0.0015, the span of the plant's own sensitivity study")
 
 _DAMPING_PITCH = ParameterRange(
-    -0.00025, 0.0005, "absolute", "fraction of critical", "as damping_plunge")
+    -0.0005, 0.0005, "absolute", "fraction of critical", "as damping_plunge")
 
 _LIFT_CURVE_SLOPE = ParameterRange(
     -0.08, 0.08, "relative", "-",
-    "lifting-surface theory against measurements on low-aspect-ratio rectangular wings, "
-    "and the NACA 0012 section slope against thin-airfoil theory, agree to a few per "
-    "cent to about 10 %; the vortex-lattice and Helmbold models of the plant differ by "
-    "about 5 %")
+    "the calibrated section factor (thin lifting surface to NACA 0012 section) is 1.066, and "
+    "its leave-one-out values and the section-slope measurements on NACA 0012 spread by a "
+    "few per cent to about 8 %")
 
 _AERODYNAMIC_CENTRE = ParameterRange(
     -0.02, 0.02, "absolute", "fraction of chord (positive aft)",
-    "the vortex-lattice centre moves by 0.017 c over Mach 0-0.82 and the Helmbold variant "
-    "puts the lift at 0.25 c, 0.02-0.03 c aft of it; thickness and viscous effects move "
-    "the section centre by about 0.01 c")
+    "the doublet-lattice centre moves by 0.017 c over Mach 0-0.82; thickness and viscous "
+    "effects move the section centre by about 0.01 c")
 
 _FLAP_EFFECTIVENESS = ParameterRange(
     -0.20, 0.10, "relative", "-",
-    "thin-airfoil theory overestimates the loads of a real trailing-edge flap (gap, "
+    "lifting-surface theory overestimates the loads of a real trailing-edge flap (gap, "
     "boundary layer) by 10-25 %, and the flap geometry is only 'about 25 % chord, 30 % "
     "span' in the literature; skewed toward less effectiveness")
 
 _LAG_AMPLITUDE = ParameterRange(
     -0.15, 0.15, "relative", "-",
-    "calibrated factor; it ranges from 0.217 to 0.291 (-12 % to +18 %) over the plant's "
-    "calibration sensitivity variants (damping, unbalance, lift model)")
-
-_LAG_MACH_EXPONENT = ParameterRange(
-    -0.5, 0.5, "absolute", "-",
-    "calibrated exponent 3.02; the sensitivity variants give 2.5 to 3.5 (and Leishman's "
-    "theory 2)")
+    "the circulation-delay terms of the rational approximation carry the unsteady part of "
+    "the doublet-lattice forces; lifting-surface theory against oscillating-wing "
+    "measurements differs by 10-20 % in the out-of-phase forces")
 
 _ACTUATOR_FREQUENCY = ParameterRange(
     -0.20, 0.20, "relative", "-",
@@ -234,21 +224,19 @@ class UncertaintyModel:
     pitch_frequency : ParameterRange
         Relative error of the wind-off pitch frequency, +-2 %, applied to the pitch stiffness.
     damping_plunge, damping_pitch : ParameterRange
-        Absolute error of the structural damping ratios, -0.00025 to +0.0005 (the ratio spans
-        0.00025 to 0.001 of critical around the assumed 0.0005).
+        Absolute error of the structural damping ratios, +-0.0005 (the ratio spans 0.001 to
+        0.002 of critical around the assumed 0.0015).
     lift_curve_slope : ParameterRange
-        Relative error of the circulatory lift-curve slope, +-8 % (on the section efficiency
-        factor, :attr:`gncbench.flutter.aerodynamics.AeroModel.section_efficiency`).
+        Relative error of every aerodynamic force, +-8 % (on the section factor,
+        :attr:`gncbench.flutter.wing.AeroModel.section_factor`).
     aerodynamic_centre : ParameterRange
         Absolute shift of the aerodynamic centre, +-0.02 chord, positive aft.
     flap_effectiveness : ParameterRange
-        Relative error of every control-surface aerodynamic load, -20 % to +10 % (on the flap
-        span fraction, on which all flap loads depend linearly).
+        Relative error of every control-surface aerodynamic load, -20 % to +10 %
+        (:attr:`gncbench.flutter.wing.AeroModel.flap_effectiveness`).
     lag_amplitude : ParameterRange
-        Relative error of the circulation-delay amplitudes (the calibrated finite-span lag
-        factor), +-15 %.
-    lag_mach_exponent : ParameterRange
-        Absolute error of the calibrated Mach exponent of the lag rates, +-0.5.
+        Relative error of the lag terms of the rational approximation, +-15 %
+        (:attr:`gncbench.flutter.wing.AeroModel.lag_amplitude`).
     actuator_frequency : ParameterRange
         Relative error of the actuator natural frequency, +-20 %.
     actuator_damping : ParameterRange
@@ -263,7 +251,6 @@ class UncertaintyModel:
     aerodynamic_centre: ParameterRange = _AERODYNAMIC_CENTRE
     flap_effectiveness: ParameterRange = _FLAP_EFFECTIVENESS
     lag_amplitude: ParameterRange = _LAG_AMPLITUDE
-    lag_mach_exponent: ParameterRange = _LAG_MACH_EXPONENT
     actuator_frequency: ParameterRange = _ACTUATOR_FREQUENCY
     actuator_damping: ParameterRange = _ACTUATOR_DAMPING
 
@@ -296,7 +283,6 @@ class Perturbation:
     aerodynamic_centre: float = 0.0
     flap_effectiveness: float = 0.0
     lag_amplitude: float = 0.0
-    lag_mach_exponent: float = 0.0
     actuator_frequency: float = 0.0
     actuator_damping: float = 0.0
 
@@ -327,109 +313,42 @@ def sample_perturbation(model: UncertaintyModel, rng: np.random.Generator) -> Pe
 
 
 def perturbed_wing(p: Perturbation, wing: Wing = DEFAULT_WING) -> Wing:
-    """The wing with every error of ``p`` except the aerodynamic-centre shift applied.
+    """The wing with every error of ``p`` applied (the plant interface of the study).
 
     Parameters
     ----------
     p : Perturbation
+        The errors.
     wing : Wing
         Nominal parameter set.
 
     Returns
     -------
     Wing
-        Stiffnesses ``K (1 + e)**2`` (frequency errors), damping ratios and actuator damping
-        plus their absolute errors, lift slope (section efficiency), flap span fraction
-        (effectiveness), lag factor and actuator frequency times ``1 + e``, lag exponent plus
-        its error. An error of exactly 0 leaves the field bit for bit unchanged.
+        Stiffnesses ``K (1 + e)**2`` and measured wind-off frequencies ``f (1 + e)``
+        (frequency errors, whichever ``stiffness_source``), damping ratios and actuator damping
+        plus their absolute errors, section factor, flap effectiveness, lag amplitude and
+        actuator frequency times ``1 + e``, centre shift plus its error. An error of exactly 0
+        leaves the field bit for bit unchanged.
     """
     d, s, a = wing.data, wing.assumptions, wing.aero
     data = dataclasses.replace(
         d, stiffness_plunge=d.stiffness_plunge * (1.0 + p.plunge_frequency) ** 2,
-        stiffness_pitch=d.stiffness_pitch * (1.0 + p.pitch_frequency) ** 2)
+        stiffness_pitch=d.stiffness_pitch * (1.0 + p.pitch_frequency) ** 2,
+        freq_plunge_measured_hz=d.freq_plunge_measured_hz * (1.0 + p.plunge_frequency),
+        freq_pitch_measured_hz=d.freq_pitch_measured_hz * (1.0 + p.pitch_frequency))
     assumptions = dataclasses.replace(
         s, damping_ratio_plunge=s.damping_ratio_plunge + p.damping_plunge,
         damping_ratio_pitch=s.damping_ratio_pitch + p.damping_pitch,
-        flap_span_fraction=s.flap_span_fraction * (1.0 + p.flap_effectiveness),
         actuator_natural_frequency_hz=s.actuator_natural_frequency_hz
         * (1.0 + p.actuator_frequency),
         actuator_damping_ratio=s.actuator_damping_ratio + p.actuator_damping)
     aero = dataclasses.replace(
-        a, section_efficiency=a.section_efficiency * (1.0 + p.lift_curve_slope),
-        finite_span_lag_factor=a.finite_span_lag_factor * (1.0 + p.lag_amplitude),
-        lag_mach_exponent=a.lag_mach_exponent + p.lag_mach_exponent)
+        a, section_factor=a.section_factor * (1.0 + p.lift_curve_slope),
+        flap_effectiveness=a.flap_effectiveness * (1.0 + p.flap_effectiveness),
+        centre_shift=a.centre_shift + p.aerodynamic_centre,
+        lag_amplitude=a.lag_amplitude * (1.0 + p.lag_amplitude))
     return Wing(data=data, assumptions=assumptions, aero=aero)
-
-
-def shift_aerodynamic_centre(pm: PlantMatrices, mach: float, q_pa: Any, speed_of_sound: float,
-                             wing: Wing, shift: float) -> PlantMatrices:
-    """Move the circulatory lift's point of action aft by ``shift`` chords (exact).
-
-    The circulatory lift ``L_c = q c s CL_alpha y`` acts at the aerodynamic centre; moving it
-    aft by ``dx c`` changes the pitching moment about the pitch axis (nose up positive) by
-    ``-L_c dx c`` and nothing else. With ``y = y_x x + y_u u`` (Jones' lag response to the
-    three-quarter-chord downwash, plant docstring), the accelerations change by
-    ``M^-1 [0, -q c^2 s CL_alpha dx]^T (y_x, y_u)``, where ``M`` is the structural plus
-    apparent mass matrix; the accelerometer row of ``C`` and ``D`` follows from the changed
-    accelerations. The same equations as :func:`gncbench.flutter.plant.plant_matrices`
-    (tested: equal to a plant built with the shifted centre).
-
-    Parameters
-    ----------
-    pm : PlantMatrices
-        Plant built by :func:`plant_matrices` with ``wing`` at ``mach``, ``q_pa``.
-    mach : float
-        Mach number (-).
-    q_pa : float or ndarray, shape (n,)
-        Dynamic pressure(s), Pa, as given to :func:`plant_matrices`.
-    speed_of_sound : float
-        Speed of sound, m/s.
-    wing : Wing
-        The parameter set ``pm`` was built with.
-    shift : float
-        Shift of the aerodynamic centre, fraction of chord, positive aft.
-
-    Returns
-    -------
-    PlantMatrices
-        New matrices (``pm`` unchanged); ``pm`` itself if ``shift == 0``.
-    """
-    if shift == 0.0:
-        return pm
-    q = np.atleast_1d(np.asarray(q_pa, dtype=float))
-    d, s = wing.data, wing.assumptions
-    v = float(mach) * float(speed_of_sound)
-    rho = 2.0 * q / v**2
-    b, span, a = d.semichord, d.span, d.a_pitch_axis
-    co = aero_coefficients(mach, span, d.chord, wing.aero)
-    tf = t_functions(2.0 * s.flap_hinge_fraction - 1.0)
-    sig = s.flap_span_fraction
-    pr = np.pi * rho[:, None, None] * b**2 * span
-    mtot = np.array([[d.mass, s.static_unbalance], [s.static_unbalance, d.inertia_pitch]]) + pr * (
-        np.array([[1.0, -b * a], [-b * a, b**2 * (0.125 + a * a)]]))
-    qv = np.zeros(10)  # downwash angle Q/V over the 8 states and the 2 inputs
-    qv[1], qv[2], qv[3] = 1.0, 1.0 / v, b * (0.5 - a) / v
-    qv[6], qv[7] = sig * tf.T10 / np.pi, sig * b * tf.T11 / (2.0 * np.pi * v)
-    qv[9] = 1.0 / v
-    y = (1.0 - co.a1 - co.a2) * qv
-    y[4] += co.a1
-    y[5] += co.a2
-    dmoment = -q * d.chord * span * co.lift_slope * shift * d.chord  # per unit y, (n,)
-    rhs = np.zeros((q.size, 2, 10))
-    rhs[:, 1, :] = dmoment[:, None] * y[None, :]
-    dacc = np.linalg.solve(mtot, rhs)  # (n, 2, 10)
-    x_acc = (s.accelerometer_chord_fraction - d.pitch_axis_fraction) * d.chord
-    scalar = pm.A.ndim == 2
-    A, B, C, D = (np.array(m, dtype=float, copy=True) for m in (pm.A, pm.B, pm.C, pm.D))
-    if scalar:
-        A, B, C, D = A[None], B[None], C[None], D[None]
-    A[:, 2:4, :] += dacc[:, :, :8]
-    B[:, 2:4, :] += dacc[:, :, 8:]
-    C[:, 0, :] += dacc[:, 0, :8] + x_acc * dacc[:, 1, :8]
-    D[:, 0, :] += dacc[:, 0, 8:] + x_acc * dacc[:, 1, 8:]
-    if scalar:
-        A, B, C, D = A[0], B[0], C[0], D[0]
-    return PlantMatrices(A, B, C, D, pm.aero)
 
 
 def perturbed_plant_matrices(mach: float, q_pa: Any, speed_of_sound: float, p: Perturbation,
@@ -445,6 +364,7 @@ def perturbed_plant_matrices(mach: float, q_pa: Any, speed_of_sound: float, p: P
     speed_of_sound : float
         Speed of sound, m/s.
     p : Perturbation
+        The errors.
     wing : Wing
         Nominal parameter set.
 
@@ -452,9 +372,7 @@ def perturbed_plant_matrices(mach: float, q_pa: Any, speed_of_sound: float, p: P
     -------
     PlantMatrices
     """
-    w = perturbed_wing(p, wing)
-    pm = plant_matrices(mach, q_pa, speed_of_sound, w)
-    return shift_aerodynamic_centre(pm, mach, q_pa, speed_of_sound, w, p.aerodynamic_centre)
+    return plant_matrices(mach, q_pa, speed_of_sound, perturbed_wing(p, wing))
 
 
 @dataclass(frozen=True)

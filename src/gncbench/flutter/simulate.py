@@ -51,9 +51,11 @@ __all__ = [
 ]
 
 PLANT_STATE_NAMES: tuple[str, ...] = (
-    "h", "theta", "hdot", "thetadot", "lag1", "lag2", "delta", "deltadot",
+    "h", "theta", "hdot", "thetadot", "delta", "deltadot",
 )
-"""State order of the plant contract (``gncbench.flutter.plant``), SI units."""
+"""States every plant must have by name (``gncbench.flutter.plant``, SI units); the
+aerodynamic lag states between ``thetadot`` and ``delta`` are any in number. ``theta`` is the
+second state."""
 
 RESPONSE_SIGNALS: tuple[str, ...] = ("h", "theta", "delta", "deltadot", "u")
 """Signals recorded by the simulations: plunge (m), pitch (rad), deflection (rad), deflection
@@ -182,10 +184,9 @@ def _state_index(plant: control.StateSpace) -> dict[str, int]:
     labels = list(getattr(plant, "state_labels", []))
     if all(name in labels for name in PLANT_STATE_NAMES):
         return {name: labels.index(name) for name in PLANT_STATE_NAMES}
-    if plant.nstates != len(PLANT_STATE_NAMES):
-        raise InputError("plant", f"{plant.nstates} states without the contract's names",
-                         "8 states h, theta, hdot, thetadot, lag1, lag2, delta, deltadot")
-    return {name: i for i, name in enumerate(PLANT_STATE_NAMES)}
+    raise InputError("plant", f"{plant.nstates} states without the contract's names",
+                     "states named h, theta, hdot, thetadot, ..., delta, deltadot "
+                     "(gncbench.flutter.plant)")
 
 
 def closed_loop(
@@ -327,7 +328,7 @@ def initial_response(
     dt_s = check_positive("dt_s", dt_s)
     nt = round(t_final_s / dt_s) + 1
     x0 = np.zeros(cl.a.shape[0])
-    x0[PLANT_STATE_NAMES.index("theta")] = theta0_rad
+    x0[1] = theta0_rad  # theta: the plant's second state (PLANT_STATE_NAMES)
     phi = scipy.linalg.expm(cl.a * dt_s)
     x = _propagate(phi, x0, nt)
     return InitialResponse(t=np.arange(nt) * dt_s, y=cl.c_out @ x)

@@ -13,7 +13,7 @@ import numpy as np
 
 from ..flutter.boundary import FlutterPoint, RootLocus
 
-__all__ = ["boundary_figure", "root_locus_figure"]
+__all__ = ["boundary_figure", "derivatives_figure", "residue_figure", "root_locus_figure"]
 
 
 def boundary_figure(
@@ -92,4 +92,45 @@ def root_locus_figure(rl: RootLocus, q_flutter_psf: float) -> Any:
                  f"(flutter at {q_flutter_psf:.1f} psf, red)")
     ax.grid(True, alpha=0.4)
     fig.tight_layout()
+    return fig
+
+
+def derivatives_figure(derivs: Sequence[Any]) -> Any:
+    """Control-surface lift and pitching-moment derivatives against Mach number."""
+    import matplotlib.pyplot as plt
+
+    fig, (ax_l, ax_m) = plt.subplots(2, 1, figsize=(6.4, 5.2), sharex=True,
+                                     constrained_layout=True)
+    m = [d.mach for d in derivs]
+    ax_l.plot(m, [d.cl_delta for d in derivs], "-o", ms=3, color="C0")
+    ax_l.set_ylabel(r"$C_{L\delta}$ (1/rad)")
+    ax_m.plot(m, [d.cm_delta for d in derivs], "-o", ms=3, color="C1")
+    ax_m.axhline(0.0, color="0.5", lw=0.8)
+    ax_m.set_ylabel(r"$C_{m\delta}$ about the pitch axis (1/rad)")
+    ax_m.set_xlabel("Mach number")
+    ax_l.set_title("Control-surface derivatives (doublet lattice, steady limit)", fontsize=10)
+    for ax in (ax_l, ax_m):
+        ax.grid(True, alpha=0.3)
+    return fig
+
+
+def residue_figure(residues: Sequence[Any]) -> Any:
+    """Flutter-mode residue (magnitude, phase) from the flap command to the sensor."""
+    import matplotlib.pyplot as plt
+
+    fig, (ax_a, ax_p) = plt.subplots(1, 2, figsize=(9.0, 3.6), constrained_layout=True)
+    machs = sorted({r.mach for r in residues})
+    for i, mach in enumerate(machs):
+        rr = [r for r in residues if r.mach == mach]
+        q = [r.q_psf for r in rr]
+        ax_a.semilogy(q, [r.magnitude for r in rr], "-o", ms=3, color=f"C{i}",
+                      label=f"Mach {mach:.2f}")
+        ax_p.plot(q, [r.phase_deg for r in rr], "-o", ms=3, color=f"C{i}")
+    ax_a.set_xlabel("dynamic pressure (psf)")
+    ax_p.set_xlabel("dynamic pressure (psf)")
+    ax_a.set_ylabel("|residue| (m/s$^2$ per rad per s)")
+    ax_p.set_ylabel("residue phase (deg)")
+    ax_a.legend(fontsize=8)
+    for ax in (ax_a, ax_p):
+        ax.grid(True, alpha=0.3)
     return fig

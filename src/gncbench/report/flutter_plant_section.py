@@ -7,17 +7,19 @@ from typing import Any
 
 import numpy as np
 
-from ..flutter.aerodynamics import (
-    FINITE_SPAN_LAG_FACTOR,
-    LAG_MACH_EXPONENT,
-    PLAIN_STRIP_2D,
-    jones_finite_span_lag_estimate,
-)
+from ..flutter.aero_tables import shipped_table
 from ..flutter.boundary import flutter_boundaries, flutter_boundary, root_locus
-from ..flutter.calibration import compare_with_data, load_flutter_data
+from ..flutter.calibration import (
+    calibrate_section_factor,
+    compare_with_data,
+    load_flutter_data,
+    with_section_factor,
+)
 from ..flutter.conditions import DESIGN_POINTS
-from ..flutter.plant import plant_matrices
-from ..flutter.wing import DEFAULT_WING
+from ..flutter.diagnostics import control_derivatives, flutter_mode_residue
+from ..flutter.pk import pk_flutter
+from ..flutter.plant import plant_matrices, rational_fit
+from ..flutter.wing import DEFAULT_WING, SECTION_FACTOR
 from .build import Claim, ReportContext, Section, html_table
 
 __all__ = ["assumptions", "build"]
@@ -26,52 +28,68 @@ __all__ = ["assumptions", "build"]
 def assumptions() -> list[str]:
     """Every assumption and calibrated value of the plant, one sentence each."""
     w = DEFAULT_WING
+    tab = shipped_table()
     out = list(w.assumptions.descriptions().values())
     out += [
-        "Aerodynamics: Theodorsen strip theory (non-circulatory loads 2-D, flap loads over the "
-        "flap span) with R. T. Jones' two-lag circulation delay (NACA Rep. 681).",
-        "Steady finite-span lift: vortex lattice of the rectangular wing with its wall image "
-        "(effective aspect ratio 2 x 32 in / 16 in = 4), Prandtl-Glauert (Goethert) rule for "
-        "compressibility; gives the lift slope and the aerodynamic centre.",
-        f"Calibrated: finite-span lag factor {FINITE_SPAN_LAG_FACTOR:g} on the lag amplitudes "
-        f"(Jones' a-priori bound {jones_finite_span_lag_estimate(4.0):.3f}), and lag Mach "
-        f"exponent {LAG_MACH_EXPONENT:g} on beta**p (theory: 2), fitted jointly to the five "
-        "measured flutter pressures only (gncbench.flutter.calibration.calibrate_aero).",
-        "Gust: uniform vertical gust over the chord, circulation delay of Wagner/Jones type "
-        "(Kuessner's function approximated by the same lags).",
-        "Section lift efficiency 1.0 (thin airfoil); static unbalance 0; mean angle of attack "
-        "0 (the measured points have 0.04-0.07 deg).",
+        "Aerodynamics: doublet-lattice method (PanelAero) on the full span of the wing and its "
+        "wall image, folded to the wall-mounted half; "
+        f"{tab.mesh.n_chord} chordwise x {tab.mesh.n_span} spanwise boxes on the half span, "
+        "hinge line and control-surface edges on box boundaries; modes plunge, pitch about "
+        "mid-chord and flap rotation; Mach 0-0.85, reduced frequency 0-0.5.",
+        f"Rational approximation: Roger's method with {w.aero.n_lags} lags (poles shared by "
+        "every Mach number, coefficients spline-interpolated in Mach); the fewest lags whose "
+        "state-space flutter pressure agrees with the direct p-k solution within 1 % at every "
+        "measured Mach number.",
+        f"Calibrated: one section factor kappa = {SECTION_FACTOR:g} on every aerodynamic force "
+        "(thin lifting surface to the NACA 0012 section), fitted to the five measured flutter "
+        "pressures (gncbench.flutter.calibration.calibrate_section_factor); no Mach or "
+        "density exponents.",
+        "Gust: a vertical velocity uniform over the wing, entering as the plunge-rate "
+        "normalwash it equals (no gust penetration; the apparent mass of the gust's "
+        "acceleration neglected).",
+        "The control surface's inertia and hinge moment do not act on the structure; mean "
+        "angle of attack 0 (the measured points have 0.04-0.07 deg); no transonic effects "
+        "(linear subsonic theory, Mach <= 0.85).",
     ]
     return out
 
 
 def build(ctx: ReportContext) -> Section:
     """Build the ``flutter_plant`` section (tables, figures, claims)."""
-    from .figures_flutter_plant import boundary_figure, root_locus_figure
+    from .figures_flutter_plant import (
+        boundary_figure,
+        derivatives_figure,
+        residue_figure,
+        root_locus_figure,
+    )
 
     ctx.progress("flutter plant: boundary vs data")
     measured = load_flutter_data()
     comp = compare_with_data()
-    plain = dataclasses.replace(DEFAULT_WING, aero=PLAIN_STRIP_2D)
-    comp_plain = compare_with_data(plain)
+    raw = with_section_factor(DEFAULT_WING, 1.0)
+    comp_raw = compare_with_data(raw)
+    cal = calibrate_section_factor()
+    pk = [pk_flutter(p.mach, p.speed_of_sound_ftps) for p in measured]
     n = 12 if ctx.quick else 50
     machs = np.linspace(0.3, 0.85, n)
     a_mean = float(np.mean([p.speed_of_sound_ftps for p in measured]))
     curve_air = flutter_boundaries(machs, speed_of_sound_ftps=a_mean)
-    curve_plain = flutter_boundaries(machs, speed_of_sound_ftps=a_mean, wing=plain)
+    curve_raw = flutter_boundaries(machs, speed_of_sound_ftps=a_mean, wing=raw)
     curve_r12 = flutter_boundaries(machs, medium="r12")
+    curve_r12_a = flutter_boundaries(machs, medium="r12", speed_of_sound_ftps=a_mean)
     at_meas = [flutter_boundary(p.mach, speed_of_sound_ftps=p.speed_of_sound_ftps)
                for p in measured]
     figs = [
         ctx.save_figure(
             boundary_figure(
                 {f"model, air (a = {a_mean:.0f} ft/s)": curve_air,
-                 "plain 2-D incompressible strip theory": curve_plain,
+                 "model without the section factor (kappa = 1)": curve_raw,
                  "model, R-12 (a = 500 ft/s)": curve_r12},
                 measured, at_meas),
             "flutter_plant_boundary",
             "Open-loop flutter dynamic pressure and frequency against Mach number: the model "
-            "(air and R-12), plain strip theory, and the measured points with a +-5 % band.",
+            "(air and R-12), the uncalibrated doublet-lattice model, and the measured points "
+            "with a +-5 % band.",
         )
     ]
     ctx.progress("flutter plant: root locus")
@@ -83,6 +101,18 @@ def build(ctx: ReportContext) -> Section:
         "Open-loop root locus over dynamic pressure 1-250 psf at Mach 0.77 (a = 1100 ft/s); "
         "the pitch-mode pair crosses the imaginary axis at the flutter pressure.",
     ))
+
+    ctx.progress("flutter plant: diagnostics")
+    derivs = control_derivatives(np.linspace(0.0, 0.85, 18))
+    residues = [flutter_mode_residue(fc) for fc in DESIGN_POINTS]
+    figs.append(ctx.save_figure(
+        derivatives_figure(derivs), "flutter_plant_control_derivatives",
+        "Steady control-surface lift and pitching-moment (about the pitch axis, nose up) "
+        "derivatives of the model against Mach number (doublet lattice, with kappa)."))
+    figs.append(ctx.save_figure(
+        residue_figure(residues), "flutter_plant_residues",
+        "Residue of the flutter-mode pole in the open-loop transfer function from the flap "
+        "command to the trailing-edge accelerometer, over the 24 design points."))
 
     ctx.progress("flutter plant: design points")
     qf = {m: flutter_boundary(m, speed_of_sound_ftps=1100.0) for m in DESIGN_POINTS.machs}
@@ -97,13 +127,27 @@ def build(ctx: ReportContext) -> Section:
     n_stable = sum(d["stable"] for d in design)
     max_q_err = max(abs(c["q_error"]) for c in comp)
     max_f_err = max(abs(c["f_error"]) for c in comp)
+    pk_err = [fp.q_psf / p.q_psf - 1.0 for fp, p in zip(at_meas, pk, strict=True)]
+    r12_vs_air = [r.q_psf / a.q_psf - 1.0 for r, a in zip(curve_r12_a, curve_air, strict=True)]
     mq = next(d for d in design if (d["mach"], d["q_psf"]) == (0.77, 225.0))
+    fit = rational_fit()
+    res_mq = next(r for r in residues if (r.mach, r.q_psf) == (0.77, 225.0))
+    res_ratio = [res_mq.magnitude / r.magnitude for r in residues]
+    res_rot = [abs((r.phase_deg - res_mq.phase_deg + 180.0) % 360.0 - 180.0) for r in residues]
 
     results: dict[str, Any] = {
         "comparison": comp,
-        "comparison_plain_strip": comp_plain,
+        "comparison_uncalibrated": comp_raw,
         "max_abs_q_error": max_q_err,
         "max_abs_f_error": max_f_err,
+        "section_factor": cal.section_factor,
+        "leave_one_out_q_errors": list(cal.leave_one_out_q_errors),
+        "pk_q_psf": [p.q_psf for p in pk],
+        "state_space_vs_pk_q_error": pk_err,
+        "rfa_lags": fit.n_lags,
+        "rfa_fit_error": [{"mach": float(m), "error": float(e)}
+                          for m, e in zip(fit.machs, fit.errors, strict=True)],
+        "r12_vs_air_same_a_q_change": {"min": min(r12_vs_air), "max": max(r12_vs_air)},
         "boundary_design_machs": [
             {"mach": m, "flutter_q_psf": p.q_psf, "flutter_freq_hz": p.freq_hz}
             for m, p in qf.items()
@@ -112,28 +156,52 @@ def build(ctx: ReportContext) -> Section:
                          for p in curve_air],
         "boundary_r12": [{"mach": p.mach, "q_psf": p.q_psf, "freq_hz": p.freq_hz}
                          for p in curve_r12],
+        "control_derivatives": [dataclasses.asdict(d) for d in derivs],
+        "residues": [{"mach": r.mach, "q_psf": r.q_psf, "magnitude": r.magnitude,
+                      "phase_deg": r.phase_deg} for r in residues],
+        "residue_max_q_over_point": {"min": min(res_ratio), "max": max(res_ratio)},
+        "residue_phase_rotation_deg_max": max(res_rot),
         "design_points": design,
-        "calibrated": {"finite_span_lag_factor": FINITE_SPAN_LAG_FACTOR,
-                       "lag_mach_exponent": LAG_MACH_EXPONENT},
     }
     rows = [
         (f"{c['mach']:.2f}", f"{c['q_measured_psf']:.1f}", f"{c['q_model_psf']:.1f}",
-         f"{100 * c['q_error']:+.1f}", f"{100 * cp['q_error']:+.1f}",
-         f"{c['f_measured_hz']:.2f}", f"{c['f_model_hz']:.2f}", f"{100 * c['f_error']:+.1f}",
-         f"{100 * cp['f_error']:+.1f}")
-        for c, cp in zip(comp, comp_plain, strict=True)
+         f"{100 * c['q_error']:+.1f}", f"{100 * cr['q_error']:+.1f}", f"{pp.q_psf:.1f}",
+         f"{100 * loo:+.1f}",
+         f"{c['f_measured_hz']:.2f}", f"{c['f_model_hz']:.2f}", f"{100 * c['f_error']:+.1f}")
+        for c, cr, pp, loo in zip(comp, comp_raw, pk, cal.leave_one_out_q_errors, strict=True)
     ]
     body = [
         "<p>Plant: two rigid degrees of freedom (plunge, pitch about mid-chord) with the "
-        "published masses and stiffnesses, strip aerodynamics with R. T. Jones' lags, "
-        "vortex-lattice finite-span lift and aerodynamic centre with Prandtl-Glauert "
-        "compressibility, trailing-edge flap and second-order actuator (8 states).</p>",
+        "published masses and stiffnesses, doublet-lattice aerodynamics (PanelAero) of the "
+        "wing and its trailing-edge control surface, Roger's rational approximation with "
+        f"{fit.n_lags} lags, second-order actuator ({6 + 3 * fit.n_lags} states). One section "
+        f"factor kappa = {cal.section_factor:.4f} on every aerodynamic force is fitted to the "
+        "five measured flutter pressures; the frequencies are not fitted.</p>",
         "<h3>Model against the measured flutter points (air)</h3>",
-        html_table(("Mach", "q meas (psf)", "q model (psf)", "q err (%)", "q err plain (%)",
-                    "f meas (Hz)", "f model (Hz)", "f err (%)", "f err plain (%)"), rows),
+        html_table(("Mach", "q meas (psf)", "q model (psf)", "q err (%)", "q err kappa=1 (%)",
+                    "q p-k, kappa=1 (psf)", "leave-one-out q err (%)",
+                    "f meas (Hz)", "f model (Hz)", "f err (%)"), rows),
+        "<p>The p-k column is the direct frequency-domain solution on the doublet-lattice "
+        "table (no rational approximation, kappa = 1); the state-space model with kappa = 1 "
+        "agrees with it within "
+        f"{100 * max(abs(e) for e in pk_err):.2f} %.</p>",
         "<h3>Open-loop boundary at the design Mach numbers (a = 1100 ft/s)</h3>",
         html_table(("Mach", "flutter q (psf)", "flutter f (Hz)"),
                    [(f"{m:.2f}", f"{p.q_psf:.1f}", f"{p.freq_hz:.3f}") for m, p in qf.items()]),
+        f"<p>R-12 against air at the same speed of sound ({a_mean:.0f} ft/s): the flutter "
+        f"pressure changes by {100 * min(r12_vs_air):+.1f} % to {100 * max(r12_vs_air):+.1f} % "
+        "over Mach 0.3-0.85 (the denser, slower heavy gas at the same q and Mach). No R-12 "
+        "data are in the package, so the R-12 boundary is a prediction whose accuracy is "
+        "that of the air points at best.</p>",
+        "<h3>Control-surface derivatives and the flutter mode's residue</h3>",
+        html_table(("Mach", "CL_alpha (1/rad)", "x_ac / c", "CL_delta (1/rad)",
+                    "Cm_delta (1/rad)"),
+                   [(f"{d.mach:.2f}", f"{d.cl_alpha:.3f}", f"{d.x_ac:.3f}",
+                     f"{d.cl_delta:.3f}", f"{d.cm_delta:+.4f}") for d in derivs[::3]]),
+        "<p>Residue of the flutter mode, flap command to trailing-edge accelerometer: at the "
+        "max-q point it is "
+        f"{min(res_ratio):.2f}-{max(res_ratio):.2f} times that of the other design points, "
+        f"and its phase differs by up to {max(res_rot):.0f} deg.</p>",
         "<h3>Design points, open loop</h3>",
         html_table(("Mach", "q (psf)", "max Re(eig) (1/s)", "stable"),
                    [(f"{d['mach']:.2f}", f"{d['q_psf']:.0f}", f"{d['max_real_eig']:+.3f}",
@@ -157,15 +225,14 @@ def build(ctx: ReportContext) -> Section:
             f"{qf[0.77].freq_hz:.2f} Hz; max Re(eig) at 225 psf = {mq['max_real_eig']:+.3f} 1/s.",
         ),
         Claim(
-            note="issue 3",
+            note="flutter spec",
             claim="The model's flutter pressure and frequency are within 5 % of every "
             "measured point.",
             verdict="holds" if max(max_q_err, max_f_err) < 0.05 else "fails",
             evidence=f"max |q error| {100 * max_q_err:.1f} %, max |f error| "
-            f"{100 * max_f_err:.1f} % (plain strip theory: "
-            f"{100 * max(abs(c['q_error']) for c in comp_plain):.1f} % and "
-            f"{100 * max(abs(c['f_error']) for c in comp_plain):.1f} %). Two lag parameters "
-            "are calibrated on the five pressures; the frequencies are not fitted.",
+            f"{100 * max_f_err:.1f} % with one fitted factor (leave-one-out q error up to "
+            f"{100 * max(abs(e) for e in cal.leave_one_out_q_errors):.1f} %; without it "
+            f"{100 * max(abs(c['q_error']) for c in comp_raw):.1f} %).",
         ),
     ]
     return Section(key="flutter_plant", title="Flutter plant and open-loop boundary",

@@ -80,12 +80,12 @@ X_RANGE_FACTOR: float = 4.0
 """Input universes are +- this multiple of the P saturation (the surface is constant beyond)."""
 
 
-_TUNED_GAINS = Eq9Gains(k1=2.0216807581707132, k2=17.644476409931166, k3=0.10052619225841757,
+_TUNED_GAINS = Eq9Gains(k1=5.587313045435711, k2=9.215070544397987, k3=-0.5427279175057426,
                        k4=0.85)
 _TUNED_PARAMS = Table1Parameters(
-    x2_small=0.020550603067409412, x2_large=0.028091380480910873, x2_max=0.11236552192364349,
-    x4_small=0.49343804224772253, x4_large=1.488749042531166, x4_max=5.954996170124664,
-    k_centres=(0.743700168801262, 0.8077751266009465, 0.8718500844006309, 0.9359250422003155,
+    x2_small=0.0032434761912699638, x2_large=0.015479604865097998, x2_max=0.06191841946039199,
+    x4_small=0.07034662994622391, x4_large=0.25944435919156994, x4_max=1.0377774367662798,
+    k_centres=(0.0352737536143657, 0.27645531521077427, 0.5176368768071828, 0.7588184384035914,
                1.0),
 )
 
@@ -109,9 +109,9 @@ class TunedFuzzy:
 
 
 TUNED = TunedFuzzy(_TUNED_GAINS, _TUNED_PARAMS, {
-    "seed": 5, "stage_a_max_real_at_k1": -0.9357685051028193,
-    "stage_b_objective_s": 1.0807786799942811, "frozen_worst_real": -0.27063562957413095,
-    "n_random_a": 300, "n_random_b": 24, "maxiter_b": 40, "stage_b_evaluations": 92,
+    "seed": 5, "stage_a_max_real_at_k1": -3.867386848519749,
+    "stage_b_objective_s": 215973.13441487701, "frozen_worst_real": -0.05020368427503166,
+    "n_random_a": 300, "n_random_b": 24, "maxiter_b": 40, "stage_b_evaluations": 104,
     "command": "python -m gncbench.flutter.controllers.fuzzy_tuning",
 })
 """The shipped tuning: the output of :func:`tune` with its defaults (about 4 s on two shared

@@ -1,0 +1,109 @@
+"""A user's own wing from a TOML file.
+
+The file has up to three tables, named after the parameter sets of :class:`~.wing.Wing`, whose
+keys are the dataclass fields in their SI units (see :class:`~.wing.PublishedWingData`,
+:class:`~.wing.WingAssumptions`, :class:`~.wing.AeroModel`); a missing key keeps the benchmark
+wing's value, an unknown one is an error::
+
+    [data]
+    chord = 0.5            # m
+    span = 1.0             # m, wall to tip
+    mass = 90.0            # kg
+    inertia_pitch = 4.0    # kg m^2
+    stiffness_plunge = 40000.0   # N/m
+    stiffness_pitch = 4000.0     # N m/rad
+
+    [assumptions]
+    flap_span_start = 0.4
+    flap_span_end = 0.8
+    damping_ratio_pitch = 0.002
+
+A new geometry (chord, span, pitch axis, hinge line, control-surface span) needs its own
+doublet-lattice table, built once with the ``aero`` extra and cached
+(:func:`gncbench.flutter.aero_tables.table_for`).
+
+Hand-written: the standard library's :mod:`tomllib` reads the file; the mapping onto the
+frozen dataclasses, with their validation, is a few lines.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import os
+import tomllib
+from pathlib import Path
+from typing import Any
+
+from ..errors import InputError
+from .wing import DEFAULT_WING, Wing
+
+__all__ = ["load_wing", "wing_from_mapping"]
+
+_TABLES = {"data": "data", "assumptions": "assumptions", "aero": "aero"}
+
+
+def wing_from_mapping(doc: dict[str, Any], base: Wing = DEFAULT_WING) -> Wing:
+    """A :class:`Wing` from a mapping of the TOML layout (module docstring).
+
+    Parameters
+    ----------
+    doc : dict
+        Tables ``data``, ``assumptions``, ``aero`` of field names to values (SI).
+    base : Wing
+        Values of the keys not given.
+
+    Returns
+    -------
+    Wing
+
+    Raises
+    ------
+    InputError
+        For an unknown table or key, or a value out of its range.
+    """
+    unknown = sorted(set(doc) - set(_TABLES))
+    if unknown:
+        raise InputError("wing file", unknown[0], "tables " + ", ".join(_TABLES))
+    parts = {}
+    for table, attr in _TABLES.items():
+        current = getattr(base, attr)
+        given = doc.get(table, {})
+        if not isinstance(given, dict):
+            raise InputError(f"wing file [{table}]", given, "a table")
+        names = {f.name for f in dataclasses.fields(current)}
+        bad = sorted(set(given) - names)
+        if bad:
+            raise InputError(f"wing file [{table}] key", bad[0], ", ".join(sorted(names)))
+        parts[attr] = dataclasses.replace(current, **given)
+    return Wing(**parts)
+
+
+def load_wing(path: str | os.PathLike[str], base: Wing = DEFAULT_WING) -> Wing:
+    """Read a wing from a TOML file (module docstring).
+
+    Parameters
+    ----------
+    path : path-like
+        The file.
+    base : Wing
+        Values of the keys the file does not give.
+
+    Returns
+    -------
+    Wing
+
+    Raises
+    ------
+    InputError
+        If the file cannot be read or parsed, or a value is invalid.
+    """
+    p = Path(path)
+    try:
+        text = p.read_text(encoding="utf-8-sig")
+    except OSError as exc:
+        raise InputError("--wing", str(path), "a readable TOML file", exc.strerror or "") from exc
+    try:
+        doc = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise InputError("--wing", str(path), "a valid TOML file", str(exc)) from exc
+    return wing_from_mapping(doc, base)
