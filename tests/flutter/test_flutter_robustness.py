@@ -28,7 +28,6 @@ from gncbench.flutter.robustness import (
     prepare_study,
     run_robustness,
     sample_perturbation,
-    shift_aerodynamic_centre,
 )
 from gncbench.flutter.wing import DEFAULT_WING
 from gncbench.sweep import case_rng
@@ -56,29 +55,26 @@ def test_zero_perturbation_is_the_nominal_wing_bit_for_bit():
 
 
 @pytest.mark.parametrize("shift", [-0.02, 0.013])
-def test_aerodynamic_centre_hook_equals_plant_built_with_shifted_centre(monkeypatch, shift):
-    """Known answer: the hook gives exactly the plant whose aerodynamic centre is moved."""
-    fc = DESIGN_POINTS.lookup(0.6, 175)
-    q = np.array([fc.q_pa, 1.3 * fc.q_pa])
+def test_aerodynamic_centre_shift_moves_the_lift_exactly(shift):
+    """Known answer: moving every lift force aft by dx c adds dx c F_h to the pitch moment."""
     wing = perturbed_wing(Perturbation(lift_curve_slope=0.05, flap_effectiveness=-0.1,
                                        lag_amplitude=0.1))
-    hooked = shift_aerodynamic_centre(plant_matrices(fc.mach, q, fc.speed_of_sound, wing),
-                                      fc.mach, q, fc.speed_of_sound, wing, shift)
-    nominal = plant_matrices(fc.mach, q, fc.speed_of_sound, wing)
-    original = plant_module.aero_coefficients
-
-    def shifted(*args, **kwargs):
-        co = original(*args, **kwargs)
-        return dataclasses.replace(co, aerodynamic_center=co.aerodynamic_center + shift)
-
-    monkeypatch.setattr(plant_module, "aero_coefficients", shifted)
-    direct = plant_matrices(fc.mach, q, fc.speed_of_sound, wing)
-    for x, y in zip((hooked.A, hooked.B, hooked.C, hooked.D),
-                    (direct.A, direct.B, direct.C, direct.D), strict=True):
-        np.testing.assert_allclose(x, y, rtol=1e-11, atol=1e-11 * np.abs(y).max())
-    # and the shift really changed the pitch acceleration (by about the shift over the lever)
-    change = np.abs(hooked.A[:, 3, 1] - nominal.A[:, 3, 1])
-    assert np.all(change > 1e-3 * np.abs(nominal.A[:, 3, 1]))
+    shifted = perturbed_wing(Perturbation(aerodynamic_centre=shift), wing)
+    a = plant_module.aero_coefficients(0.6, wing)
+    b = plant_module.aero_coefficients(0.6, shifted)
+    chord = DEFAULT_WING.data.chord
+    np.testing.assert_allclose(b[:, 0], a[:, 0], rtol=0, atol=0)
+    np.testing.assert_allclose(b[:, 1], a[:, 1] + shift * chord * a[:, 0], rtol=1e-13,
+                               atol=1e-15)
+    # the steady aerodynamic centre of the wing moves by exactly the shift
+    # (x_ac - x_p) c = -M_alpha / L_alpha = F_theta,alpha / F_h,alpha (lift = -F_h)
+    xac = [c[0, 1, 1] / c[0, 0, 1] / chord for c in (a, b)]
+    assert xac[1] - xac[0] == pytest.approx(shift, rel=1e-9)
+    # and the shift changes the pitch acceleration of the plant
+    fc = DESIGN_POINTS.lookup(0.6, 175)
+    pa = plant_matrices(fc.mach, fc.q_pa, fc.speed_of_sound, wing)
+    pb = plant_matrices(fc.mach, fc.q_pa, fc.speed_of_sound, shifted)
+    assert abs(pb.A[3, 1] - pa.A[3, 1]) > 1e-3 * abs(pa.A[3, 1])
 
 
 def _structural_modes(p: Perturbation):
@@ -90,7 +86,7 @@ def _structural_modes(p: Perturbation):
 
 
 @pytest.mark.parametrize(("df_h", "df_t", "dz_h", "dz_t"),
-                         [(0.02, -0.02, 0.0005, -0.00025), (-0.013, 0.007, -0.0001, 0.0003)])
+                         [(0.02, -0.02, 0.0005, -0.0005), (-0.013, 0.007, -0.0001, 0.0003)])
 def test_frequency_and_damping_errors_give_the_stated_wind_off_modes(df_h, df_t, dz_h, dz_t):
     """Known answer: wind off, the modes are sqrt(K/m)(1 + e) with damping zeta + dzeta."""
     p = Perturbation(plunge_frequency=df_h, pitch_frequency=df_t, damping_plunge=dz_h,
@@ -116,28 +112,21 @@ def test_actuator_errors_give_the_stated_actuator_poles():
 
 
 def test_lift_slope_and_lag_errors_reach_the_aerodynamic_coefficients():
-    p = Perturbation(lift_curve_slope=0.06, lag_amplitude=-0.1, lag_mach_exponent=0.3)
+    p = Perturbation(lift_curve_slope=0.06, lag_amplitude=-0.1)
     a = perturbed_plant_matrices(0.7, 7000.0, 335.0, p).aero
     b = plant_matrices(0.7, 7000.0, 335.0).aero
-    assert a.lift_slope == pytest.approx(1.06 * b.lift_slope, rel=1e-14)
-    assert a.a1 == pytest.approx(0.9 * b.a1, rel=1e-14)
-    beta = math.sqrt(1 - 0.49)
-    assert a.b1 == pytest.approx(b.b1 * beta**0.3, rel=1e-12)
+    np.testing.assert_allclose(a[:3], 1.06 * b[:3], rtol=1e-14, atol=0)
+    np.testing.assert_allclose(a[3:], 1.06 * 0.9 * b[3:], rtol=1e-14, atol=0)
 
 
 @given(st.floats(-0.19, 0.09))
 def test_flap_effectiveness_scales_every_flap_load(e):
-    """All columns of the flap states and the command scale by 1 + e, except the actuator."""
+    """The control-surface column of every aerodynamic term scales by 1 + e, nothing else."""
     p = Perturbation(flap_effectiveness=e)
-    a = perturbed_plant_matrices(0.6, 8000.0, 335.0, p)
-    b = plant_matrices(0.6, 8000.0, 335.0)
-    c = plant_matrices(0.6, 8000.0, 335.0, dataclasses.replace(
-        DEFAULT_WING, assumptions=dataclasses.replace(DEFAULT_WING.assumptions,
-                                                      flap_span_fraction=0.0)))
-    # rows of the wing accelerations, flap columns: the flap part is linear in the factor
-    np.testing.assert_allclose(a.A[2:4, 6:8] - c.A[2:4, 6:8],
-                               (1 + e) * (b.A[2:4, 6:8] - c.A[2:4, 6:8]), rtol=1e-9,
-                               atol=1e-12)
+    a = perturbed_plant_matrices(0.6, 8000.0, 335.0, p).aero
+    b = plant_matrices(0.6, 8000.0, 335.0).aero
+    np.testing.assert_allclose(a[:, :, 2], (1 + e) * b[:, :, 2], rtol=1e-13, atol=0)
+    np.testing.assert_array_equal(a[:, :, :2], b[:, :, :2])
 
 
 # --------------------------------------------------------------------------- sampling
@@ -390,7 +379,7 @@ def test_monotone_in_lift_slope_and_structural_damping(setup):
     lift = [evaluate_perturbation(setup, Perturbation(lift_curve_slope=e))["open-loop"][j]
             for e in np.linspace(-0.08, 0.08, 9)]
     damp = [evaluate_perturbation(setup, Perturbation(damping_pitch=z))["open-loop"][j]
-            for z in np.linspace(-0.00025, 0.0005, 7)]
+            for z in np.linspace(-0.0005, 0.0005, 7)]
     assert np.all(np.diff(lift) > 0) and np.all(np.diff(damp) < 0)
 
 

@@ -215,3 +215,40 @@ def calibrate_section_factor(
         uncalibrated_q_errors=tuple(float(x - 1.0) for x in r),
         comparison=comp,
     )
+
+
+def _variant_effects(wing: Wing) -> dict[str, list[float]]:
+    """Relative change of the flutter pressure at each measured point per model variant."""
+    base = [c["q_model_psf"] for c in compare_with_data(wing)]
+    s = wing.assumptions
+    variants = {
+        "stiffness from measured frequencies": dataclasses.replace(
+            s, stiffness_source="measured-frequencies"),
+        "structural damping 0.001": dataclasses.replace(
+            s, damping_ratio_plunge=0.001, damping_ratio_pitch=0.001),
+        "structural damping 0.002": dataclasses.replace(
+            s, damping_ratio_plunge=0.002, damping_ratio_pitch=0.002),
+    }
+    out = {}
+    for name, a in variants.items():
+        q = [c["q_model_psf"] for c in compare_with_data(dataclasses.replace(wing, assumptions=a))]
+        out[name] = [x / y - 1.0 for x, y in zip(q, base, strict=True)]
+    return out
+
+
+def _main() -> None:  # the command printed in docs/flutter_plant.md
+    res = calibrate_section_factor()
+    print(f"section factor kappa = {res.section_factor:.4f}  "
+          f"(rms q error {100 * res.rms_q_error:.1f} %, max {100 * res.max_abs_q_error:.1f} %)")
+    print(f"{'mach':>5} {'q_err%':>7} {'kappa=1%':>9} {'loo%':>6} {'f_err%':>7}")
+    for c, u, lo in zip(res.comparison, res.uncalibrated_q_errors, res.leave_one_out_q_errors,
+                        strict=True):
+        print(f"{c['mach']:5.2f} {100 * c['q_error']:+7.1f} {100 * u:+9.1f} {100 * lo:+6.1f} "
+              f"{100 * c['f_error']:+7.1f}")
+    print("effect on the flutter pressure at the measured points (%):")
+    for name, eff in _variant_effects(DEFAULT_WING).items():
+        print(f"  {name}: " + ", ".join(f"{100 * e:+.1f}" for e in eff))
+
+
+if __name__ == "__main__":
+    _main()

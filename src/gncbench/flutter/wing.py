@@ -23,7 +23,7 @@ published masses and stiffnesses as given: they are the structural inputs of the
 test case, and the model treats every measured dynamic quantity (the wind-off frequencies, the
 flutter frequencies) as a check, not an input. ``"measured-frequencies"`` takes the stiffnesses
 from the measured frequencies and the published masses instead, ``K = m (2 pi f)**2``
-(+0.7 % plunge, +2.4 % pitch stiffness); the flutter pressure then rises by 3.6-6.1 %
+(+0.7 % plunge, +2.4 % pitch stiffness); the flutter pressure then rises by 3.5-3.6 %
 (``docs/flutter_plant.md``; tested).
 """
 
@@ -226,7 +226,7 @@ class WingAssumptions:
             "but both measured ones lie above the uncoupled published-data ones).",
             "stiffness_source": f"Stiffnesses: {self.stiffness_source} (default: the published "
             "ones, wind-off 3.348 Hz and 5.138 Hz against the measured 3.36 Hz and 5.20 Hz; "
-            "stiffnesses from the measured frequencies raise the flutter pressure by 3.6-6.1 %).",
+            "stiffnesses from the measured frequencies raise the flutter pressure by 3.5 %).",
             "damping_ratio_plunge": f"Plunge structural damping ratio {self.damping_ratio_plunge:g}"
             " (not published; 'small' per the spec, lightly damped flexure mount; +-3 % in "
             "flutter q over 0.001-0.002).",

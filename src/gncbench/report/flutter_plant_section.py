@@ -19,6 +19,7 @@ from ..flutter.conditions import DESIGN_POINTS
 from ..flutter.diagnostics import control_derivatives, flutter_mode_residue
 from ..flutter.pk import pk_flutter
 from ..flutter.plant import plant_matrices, rational_fit
+from ..flutter.sensitivity import run_variants
 from ..flutter.wing import DEFAULT_WING, SECTION_FACTOR
 from .build import Claim, ReportContext, Section, html_table
 
@@ -114,6 +115,9 @@ def build(ctx: ReportContext) -> Section:
         "Residue of the flutter-mode pole in the open-loop transfer function from the flap "
         "command to the trailing-edge accelerometer, over the 24 design points."))
 
+    ctx.progress("flutter plant: sensitivity of the linear verdicts")
+    variants = run_variants()
+
     ctx.progress("flutter plant: design points")
     qf = {m: flutter_boundary(m, speed_of_sound_ftps=1100.0) for m in DESIGN_POINTS.machs}
     design = []
@@ -162,6 +166,7 @@ def build(ctx: ReportContext) -> Section:
         "residue_max_q_over_point": {"min": min(res_ratio), "max": max(res_ratio)},
         "residue_phase_rotation_deg_max": max(res_rot),
         "design_points": design,
+        "sensitivity": [dataclasses.asdict(v) for v in variants],
     }
     rows = [
         (f"{c['mach']:.2f}", f"{c['q_measured_psf']:.1f}", f"{c['q_model_psf']:.1f}",
@@ -202,6 +207,12 @@ def build(ctx: ReportContext) -> Section:
         "max-q point it is "
         f"{min(res_ratio):.2f}-{max(res_ratio):.2f} times that of the other design points, "
         f"and its phase differs by up to {max(res_rot):.0f} deg.</p>",
+        "<h3>Sensitivity of the linear verdicts to the modelling choices</h3>",
+        "<p>Max-q LQG (Eq. 8 weights) and its sixth-order reduction, each evaluated on the "
+        "variant's own plant at the 24 design points (python -m gncbench.flutter.sensitivity)."
+        "</p>",
+        html_table(("variant", "LQG stable (of 24)", "6th order stable (of 24)"),
+                   [(v.name, str(v.lqg_stable), str(v.reduced_stable)) for v in variants]),
         "<h3>Design points, open loop</h3>",
         html_table(("Mach", "q (psf)", "max Re(eig) (1/s)", "stable"),
                    [(f"{d['mach']:.2f}", f"{d['q_psf']:.0f}", f"{d['max_real_eig']:+.3f}",

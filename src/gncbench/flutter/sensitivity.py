@@ -1,0 +1,147 @@
+"""How the linear verdicts depend on the modelling choices: a sensitivity table.
+
+For each variant of the plant or of the design (the units the note's Eq. (8) weights act on,
+the feedback sensor, the lag count, the control-surface span and position, the structural
+damping), the full-order LQG is designed at the maximum dynamic pressure point with the note's
+weights and reduced to six states as ``gncbench flutter evaluate --controller reduced`` does
+(balanced truncation of its stable part), and both are evaluated on the variant's
+own plant at the 24 design points (closed-loop eigenvalues). Nothing is tuned: the table shows
+which verdicts are properties of the controllers and which are properties of a modelling
+choice.
+
+Hand-written: a loop over variants around the package's own design and evaluation functions.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..units import FT, INCH
+from .conditions import DESIGN_POINTS
+from .controllers.lqg import design_lqg, note_weights, weights_in_si
+from .controllers.reduced import balanced_reduction
+from .plant import plant, state_names
+from .simulate import closed_loop
+from .wing import DEFAULT_WING, Wing
+
+__all__ = ["UNIT_SYSTEMS", "Variant", "VariantResult", "default_variants", "run_variants"]
+
+UNIT_SYSTEMS: dict[str, tuple[float, float]] = {
+    "SI": (1.0, 1.0),
+    "ft-rad": (1.0 / FT, 1.0),
+    "in-deg": (1.0 / INCH, 180.0 / np.pi),
+}
+"""Scale of a length and of an angle from SI to the unit system of the weights (-)."""
+
+
+@dataclass(frozen=True)
+class Variant:
+    """One variant of the model or the design.
+
+    Attributes
+    ----------
+    name : str
+        Label in the table.
+    wing : Wing
+        The plant's parameters.
+    sensor : str
+        Feedback output (:data:`gncbench.flutter.plant.OUTPUT_NAMES`).
+    units : str
+        Unit system of the Eq. (8) weights (:data:`UNIT_SYSTEMS`).
+    """
+
+    name: str
+    wing: Wing = DEFAULT_WING
+    sensor: str = "accel"
+    units: str = "SI"
+
+
+@dataclass(frozen=True)
+class VariantResult:
+    """Stable design points of the two controllers for one variant.
+
+    Attributes
+    ----------
+    name : str
+        The variant.
+    lqg_stable, reduced_stable : int
+        Design points (of 24) with a stable closed loop.
+    """
+
+    name: str
+    lqg_stable: int
+    reduced_stable: int
+
+
+def _scales(names: tuple[str, ...], units: str) -> np.ndarray:
+    length, angle = UNIT_SYSTEMS[units]
+    per = {"h": length, "hdot": length, "theta": angle, "thetadot": angle,
+           "delta": angle, "deltadot": angle}
+    return np.array([per.get(n, 1.0) for n in names])
+
+
+def _with(wing: Wing, **assumptions: float) -> Wing:
+    return dataclasses.replace(wing, assumptions=dataclasses.replace(wing.assumptions,
+                                                                     **assumptions))
+
+
+def default_variants() -> tuple[Variant, ...]:
+    """The variants of the report's sensitivity table (the first is the nominal model)."""
+    w = DEFAULT_WING
+    return (
+        Variant("nominal (SI weights, trailing-edge accelerometer, 5 lags)"),
+        Variant("Eq. (8) weights on ft, rad", units="ft-rad"),
+        Variant("Eq. (8) weights on in, deg", units="in-deg"),
+        Variant("sensor: leading-edge accelerometer", sensor="accel_le"),
+        Variant("sensor: three-quarter-chord accelerometer", sensor="accel_3c4"),
+        Variant("sensor: pitch angle", sensor="theta"),
+        Variant("4 lags", wing=dataclasses.replace(w, aero=dataclasses.replace(w.aero,
+                                                                               n_lags=4))),
+        Variant("6 lags", wing=dataclasses.replace(w, aero=dataclasses.replace(w.aero,
+                                                                               n_lags=6))),
+        Variant("flap effectiveness -20 %", wing=dataclasses.replace(
+            w, aero=dataclasses.replace(w.aero, flap_effectiveness=0.8))),
+        Variant("structural damping 0.001", wing=_with(w, damping_ratio_plunge=0.001,
+                                                        damping_ratio_pitch=0.001)),
+        Variant("structural damping 0.002", wing=_with(w, damping_ratio_plunge=0.002,
+                                                        damping_ratio_pitch=0.002)),
+    )
+
+
+def run_variants(variants: tuple[Variant, ...] | None = None) -> tuple[VariantResult, ...]:
+    """Design and evaluate the max-q LQG and its 6th-order truncation for each variant.
+
+    Parameters
+    ----------
+    variants : tuple of Variant, optional
+        Default :func:`default_variants`.
+
+    Returns
+    -------
+    tuple of VariantResult
+    """
+    out = []
+    for v in variants or default_variants():
+        p_mq = plant(DESIGN_POINTS.max_q_point, wing=v.wing, outputs=(v.sensor,))
+        n = p_mq.nstates
+        _length, angle = UNIT_SYSTEMS[v.units]
+        w = weights_in_si(note_weights(n), _scales(state_names(v.wing.aero.n_lags), v.units),
+                          angle, 1.0)
+        design = design_lqg(p_mq, w)
+        red = balanced_reduction(design.controller, 6).controller
+        counts = [0, 0]
+        for fc in DESIGN_POINTS:
+            p = plant(fc, wing=v.wing, outputs=(v.sensor,))
+            for i, ctrl in enumerate((design.controller, red)):
+                if closed_loop(p, ctrl.system).eigenvalues.real.max() < 0.0:
+                    counts[i] += 1
+        out.append(VariantResult(v.name, counts[0], counts[1]))
+    return tuple(out)
+
+
+if __name__ == "__main__":  # the command printed in the report and the docs
+    for r in run_variants():
+        print(f"{r.lqg_stable:3d} {r.reduced_stable:3d}  {r.name}")
