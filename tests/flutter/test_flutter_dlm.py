@@ -294,7 +294,7 @@ def test_dlm_plunge_lift_matches_theodorsen():
       0.974/0.994/0.999, +1.5/+1.4/+1.1 deg), and its magnitude ratio lies below the root
       strip's at every k (lift is lost towards the tip).
     * Passing PanelAero the reduced frequency itself (``k_red``, not ``k_red / b``) misses
-      Theodorsen at k 0.3 by more than 10 % (measured on 6x40: magnitude ratio 1.184, phase
+      Theodorsen at k 0.3 by more than 10 % (measured: magnitude ratio 1.184, phase
       -5.1 deg, ``|ratio - 1|`` 0.21), so the package's ``k / b`` is the physical one.
     """
     geom = PlanformGeometry(1.0, 20.0, 0.5, 0.75, 0.35, 0.65)

@@ -14,6 +14,13 @@ MODULES = [
     "gncbench.flutter.plant",
     "gncbench.flutter.boundary",
     "gncbench.flutter.calibration",
+    "gncbench.flutter.dlm",
+    "gncbench.flutter.aero_tables",
+    "gncbench.flutter.rfa",
+    "gncbench.flutter.pk",
+    "gncbench.flutter.diagnostics",
+    "gncbench.flutter.sensitivity",
+    "gncbench.flutter.wing_file",
     "gncbench.report.figures_flutter_plant",
     "gncbench.report.flutter_plant_section",
 ]

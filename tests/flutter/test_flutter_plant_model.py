@@ -161,9 +161,11 @@ def test_flutter_plant_bad_input():
 @pytest.mark.parametrize(
     ("source", "kh", "kt", "f_rounded"),
     [
-        ("published", 2659 * LBF / FT, 2897 * LBF * FT, (3.348, 5.138)),
-        ("measured-frequencies", 6.01 * SLUG * (2 * math.pi * 3.36) ** 2,
-         2.78 * SLUG_FT2 * (2 * math.pi * 5.20) ** 2, (3.36, 5.20)),
+        pytest.param("published", 2659 * LBF / FT, 2897 * LBF * FT, (3.348, 5.138),
+                     id="published"),
+        pytest.param("measured-frequencies", 6.01 * SLUG * (2 * math.pi * 3.36) ** 2,
+                     2.78 * SLUG_FT2 * (2 * math.pi * 5.20) ** 2, (3.36, 5.20),
+                     id="measured-frequencies"),
     ],
 )
 def test_flutter_plant_structural_only_limit(source, kh, kt, f_rounded):

@@ -9,9 +9,9 @@ bracket always contains a crossing; a lower crossing hidden between two grid poi
 an instability band narrower than 15 % in ``q``, which the root loci of this model never show
 (checked in the tests with a ten-times finer grid).
 
-Hand-written rather than taken from a library: python-control has no flutter solver, and a
-p-k iteration on Theodorsen's function is not needed because the plant's rational
-aerodynamics make the flutter problem a plain eigenvalue problem.
+Hand-written rather than taken from a library: python-control has no flutter solver, and the
+plant's rational aerodynamics make the flutter problem a plain eigenvalue problem (the direct
+p-k solution on the table, :mod:`gncbench.flutter.pk`, checks it).
 """
 
 from __future__ import annotations
@@ -106,7 +106,7 @@ class RootLocus:
         Mach number (-).
     q_psf : ndarray, shape (n,)
         Dynamic pressures, psf.
-    eigenvalues : ndarray of complex, shape (n, 8)
+    eigenvalues : ndarray of complex, shape (n, n_states)
         Eigenvalues, 1/s, sorted by imaginary part at each ``q``.
     """
 

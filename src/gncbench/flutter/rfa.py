@@ -18,10 +18,11 @@ Fit error (:attr:`RogerFit.errors`): for each entry, the largest deviation over 
 ``k`` divided by the entry's largest magnitude there; reported per Mach number as the worst
 over the entries that act on the structure (rows h and theta).
 
-Karpel's minimum-state method (which fits the lags with fewer states) is not used: with four
-lags Roger's fit is within 0.5 % of every entry's peak and the plant has 18 states, which every
-design and study here handles in milliseconds; a minimum-state fit would make the states less
-readable (they no longer belong to one coordinate each) for no measured gain.
+Karpel's minimum-state method (which fits the lags with fewer states) is not used: with five
+lags Roger's fit is within 1 % of every entry's peak up to Mach 0.85 and the plant has 16
+states, which every design and study here handles in milliseconds; a minimum-state fit would
+make the states less readable (they no longer belong to one lag term each) for no measured
+gain.
 
 Hand-written: no maintained Python package fits Roger approximations of generalised forces;
 the least squares and the splines are NumPy's and SciPy's.
@@ -49,8 +50,9 @@ __all__ = [
 ]
 
 DEFAULT_LAGS: int = 5
-"""Lag terms of the default fit: the fewest whose fit error is below 1 % of every entry's
-peak over the design Mach range (``docs/flutter_plant.md`` gives the error for 1-6 lags)."""
+"""Lag terms of the default fit: the fewest for which the state-space flutter pressure agrees
+with the direct p-k solution on the table within 1 % at every measured Mach number (four
+lags: 1.3 % at Mach 0.82; ``tests/flutter/test_flutter_dlm.py``)."""
 
 K_MAX: float = 0.5
 """Largest reduced frequency fitted (-): the table's range; the actuator's 25 Hz lies at
