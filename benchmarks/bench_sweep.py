@@ -8,8 +8,9 @@ The case is :func:`gncbench.sweep.demo.random_closed_loop` (eigenvalues of a ran
 loop and a 1 s RK45 response, ~1-2 ms). Rows:
 
 * ``raw loop``: a plain Python loop over the case function, no engine (the floor), with
-  BLAS left at its default thread count, then limited to one thread as the engine does.
-* ``serial``: ``run_sweep(..., scheduler="serial")``.
+  BLAS left at its default thread count, then limited to one thread as in the engine's workers.
+* ``serial``: ``run_sweep(..., scheduler="serial")``, BLAS limited to one thread by this script
+  (the serial backend leaves the caller's thread pools alone).
 * ``processes``: ``run_sweep(..., scheduler="processes", workers=W)``, including the start-up
   of the worker processes (spawn + import of NumPy/SciPy), which every call pays.
 * ``processes, 2 samples``: the same with two samples, i.e. the start-up cost alone.
@@ -33,8 +34,7 @@ import statistics
 import sys
 import time
 
-from threadpoolctl import threadpool_limits
-
+from gncbench._blas import blas_threads
 from gncbench.sweep import available_cpus, case_rng, run_sweep
 from gncbench.sweep.demo import random_closed_loop
 
@@ -52,14 +52,14 @@ def _trivial_case(case: int, rng) -> float:
 def engine_overhead_us(n: int = 20000) -> float:
     """CPU time (process_time, insensitive to other jobs' load) the serial engine adds per
     case to a plain loop, on a trivial case (us)."""
-    with threadpool_limits(limits=1):
+    with blas_threads():  # this script owns the process: the engine's workers' setting
         t0 = time.process_time()
         for i in range(n):
             _trivial_case(i, case_rng(SEED, i))
         raw = time.process_time() - t0
-    t0 = time.process_time()
-    run_sweep(_trivial_case, n, seed=SEED, scheduler="serial", progress=False)
-    return (time.process_time() - t0 - raw) / n * 1e6
+        t0 = time.process_time()
+        run_sweep(_trivial_case, n, seed=SEED, scheduler="serial", progress=False)
+        return (time.process_time() - t0 - raw) / n * 1e6
 
 
 def _timed(label: str, n: int, fn, repeat: int) -> tuple[dict, object]:
@@ -88,12 +88,13 @@ def main(argv: list[str] | None = None) -> int:
 
     row, _ = _timed("raw loop", n, lambda: [_raw_case(i) for i in range(n)], r)
     rows.append(row)
-    with threadpool_limits(limits=1):
+    with blas_threads():  # one BLAS thread, as in the engine's worker processes
         row, _ = _timed("raw loop, BLAS 1 thread", n,
                         lambda: [_raw_case(i) for i in range(n)], r)
-    rows.append(row)
-    row, serial = _timed("serial", n,
-                         lambda: run_sweep(random_closed_loop, n, scheduler="serial", **kw), r)
+        rows.append(row)
+        row, serial = _timed("serial", n,
+                             lambda: run_sweep(random_closed_loop, n, scheduler="serial", **kw),
+                             r)
     rows.append(row)
     row, procs = _timed(f"processes ({w})", n, lambda: run_sweep(
         random_closed_loop, n, scheduler="processes", workers=w, **kw), r)

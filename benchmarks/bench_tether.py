@@ -21,8 +21,10 @@ Reported separately and labelled as such:
   route on that problem.
 
 The plain route is timed twice: with the default BLAS threads (as a user runs it) and with one
-BLAS thread (as gncbench runs its own solves); the headline ratio is against the faster of the
-two, since on a shared 2-core machine BLAS threads can make SciPy slower.
+BLAS thread; gncbench's solves run with one BLAS thread (``gncbench._blas.blas_threads``, set
+by this script as the owner of the process, as the ``gncbench`` command line does). The
+headline ratio is against the faster of the two plain routes, since on a shared 2-core
+machine BLAS threads can make SciPy slower.
 
 All timings are taken in one run, interleaved, so load changes hit every route. Accuracy: J and
 tau_f against a tol = 1e-10 solution and against the plain SciPy solution, and the end
@@ -42,8 +44,8 @@ import time
 
 import numpy as np
 from scipy.integrate import simpson, solve_bvp
-from threadpoolctl import threadpool_limits
 
+from gncbench._blas import blas_threads
 from gncbench.tether import design_map, resimulate, solve_geodesic
 from gncbench.tether.hamiltonian import canonical_rhs
 
@@ -116,28 +118,29 @@ def main(argv=None) -> int:
         (j_plain, tau_plain, nodes_plain), ts = timed(plain_scipy, 1)
         t["plain"] += ts
         time.sleep(SETTLE_S)
-        # ... and with one BLAS thread, as gncbench runs its own solves
-        with threadpool_limits(limits=1, user_api="blas"):
+        # ... and with one BLAS thread, as gncbench's solves run here
+        with blas_threads():
             plain1, ts = timed(plain_scipy, 1)
-        t["plain1"] += ts
-        ours_cold, ts = timed(cold, 5)
-        t["cold"] += ts
-        ours_warm, ts = timed(solve_geodesic, 5)
-        t["warm"] += ts
+            t["plain1"] += ts
+            ours_cold, ts = timed(cold, 5)
+            t["cold"] += ts
+            ours_warm, ts = timed(solve_geodesic, 5)
+            t["warm"] += ts
         (j_plain_o, tau_plain_o, nodes_plain_o), ts = timed(lambda: plain_scipy(r_o, t_o), 1)
         t["plain_o"] += ts
         time.sleep(SETTLE_S)
-        with threadpool_limits(limits=1, user_api="blas"):
+        with blas_threads():
             plain1_o, ts = timed(lambda: plain_scipy(r_o, t_o), 1)
-        t["plain1_o"] += ts
-        ours_o, ts = timed(other, 5)
-        t["other"] += ts
+            t["plain1_o"] += ts
+            ours_o, ts = timed(other, 5)
+            t["other"] += ts
     maps = []
     dm = None
-    for _ in range(3):
-        t0 = time.perf_counter()
-        dm = design_map()
-        maps.append(time.perf_counter() - t0)
+    with blas_threads():
+        for _ in range(3):
+            t0 = time.perf_counter()
+            dm = design_map()
+            maps.append(time.perf_counter() - t0)
     sim = resimulate(ours_cold)
     sim_warm = resimulate(ours_warm)
     med = {k: statistics.median(v) for k, v in t.items()}

@@ -5,17 +5,23 @@ Each subsystem registers its own command group from a private ``_cli`` module (l
 (``docs/cli.md``): ``--json`` prints exactly one JSON document on standard output; progress
 and logs go to standard error; a user error exits with status 2 and a one-line message, a
 non-converged solve with status 3.
+
+The command line owns its process, so it sets the BLAS thread pools
+(:func:`gncbench._blas.blas_threads`) for the commands that ask for it: a command's parser
+sets the default ``blas_threads`` (``BLAS_THREADS``, or None to leave the pools alone).
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import importlib
 import sys
 from collections.abc import Sequence
 from typing import Any
 
 from . import __version__
+from ._blas import blas_threads
 from ._io import dumps_json
 from .errors import ConvergenceError, GncbenchError, InputError
 
@@ -69,8 +75,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; return the exit status (never raises for user errors)."""
     parser = build_parser()
     args = parser.parse_args(argv)
+    threads = getattr(args, "blas_threads", None)
     try:
-        status = args.func(args)
+        with blas_threads(threads) if threads is not None else contextlib.nullcontext():
+            status = args.func(args)
     except InputError as exc:
         print(f"gncbench: error: {exc}", file=sys.stderr)
         return EXIT_INPUT

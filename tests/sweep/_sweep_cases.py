@@ -83,3 +83,11 @@ def slow_marked_case(case: Any, rng: np.random.Generator, started: str) -> dict[
 
     (Path(started) / f"{case}-{os.getpid()}").touch()
     return slow_eig_case(case, rng)
+
+
+def blas_threads_case(case: Any, rng: np.random.Generator) -> int:
+    """The largest thread count of the BLAS pools of the process that ran the case."""
+    from threadpoolctl import threadpool_info
+
+    return max((p["num_threads"] for p in threadpool_info() if p["user_api"] == "blas"),
+               default=1)

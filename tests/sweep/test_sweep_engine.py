@@ -269,3 +269,13 @@ def test_case_that_always_kills_its_process_stops_after_the_restarts(tmp_path):
     with pytest.raises(SweepError, match=r"died 4 times; cases in flight at the last death: "
                                          r"\[.*\b1\b.*\]"):
         run_sweep(func, 4, scheduler="processes", workers=1, chunk_size=1, progress=False)
+
+
+@pytest.mark.slow
+def test_local_worker_processes_run_with_one_blas_thread():
+    from _sweep_cases import blas_threads_case
+
+    from gncbench.sweep import BLAS_THREADS
+
+    res = run_sweep(blas_threads_case, 2, scheduler="processes", workers=2, progress=False)
+    assert res.values == (BLAS_THREADS, BLAS_THREADS)

@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 import sys
 
+from .._blas import BLAS_THREADS
+
 
 def _run(args: argparse.Namespace) -> int:
     from .build import reproduce
@@ -21,4 +23,4 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--out", default="reproduce-out", help="output folder (default: %(default)s)")
     p.add_argument("--quick", action="store_true", help="reduced setting, for tests")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
-    p.set_defaults(func=_run)
+    p.set_defaults(func=_run, blas_threads=BLAS_THREADS)

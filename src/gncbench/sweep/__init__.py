@@ -10,12 +10,14 @@ The public API:
   options (``--samples``, ``--seed``, ``--scheduler``, ``--workers``, ``--results``,
   ``--resume``, ``--no-progress``, ``--connect-timeout``).
 
-Importing this package imports neither Dask nor tqdm; Dask is imported only when a scheduler
-address is given. See ``docs/sweeps.md``.
+:data:`BLAS_THREADS` is the BLAS thread count of the worker processes and Dask workers a sweep
+runs on (:mod:`gncbench._blas`). Importing this package imports neither Dask nor tqdm; Dask is
+imported only when a scheduler address is given. See ``docs/sweeps.md``.
 """
 
 from __future__ import annotations
 
+from .._blas import BLAS_THREADS
 from .arguments import SweepOptions, add_sweep_arguments, sweep_options
 from .engine import (
     DEFAULT_CONNECT_TIMEOUT,
@@ -27,7 +29,7 @@ from .engine import (
     run_sweep,
 )
 from .errors import ResultsFileError, SchedulerUnreachableError, SweepError
-from .outcome import BLAS_THREADS, CaseOutcome
+from .outcome import CaseOutcome
 from .seeding import case_rng, case_seed_sequence
 from .stats import ProportionEstimate, wilson_interval
 from .store import read_results

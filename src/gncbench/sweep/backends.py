@@ -3,8 +3,12 @@
 Each backend takes an iterator of *chunks* (lists of ``(index, case)`` pairs), pulls chunks
 as workers free up (a bounded window, so a million cases are never all submitted at once) and
 yields the outcomes of each completed chunk, in completion order. Results do not depend on
-the backend: every case draws from its own stream (:mod:`.seeding`) and runs with BLAS limited
-to one thread (:mod:`.outcome`).
+the backend: every case draws from its own stream (:mod:`.seeding`), and the workers the
+backends own run with BLAS limited to :data:`~gncbench._blas.BLAS_THREADS` thread: a local
+worker process from its start (:func:`init_worker_process`), a Dask worker while the sweep's
+client is connected (a worker plugin). The serial backend runs in the caller's process and
+leaves its thread pools alone: the caller owns them (the ``gncbench`` command line limits them;
+a library user wraps the call in ``threadpoolctl.threadpool_limits(1)``).
 
 Why ``concurrent.futures`` for local processes rather than a local Dask cluster: it is in the
 standard library, starts faster, and keeps Dask an optional dependency imported only when a
@@ -25,6 +29,7 @@ from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
 from typing import Any
 
+from .._blas import BLAS_THREADS, blas_threads
 from ..errors import InputError
 from .errors import SchedulerUnreachableError, SweepError
 from .outcome import CaseFunction, CaseOutcome, run_chunk
@@ -37,6 +42,7 @@ __all__ = [
     "Chunk",
     "check_dask_address",
     "dask_backend",
+    "init_worker_process",
     "processes_backend",
     "serial_backend",
 ]
@@ -79,18 +85,22 @@ class Backend:
 
 
 def serial_backend() -> Backend:
-    """Run every case in this process, in order, BLAS limited to one thread."""
+    """Run every case in this process, in order (BLAS threads as the caller set them)."""
 
     def run(func: CaseFunction, chunks: Iterable[Chunk], seed: int) -> Iterator[list[CaseOutcome]]:
-        from threadpoolctl import threadpool_limits
-
-        from .outcome import BLAS_THREADS
-
-        with threadpool_limits(limits=BLAS_THREADS):
-            for chunk in chunks:
-                yield run_chunk(func, chunk, seed, limit_blas=False)
+        for chunk in chunks:
+            yield run_chunk(func, chunk, seed)
 
     return Backend("serial", 1, None, run)
+
+
+def init_worker_process() -> None:
+    """Initialise a local worker process: BLAS limited to :data:`BLAS_THREADS` for its life.
+
+    The sweep starts and owns the process, so the limit is never undone (the process ends
+    with the pool).
+    """
+    blas_threads(BLAS_THREADS)
 
 
 def processes_backend(workers: int) -> Backend:
@@ -108,7 +118,8 @@ def processes_backend(workers: int) -> Backend:
         source = iter(chunks)
         window = TASKS_IN_FLIGHT_PER_WORKER * workers
         ctx = multiprocessing.get_context("spawn")
-        pool = ProcessPoolExecutor(max_workers=workers, mp_context=ctx)
+        pool = ProcessPoolExecutor(max_workers=workers, mp_context=ctx,
+                                   initializer=init_worker_process)
         pending: dict[Future[list[CaseOutcome]], Chunk] = {}
         retry: list[Chunk] = []
         restarts = 0
@@ -159,7 +170,8 @@ def processes_backend(workers: int) -> Backend:
                             "results file; run the sweep again to resume"
                         )
                     pool.shutdown(wait=True, cancel_futures=True)
-                    pool = ProcessPoolExecutor(max_workers=workers, mp_context=ctx)
+                    pool = ProcessPoolExecutor(max_workers=workers, mp_context=ctx,
+                                               initializer=init_worker_process)
                 broken = refill()
         finally:
             pool.shutdown(wait=True, cancel_futures=True)
@@ -232,7 +244,15 @@ def dask_backend(address: str, connect_timeout: float) -> Iterator[Backend]:
                 RuntimeWarning, stacklevel=3,
             )
         threads = max(1, sum(nthreads.values()))
-        yield Backend("dask", threads, address, _dask_runner(client, threads))
+        from ._dask_plugin import BlasThreadsPlugin  # imports distributed (optional)
+
+        plugin = BlasThreadsPlugin(BLAS_THREADS)
+        client.register_plugin(plugin)
+        try:
+            yield Backend("dask", threads, address, _dask_runner(client, threads))
+        finally:
+            with contextlib.suppress(Exception):  # the scheduler may be gone already
+                client.unregister_worker_plugin(plugin.name)
     finally:
         client.close()
 

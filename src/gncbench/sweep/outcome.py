@@ -27,17 +27,10 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
-from threadpoolctl import threadpool_limits
-
 from .._io import to_jsonable
 from .seeding import case_rng
 
-__all__ = ["BLAS_THREADS", "CaseFunction", "CaseOutcome", "run_case", "run_chunk"]
-
-#: BLAS/OpenMP threads per case. One thread per worker: the parallelism is across cases, two
-#: threaded BLAS calls per core would oversubscribe, and a multi-threaded BLAS may reduce sums in
-#: a thread-count-dependent order, which would break bit-for-bit equality between backends.
-BLAS_THREADS = 1
+__all__ = ["CaseFunction", "CaseOutcome", "run_case", "run_chunk"]
 
 #: Signature of a case function: ``func(case, rng) -> JSON-serialisable result``.
 CaseFunction = Callable[[Any, Any], Any]
@@ -121,14 +114,26 @@ def run_case(func: CaseFunction, case: Any, seed: int, index: int) -> CaseOutcom
 
 
 def run_chunk(
-    func: CaseFunction, items: Sequence[tuple[int, Any]], seed: int, limit_blas: bool = True
+    func: CaseFunction, items: Sequence[tuple[int, Any]], seed: int
 ) -> list[CaseOutcome]:
-    """Run a chunk of ``(index, case)`` pairs, BLAS limited to :data:`BLAS_THREADS` threads.
+    """Run a chunk of ``(index, case)`` pairs (the task a worker executes).
 
-    This is the task a worker executes. ``limit_blas=False`` is for a caller that already holds
-    the limit (the serial backend sets it once for the whole loop).
+    The BLAS thread pools are left alone: a worker process or a Dask worker has them limited
+    to :data:`~gncbench._blas.BLAS_THREADS` threads once, when it starts
+    (:mod:`gncbench.sweep.backends`).
+
+    Parameters
+    ----------
+    func : callable
+        ``func(case, rng)``.
+    items : sequence of (int, object)
+        ``(index, case)`` pairs: the case's position in the case list and the case.
+    seed : int
+        Seed of the sweep.
+
+    Returns
+    -------
+    list of CaseOutcome
+        One outcome per pair, in order.
     """
-    if not limit_blas:
-        return [run_case(func, case, seed, index) for index, case in items]
-    with threadpool_limits(limits=BLAS_THREADS):
-        return [run_case(func, case, seed, index) for index, case in items]
+    return [run_case(func, case, seed, index) for index, case in items]

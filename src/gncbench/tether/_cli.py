@@ -15,6 +15,7 @@ from typing import Any
 
 import numpy as np
 
+from .._blas import BLAS_THREADS
 from .._io import atomic_write, ensure_writable_dir, write_json
 from .._validate import check_int, check_positive, check_range
 
@@ -47,7 +48,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="the note's problem or the true fixed-duration optimum (%(default)s)")
     p.add_argument("--json", action="store_true", help="print one JSON document")
     p.add_argument("--out", help="folder for trajectory.csv, trajectory.json and figures")
-    p.set_defaults(func=_solve)
+    p.set_defaults(func=_solve, blas_threads=BLAS_THREADS)
 
     m = cmds.add_parser("map", help="design map over length ratio and duration (deployment)")
     m.add_argument("--ratio-min", type=_float, default=2.0)
@@ -58,14 +59,14 @@ def register(sub: argparse._SubParsersAction) -> None:
     m.add_argument("--tol", type=_float, default=1e-8)
     m.add_argument("--json", action="store_true")
     m.add_argument("--out", help="folder for design_map.json and its figure")
-    m.set_defaults(func=_map)
+    m.set_defaults(func=_map, blas_threads=BLAS_THREADS)
 
     w = cmds.add_parser("law", help="simulate the Rupp-type tension law on Eqs. (1)")
     w.add_argument("--l0", type=_float, required=True)
     w.add_argument("--lf", type=_float, required=True)
     w.add_argument("--orbits", type=_float, default=1.0)
     w.add_argument("--json", action="store_true")
-    w.set_defaults(func=_law)
+    w.set_defaults(func=_law, blas_threads=BLAS_THREADS)
 
 
 def _solve(args: argparse.Namespace) -> int:

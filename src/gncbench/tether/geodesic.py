@@ -35,7 +35,6 @@ from typing import Any, Literal
 
 import numpy as np
 from numpy.typing import NDArray
-from threadpoolctl import ThreadpoolController
 
 from .._validate import check_choice, check_positive, check_range
 from ..errors import ConvergenceError, InputError
@@ -525,15 +524,6 @@ def _collocate(problem: GeodesicProblem, formulation: Formulation, tol: float, s
 QUADRATURE_FACTOR: int = 4
 """J and the path length are integrated on the solution resampled at this multiple of its
 degree (their integrands are not polynomials; 2x already agrees with 4x to 1e-14)."""
-BLAS_THREADS: int = 1
-"""BLAS threads during a solve: the dense systems (a few hundred unknowns) gain nothing from
-threads, and on a shared machine competing BLAS threads made one LU 30x slower (measured)."""
-
-
-@lru_cache(maxsize=1)
-def _blas_controller() -> ThreadpoolController:
-    """The process's BLAS libraries (scanned once: a fresh scan costs ~5 ms per solve)."""
-    return ThreadpoolController()
 
 
 START_DEGREE: int = 16
@@ -623,11 +613,9 @@ def solve_geodesic(
         warm_start = solve_geodesic(problem.l0, problem.lf, problem.orbits, tol=tol,
                                     length_scale=scale)
     guesses = _guesses(problem, formulation, scale, warm_start, initial_guess)
-    with _blas_controller().limit(limits=BLAS_THREADS, user_api="blas"):
-        res, label, attempts = _attempt(problem, formulation, tol, scale, guesses)
-        if res is not None:  # the outputs' small products too: waking BLAS threads costs more
-            return _package(problem, formulation, tol, scale, res, label,
-                            time.perf_counter() - t0)
+    res, label, attempts = _attempt(problem, formulation, tol, scale, guesses)
+    if res is not None:
+        return _package(problem, formulation, tol, scale, res, label, time.perf_counter() - t0)
     if initial_guess == "auto" and warm_start is None:
         final, message = _homotopy(problem, formulation, tol, scale)
         if final is not None:
