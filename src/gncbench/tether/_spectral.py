@@ -31,7 +31,6 @@ from __future__ import annotations
 
 import itertools
 import math
-import threading
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -79,44 +78,6 @@ than the elimination's own array bookkeeping in the assembly and in every solve:
 the full 120 x 120 system made the note's cold start 4-6 % faster than the 88 x 88 one with
 t* and p_q eliminated (measured before q was eliminated too); at degree 28 and above the
 elimination pays."""
-
-
-_SPARE_MATRICES: dict[int, list[FloatArray]] = {}
-"""Newton-matrix buffers handed back by :func:`_newton` once their factorisation is dropped,
-by size, least recently used first: memory only, zeroed before reuse. Without them the
-allocator returned the final degree's matrix to the system after each solve and the next
-solve page-faulted on it (about 175 faults, 0.2 ms a cold start, measured)."""
-_SPARE_PER_SIZE: int = 1
-"""Buffers kept per size (the factorisations of one degree are sequential: one suffices)."""
-_SPARE_BYTES: int = 16_000_000
-"""Bound on the memory the spare buffers hold (the least recently used sizes go first); a
-cold solve uses three sizes of at most a megabyte, the design map a few more."""
-_SPARE_LOCK = threading.Lock()
-
-
-def _zeroed_matrix(size: int) -> FloatArray:
-    """A zeroed C-ordered (size, size) matrix, from the spare buffers if one is free."""
-    with _SPARE_LOCK:
-        spares = _SPARE_MATRICES.get(size)
-        mat = spares.pop() if spares else None
-    if mat is None:
-        return np.zeros((size, size))
-    mat.fill(0.0)
-    return mat
-
-
-def _release_matrix(mat: FloatArray) -> None:
-    """Hand a Newton-matrix buffer back for reuse; the caller must not use it afterwards."""
-    if not (mat.flags.c_contiguous and mat.flags.owndata):
-        return
-    with _SPARE_LOCK:
-        spares = _SPARE_MATRICES.pop(mat.shape[0], [])  # re-inserted as the most recent
-        if len(spares) < _SPARE_PER_SIZE:
-            spares.append(mat)
-        _SPARE_MATRICES[mat.shape[0]] = spares
-        while (len(_SPARE_MATRICES) > 1
-               and sum(m.nbytes for v in _SPARE_MATRICES.values() for m in v) > _SPARE_BYTES):
-            del _SPARE_MATRICES[next(iter(_SPARE_MATRICES))]
 
 
 def chebyshev_nodes(n: int) -> FloatArray:
@@ -413,8 +374,6 @@ class _Factorisation:
     state j."""
     n: int
     k: int
-    buffer: FloatArray
-    """The assembled matrix's memory (the LU overwrites it), for :func:`_release_matrix`."""
 
     def solve(self, r: FloatArray) -> tuple[FloatArray, FloatArray]:
         """Newton step ``(dy, dp)`` for the residual ``r`` (layout of ``residual``)."""
@@ -477,7 +436,7 @@ def _factorise(jac: OdeJac, bc_jac: BcJac, y: FloatArray, p: FloatArray, n: int
     size = n_unk + k + quad.size
     # the reduced Jacobian A is assembled as its transpose in C order, i.e. A itself in
     # Fortran order: LAPACK factorises it in place, without the copy a C-ordered A would cost
-    mat_t = _zeroed_matrix(size)
+    mat_t = np.zeros((size, size))
     # view of the ODE block of A^T as [k, j, i, c] (unknown state, node, equation, point)
     a_ode_t = mat_t[:n_unk, :n_ode].reshape(nk, m1, nk, n)
     pmat_t = pmat.T
@@ -550,7 +509,7 @@ def _factorise(jac: OdeJac, bc_jac: BcJac, y: FloatArray, p: FloatArray, n: int
                        for j in deps)
     return _Factorisation(lu=(lu_mat, piv), keep=keep, quad=quad, dfdy_qk=dfdy[quad][:, keep],
                           dfdp_q=dfdp[quad], jb_quad=jb_q, quad_links=quad_links,
-                          kept_links=kept_links, n=n, k=k, buffer=mat_t)
+                          kept_links=kept_links, n=n, k=k)
 
 
 def _max_abs(*arrays: FloatArray) -> float:
@@ -648,12 +607,10 @@ def _newton(
         if lam < 1.0 / 1024.0:
             if fresh:
                 break  # no decrease along a fresh Newton step: give up at this degree
-            _release_matrix(fac.buffer)
             fac = None  # a stale (chord) Jacobian failed: refresh it and retry
             continue
         # Broyden steps on the factorisation while they contract fast (then refactorise)
         if not (lam == 1.0 and norm_new < CHORD_CONTRACTION * norm) or len(steps) >= MAX_BROYDEN:
-            _release_matrix(fac.buffer)
             fac = None
         else:  # a Broyden update of the reused factorisation's Jacobian
             s_vec = np.concatenate([dy.ravel(), dp])
@@ -663,8 +620,6 @@ def _newton(
         if lam == 1.0 and (step_max < step_tol * scale or _max_abs(r) < res_tol):
             ok = True
             break
-    if fac is not None:
-        _release_matrix(fac.buffer)
     return y, p, it, ok, norm
 
 
