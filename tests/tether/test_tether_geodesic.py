@@ -8,12 +8,8 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_bvp
 
+from gncbench.tether import design_map, fixed_duration_optimum, guesses, solve_geodesic
 from gncbench.tether import geodesic as G
-from gncbench.tether.geodesic import (
-    design_map,
-    fixed_duration_optimum,
-    solve_geodesic,
-)
 from gncbench.tether.hamiltonian import canonical_jacobian, canonical_rhs, hamiltonian
 
 
@@ -186,7 +182,7 @@ def test_seed_file_is_current():
     from gncbench.tether._seed import compute_seed_text
 
     fresh = np.loadtxt(compute_seed_text().splitlines(), delimiter=",", comments="#")
-    values, tau_f, ratio, orbits = G._seed()
+    values, tau_f, ratio, orbits = guesses.packaged_seed()
     assert (ratio, orbits) == (10.0, 1.0)
     np.testing.assert_allclose(values, fresh[:, 1:].T, rtol=1e-7, atol=1e-9)
     assert tau_f == pytest.approx(solve_geodesic(initial_guess="line").tau_f, rel=1e-10)
@@ -227,11 +223,12 @@ def test_cold_start_reads_no_stored_solution_and_meets_the_tolerance(monkeypatch
     def no_seed():
         raise AssertionError("a cold start must not read the packaged seed")
 
-    monkeypatch.setattr(G, "_seed", no_seed)
+    monkeypatch.setattr(guesses, "packaged_seed", no_seed)
+    monkeypatch.setattr(G, "packaged_seed", no_seed)
     cold = solve_geodesic(1.0, lf, orbits, initial_guess="cold")
     assert cold.diagnostics.guess == "line"
     assert cold.diagnostics.newton_iterations > 0
-    assert cold.diagnostics.degrees[:2] == (G.START_DEGREE, 28)  # coarse-to-fine ladder
+    assert cold.diagnostics.degrees[:2] == (guesses.START_DEGREE, 28)  # coarse-to-fine ladder
     assert cold.diagnostics.max_rel_residual <= 1e-8
     assert cold.J == pytest.approx(ref.J, rel=1e-8)
     assert cold.tau_f == pytest.approx(ref.tau_f, rel=1e-8)

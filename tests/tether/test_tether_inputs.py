@@ -12,9 +12,8 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from gncbench import ConvergenceError, InputError
+from gncbench.tether import GeodesicProblem, design_map, solve_geodesic
 from gncbench.tether import geodesic as G
-from gncbench.tether import solve_geodesic
-from gncbench.tether.geodesic import GeodesicProblem, design_map
 
 _bad_length = st.one_of(st.floats(max_value=0.0), st.just(math.nan), st.just(math.inf),
                         st.just(-math.inf))

@@ -7,14 +7,14 @@ import math
 import numpy as np
 import pytest
 
-from gncbench.tether._spectral import (
+from gncbench.tether._chebyshev import (
     ChebyshevTrajectory,
     barycentric_matrix,
     chebyshev_nodes,
     differentiation_matrix,
-    solve_collocation,
 )
-from gncbench.tether.geodesic import _cc_weights
+from gncbench.tether._chebyshev import clenshaw_curtis_weights as _cc_weights
+from gncbench.tether._newton import solve_collocation
 
 
 @pytest.mark.parametrize("n", [4, 9, 32])
@@ -132,14 +132,12 @@ def test_eliminated_newton_step_equals_the_full_dense_step(n):
     # the quadrature-state elimination (t* and p_q for the geodesics, with fill-in) must give
     # exactly the Newton step of the full collocation Jacobian, at a generic iterate; below
     # ELIMINATE_FROM_DEGREE the plain dense system is factorised (same step)
-    from gncbench.tether._spectral import (
-        ELIMINATE_FROM_DEGREE,
-        _collocation_operators,
-        _eliminable,
-        _factorise,
-        chebyshev_nodes,
-    )
-    from gncbench.tether.geodesic import _make_bvp
+    from gncbench.tether._chebyshev import chebyshev_nodes
+    from gncbench.tether._chebyshev import collocation_operators as _collocation_operators
+    from gncbench.tether._elimination import ELIMINATE_FROM_DEGREE
+    from gncbench.tether._elimination import eliminable as _eliminable
+    from gncbench.tether._elimination import factorise as _factorise
+    from gncbench.tether.problem import make_bvp as _make_bvp
 
     fun, jac, bc, bc_jac = _make_bvp(1.0, 10.0, 2.0 * np.pi, "note")
     s = chebyshev_nodes(n)

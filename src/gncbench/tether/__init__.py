@@ -4,14 +4,19 @@ Reproduces and extends "Optimal Trajectory Analysis for Deployment/Retrieval of 
 Subsatellite Using Metric" (AIAA JGCD engineering note): the planar space pendulum
 (:mod:`~gncbench.tether.dynamics`), the canonical equations derived from the vakonomic
 Lagrangian (:mod:`~gncbench.tether.hamiltonian`), the boundary-value problem with the duration
-met exactly, the fixed-duration optimum and the design map (:mod:`~gncbench.tether.geodesic`),
-an independent real-time re-simulation (:mod:`~gncbench.tether.validate`) and a classical
-tension law for comparison (:mod:`~gncbench.tether.laws`). Guide: ``docs/tether.md``.
+met exactly (:mod:`~gncbench.tether.problem`), its solution and the fixed-duration optimum
+(:mod:`~gncbench.tether.geodesic`, with :mod:`~gncbench.tether.guesses` and
+:mod:`~gncbench.tether.results`), the design map (:mod:`~gncbench.tether.design_maps`), an
+independent real-time re-simulation (:mod:`~gncbench.tether.validate`) and a classical tension
+law for comparison (:mod:`~gncbench.tether.laws`). The collocation solver behind them:
+:mod:`~gncbench.tether._chebyshev` (basis), :mod:`~gncbench.tether._elimination` and
+:mod:`~gncbench.tether._newton`. Guide: ``docs/tether.md``.
 
 The Hamilton function itself is ``gncbench.tether.hamiltonian.hamiltonian`` (not re-exported
 here, so that the name ``gncbench.tether.hamiltonian`` stays the module).
 """
 
+from .design_maps import DesignMap, design_map
 from .dynamics import (
     GRAVITY_GRADIENT,
     ORBIT,
@@ -23,19 +28,7 @@ from .dynamics import (
     tension,
     transformed_libration_rhs,
 )
-from .geodesic import (
-    DEFAULT_TOL,
-    DesignMap,
-    GeodesicProblem,
-    GeodesicResult,
-    SolveDiagnostics,
-    deployment,
-    design_map,
-    fixed_duration_optimum,
-    retrieval,
-    solve_geodesic,
-    with_tol,
-)
+from .geodesic import deployment, fixed_duration_optimum, retrieval, solve_geodesic, with_tol
 from .hamiltonian import (
     STATE_NAMES,
     canonical_jacobian,
@@ -45,6 +38,8 @@ from .hamiltonian import (
     length_acceleration,
 )
 from .laws import LawResult, TensionLaw, simulate_law
+from .problem import DEFAULT_TOL, GeodesicProblem
+from .results import GeodesicResult, SolveDiagnostics
 from .validate import Resimulation, resimulate
 
 __all__ = [

@@ -71,7 +71,8 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def _solve(args: argparse.Namespace) -> int:
     from ..cli import emit
-    from .geodesic import GeodesicProblem, solve_geodesic
+    from .geodesic import solve_geodesic
+    from .problem import GeodesicProblem
     from .validate import resimulate
 
     GeodesicProblem(args.l0, args.lf, args.orbits)  # validates before any work
@@ -130,7 +131,7 @@ def _write_solution(out: Path, res: Any, summary: dict[str, Any]) -> None:
 
 def _map(args: argparse.Namespace) -> int:
     from ..cli import emit
-    from .geodesic import design_map
+    from .design_maps import design_map
 
     n = check_int("--n", args.n, 1, 40)
     r0 = check_range("--ratio-min", args.ratio_min, 1.0, 1000.0, lo_open=True)

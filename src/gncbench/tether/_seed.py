@@ -19,7 +19,9 @@ import numpy as np
 
 from .._io import atomic_write
 from ..errors import ConvergenceError
-from ._spectral import chebyshev_nodes
+from ._chebyshev import chebyshev_nodes
+from .geodesic import solve_geodesic
+from .problem import DEFAULT_TOL
 
 __all__ = ["SEED_ORBITS", "SEED_RATIO", "compute_seed_text", "main"]
 
@@ -31,8 +33,6 @@ SEED_ORBITS: float = 1.0
 
 def compute_seed_text() -> str:
     """Solve the seed problem from a straight line and return the CSV text."""
-    from .geodesic import DEFAULT_TOL, solve_geodesic
-
     res = solve_geodesic(1.0, SEED_RATIO, SEED_ORBITS, tol=DEFAULT_TOL, initial_guess="line")
     # store the lowest degree that passes the residual test (the solve cost grows as n^3)
     for degree in range(40, res.polynomial.degree, 2):

@@ -27,8 +27,8 @@ from scipy.integrate import solve_ivp
 from .._validate import check_range
 from ..errors import ConvergenceError
 from . import dynamics
-from .geodesic import GeodesicResult
 from .hamiltonian import control_rate
+from .results import GeodesicResult
 
 __all__ = ["RESIM_RTOL", "Resimulation", "resimulate"]
 
