@@ -7,7 +7,7 @@ import importlib
 
 import pytest
 
-MODULES = ["membership", "mamdani", "table1", "fcl", "fis"]
+MODULES = ["membership", "model", "system", "table1", "fcl", "fis"]
 
 
 @pytest.mark.parametrize("name", MODULES)

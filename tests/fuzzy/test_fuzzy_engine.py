@@ -424,7 +424,7 @@ def test_threaded_batch_equals_serial_bit_for_bit():
 
 
 def test_batch_really_runs_in_threads_and_reports_their_errors(monkeypatch):
-    from gncbench.fuzzy import mamdani
+    from gncbench.fuzzy import compiled
 
     cs = table1_system().compile()
     seen = set()
@@ -436,10 +436,10 @@ def test_batch_really_runs_in_threads_and_reports_their_errors(monkeypatch):
         barrier.wait()
         real(xs, idata, fdata, out)
 
-    monkeypatch.setattr(mamdani._kernel, "eval_batch", spy)
+    monkeypatch.setattr(compiled._kernel, "eval_batch", spy)
     cs.batch(np.zeros((10, 2)), workers=3)
     assert len(seen) == 3
-    monkeypatch.setattr(mamdani._kernel, "eval_batch", real)
+    monkeypatch.setattr(compiled._kernel, "eval_batch", real)
     # an error inside a worker thread reaches the caller (no rule fires: the output is undefined)
     fis = FuzzySystem((InputVariable("a", 0, 1, (("L", Triangular(0, 0.1, 0.2)),)),),
                       (OutputVariable("y", 0, 1, (("A", Triangular(0, 0.5, 1)),)),),

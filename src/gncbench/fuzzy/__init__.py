@@ -25,24 +25,23 @@ from ._kernel import (
     eval_point_ws,
     make_workspace,
 )
+from .compiled import CompiledSystem, compile_system
 from .fcl import FCLError, parse_fcl, read_fcl, to_fcl, write_fcl
 from .fis import to_fis, write_fis
-from .mamdani import (
+from .membership import Gaussian, MembershipFunction, PiecewiseLinear, Trapezoidal, Triangular
+from .model import (
     ACCUMULATIONS,
     ACTIVATIONS,
     AND_OPS,
     DEFUZZIFIERS,
     OR_OPS,
     Clause,
-    CompiledSystem,
     Connective,
-    FuzzySystem,
     InputVariable,
     OutputVariable,
     Rule,
-    compile_system,
 )
-from .membership import Gaussian, MembershipFunction, PiecewiseLinear, Trapezoidal, Triangular
+from .system import FuzzySystem
 from .table1 import TABLE1, Table1Parameters, table1_compiled, table1_system
 
 __all__ = [

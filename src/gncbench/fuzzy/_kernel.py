@@ -4,7 +4,7 @@ Written as plain loops over scalars so that Numba (when installed) compiles it t
 code, and so that a compiled simulation loop can call :func:`eval_point` directly without a
 Python round trip. Without Numba the same functions run as ordinary Python (correct, slow).
 
-The packed layout (see :func:`gncbench.fuzzy.mamdani.compile_system`) is two arrays:
+The packed layout (see :func:`gncbench.fuzzy.compiled.compile_system`) is two arrays:
 ``fdata`` (float64) and ``idata`` (int64). ``idata[:HEADER]`` holds the dimensions, operator
 codes and the offsets of every section; the section names below are the offsets' indices.
 
@@ -54,7 +54,7 @@ I_CONS, I_OUTNT, I_OUTNP, I_OUTMETH = 28, 29, 30, 31
 H_CONT = 32  # 1 when every output term is continuous (no vertical edge)
 HEADER = 33
 
-# Operator codes (same order as the tuples in mamdani.py).
+# Operator codes (same order as the tuples in model.py).
 AND_MIN, AND_PROD, AND_BDIF = 0, 1, 2
 OR_MAX, OR_BSUM, OR_ASUM = 0, 1, 2
 ACT_MIN, ACT_PROD = 0, 1

@@ -46,16 +46,9 @@ from pathlib import Path
 
 from .._io import atomic_write
 from ..errors import InputError
-from .mamdani import (
-    Antecedent,
-    Clause,
-    Connective,
-    FuzzySystem,
-    InputVariable,
-    OutputVariable,
-    Rule,
-)
 from .membership import Gaussian, MembershipFunction, PiecewiseLinear, Trapezoidal, Triangular
+from .model import Antecedent, Clause, Connective, InputVariable, OutputVariable, Rule
+from .system import FuzzySystem
 
 __all__ = ["FCLError", "parse_fcl", "read_fcl", "to_fcl", "write_fcl"]
 

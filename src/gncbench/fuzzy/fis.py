@@ -25,8 +25,9 @@ from pathlib import Path
 
 from .._io import atomic_write
 from ..errors import InputError
-from .mamdani import Clause, Connective, FuzzySystem, Rule, _Variable
 from .membership import Gaussian, MembershipFunction
+from .model import Clause, Connective, Rule, Variable
+from .system import FuzzySystem
 
 __all__ = ["to_fis", "write_fis"]
 
@@ -41,7 +42,7 @@ def _g(x: float) -> str:
     return repr(float(x))
 
 
-def _mf(var: _Variable, name: str, mf: MembershipFunction) -> str:
+def _mf(var: Variable, name: str, mf: MembershipFunction) -> str:
     if isinstance(mf, Gaussian):
         return f"'{name}':'gaussmf',[{_g(mf.sigma)} {_g(mf.mean)}]"
     pts = mf.breakpoints

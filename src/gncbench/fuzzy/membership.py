@@ -11,7 +11,7 @@ is held constant (IEC 61131-7, clause on membership functions). Where two points
 ``x`` (a vertical edge, e.g. a shoulder at the end of the range) the membership *at* that ``x``
 is the larger of the two values, so the function is upper semi-continuous; this choice has no
 effect on any integral. This form is what the exact centroid integrates in closed form
-(:mod:`gncbench.fuzzy.mamdani`).
+(:mod:`gncbench.fuzzy.engine`).
 
 Hand-written rather than taken from scikit-fuzzy because the engine needs the breakpoints
 themselves (for closed-form integration and for the compiled kernel), not sampled values.
@@ -36,7 +36,7 @@ __all__ = [
     "Triangular",
 ]
 
-# Kernel encodings (see mamdani.compile_system).
+# Kernel encodings (see compiled.compile_system).
 KIND_PIECEWISE_LINEAR = 0
 KIND_GAUSSIAN = 1
 

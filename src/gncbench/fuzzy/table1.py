@@ -34,8 +34,10 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..errors import InputError
-from .mamdani import CompiledSystem, FuzzySystem, InputVariable, OutputVariable, Rule
+from .compiled import CompiledSystem
 from .membership import PiecewiseLinear, Triangular
+from .model import InputVariable, OutputVariable, Rule
+from .system import FuzzySystem
 
 __all__ = [
     "CENTRE_OF_AREA_IS_CENTROID",
