@@ -59,9 +59,20 @@ def _evaluate(args: argparse.Namespace) -> int:
 
 
 def _fmt(x: float | None, spec: str) -> str:
+    """``x`` in the fixed-width field ``spec`` (``"7.3f"``); ``-`` (right-aligned) if missing.
+
+    Every result has exactly the field width, so the columns line up on every row: a value
+    too wide for ``spec`` falls back to the most precise exponent form that fits.
+    """
+    width = int(spec.split(".", 1)[0])
     if x is None or (isinstance(x, float) and not math.isfinite(x)):
-        return "-"
-    return format(x, spec)
+        return "-".rjust(width)
+    out = format(x, spec)
+    for prec in range(max(width - 6, 0), -1, -1):
+        if len(out) <= width:
+            break
+        out = format(x, f"{width}.{prec}e")
+    return out
 
 
 def _text(doc: dict) -> str:
@@ -72,7 +83,7 @@ def _text(doc: dict) -> str:
     for p in doc["points"]:
         lines.append(
             f"{p['mach']:5.2f} {p['q_psf']:6.0f} {'yes' if p['stable'] else 'NO':>6} "
-            f"{p['max_real_eig']:8.3f} {_fmt(p['rms_u_deg'], '7.3f')} "
+            f"{_fmt(p['max_real_eig'], '8.3f')} {_fmt(p['rms_u_deg'], '7.3f')} "
             f"{_fmt(p['peak_u_deg'], '7.2f')} {_fmt(p['rms_pitch_deg'], '7.3f')} "
             f"{_fmt(p['rms_plunge_in'], '7.3f')} {_fmt(p['gain_margin_upper_db'], '7.2f')} "
             f"{_fmt(p['phase_margin_deg'], '7.1f')} {_fmt(p['disk_margin'], '6.3f')}")

@@ -101,7 +101,8 @@ def _solve(args: argparse.Namespace) -> int:
         + ("   (a negative impulse is a PUSH)" if res.impulsive_push else "") + "\n"
         f"  re-simulated Eq. (1b): theta(t_f) = {summary['resim_theta_end_deg']:.3e} deg, "
         f"theta_dot(t_f) = {sim.theta_dot_end:.3e}\n"
-        f"  nodes = {res.diagnostics.nodes}, solve time = {res.diagnostics.seconds * 1e3:.1f} ms"
+        f"  nodes = {res.diagnostics.nodes} (degree {res.diagnostics.nodes - 1}, guess "
+        f"{res.diagnostics.guess}), solve time = {res.diagnostics.seconds * 1e3:.1f} ms"
     )
     emit(args, summary, text)
     return 0
