@@ -28,6 +28,10 @@ def add_commands(cmds: argparse._SubParsersAction) -> None:
                    help="one of: " + ", ".join(CONTROLLER_NAMES))
     p.add_argument("--order", type=int, default=None,
                    help="order of the reduced controller (default 6; 1..full order)")
+    p.add_argument("--fcl", metavar="FILE", default=None,
+                   help="with --controller fuzzy: your own Kfuzz system (IEC 61131-7 FCL; "
+                   "inputs x2hat in rad and x4hat in rad/s, output kfuzz) in place of the "
+                   "shipped one")
     p.add_argument("--export-mat", metavar="FILE", default=None,
                    help="also write the controller to a MATLAB .mat file")
     p.add_argument("--json", action="store_true", help="print one JSON document")
@@ -40,9 +44,9 @@ def _evaluate(args: argparse.Namespace) -> int:
     from .evaluate import build_controller, evaluate_controller
 
     try:
-        law = build_controller(args.controller, order=args.order)
+        law = build_controller(args.controller, order=args.order, fcl=args.fcl)
     except InputError as exc:
-        if exc.parameter in ("controller", "order"):
+        if exc.parameter in ("controller", "order", "fcl"):
             raise InputError(f"--{exc.parameter}", exc.value, exc.allowed, exc.reason) from None
         raise
     if args.export_mat is not None:
@@ -54,6 +58,8 @@ def _evaluate(args: argparse.Namespace) -> int:
     doc = ev.to_cli_json()
     if args.export_mat is not None:
         doc["exported_mat"] = str(args.export_mat)
+    if args.fcl is not None:
+        doc["fcl"] = str(args.fcl)
     emit(args, doc, _text(doc))
     return 0
 
@@ -76,7 +82,8 @@ def _fmt(x: float | None, spec: str) -> str:
 
 
 def _text(doc: dict) -> str:
-    lines = [f"controller {doc['controller']} (order {doc['order']})",
+    kfuzz = f", Kfuzz system {doc['fcl']}" if doc.get("fcl") else ""
+    lines = [f"controller {doc['controller']} (order {doc['order']}){kfuzz}",
              f"{'Mach':>5} {'q psf':>6} {'stable':>6} {'max Re':>8} {'rms u':>7} "
              f"{'peak u':>7} {'rms th':>7} {'rms h':>7} {'GM+ dB':>7} {'PM deg':>7} {'disk':>6}",
              f"{'':>5} {'':>6} {'':>6} {'1/s':>8} {'deg':>7} {'deg':>7} {'deg':>7} {'in':>7}"]

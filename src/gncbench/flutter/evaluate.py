@@ -396,12 +396,15 @@ class BuildOptions:
         Requested order (reduced controller only).
     weights : LqgWeights or None
         LQG weights (default the note's Eq. 8).
+    fcl : FuzzySystem, path or None
+        Kfuzz system of the fuzzy controller (default the shipped one).
     """
 
     plant_fn: PlantFn
     design_condition: Any
     order: int | None = None
     weights: LqgWeights | None = None
+    fcl: Any = None
 
 
 def _fixed_law(name: str, ctrl: LinearController, diagnostics: dict[str, Any]) -> ControllerLaw:
@@ -482,6 +485,7 @@ def build_controller(
     plant_fn: PlantFn | None = None,
     design_condition: Any = None,
     weights: LqgWeights | None = None,
+    fcl: Any = None,
 ) -> ControllerLaw:
     """Build a controller law by name.
 
@@ -497,6 +501,10 @@ def build_controller(
         Design point of the fixed controllers (default Mach 0.77, 225 psf).
     weights : LqgWeights, optional
         LQG weights (default the note's Eq. 8).
+    fcl : FuzzySystem or path, optional
+        Controller ``"fuzzy"`` only: your own Kfuzz system (a parsed system or an FCL file)
+        in place of the shipped one, checked against Eq. (9) by
+        :func:`gncbench.flutter.controllers.fuzzy_tuning.kfuzz_system`.
 
     Returns
     -------
@@ -505,15 +513,18 @@ def build_controller(
     Raises
     ------
     InputError
-        Unknown ``name``, ``order`` out of range, or bad weights.
+        Unknown ``name``, ``order`` out of range, bad weights, ``fcl`` with another controller
+        than ``"fuzzy"``, or an ``fcl`` that does not fit Eq. (9).
     """
     if name not in CONTROLLER_BUILDERS:
         raise InputError("controller", name, "one of " + ", ".join(CONTROLLER_NAMES))
+    if fcl is not None and name != "fuzzy":
+        raise InputError("fcl", str(fcl), "only with controller 'fuzzy'")
     if order is not None:
         order = check_int("order", order, 1 if name != "open-loop" else 0)
     pf = _default_plant_fn() if plant_fn is None else plant_fn
     dc = _condition_at(*DESIGN_POINT_MAX_Q) if design_condition is None else design_condition
-    return CONTROLLER_BUILDERS[name](BuildOptions(pf, dc, order, weights))
+    return CONTROLLER_BUILDERS[name](BuildOptions(pf, dc, order, weights, fcl))
 
 
 # --------------------------------------------------------------------------- margins

@@ -364,11 +364,15 @@ def build_fuzzy_law(opt: Any) -> Any:
     """Builder for :data:`gncbench.flutter.evaluate.CONTROLLER_BUILDERS` (key ``"fuzzy"``).
 
     The shipped tuning (:data:`~gncbench.flutter.controllers.fuzzy_tuning.TUNED`) with the
-    observer designed at ``opt.design_condition`` (default the max-q point).
+    observer designed at ``opt.design_condition`` (default the max-q point); ``opt.fcl`` (a
+    path or a parsed system), if set, replaces the shipped Kfuzz system (see
+    :func:`~gncbench.flutter.controllers.fuzzy_tuning.kfuzz_system`).
     """
-    from .fuzzy_tuning import tuned_controller
+    from .fuzzy_tuning import kfuzz_system, tuned_controller
 
-    ctrl = tuned_controller(opt.plant_fn(opt.design_condition))
+    fcl = getattr(opt, "fcl", None)
+    fis = None if fcl is None else kfuzz_system(fcl)  # checked before the plant is built
+    ctrl = tuned_controller(opt.plant_fn(opt.design_condition), fcl=fis)
     if opt.order is not None and opt.order != ctrl.order:
         raise InputError("order", opt.order, f"{ctrl.order} for controller 'fuzzy'",
                          "only the reduced controller takes an order")

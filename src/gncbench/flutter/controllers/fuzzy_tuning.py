@@ -26,7 +26,9 @@ are an evaluation, never a tuning target.
 
 from __future__ import annotations
 
+import dataclasses
 import math
+import os
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
@@ -36,6 +38,7 @@ from numpy.typing import NDArray
 
 from ..._io import atomic_write
 from ...errors import ConvergenceError, InputError
+from ...fuzzy import FuzzySystem
 from ...fuzzy.table1 import Table1Parameters, table1_system
 from .fuzzy import (
     ConstantKfuzz,
@@ -52,6 +55,8 @@ if TYPE_CHECKING:  # python-control imports matplotlib; imported lazily in the f
     import control
 
 __all__ = [
+    "KFUZZ_INPUTS",
+    "KFUZZ_OUTPUT",
     "RHO_U",
     "STABILITY_MARGIN",
     "TUNED",
@@ -59,6 +64,7 @@ __all__ = [
     "TunedFuzzy",
     "build_fuzzy_controller",
     "kfuzz_surface",
+    "kfuzz_system",
     "objective",
     "source_block",
     "tune",
@@ -120,10 +126,121 @@ run with an empty cache), copied here so that building the controller does not r
 slow test reruns it and compares."""
 
 
-def tuned_controller(design_plant: control.StateSpace | None = None) -> FuzzyController:
-    """The shipped fuzzy controller (:data:`TUNED`), observer at the max-q design plant."""
+KFUZZ_INPUTS: tuple[str, str] = ("x2hat", "x4hat")
+"""Input variables of a Kfuzz system (Eq. 9): pitch estimate (rad), pitch-rate estimate
+(rad/s)."""
+KFUZZ_OUTPUT: str = "kfuzz"
+"""Output variable of a Kfuzz system (Eq. 9), dimensionless."""
+X2HAT_UNIVERSE_MAX_RAD: float = math.pi / 2
+"""Largest accepted ``|x2hat|`` universe bound (rad): a pitch beyond 90 deg is outside the model,
+and a wider universe is most likely written in degrees."""
+
+_KFUZZ_ALLOWED = ("a Mamdani system for Eq. (9): inputs x2hat (rad) and x4hat (rad/s), "
+                  "one output kfuzz (-)")
+
+FclSource = FuzzySystem | str | os.PathLike[str]
+"""What :func:`kfuzz_system` takes: a parsed system or the path of an FCL file."""
+
+
+def kfuzz_system(fcl: FclSource, *, parameter: str = "fcl") -> FuzzySystem:
+    """Check (and, for a path, read) a user Kfuzz system for the Eq. (9) controller.
+
+    Parameters
+    ----------
+    fcl : FuzzySystem or path
+        A parsed system (:func:`gncbench.fuzzy.read_fcl`, :func:`gncbench.fuzzy.table1_system`)
+        or an IEC 61131-7 FCL file.
+    parameter : str
+        Name used in error messages (the CLI passes ``"--fcl"``).
+
+    Returns
+    -------
+    FuzzySystem
+        The system with its inputs in the order ``x2hat, x4hat`` (the file may declare them in
+        either order).
+
+    Raises
+    ------
+    InputError
+        Unreadable file, FCL syntax error (``file:line:col: message``), or a system that does
+        not fit Eq. (9): inputs other than exactly :data:`KFUZZ_INPUTS`, outputs other than
+        exactly :data:`KFUZZ_OUTPUT`, an input universe that does not contain 0 (the
+        equilibrium), an ``x2hat`` universe wider than +-:data:`X2HAT_UNIVERSE_MAX_RAD` (rad,
+        not degrees), an output universe not within ``0 <= k_min < k_max``, or an
+        ``out_of_range`` policy other than ``"clip"`` (the estimates leave the universes in
+        transients; the engine clips them).
+
+    Examples
+    --------
+    >>> from gncbench.fuzzy import table1_system
+    >>> kfuzz_system(table1_system(TUNED.params)).outputs[0].name
+    'kfuzz'
+    """
+    if isinstance(fcl, FuzzySystem):
+        fis = fcl
+        shown: Any = f"<FuzzySystem {fis.name}>"
+    elif isinstance(fcl, str | os.PathLike):
+        from ...fuzzy import read_fcl
+
+        shown = os.fspath(fcl)
+        try:
+            fis = read_fcl(fcl)
+        except InputError as exc:
+            if exc.parameter == "FILE":
+                raise InputError(parameter, shown, exc.allowed, exc.reason) from None
+            raise
+    else:
+        raise InputError(parameter, fcl, "a FuzzySystem or the path of an FCL file")
+
+    def bad(why: str) -> InputError:
+        return InputError(parameter, shown, _KFUZZ_ALLOWED, why)
+
+    names = [v.name for v in fis.inputs]
+    if sorted(names) != sorted(KFUZZ_INPUTS):
+        raise bad("its inputs are " + (", ".join(names) or "none"))
+    outs = [v.name for v in fis.outputs]
+    if outs != [KFUZZ_OUTPUT]:
+        raise bad("its outputs are " + ", ".join(outs))
+    by_name = {v.name: v for v in fis.inputs}
+    inputs = tuple(by_name[n] for n in KFUZZ_INPUTS)
+    for v, unit in zip(inputs, ("rad", "rad/s"), strict=True):
+        if not v.lo < 0.0 < v.hi:
+            raise bad(f"the {v.name} universe [{v.lo:g}, {v.hi:g}] {unit} does not contain 0")
+    x2 = inputs[0]
+    if max(-x2.lo, x2.hi) > X2HAT_UNIVERSE_MAX_RAD:
+        raise bad(f"the x2hat universe [{x2.lo:g}, {x2.hi:g}] is wider than "
+                  f"+-{X2HAT_UNIVERSE_MAX_RAD:.4g} rad (degrees instead of rad?)")
+    k = fis.outputs[0]
+    if not 0.0 <= k.lo < k.hi:
+        raise bad(f"the kfuzz universe [{k.lo:g}, {k.hi:g}] is not within 0 <= k_min < k_max")
+    if fis.out_of_range != "clip":
+        raise bad(f"out_of_range = {fis.out_of_range!r}; the controller needs 'clip'")
+    if inputs != fis.inputs:
+        fis = dataclasses.replace(fis, inputs=inputs)
+    return fis
+
+
+def tuned_controller(design_plant: control.StateSpace | None = None, *,
+                     fcl: FclSource | None = None) -> FuzzyController:
+    """The shipped fuzzy controller (:data:`TUNED`), observer at the max-q design plant.
+
+    Parameters
+    ----------
+    design_plant : StateSpace, optional
+        Plant the observer is designed on (default the max-q design point).
+    fcl : FuzzySystem or path, optional
+        Your own Kfuzz system (checked by :func:`kfuzz_system`) in place of the shipped Table 1
+        system; K1-K4 stay the shipped :data:`TUNED` gains (an FCL file does not carry them)
+        and the frozen-gain analysis covers the whole output universe of ``fcl``. The shipped
+        system written to FCL gives the shipped controller exactly.
+    """
     dp = _design_plant() if design_plant is None else design_plant
-    return build_fuzzy_controller(TUNED.gains, TUNED.params, dp)
+    if fcl is None:
+        return build_fuzzy_controller(TUNED.gains, TUNED.params, dp)
+    fis = kfuzz_system(fcl)
+    surface = KfuzzSurface.from_system(fis)
+    return FuzzyController(observer=design_observer(dp), gains=TUNED.gains, kfuzz=surface,
+                           k_range=surface.k_range, diagnostics={"fis": fis})
 
 
 def tuned_fcl() -> str:
