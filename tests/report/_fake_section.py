@@ -18,4 +18,5 @@ def build(ctx: ReportContext) -> Section:
         key="fake", title="Fake section", html=body, figures=[f], results=results,
         claims=[Claim("test note", "lines are straight", "holds", "slope 1.000")],
         assumptions=["Lines are drawn in Euclidean space (test)."],
+        model="the numbers of a straight line.",
     )

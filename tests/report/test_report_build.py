@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 import sys
 from pathlib import Path
 
@@ -85,3 +86,72 @@ def test_reproduce_is_deterministic(tmp_path):
         docs.append(_without_timings(json.loads(res.results.read_text())))
     a, b = (json.dumps(d, sort_keys=True) for d in docs)
     assert a == b
+
+
+def test_report_explains_how_to_read_it(tmp_path):
+    import html as html_lib
+
+    from gncbench.report.build import VERDICT_MEANINGS
+
+    res = reproduce(tmp_path / "out", builders=["_fake_section"], show_progress=False)
+    page = html_lib.unescape(res.report.read_text())
+    head = page.split("<h2>Contents</h2>")[0]
+    assert "<h2 id='how-to-read'>How to read this report</h2>" in head
+    for verdict in ("holds", "partly", "fails"):
+        assert f"<dt class='{verdict}'>{verdict}</dt><dd>{VERDICT_MEANINGS[verdict]}</dd>" in head
+    assert "Fake section: the numbers of a straight line." in head  # the section's model slot
+    assert "<th>source</th><th>claim</th><th>verdict</th>" in page
+
+
+def test_report_page_loads_offline(tmp_path):
+    from _html_check import check_report_html
+
+    res = reproduce(tmp_path / "out", builders=["_fake_section"], show_progress=False)
+    check_report_html(res.report)
+
+
+def test_report_checker_catches_problems(tmp_path):
+    from _html_check import check_report_html
+
+    res = reproduce(tmp_path / "out", builders=["_fake_section"], show_progress=False)
+    good = res.report.read_text()
+    bad = {
+        "broken image": good.replace("figures/fake_line.png", "figures/missing.png"),
+        "leaves the file system": good.replace("</body>", "<a href='https://x.org'>x</a></body>"),
+        "external <link>": good.replace("</head>", "<link rel='stylesheet' href='a.css'></head>"),
+        "<script>": good.replace("</body>", "<script>1</script></body>"),
+        "outside a scroll box": good.replace("</body>", "<table><tr><td>x</td></tr></table>"
+                                             "</body>"),
+        "not a relative path": good.replace("src='figures/", "src='//cdn.example/"),
+    }
+    for why, text in bad.items():
+        res.report.write_text(text)
+        with pytest.raises(AssertionError, match=re.escape(why)):
+            check_report_html(res.report)
+
+
+def test_claim_sources_and_text_reaching_the_html_name_the_notes():
+    """No "issue N" or "spec" wording in the report code's strings; every claim source of
+    the section modules is a note and its section, or a model check."""
+    import ast
+
+    import gncbench.flutter.linear_study as linear_study
+    import gncbench.report as report_pkg
+
+    word = re.compile(r"\bissue\s*\d+|\bspecs?\b|\bspec page\b", re.I)
+    files = [*Path(report_pkg.__file__).parent.glob("*.py"), Path(linear_study.__file__)]
+    for f in files:
+        for node in ast.walk(ast.parse(f.read_text())):
+            if isinstance(node, ast.Constant) and isinstance(node.value, str):
+                assert not word.search(node.value), (f.name, node.value)
+    source = re.compile(r"^(Flutter note|Tether note), (Sec|Secs)\. [IVX]+|^Model check: ")
+    for f in files:
+        for node in ast.walk(ast.parse(f.read_text())):
+            if isinstance(node, ast.Call) and getattr(node.func, "id", "") in ("Claim",
+                                                                              "ClaimCheck"):
+                arg = node.args[0] if node.args else next(
+                    (k.value for k in node.keywords if k.arg in ("note", "source")), None)
+                if arg is None:
+                    continue
+                if isinstance(arg, ast.Constant):  # f-strings: see the section tests
+                    assert source.match(arg.value), (f.name, arg.value)

@@ -92,6 +92,25 @@ def test_every_claim_has_a_verdict_shown_as_in_results(quick_report: Path):
         assert c["claim"] in page and c["evidence"] in page
     notes = {c["note"] for c in res["claims"]}
     assert len(notes) >= 2  # both notes' claims
+    # each source is a note and its section (or a model check naming its data)
+    source = re.compile(r"^(Flutter note|Tether note), Secs?\. [IVX]+|^Model check: ")
+    assert all(source.match(n) for n in notes), notes
+    assert {n.split(",")[0] for n in notes} >= {"Flutter note", "Tether note"}
+
+
+@pytest.mark.slow
+def test_report_says_how_to_read_it_and_loads_offline(quick_report: Path):
+    import sys
+
+    from gncbench.report.flutter_plant_section import MODEL
+
+    sys.path.insert(0, str(Path(__file__).parent))
+    from _html_check import check_report_html
+
+    page = html_lib.unescape((quick_report / "report.html").read_text())
+    head = page.split("<h2>Contents</h2>")[0]
+    assert "How to read this report" in head and MODEL in head
+    check_report_html(quick_report / "report.html")
 
 
 @pytest.mark.slow

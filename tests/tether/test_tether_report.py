@@ -20,9 +20,14 @@ def test_quick_section_builds_fast_with_verdicts(tmp_path):
     assert time.perf_counter() - t0 < 60  # generous: the machine is shared
     assert sec.key == "tether"
     res = json.loads(dumps_json(sec.results))  # JSON-serialisable
-    verdicts = {c.claim.split(" (")[0]: c.verdict for c in sec.claims}
+    verdicts = {c.claim.rstrip("."): c.verdict for c in sec.claims}
     assert verdicts["Deployment and retrieval trajectories are symmetric about the local "
                     "vertical"] == "holds"
+    # the source is the note and its section, not in the claim's text
+    assert all(c.note.startswith("Tether note, Sec") for c in sec.claims)
+    assert {c.note for c in sec.claims} >= {"Tether note, Sec. V, Fig. 3",
+                                            "Tether note, Sec. IV, Eq. (6)"}
+    assert sec.model
     assert any(c.verdict == "fails" and "fixed-duration" in c.evidence for c in sec.claims)
     # numbers shown in the html are the ones of the results
     dep = res["deployment"]

@@ -74,6 +74,8 @@ class ClaimCheck:
     verdict: str
     evidence: str
     numbers: dict[str, Any] = field(default_factory=dict)
+    source: str = "Flutter note"
+    """The note and its section where the claim is made."""
 
 
 @dataclass(frozen=True)
@@ -307,7 +309,8 @@ def check_claims(study: LinearStudy) -> list[ClaimCheck]:
     out.append(ClaimCheck(
         claim="Of the two linear controllers, the full-order one performs better but needs "
               "significantly more control effort.",
-        verdict=verdict, evidence="; ".join(parts) + "." + why, numbers=nums))
+        verdict=verdict, evidence="; ".join(parts) + "." + why, numbers=nums,
+        source="Flutter note, Sec. V (Conclusions)"))
 
     red = ev["reduced"]
     bad = [(p.mach, p.q_psf, p.max_real_eig) for p in red.points if not p.stable]
@@ -334,6 +337,7 @@ def check_claims(study: LinearStudy) -> list[ClaimCheck]:
               "stabilises all 24 points of the full-order model.",
         verdict=v2, evidence=ev2,
         numbers={"unstable_points": [(m, q) for m, q, _ in bad],
-                 "max_real_eig": [float(p.max_real_eig) for p in red.points]}))
+                 "max_real_eig": [float(p.max_real_eig) for p in red.points]},
+        source="Flutter note, Sec. III (reduced-order controller)"))
     return out
 

@@ -31,6 +31,7 @@ from .._io import atomic_path, dumps_json, ensure_writable_dir, to_jsonable
 __all__ = [
     "ASSUMPTIONS_HEADER",
     "SECTION_BUILDERS",
+    "VERDICT_MEANINGS",
     "Claim",
     "Figure",
     "ReportContext",
@@ -62,9 +63,34 @@ class Figure:
     relpath: str
 
 
+VERDICT_MEANINGS: dict[str, str] = {
+    "holds": "the package's result agrees with the claim everywhere the claim applies, by the "
+             "criterion stated in the evidence.",
+    "partly": "part of the claim agrees and part does not, or it agrees only with the "
+              "qualification stated in the evidence (for example, it is true of a different "
+              "quantity than the one the note names).",
+    "fails": "the package's result contradicts the claim; the evidence says where and, when "
+             "known, why.",
+    "not checked": "this run did not compute what the claim needs.",
+}
+"""What each verdict of the claims table means (the report's "How to read this report")."""
+
+
 @dataclass(frozen=True)
 class Claim:
-    """A claim of one of the notes, with its measured verdict and the evidence."""
+    """A claim of one of the notes, with its measured verdict and the evidence.
+
+    Attributes
+    ----------
+    note : str
+        Source of the claim, as the note and its section, e.g. ``"Flutter note, Sec. V
+        (Conclusions)"`` or ``"Tether note, Sec. IV, Eq. (6)"``; a check of the model that is
+        not a claim of the notes starts with ``"Model check"`` and names its data.
+    claim : str
+    verdict : {"holds", "partly", "fails", "not checked"}
+        See :data:`VERDICT_MEANINGS`.
+    evidence : str
+    """
 
     note: str
     claim: str
@@ -90,6 +116,10 @@ class Section:
     claims : list of Claim
     assumptions : list of str
         Model assumptions used by this section, one sentence each with its source or reason.
+    model : str
+        One sentence (plain text, no numbers) on the model this section's numbers come
+        from, for the report's "How to read this report"; empty if the section has none of
+        its own.
     """
 
     key: str
@@ -99,6 +129,7 @@ class Section:
     results: dict[str, Any] = field(default_factory=dict)
     claims: list[Claim] = field(default_factory=list)
     assumptions: list[str] = field(default_factory=list)
+    model: str = ""
 
 
 @dataclass
@@ -138,22 +169,62 @@ class ReproduceResult:
 
 
 def html_table(headers: Sequence[str], rows: Sequence[Sequence[Any]]) -> str:
-    """Render an HTML table; cells are escaped with ``str`` (format numbers beforehand)."""
+    """Render an HTML table; cells are escaped with ``str`` (format numbers beforehand).
+
+    The table sits in its own horizontally scrolling box (``<div class='scroll'>``), so a
+    wide table scrolls inside the page instead of widening it.
+    """
     head = "".join(f"<th>{html.escape(str(h))}</th>" for h in headers)
     body = "".join(
         "<tr>" + "".join(f"<td>{html.escape(str(c))}</td>" for c in row) + "</tr>" for row in rows
     )
-    return f"<table><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>"
+    return _scroll(f"<table><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>")
+
+
+def _scroll(table: str) -> str:
+    return f"<div class='scroll'>{table}</div>"
 
 
 _CSS = """
 body{font-family:sans-serif;max-width:1100px;margin:2em auto;padding:0 1em;color:#222}
-table{border-collapse:collapse;margin:1em 0;font-size:90%}
+.scroll{overflow-x:auto;max-width:100%;margin:1em 0}
+table{border-collapse:collapse;font-size:90%}
 td,th{border:1px solid #bbb;padding:3px 7px;text-align:right}
-th{background:#eee} figure{margin:1.5em 0} img{max-width:100%}
+th{background:#eee} figure{margin:1.5em 0} img{max-width:100%;height:auto}
 .holds{color:#060;font-weight:bold} .fails{color:#a00;font-weight:bold}
 .partly{color:#a60;font-weight:bold} code{background:#f4f4f4}
+dl.verdicts dt{float:left;clear:left;width:7em} dl.verdicts dd{margin-left:8em}
 """
+
+_HOW_TO_READ = (
+    "<p>The report checks the claims of two AIAA engineering notes, the flutter note "
+    "(flutter suppression on the NASA Langley benchmark active controls wing) and the tether "
+    "note (geodesic deployment and retrieval of a tethered subsatellite), by recomputing "
+    "them. Each section below gives the numbers, tables and figures of one part; the table "
+    "<a href='#claims'>Claims of the notes</a> collects the verdicts. Every number is read "
+    "from <code>results.json</code> beside this file.</p>"
+    "<p>The <b>source</b> column gives the note and its section (and equation or figure) "
+    "where the claim is made. A row whose source starts with <i>Model check</i> is not a "
+    "claim of the notes: it checks the package's model against the data named there.</p>"
+)
+
+
+def _how_to_read(sections: Sequence[Section]) -> str:
+    verdicts = "".join(
+        f"<dt class='{v.split()[0]}'>{html.escape(v)}</dt><dd>{html.escape(m)}</dd>"
+        for v, m in VERDICT_MEANINGS.items())
+    models = [s for s in sections if s.model]
+    if models:
+        where = "<ul>" + "".join(f"<li>{html.escape(s.title)}: {html.escape(s.model)}</li>"
+                                 for s in models) + "</ul>"
+    else:
+        where = "<p>No section states its model.</p>"
+    return ("<h2 id='how-to-read'>How to read this report</h2>" + _HOW_TO_READ
+            + "<p>Verdicts:</p><dl class='verdicts'>" + verdicts + "</dl>"
+            + "<p>Where the numbers come from:</p>" + where
+            + "<p>Every modelling assumption is listed under <a href='#assumptions'>Model "
+              "assumptions</a> (also written to <code>assumptions.md</code> beside this "
+              "file).</p>")
 
 
 def _versions() -> dict[str, str]:
@@ -174,7 +245,7 @@ def _render(sections: list[Section], versions: dict[str, str], seconds: float) -
         "<title>gncbench reproduction report</title>",
         f"<style>{_CSS}</style></head><body>",
         "<h1>gncbench reproduction report</h1>",
-        "<p>Every number below is read from <code>results.json</code> beside this file.</p>",
+        _how_to_read(sections),
         "<h2>Contents</h2><ul>",
     ]
     parts += [f"<li><a href='#{s.key}'>{html.escape(s.title)}</a></li>" for s in sections]
@@ -195,10 +266,10 @@ def _render(sections: list[Section], versions: dict[str, str], seconds: float) -
         f"<td style='text-align:left'>{html.escape(c.evidence)}</td></tr>"
         for c in claims
     ]
-    parts.append(
-        "<table><thead><tr><th>note</th><th>claim</th><th>verdict</th><th>evidence</th></tr>"
+    parts.append(_scroll(
+        "<table><thead><tr><th>source</th><th>claim</th><th>verdict</th><th>evidence</th></tr>"
         "</thead><tbody>" + "".join(rows) + "</tbody></table>"
-    )
+    ))
     parts.append("<h2 id='assumptions'>Model assumptions</h2><ul>")
     parts += [f"<li>{html.escape(a)}</li>" for s in sections for a in s.assumptions]
     parts.append("</ul><h2>Versions and run time</h2>")

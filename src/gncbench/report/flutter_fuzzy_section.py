@@ -144,10 +144,13 @@ def build(ctx: ReportContext) -> Section:
                f"{float(np.median(ratios_u)):.2f}); within a factor {fac:g} both ways at "
                f"{sum(within)} of {both}")
     claims = [
-        Claim("flutter", "One fuzzy controller stabilises all 24 design points.", verdict1, ev1),
-        Claim("flutter", "The fuzzy controller's performance resembles the reduced-order "
+        Claim("Flutter note, Sec. IV",
+              "One fuzzy controller stabilises all 24 design points.", verdict1, ev1),
+        Claim("Flutter note, Sec. V (Conclusions)",
+              "The fuzzy controller's performance resembles the reduced-order "
               "controller's.", verdict2, ev2),
-        Claim("flutter", "Eq. (9) with K1 = 40.375, K2 = 2697.9, K3 = 2300, K4 = 0.85 "
+        Claim("Flutter note, Sec. IV, Eq. (9)",
+              "Eq. (9) with K1 = 40.375, K2 = 2697.9, K3 = 2300, K4 = 0.85 "
               "(read in SI) suppresses flutter at the maximum dynamic pressure point.",
               "holds" if note_best < -STABILITY_MARGIN else "fails",
               f"best largest real part over frozen Kfuzz in [1e-9, 1]: {note_best:.2e} 1/s "

@@ -35,7 +35,7 @@ from .figures_flutter_linear import (
 
 __all__ = ["ASSUMPTIONS", "build"]
 
-NOTE = "Flutter suppression (BACT), linear controllers"
+NOTE = "Flutter note"
 
 ASSUMPTIONS: tuple[str, ...] = (
     "LQG weights of the note's Eq. (8) (Q = 100 I, R = 1, Xi = I, Theta = 1) applied to the "
@@ -143,7 +143,7 @@ def build(ctx: ReportContext) -> Section:
         key="flutter_linear",
         title="Flutter suppression: full-order LQG and sixth-order controller",
         html=html, figures=figures, results=res,
-        claims=[Claim(note=NOTE, claim=c.claim, verdict=c.verdict,  # type: ignore[arg-type]
+        claims=[Claim(note=c.source, claim=c.claim, verdict=c.verdict,  # type: ignore[arg-type]
                       evidence=c.evidence) for c in claims],
         assumptions=list(ASSUMPTIONS),
     )

@@ -20,7 +20,11 @@ from ..flutter.plant import plant_matrices
 from ..flutter.wing import DEFAULT_WING
 from .build import Claim, ReportContext, Section, html_table
 
-__all__ = ["assumptions", "build"]
+__all__ = ["MODEL", "assumptions", "build"]
+
+MODEL = ("the package's reconstructed model of the BACT wing (see docs/assumptions.md), not "
+         "the note's own model, which is not published; the flutter sections below all use it.")
+"""Where the flutter numbers come from (the report's "How to read this report")."""
 
 
 def assumptions() -> list[str]:
@@ -141,7 +145,7 @@ def build(ctx: ReportContext) -> Section:
     ]
     claims = [
         Claim(
-            note="flutter spec",
+            note="Flutter note, Sec. III (the design points)",
             claim="Design points below the open-loop flutter boundary are stable open loop; "
             "those above are not.",
             verdict="holds" if consistent else "fails",
@@ -149,7 +153,7 @@ def build(ctx: ReportContext) -> Section:
             f"at every point: {consistent}.",
         ),
         Claim(
-            note="flutter spec",
+            note="Flutter note, Sec. IV (the maximum dynamic pressure design point)",
             claim="The maximum dynamic pressure design point (Mach 0.77, 225 psf) needs "
             "flutter suppression (it is above the open-loop boundary).",
             verdict="holds" if not mq["stable"] else "fails",
@@ -157,7 +161,8 @@ def build(ctx: ReportContext) -> Section:
             f"{qf[0.77].freq_hz:.2f} Hz; max Re(eig) at 225 psf = {mq['max_real_eig']:+.3f} 1/s.",
         ),
         Claim(
-            note="issue 3",
+            note="Model check: the measured open-loop flutter points of the wing in air "
+            "(Benchmark Models Program; Rivera et al., NASA TM-104211)",
             claim="The model's flutter pressure and frequency are within 5 % of every "
             "measured point.",
             verdict="holds" if max(max_q_err, max_f_err) < 0.05 else "fails",
@@ -170,4 +175,4 @@ def build(ctx: ReportContext) -> Section:
     ]
     return Section(key="flutter_plant", title="Flutter plant and open-loop boundary",
                    html="\n".join(body), figures=figs, results=results, claims=claims,
-                   assumptions=assumptions())
+                   assumptions=assumptions(), model=MODEL)

@@ -25,9 +25,14 @@ from ..tether import (
 from . import figures_tether as figs
 from .build import Claim, ReportContext, Section, html_table
 
-__all__ = ["ASSUMPTIONS", "NOTE", "build"]
+__all__ = ["ASSUMPTIONS", "MODEL", "NOTE", "build"]
 
-NOTE = "tether"
+NOTE = "Tether note"
+"""Source prefix of this section's claims (the note; the section is added per claim)."""
+MODEL = ("the note's own model: the planar space pendulum on a circular orbit with its "
+         "equations of motion and canonical equations re-derived symbolically, solved "
+         "by spectral collocation and checked by re-integrating the libration equation.")
+"""Where this section's numbers come from (the report's "How to read this report")."""
 SYMMETRY_TOL: float = 1e-8
 """Largest deviation (in units of the longest length) accepted as 'symmetric'."""
 
@@ -174,7 +179,7 @@ def build(ctx: ReportContext) -> Section:
     results["section_seconds"] = time.perf_counter() - t0
     return Section(key="tether", title="Tethered subsatellite: geodesic deployment/retrieval",
                    html=_html(results), figures=figures, results=results,
-                   claims=_claims(results), assumptions=list(ASSUMPTIONS))
+                   claims=_claims(results), assumptions=list(ASSUMPTIONS), model=MODEL)
 
 
 def _html(r: dict[str, Any]) -> str:
@@ -248,38 +253,38 @@ def _claims(r: dict[str, Any]) -> list[Claim]:
     ret = r["retrieval"]
     sym_ok = max(sym["max_dx"], sym["max_dy"]) < SYMMETRY_TOL
     claims = [
-        Claim(NOTE, "Deployment and retrieval trajectories are symmetric about the local "
-              "vertical (Figs. 3, Sec. V).", "holds" if sym_ok else "fails",
+        Claim(f"{NOTE}, Sec. V, Fig. 3", "Deployment and retrieval trajectories are "
+              "symmetric about the local vertical.", "holds" if sym_ok else "fails",
               f"retrieval 1 -> 0.1 equals the deployment 1 -> 10 reversed in time with "
               f"theta -> -theta, lengths / longest: max |dX| = {sym['max_dx']:.1e}, "
               f"max |dY| = {sym['max_dy']:.1e}; J_ret = J_dep / 100 "
               f"({ret['J']:.8g} vs {dep['J']:.8g})."),
-        Claim(NOTE, "The path is a smooth closed curve through the origin of the phase plane "
-              "(Fig. 2).", "holds" if sym["max_end_state"] < 1e-9 else "fails",
+        Claim(f"{NOTE}, Sec. V, Fig. 2", "The path is a smooth closed curve through the "
+              "origin of the phase plane.", "holds" if sym["max_end_state"] < 1e-9 else "fails",
               f"q and q' at both ends within {sym['max_end_state']:.1e} of 0; the path is a "
               f"polynomial in tau (smooth); re-simulated Eq. (1b) ends at theta = "
               f"{dep['resim_theta_end_deg']:.1e} deg."),
-        Claim(NOTE, "The trajectory is a straight line (geodesic) connecting the initial and "
-              "final positions (Sec. V).", "partly",
+        Claim(f"{NOTE}, Sec. V", "The trajectory is a straight line (geodesic) connecting "
+              "the initial and final positions.", "partly",
               f"it is an extremal of the metric J subject to Eq. (5), not a straight line in "
               f"the orbital plane: the deployment swings out to |Y| = "
               f"{sym['max_abs_y_over_longest']:.3f} x lf and to "
               f"{dep['max_abs_theta_deg']:.2f} deg of libration."),
-        Claim(NOTE, "The performance index J, Eq. (6), is the length of the trajectory in the "
-              "orbital plane (Sec. IV).", "partly",
+        Claim(f"{NOTE}, Sec. IV, Eq. (6)", "The performance index J, Eq. (6), is the "
+              "length of the trajectory in the orbital plane.", "partly",
               f"J = 1/2 int |v|^2 dt* is the energy form of the path, not its length: the "
               f"deployment's path is {dep['path_length']:.5g} l0 long (the radial segment is 9 "
               f"l0), and length^2 / (2 t*_f) = {dep['path_length_sq_over_2tf']:.5g} < J = "
               f"{dep['J']:.5g} (equal only at constant speed); minimising J at fixed duration "
               f"also shortens the path (fixed-duration optimum: {opt['path_length']:.5g} l0)."),
-        Claim(NOTE, "Choosing tau_f so that t*(tau_f) = t*_f gives the optimal trajectory "
-              "under the constraint on the final real time (Secs. I, IV).", "fails",
+        Claim(f"{NOTE}, Secs. I and IV", "Choosing tau_f so that t*(tau_f) = t*_f gives "
+              "the optimal trajectory under the constraint on the final real time.", "fails",
               f"the true fixed-duration optimum (costate of t*, H* = 0) has J = "
               f"{opt['J']:.6g} vs the note's {dep['J']:.6g} "
               f"({100 * r['fixed_duration_J_reduction']:.1f} % lower); the note's H* = "
               f"{dep['hamiltonian']:.4g} is not 0."),
-        Claim(NOTE, "The geodesic is a natural deployment/retrieval path when only the tether "
-              "length is controlled (Sec. I).", "partly",
+        Claim(f"{NOTE}, Sec. I", "The geodesic is a natural deployment/retrieval path "
+              "when only the tether length is controlled.", "partly",
               f"the tension stays positive during the manoeuvre (min {dep['tension_min']:.4g}"
               f" deployment, {ret['tension_min']:.4g} retrieval), but l_dot jumps at the ends "
               f"(free in the note's boundary conditions): deployment starts with l_dot = "
