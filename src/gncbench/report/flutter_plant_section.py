@@ -23,7 +23,13 @@ from ..flutter.sensitivity import run_variants
 from ..flutter.wing import DEFAULT_WING, SECTION_FACTOR
 from .build import Claim, ReportContext, Section, html_table
 
-__all__ = ["assumptions", "build"]
+__all__ = ["MODEL", "assumptions", "build"]
+
+MODEL = ("the package's reconstructed model of the BACT wing: doublet-lattice aerodynamics "
+         "(PanelAero) with one fitted section factor, the published masses and stiffnesses "
+         "(see docs/assumptions.md); not the note's own model, which is not published. The "
+         "flutter sections below all use it.")
+"""Where the flutter numbers come from (the report's "How to read this report")."""
 
 
 def assumptions() -> list[str]:
@@ -220,7 +226,7 @@ def build(ctx: ReportContext) -> Section:
     ]
     claims = [
         Claim(
-            note="flutter spec",
+            note="Flutter note, Sec. III (the design points)",
             claim="Design points below the open-loop flutter boundary are stable open loop; "
             "those above are not.",
             verdict="holds" if consistent else "fails",
@@ -228,7 +234,7 @@ def build(ctx: ReportContext) -> Section:
             f"at every point: {consistent}.",
         ),
         Claim(
-            note="flutter spec",
+            note="Flutter note, Sec. IV (the maximum dynamic pressure design point)",
             claim="The maximum dynamic pressure design point (Mach 0.77, 225 psf) needs "
             "flutter suppression (it is above the open-loop boundary).",
             verdict="holds" if not mq["stable"] else "fails",
@@ -236,7 +242,8 @@ def build(ctx: ReportContext) -> Section:
             f"{qf[0.77].freq_hz:.2f} Hz; max Re(eig) at 225 psf = {mq['max_real_eig']:+.3f} 1/s.",
         ),
         Claim(
-            note="flutter spec",
+            note="Model check: the measured open-loop flutter points of the wing in air "
+            "(Benchmark Models Program; Rivera et al., NASA TM-104211)",
             claim="The model's flutter pressure and frequency are within 5 % of every "
             "measured point.",
             verdict="holds" if max(max_q_err, max_f_err) < 0.05 else "fails",
@@ -248,4 +255,4 @@ def build(ctx: ReportContext) -> Section:
     ]
     return Section(key="flutter_plant", title="Flutter plant and open-loop boundary",
                    html="\n".join(body), figures=figs, results=results, claims=claims,
-                   assumptions=assumptions())
+                   assumptions=assumptions(), model=MODEL)
