@@ -34,7 +34,8 @@ the two rows of ``A_(l+2)``, so the model keeps those two combinations, ``z_l = 
 x_l``: the third combination acts on no force, and keeping it would leave one unobservable
 mode per lag), with the structural equations ``M_s [hdd, thdd] + C_s [hd, thd] +
 K_s [h, th] = F`` and the second-order actuator
-``deltaddot = wa**2 (delta_cmd - delta) - 2 za wa deltadot``. The gust is a vertical velocity uniform over the wing: it enters as the plunge-rate normalwash it
+``deltaddot = wa**2 (delta_cmd - delta) - 2 za wa deltadot``. The gust is a vertical velocity
+uniform over the wing: it enters as the plunge-rate normalwash it
 equals, ``hdot -> hdot + w_gust`` in the ``A1`` and lag terms of the plunge column (the
 apparent-mass term of the gust's own acceleration is neglected). The control surface's own
 inertia and the hinge moment do not act on the structure (the actuator is stiff).
