@@ -86,12 +86,12 @@ X_RANGE_FACTOR: float = 4.0
 """Input universes are +- this multiple of the P saturation (the surface is constant beyond)."""
 
 
-_TUNED_GAINS = Eq9Gains(k1=5.587313045435711, k2=9.215070544397987, k3=-0.5427279175057426,
+_TUNED_GAINS = Eq9Gains(k1=5.7103325617919864, k2=10.017173389297676, k3=-0.5251439610942448,
                        k4=0.85)
 _TUNED_PARAMS = Table1Parameters(
-    x2_small=0.0032434761912699638, x2_large=0.015479604865097998, x2_max=0.06191841946039199,
-    x4_small=0.07034662994622391, x4_large=0.25944435919156994, x4_max=1.0377774367662798,
-    k_centres=(0.0352737536143657, 0.27645531521077427, 0.5176368768071828, 0.7588184384035914,
+    x2_small=6.256549585847231e-06, x2_large=2.0946190641429264e-05, x2_max=8.378476256571706e-05,
+    x4_small=0.12347388621961812, x4_large=0.3985927104524736, x4_max=1.5943708418098943,
+    k_centres=(0.035841003347721515, 0.27688075251079114, 0.5179205016738607, 0.7589602508369304,
                1.0),
 )
 
@@ -115,9 +115,11 @@ class TunedFuzzy:
 
 
 TUNED = TunedFuzzy(_TUNED_GAINS, _TUNED_PARAMS, {
-    "seed": 5, "stage_a_max_real_at_k1": -3.867386848519749,
-    "stage_b_objective_s": 215973.13441487701, "frozen_worst_real": -0.05020368427503166,
-    "n_random_a": 300, "n_random_b": 24, "maxiter_b": 40, "stage_b_evaluations": 104,
+    "seed": 5, "stage_a_max_real_at_k1": -3.866853638691272,
+    "stage_b_objective_s": 0.5412753906270429,
+    "frozen_worst_real": -0.051025749531426356,
+    "n_random_a": 300, "n_random_b": 24, "maxiter_b": 40,
+    "stage_b_evaluations": 93,
     "command": "python -m gncbench.flutter.controllers.fuzzy_tuning",
 })
 """The shipped tuning: the output of :func:`tune` with its defaults (about 4 s on two shared

@@ -3,9 +3,12 @@
 The fuzzy controller of the flutter note (Eq. 9) feeds back the estimates ``x2hat`` (pitch,
 rad) and ``x4hat`` (pitch rate, rad/s) of "a full-order Luenberger observer based on the
 measurement y". The note does not give the observer poles; they are chosen here by a stated
-rule (:data:`OBSERVER_SPEED_FACTOR`, :data:`OBSERVER_MIN_DAMPING`): every pole of the design
-plant is moved to ``factor * |lambda|`` in magnitude with a damping ratio of at least the
-minimum (unstable flutter poles are mirrored into the left half plane). The gain is computed by
+rule (:data:`OBSERVER_SPEED_FACTOR`, :data:`OBSERVER_MIN_DAMPING`): every lightly damped or
+unstable pole of the design plant (damping ratio below the minimum: the flutter and plunge
+modes) is moved to ``factor * |lambda|`` in magnitude with the minimum damping ratio (unstable
+flutter poles are mirrored into the left half plane); the well-damped poles (the aerodynamic
+lags, the actuator) are kept where they are: they already decay fast, and moving them would
+only cost gain (with one output, moving the near-repeated lag poles is also ill-conditioned). The gain is computed by
 pole placement (:func:`control.place`, the Kautsky-Nichols-Van Dooren / Tits-Yang algorithm).
 
 The observer uses the accelerometer's feed-through ``D`` (the flap's non-circulatory loads make
@@ -54,12 +57,8 @@ high-gain one."""
 OBSERVER_MIN_DAMPING: float = 0.5
 """Smallest damping ratio of an observer pole (-): the plant's flutter and plunge modes have
 damping ratios near zero (or negative), which an observer should not copy."""
-_PLACEMENT_RTOL: float = 1e-2
-"""Accepted relative distance between the requested and the achieved observer poles. Placement
-from one output is ill-conditioned where the plant has near-repeated poles, as the two lag
-states of each aerodynamic lag term do (same ``gamma``): the achieved poles of the design
-plant are within 0.1 % of the requested ones; 1 % keeps the rule's meaning (its factor 2 is a
-rule of thumb)."""
+_PLACEMENT_RTOL: float = 1e-6
+"""Accepted relative distance between the requested and the achieved observer poles."""
 
 
 @dataclass(frozen=True)
@@ -115,9 +114,10 @@ def observer_poles(
 ) -> NDArray[np.complex128]:
     """The observer poles of the stated rule.
 
-    Each plant pole ``lambda`` becomes ``speed_factor |lambda| (-zeta + j sqrt(1 - zeta^2))``
-    with ``zeta = max(-Re lambda / |lambda|, min_damping)`` (the sign of the imaginary part
-    kept); real poles become ``-speed_factor |lambda|``.
+    A plant pole ``lambda`` with damping ratio ``-Re lambda / |lambda|`` below ``min_damping``
+    becomes ``speed_factor |lambda| (-zeta + j sqrt(1 - zeta^2))`` with ``zeta = min_damping``
+    (the sign of the imaginary part kept; a real one, i.e. an unstable real pole, becomes
+    ``-speed_factor |lambda|``); the other poles are kept.
 
     Parameters
     ----------
@@ -135,9 +135,9 @@ def observer_poles(
 
     Examples
     --------
-    >>> mu = observer_poles(np.array([0.5 + 25j, 0.5 - 25j, -20.0]), 2.0, 0.5)
+    >>> mu = observer_poles(np.array([0.5 + 25j, 0.5 - 25j, -20.0, 3.0]), 2.0, 0.5)
     >>> [(round(float(z.real), 2), round(float(z.imag), 2)) for z in mu]
-    [(-25.0, 43.31), (-25.0, -43.31), (-40.0, 0.0)]
+    [(-25.0, 43.31), (-25.0, -43.31), (-20.0, 0.0), (-6.0, 0.0)]
     """
     speed_factor = check_positive("speed_factor", speed_factor)
     min_damping = check_range("min_damping", min_damping, 0.0, 1.0)
@@ -147,10 +147,12 @@ def observer_poles(
         raise InputError("plant_poles", "a pole at s = 0", "non-zero poles")
     out = np.empty_like(lam)
     for i, (p, r) in enumerate(zip(lam, mag, strict=True)):
-        if abs(p.imag) <= 1e-12 * r:
+        if -p.real / r >= min_damping:
+            out[i] = p
+        elif abs(p.imag) <= 1e-12 * r:
             out[i] = -speed_factor * r
         else:
-            z = max(-p.real / r, min_damping)
+            z = min_damping
             out[i] = speed_factor * r * complex(-z, math.copysign(math.sqrt(1 - z * z), p.imag))
     return out
 
@@ -199,7 +201,7 @@ def design_observer(
     InputError
         If ``plant`` is not a state-space model or a mode is unobservable from the output.
     ConvergenceError
-        If pole placement misses the requested poles by more than a relative 1e-2.
+        If pole placement misses the requested poles by more than a relative 1e-6.
 
     Examples
     --------
