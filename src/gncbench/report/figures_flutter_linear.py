@@ -99,31 +99,61 @@ def fig_hsv(study: LinearStudy) -> Any:
 
 
 def fig_boundaries(study: LinearStudy) -> Any:
-    """Highest dynamic pressure kept stable vs Mach, per controller, with the design grid."""
-    import matplotlib.pyplot as plt
+    """Stable dynamic-pressure band(s) per controller and Mach, with the design grid.
 
-    fig, ax = plt.subplots(figsize=(6.5, 4.2))
-    ev = study.evaluations["open-loop"]
-    for p in ev.points:
-        ax.plot(p.mach, p.q_psf, "k+", ms=6)
-    top = 0.0
-    for name, pts in study.boundaries.items():
-        color, ls = _STYLE[name]
-        m = [b.mach for b in pts]
-        q = [b.q_flutter_psf if b.q_flutter_psf is not None else b.q_max_psf for b in pts]
-        top = max(top, *q)
-        capped = any(b.q_flutter_psf is None for b in pts)
-        label = f"{name} (stable to the scan end, {pts[0].q_max_psf:g} psf)" if capped else name
-        ax.plot(m, q, color=color, ls=ls, marker="o", label=label)
-        for b in pts:
-            if b.onset_psf is not None and b.q_flutter_psf is not None and \
-                    b.onset_psf < b.q_flutter_psf:
-                ax.plot(b.mach, b.onset_psf, marker="x", color=color, ms=8)
+    Each controller's stable q intervals (scan plus bisection, ``stable_intervals_psf``) are
+    drawn as shaded bars side by side at each Mach number; an ``x`` marks only a crossing from
+    stable to unstable that the scan found (the top of a band below the scan end), never the
+    scan start. A band reaching the scan end is stable up to there at least. The legend sits
+    below the axes so that it covers neither the bands nor the scan limits.
+    """
+    import matplotlib.pyplot as plt
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+
+    fig, ax = plt.subplots(figsize=(7.5, 5.2))
+    names = list(study.boundaries)
+    machs = sorted({b.mach for pts in study.boundaries.values() for b in pts})
+    pitch = min(np.diff(machs)) if len(machs) > 1 else 0.1
+    width = 0.85 * pitch / (len(names) + 1)  # one slot more, for the design points
+    handles: list[Any] = []
+    q_lo, q_hi = math.inf, -math.inf
+    for k, name in enumerate(names):
+        color, _ls = _STYLE.get(name, ("k", "-"))
+        off = (k + 1 - 0.5 * len(names)) * width
+        for b in study.boundaries[name]:
+            q_lo, q_hi = min(q_lo, b.q_min_psf), max(q_hi, b.q_max_psf)
+            x = b.mach + off
+            for lo, hi in b.stable_intervals_psf:
+                ax.bar(x, hi - lo, bottom=lo, width=0.9 * width, color=color, alpha=0.45,
+                       edgecolor=color, linewidth=1.0, gid=f"stable:{name}:{b.mach:g}")
+                if hi < b.q_max_psf:  # the scan crossed from stable to unstable here
+                    ax.plot(x, hi, marker="x", color="k", ms=6, mew=1.5, ls="none",
+                            gid=f"onset:{name}:{b.mach:g}")
+        handles.append(Patch(facecolor=color, edgecolor=color, alpha=0.45,
+                             label=f"{name}: stable q"))
+    ev = study.evaluations.get("open-loop")
+    if ev is not None:
+        off = -0.5 * len(names) * width  # the slot left of the bars
+        ax.plot([p.mach + off for p in ev.points], [p.q_psf for p in ev.points], "k+", ms=6,
+                ls="none")
+    if math.isfinite(q_lo):
+        for q in (q_lo, q_hi):
+            ax.axhline(q, color="0.4", lw=0.8, ls=":")
+        handles.append(Line2D([], [], color="0.4", lw=0.8, ls=":",
+                              label=f"scan limits {q_lo:g} and {q_hi:g} psf"))
+        ax.set_ylim(0, q_hi * 1.06)
+    handles += [Line2D([], [], marker="x", color="k", ms=6, mew=1.5, ls="none",
+                       label="stable -> unstable crossing found by the scan"),
+                Line2D([], [], marker="+", color="k", ms=6, ls="none",
+                       label="design points (left of the bars)")]
+    ax.set_xticks(machs, [f"{m:g}" for m in machs])
+    ax.set_xlim(machs[0] - 0.6 * pitch, machs[-1] + 0.6 * pitch)
     ax.set_xlabel("Mach number")
-    ax.set_ylabel("q (psf)")
-    ax.set_title("closed-loop flutter boundary (x: lower instability onset)")
-    ax.set_ylim(0, top * 1.05)
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
+    ax.set_ylabel("dynamic pressure q (psf)")
+    ax.set_title("Closed-loop stability along q: stable band(s) per controller")
+    ax.grid(alpha=0.3, axis="y")
+    ax.legend(handles=handles, fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.13),
+              ncol=2, frameon=False)
     fig.tight_layout()
     return fig

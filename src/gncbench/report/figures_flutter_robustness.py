@@ -6,7 +6,22 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["fig_p_stable"]
+__all__ = ["CMAP", "fig_p_stable", "text_colour"]
+
+CMAP: str = "cividis"
+"""Colour map of P(stable): perceptually uniform and readable with colour-vision deficiency
+(no red-green axis)."""
+
+
+def text_colour(rgba: Any) -> str:
+    """Black or white, whichever reads better on ``rgba`` (WCAG relative luminance)."""
+    def lin(c: float) -> float:
+        return c / 12.92 if c <= 0.03928 else ((c + 0.055) / 1.055) ** 2.4
+
+    r, g, b = (lin(float(c)) for c in rgba[:3])
+    lum = 0.2126 * r + 0.7152 * g + 0.0722 * b
+    # contrast ratio with white (1.05 / (L + 0.05)) against black ((L + 0.05) / 0.05)
+    return "white" if 1.05 / (lum + 0.05) > (lum + 0.05) / 0.05 else "black"
 
 
 def _grid(points: list[dict[str, Any]], key: str) -> tuple[list[float], list[float], np.ndarray]:
@@ -39,14 +54,17 @@ def fig_p_stable(doc: dict[str, Any]) -> Any:
         _, _, lo = _grid(pts, "ci_low")
         _, _, hi = _grid(pts, "ci_high")
         _, _, nom = _grid(pts, "nominal_stable")
-        im = ax.imshow(p, origin="lower", cmap="RdYlGn", vmin=0.0, vmax=1.0, aspect="auto")
+        im = ax.imshow(p, origin="lower", cmap=CMAP, vmin=0.0, vmax=1.0, aspect="auto")
         for i in range(len(machs)):
             for j in range(len(qs)):
-                ax.text(j, i, f"{p[i, j]:.2f}\n[{lo[i, j]:.2f},{hi[i, j]:.2f}]", ha="center",
-                        va="center", fontsize=6.5)
+                cell = im.cmap(im.norm(p[i, j])) if np.isfinite(p[i, j]) else (1, 1, 1, 1)
+                colour = text_colour(cell)
                 if not nom[i, j]:
                     ax.add_patch(plt.Rectangle((j - 0.5, i - 0.5), 1, 1, fill=False,
-                                               hatch="///", edgecolor="0.3", lw=0))
+                                               hatch="///", edgecolor=colour, lw=0,
+                                               alpha=0.35))
+                ax.text(j, i, f"{p[i, j]:.2f}\n[{lo[i, j]:.2f},{hi[i, j]:.2f}]", ha="center",
+                        va="center", fontsize=6.5, color=colour, fontweight="bold")
         ax.set_xticks(range(len(qs)), [f"{q:g}" for q in qs])
         ax.set_yticks(range(len(machs)), [f"{m:g}" for m in machs])
         ax.set_xlabel("dynamic pressure (psf)")

@@ -61,7 +61,10 @@ def phase_plane(results: Sequence[Any]) -> Figure:
     ax.set_xlabel("libration q [deg]")
     ax.set_ylabel("q' = dq/dtau  (lengths / longest length)")
     ax.set_title("Phase plane of tether rotation (note Fig. 2)")
-    ax.legend(fontsize=8)
+    # The legend goes below the axes: every path starts and ends at the origin, the point of
+    # the figure, and a legend inside the axes would hide it.
+    ax.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.14), ncol=2,
+              frameon=False)
     return fig
 
 
@@ -105,10 +108,11 @@ def law_comparison(geodesic: Any, law: Any) -> Figure:
     fig, axs = plt.subplots(2, 1, figsize=(6.5, 5.5), sharex=True)
     axs[0].plot(geodesic.t_star, np.degrees(geodesic.q), label="geodesic (note)")
     axs[0].plot(law.t_star, np.degrees(law.theta), "--", label="Rupp-type tension law")
-    axs[1].plot(geodesic.t_star, geodesic.length)
-    axs[1].plot(law.t_star, law.length, "--")
+    l0 = geodesic.problem.l0
+    axs[1].plot(geodesic.t_star, geodesic.length / l0)
+    axs[1].plot(law.t_star, law.length / l0, "--")
     axs[0].set_ylabel("theta [deg]")
-    axs[1].set_ylabel("l")
+    axs[1].set_ylabel("tether length l / l0 [-]")
     axs[1].set_xlabel("t* = Omega t")
     axs[0].legend(fontsize=8)
     axs[0].set_title("Geodesic vs classical tension law (full Eqs. 1)")
@@ -117,13 +121,15 @@ def law_comparison(geodesic: Any, law: Any) -> Figure:
 
 def design_map_figure(dm: Any) -> Figure:
     """Contours of J, peak libration and minimum tension over (ratio, duration)."""
-    fig, axs = plt.subplots(1, 4, figsize=(18.5, 4.2))
+    # Constrained layout keeps titles, labels and colour bars apart; the panels share the
+    # duration axis, labelled once, so no y-label sits next to a neighbour's colour bar.
+    fig, axs = plt.subplots(1, 4, figsize=(18.5, 4.6), sharey=True, layout="constrained")
     rr, oo = np.meshgrid(dm.ratios, dm.orbits, indexing="ij")
     panels = (
-        (np.log10(dm.J), "log10 J / l0^2"),
+        (np.log10(dm.J), "log10 (J / l0^2)"),
         (dm.max_abs_theta_deg, "peak libration [deg]"),
-        (dm.tension_min, "min T / (m Omega^2 l0) during the manoeuvre"),
-        (dm.impulse_initial, "start impulse / (m Omega l0) (< 0: push)"),
+        (dm.tension_min, "min tension during the manoeuvre\nT / (m Omega^2 l0)"),
+        (dm.impulse_initial, "start impulse / (m Omega l0)\n(< 0: push)"),
     )
     for ax, (z, title) in zip(axs, panels, strict=True):
         if rr.shape[0] > 1 and rr.shape[1] > 1:
@@ -142,8 +148,8 @@ def design_map_figure(dm: Any) -> Figure:
         if np.any(bad):
             ax.plot(rr[bad], oo[bad], "k+", ms=8)
         ax.set_xlabel("length ratio lf / l0")
-        ax.set_ylabel("duration [orbits]")
-        ax.set_title(title)
+        ax.set_title(title, fontsize=10)
+    axs[0].set_ylabel("duration [orbits]")
     fig.suptitle("Design map of geodesic deployments (red: tension < 0, +: not converged; "
                  "the start impulse is a push wherever it is negative)")
     return fig

@@ -136,8 +136,9 @@ def build(ctx: ReportContext) -> Section:
     if study.boundaries:
         figures.append(ctx.save_figure(
             fig_boundaries(study), "flutter_linear_boundary",
-            "Closed-loop flutter boundary (highest q kept stable) per controller; + design "
-            "points."))
+            "Closed-loop stability along the dynamic pressure: shaded bars are the stable q "
+            "intervals of each controller at each Mach number (x: the scan crosses from "
+            "stable to unstable); + design points."))
     html = _html(res)
     return Section(
         key="flutter_linear",
