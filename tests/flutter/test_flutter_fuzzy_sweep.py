@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import math
 
+import control
 import numpy as np
 import pytest
 
@@ -22,6 +23,15 @@ from gncbench.flutter.evaluate import (
 )
 from gncbench.flutter.plant import plant
 from gncbench.flutter.simulate import DEFAULT_GUST
+
+
+def _frozen_max_real_by_feedback(ctrl, p, gains) -> float:
+    """Largest real part over the frozen gains with python-control's own interconnection
+    (positive feedback u = K y), independent of the sweep's affine loop and its verdict."""
+    import control
+
+    return max(float(np.linalg.eigvals(control.feedback(p, ctrl.frozen(float(k)), sign=1).A)
+                     .real.max()) for k in gains)
 
 
 @pytest.fixture(scope="module")
@@ -50,14 +60,25 @@ def test_design_point_is_stable_decays_and_bounded(sw) -> None:
     assert TUNED.params.k_centres[0] < lo < hi <= 1.0
 
 
-def test_turbulence_rms_agrees_with_frozen_lyapunov(sw) -> None:
+def test_turbulence_rms_agrees_with_frozen_lyapunov(ctrl, sw, two_points) -> None:
     """The loop in sigma_w = 1 ft/s turbulence stays near the origin, where Kfuzz is nearly
-    constant: the nonlinear sample RMS must be near the frozen-gain stationary RMS (the 10 s
-    record has a sampling error of tens of percent for the low-frequency plunge; pitch is
-    tighter)."""
-    for p in sw.points:
-        ratio = p.turbulence_rms_si[1] / p.frozen_lyapunov_rms_si[1]
-        assert 0.5 < ratio < 2.5, (p.mach, p.q_psf, ratio)
+    constant: where the frozen-gain loop at Kfuzz(0, 0) is stable, the nonlinear sample RMS
+    must be near its stationary RMS (the 10 s record has a sampling error of tens of percent
+    for the low-frequency plunge; pitch is tighter). Where that loop is unstable (decided here
+    from python-control's interconnection, not from the sweep) there is no stationary RMS: it
+    must be reported as nan, and the record must not be called bounded."""
+    k0 = float(ctrl.kfuzz(0.0, 0.0))
+    n_stationary = 0
+    for p, cond in zip(sw.points, two_points, strict=True):
+        stable_at_k0 = _frozen_max_real_by_feedback(ctrl, plant(cond), [k0]) < 0
+        if stable_at_k0:
+            n_stationary += 1
+            ratio = p.turbulence_rms_si[1] / p.frozen_lyapunov_rms_si[1]
+            assert 0.5 < ratio < 2.5, (p.mach, p.q_psf, ratio)
+        else:
+            assert np.all(np.isnan(p.frozen_lyapunov_rms_si)), (p.mach, p.q_psf)
+            assert not p.turbulence_bounded, (p.mach, p.q_psf)
+    assert n_stationary >= 1  # the max-q point: the comparison is made
 
 
 def test_law_hooks_reproduce_the_sweep(ctrl, sw, two_points) -> None:
@@ -80,30 +101,24 @@ def test_law_hooks_reproduce_the_sweep(ctrl, sw, two_points) -> None:
 def test_registered_as_fuzzy() -> None:
     assert "fuzzy" in CONTROLLER_NAMES
     law = build_controller("fuzzy")
-    assert law.name == "fuzzy" and law.order == 10
+    # full-order observer of the plant + x9, x10
+    assert law.name == "fuzzy" and law.order == plant(DESIGN_POINTS.max_q_point).nstates + 2
     with pytest.raises(InputError, match="order"):
         build_controller("fuzzy", order=6)
 
 
 def test_frozen_max_real_independent_of_interconnection(ctrl, sw, two_points) -> None:
     """Largest real part over the frozen range with python-control's own feedback."""
-    import control
-
-    cond = two_points[0]
-    p = plant(cond)
-    worst = -math.inf
-    for k in ctrl.frozen_gains(41):
-        k_sys = ctrl.frozen(float(k))
-        # positive feedback u = K y: feedback(P, K, sign=+1)
-        cl = control.feedback(p, k_sys, sign=1)
-        worst = max(worst, float(np.linalg.eigvals(cl.A).real.max()))
+    worst = _frozen_max_real_by_feedback(ctrl, plant(two_points[0]), ctrl.frozen_gains(41))
     assert worst == pytest.approx(sw.points[0].frozen_max_real, abs=1e-8)
 
 
 def test_unstable_point_is_reported_not_hidden(ctrl) -> None:
     """At Mach 0.77, 100 psf the controller designed at 225 psf destabilises the (open-loop
     stable) wing: the sweep must say so."""
-    s = sweep(ctrl, [DESIGN_POINTS.lookup(0.77, 100.0)], decay_seconds=4.0)
+    cond = DESIGN_POINTS.lookup(0.77, 100.0)
+    assert np.linalg.eigvals(plant(cond).A).real.max() < 0  # open-loop stable
+    s = sweep(ctrl, [cond], decay_seconds=4.0)
     p = s.points[0]
     assert not p.frozen_stable and p.frozen_max_real > 1.0
     assert not p.decays
@@ -126,12 +141,12 @@ def test_affine_loop_rejects_plant_without_gust(ctrl) -> None:
 @pytest.mark.slow
 def test_cli_evaluate_fuzzy(run_cli) -> None:
     status, out, err = run_cli("flutter", "evaluate", "--help")
-    if status != 0:
-        pytest.skip("the evaluate command (linear branch) is not merged here")
+    assert status == 0, f"the evaluate command is missing: {err}"  # a failure, not a skip
     status, out, err = run_cli("flutter", "evaluate", "--controller", "fuzzy", "--json")
     assert status == 0, err
     doc = json.loads(out)
-    assert doc["controller"] == "fuzzy" and doc["order"] == 10
+    n = plant(DESIGN_POINTS.max_q_point).nstates
+    assert doc["controller"] == "fuzzy" and doc["order"] == n + 2
     assert len(doc["points"]) == 24
     mq = next(p for p in doc["points"] if p["mach"] == 0.77 and p["q_psf"] == 225.0)
     assert mq["stable"] and mq["max_real_eig"] < 0
@@ -155,25 +170,67 @@ def test_report_section(tmp_path) -> None:
     assert sec.claims[2].verdict == ("holds" if r["note_gains_best_frozen_max_real"] < -0.05
                                      else "fails")
     json.dumps(r)
-    # What the model gives (current plant calibration, exact-kernel RK4 loop); if the plant or
-    # the tuning changes these move: update them from the report, never the other way round.
-    # Claim 1 fails: stable at 10 of 24 (the reduced controller at 15), worst frozen real part
-    # +2.653 1/s at Mach 0.77, 100 psf.
-    stable = {(p["mach"], p["q_psf"]) for p in r["points"] if p["stable"]}
-    assert stable == {(0.6, 150.0), (0.6, 175.0), (0.7, 150.0), (0.7, 175.0), (0.7, 200.0),
-                      (0.7, 225.0), (0.77, 150.0), (0.77, 175.0), (0.77, 200.0),
-                      (0.77, 225.0)}
-    assert (r["n_stable"], r["n_reduced_stable"], r["n_both_stable"]) == (10, 15, 10)
-    assert r["worst_frozen_max_real"] == pytest.approx(2.653, abs=5e-3)
-    # Claim 2 fails: RMS pitch alike (ratios 0.548-1.855) but the peak command 4.41-4.84 times
-    # the reduced controller's (seeded turbulence; tolerances cover step-size effects only).
-    assert min(r["ratio_rms_pitch"]) == pytest.approx(0.548, abs=0.01)
-    assert max(r["ratio_rms_pitch"]) == pytest.approx(1.855, abs=0.01)
-    assert min(r["ratio_peak_u"]) == pytest.approx(4.410, abs=0.01)
-    assert max(r["ratio_peak_u"]) == pytest.approx(4.841, abs=0.01)
-    # Claim 3 fails: the note's K1-K4 are at best marginally stable at max q.
-    assert r["note_gains_best_frozen_max_real"] == pytest.approx(-5.53e-5, rel=1e-2)
-    assert [c.verdict for c in sec.claims] == ["fails", "fails", "fails"]
+    # The verdicts are checked against computations that do not trust the sweep: frozen-gain
+    # and linear closed-loop eigenvalues from python-control's own interconnection. (On the
+    # 8-state plant the numbers were pinned: stable at 10 of 24, the reduced controller at 15,
+    # worst frozen real part +2.653 1/s, RMS-pitch ratios 0.548-1.855, peak-command ratios
+    # 4.410-4.841, note gains -5.53e-5 1/s. On the 16-state plant the fuzzy controller is
+    # stable at the max-q design point only.)
+    import dataclasses
+
+    from gncbench.flutter.controllers.fuzzy import NOTE_GAINS
+    from gncbench.flutter.controllers.fuzzy_tuning import STABILITY_MARGIN
+    from gncbench.report.flutter_fuzzy_section import RESEMBLANCE_FACTOR
+
+    ctrl = tuned_controller(plant(DESIGN_POINTS.max_q_point))
+    red = build_controller("reduced")
+    gains = ctrl.frozen_gains(41)
+    frozen_max, red_max = {}, {}
+    for cond in DESIGN_POINTS:
+        key = (cond.mach, cond.q_psf)
+        pl = plant(cond)
+        frozen_max[key] = _frozen_max_real_by_feedback(ctrl, pl, gains)
+        k_red = red.linear_at(cond, pl)
+        red_max[key] = float(np.linalg.eigvals(control.feedback(pl, k_red, sign=1).A)
+                             .real.max())
+    by_key = {(p["mach"], p["q_psf"]): p for p in r["points"]}
+    assert set(by_key) == set(frozen_max)
+    for key, p in by_key.items():
+        assert p["frozen_max_real"] == pytest.approx(frozen_max[key], abs=1e-8), key
+        assert p["reduced_max_real_eig"] == pytest.approx(red_max[key], abs=1e-8), key
+    # claim 1: stable = frozen-stable (and decaying, bounded: at max q checked above)
+    stable = {k for k, p in by_key.items() if p["stable"]}
+    frozen_stable = {k for k, v in frozen_max.items() if v < 0}
+    assert stable == frozen_stable
+    assert len(stable) == r["n_stable"] == 1 and (0.77, 225.0) in stable
+    assert r["worst_frozen_max_real"] == pytest.approx(max(frozen_max.values()), abs=1e-8)
+    red_stable = {k for k, v in red_max.items() if v < 0}
+    assert {k for k, p in by_key.items() if p["reduced_stable"]} == red_stable
+    assert r["n_reduced_stable"] == len(red_stable)
+    both = sorted(stable & red_stable, key=list(by_key).index)
+    assert r["n_both_stable"] == len(both)
+    # claim 2: the ratios are those of the per-point values at the points where both are
+    # stable, and the verdict follows them
+    np.testing.assert_allclose(
+        r["ratio_rms_pitch"],
+        [by_key[k]["rms_pitch_deg"] / by_key[k]["reduced_rms_pitch_deg"] for k in both],
+        rtol=1e-12)
+    np.testing.assert_allclose(
+        r["ratio_peak_u"],
+        [by_key[k]["peak_u_deg"] / by_key[k]["reduced_peak_u_deg"] for k in both], rtol=1e-12)
+    within = [1 / RESEMBLANCE_FACTOR <= a <= RESEMBLANCE_FACTOR
+              and 1 / RESEMBLANCE_FACTOR <= b <= RESEMBLANCE_FACTOR
+              for a, b in zip(r["ratio_rms_pitch"], r["ratio_peak_u"], strict=True)]
+    want2 = ("not checked" if not both else "holds" if all(within) and len(both) == 24
+             else "partly" if any(within) else "fails")
+    assert sec.claims[1].verdict == want2
+    # claim 3: the note's K1-K4 at max q, frozen Kfuzz over [1e-9, 1], python-control's loop
+    note = dataclasses.replace(ctrl, gains=NOTE_GAINS)
+    note_best = min(_frozen_max_real_by_feedback(note, plant(DESIGN_POINTS.max_q_point), [k])
+                    for k in np.logspace(-9, 0, 91))
+    assert r["note_gains_best_frozen_max_real"] == pytest.approx(note_best, abs=1e-8)
+    assert sec.claims[2].verdict == ("holds" if note_best < -STABILITY_MARGIN else "fails")
+    assert sec.claims[0].verdict == "fails"  # 1 of 24, from the eigenvalues above
     # Kfuzz in the simulations is the exact engine, not an approximation of it
     assert r["kfuzz_kernel_vs_engine_max_error"] < 1e-12
 

@@ -13,7 +13,7 @@ from gncbench.flutter.conditions import DESIGN_POINTS
 from gncbench.flutter.controllers import balanced_reduction, design_lqg, note_weights
 from gncbench.flutter.evaluate import _siso, closed_loop_max_real_eig
 from gncbench.flutter.linear_study import EFFORT_SIGNIFICANT_RATIO, check_claims, run_linear_study
-from gncbench.flutter.plant import plant
+from gncbench.flutter.plant import STATE_NAMES, plant
 
 
 @pytest.fixture(scope="module")
@@ -39,7 +39,8 @@ def _newton_kleinman(a, b, q, r, k0, steps=4):
 def test_lqr_gain_against_slycot_refined(max_q_plant):
     """SLICOT's SB02MD solution, polished by Newton-Kleinman, equals the package's gain."""
     a, b = np.asarray(max_q_plant.A), np.asarray(max_q_plant.B)
-    q, r = 100.0 * np.eye(8), np.eye(1)
+    n = a.shape[0]
+    q, r = 100.0 * np.eye(n), np.eye(1)
     k_sly, _, _ = control.lqr(a, b, q, r, method="slycot")
     k_ref, x_ref = _newton_kleinman(a, b, q, r, np.asarray(k_sly))
     d = design_lqg(max_q_plant)
@@ -51,9 +52,10 @@ def test_lqr_gain_against_slycot_refined(max_q_plant):
 
 def test_kalman_gain_against_slycot_refined(max_q_plant):
     a, c = np.asarray(max_q_plant.A), np.asarray(max_q_plant.C)
-    l_sly, _, _ = control.lqe(a, np.eye(8), c, np.eye(8), np.eye(1), method="slycot")
+    n = a.shape[0]
+    l_sly, _, _ = control.lqe(a, np.eye(n), c, np.eye(n), np.eye(1), method="slycot")
     # the filter problem is the dual regulator problem
-    kt, _ = _newton_kleinman(a.T, c.T, np.eye(8), np.eye(1), np.asarray(l_sly).T)
+    kt, _ = _newton_kleinman(a.T, c.T, np.eye(n), np.eye(1), np.asarray(l_sly).T)
     d = design_lqg(max_q_plant)
     np.testing.assert_allclose(d.l_gain, kt.T, rtol=1e-8, atol=1e-10 * np.abs(kt).max())
 
@@ -62,9 +64,12 @@ def test_weights_in_si_equals_design_in_other_units(max_q_plant):
     """Eq. 8 weights on degrees/feet, converted by weights_in_si, give the same controller as
     the design done directly on the plant rescaled to degrees/feet."""
     from gncbench.flutter.controllers import weights_in_si
+    from gncbench.flutter.linear_study import unit_scales
 
     deg, ft = 180 / np.pi, 1 / 0.3048
-    s = np.diag([ft, deg, ft, deg, deg, deg, deg, deg])
+    sx, _, _ = unit_scales(max_q_plant.state_labels, ft, deg)
+    s = np.diag(sx)
+    n = len(sx)
     su, sy = np.array([[deg]]), np.array([[ft]])
     a, b, c, d = (np.asarray(m) for m in (max_q_plant.A, max_q_plant.B, max_q_plant.C,
                                           max_q_plant.D))
@@ -72,7 +77,7 @@ def test_weights_in_si_equals_design_in_other_units(max_q_plant):
     scaled = control.ss(s @ a @ si, s @ b @ np.linalg.inv(su), sy @ c @ si,
                         sy @ d @ np.linalg.inv(su))
     d_other = design_lqg(scaled)  # Q = 100 I etc. on degrees and feet
-    d_si = design_lqg(max_q_plant, weights_in_si(note_weights(), np.diag(s), deg, ft))
+    d_si = design_lqg(max_q_plant, weights_in_si(note_weights(n), np.diag(s), deg, ft))
     np.testing.assert_allclose(d_si.k, np.linalg.inv(su) @ d_other.k @ s, rtol=1e-7)
     np.testing.assert_allclose(d_si.l_gain, si @ d_other.l_gain @ sy, rtol=1e-6,
                                atol=1e-9 * np.abs(d_si.l_gain).max())
@@ -153,7 +158,7 @@ def test_cli_open_loop_text(run_cli):
 @pytest.mark.parametrize(("args", "param"), [
     (("--controller", "no-such-controller"), "--controller"),
     (("--controller", "reduced", "--order", "0"), "--order"),
-    (("--controller", "reduced", "--order", "9"), "--order"),
+    (("--controller", "reduced", "--order", str(len(STATE_NAMES) + 1)), "--order"),
     (("--controller", "lqg-scheduled", "--order", "6"), "--order"),
 ])
 def test_cli_bad_input_exit_2(run_cli, args, param):

@@ -40,15 +40,16 @@ def test_flutter_plant_cli_plant_json(run_cli):
     status, out, err = run_cli("flutter", "plant", "--mach", "0.77", "--q-psf", "225", "--json")
     assert status == 0, err
     doc = json.loads(out)
-    assert [s["name"] for s in doc["states"]] == ["h", "theta", "hdot", "thetadot", "lag1",
-                                                  "lag2", "delta", "deltadot"]
+    lags = [f"lag{j}_{r}" for j in range(1, 6) for r in ("fh", "ftheta")]
+    assert [s["name"] for s in doc["states"]] == ["h", "theta", "hdot", "thetadot", *lags,
+                                                  "delta", "deltadot"]
     assert [s["unit"] for s in doc["states"]][:2] == ["m", "rad"]
     assert doc["inputs"][0] == {"name": "delta_cmd", "unit": "rad"}
     assert doc["outputs"][0] == {"name": "accel", "unit": "m/s^2"}
     fc = FlightCondition(0.77, 225)
     pm = plant_matrices(fc.mach, fc.q_pa, fc.speed_of_sound)
     np.testing.assert_allclose(np.array(doc["A"]), pm.A, rtol=1e-12)
-    assert np.array(doc["C"]).shape == (7, 8)
+    assert np.array(doc["C"]).shape == (10, 16)  # OUTPUT_NAMES x states
     assert doc["stable"] is False  # the maximum-q design point is above the boundary
 
 

@@ -174,8 +174,11 @@ def test_zero_width_uncertainty_reproduces_the_nominal_verdicts(setup):
             assert e.nominal_stable == p.stable
             assert e.p_stable == (1.0 if p.stable else 0.0) and e.n == 3
             assert e.nominal_max_real_eig == pytest.approx(p.max_real_eig, abs=1e-9)
-    # the open loop is stable at the 10 points below the boundary (plant docs)
-    assert sum(e.nominal_stable for e in res.estimates["open-loop"]) == 10
+    # the open loop is stable exactly at the points below the plant's flutter boundary
+    from gncbench.flutter.boundary import flutter_boundary
+
+    below = sum(p.q_psf < flutter_boundary(p.mach).q_psf for p in DESIGN_POINTS)
+    assert sum(e.nominal_stable for e in res.estimates["open-loop"]) == below
 
 
 def test_open_loop_verdicts_match_the_flutter_boundary_solver(setup):
@@ -383,12 +386,20 @@ def test_monotone_in_lift_slope_and_structural_damping(setup):
     assert np.all(np.diff(lift) > 0) and np.all(np.diff(damp) < 0)
 
 
-def test_sensitivity_ranks_the_lift_slope_first_for_the_open_loop(setup):
+def test_sensitivity_signs_follow_the_coalescence_physics_for_the_open_loop(setup):
+    """Open-loop flutter is a plunge-pitch coalescence: whatever brings the two frequencies
+    together (more lift, lift further forward of the mid-chord axis, a higher plunge or a
+    lower pitch frequency) raises the largest real part; pitch damping lowers it. The two
+    aerodynamic-stiffness parameters rank first (measured 0.46 and -0.53 with 80 samples)."""
     res = run_robustness(80, seed=1, setup=setup, scheduler="serial", progress=False)
     sens = res.sensitivity["open-loop"]
     assert set(sens) == set(UncertaintyModel().names())
     assert sens["lift_curve_slope"] > 0.3
-    assert max(sens, key=lambda n: abs(sens[n])) == "lift_curve_slope"
+    assert sens["aerodynamic_centre"] < -0.3
+    assert sens["plunge_frequency"] > 0.1 and sens["pitch_frequency"] < -0.1
+    assert sens["damping_pitch"] < 0.0
+    top2 = sorted(sens, key=lambda n: abs(sens[n]), reverse=True)[:2]
+    assert set(top2) == {"lift_curve_slope", "aerodynamic_centre"}
     assert all(-1.0 <= v <= 1.0 for v in sens.values())
 
 

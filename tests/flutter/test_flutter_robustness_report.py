@@ -27,7 +27,10 @@ def test_robustness_section_quick(tmp_path):
             assert cell in html, (name, cell)
         for w in c["worst"][:3]:
             assert f"{w['max_real_eig']:.3f}" in html
-    assert len([a for a in data["assumptions"] if a.startswith("Robustness:")]) == 11
+    from gncbench.flutter.robustness import UncertaintyModel
+
+    n_params = len(UncertaintyModel().names())  # one assumption per uncertain parameter
+    assert len([a for a in data["assumptions"] if a.startswith("Robustness:")]) == n_params
     cond = sec["conditioned"]
     assert cond["samples"] == 8 and cond["diagnostics"]["data_filter"]["tolerance"] == 0.1
     assert f"acceptance {cond['diagnostics']['acceptance']:.2f}" in html

@@ -12,7 +12,7 @@ from __future__ import annotations
 import math
 import statistics
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -44,20 +44,51 @@ __all__ = [
     "LinearStudy",
     "check_claims",
     "run_linear_study",
+    "unit_scales",
 ]
 
 LINEAR_CONTROLLERS: tuple[str, ...] = ("open-loop", "lqg", "lqg-scheduled", "reduced")
 """Controllers of the linear study, in report order."""
 
 _DEG, _FT, _IN = 180.0 / math.pi, 1.0 / 0.3048, 1.0 / 0.0254
-UNIT_VARIANTS: dict[str, tuple[tuple[float, ...], float, float]] = {
-    "SI (m, rad)": ((1.0,) * 8, 1.0, 1.0),
-    "ft, deg; y in ft/s^2": ((_FT, _DEG, _FT, _DEG, _DEG, _DEG, _DEG, _DEG), _DEG, _FT),
-    "in, deg; y in in/s^2": ((_IN, _DEG, _IN, _DEG, _DEG, _DEG, _DEG, _DEG), _DEG, _IN),
+UNIT_VARIANTS: dict[str, tuple[float, float]] = {
+    "SI (m, rad)": (1.0, 1.0),
+    "ft, rad; y in ft/s^2": (_FT, 1.0),
+    "ft, deg; y in ft/s^2": (_FT, _DEG),
+    "in, deg; y in in/s^2": (_IN, _DEG),
 }
-"""Eq. 8 read on other units: (state scales S, command scale S_u, measurement scale S_y) with
-x' = S x; used to show how much the verdicts depend on the unit choice (the note's is not
-published). The SI row is the package's design."""
+"""Eq. 8 read on other units: (length scale, angle scale) from SI, applied by
+:func:`unit_scales`; used to show how much the verdicts depend on the unit choice (the note's
+is not published). The SI row is the package's design."""
+
+
+def unit_scales(state_names: Sequence[str], length: float, angle: float
+                ) -> tuple[list[float], float, float]:
+    """State, command and measurement scales of a unit system (``x' = S x``).
+
+    Parameters
+    ----------
+    state_names : sequence of str
+        The plant's states (:func:`gncbench.flutter.plant.state_names`): lengths and their
+        rates scale by ``length``, angles and theirs by ``angle``, the dimensionless lag
+        states not at all.
+    length : float
+        Length unit per metre (e.g. ``1 / 0.3048`` for feet).
+    angle : float
+        Angle unit per radian (e.g. ``180 / pi`` for degrees).
+
+    Returns
+    -------
+    state_scale : list of float
+        Diagonal of ``S``.
+    command_scale : float
+        Scale of the command (an angle).
+    measurement_scale : float
+        Scale of the accelerometer (a length per s^2).
+    """
+    per = {"h": length, "hdot": length, "theta": angle, "thetadot": angle,
+           "delta": angle, "deltadot": angle}
+    return [per.get(n, 1.0) for n in state_names], angle, length
 
 EFFORT_SIGNIFICANT_RATIO: float = 1.2
 """Criterion for "significantly more control effort": the full-order controller's control
@@ -188,9 +219,11 @@ def run_linear_study(
         lqg_bal[r] = [(float(p.mach), float(p.q_psf)) for p in pts
                       if not stable(rb.controller, p)]
     units: dict[str, dict[str, list[tuple[float, float]]]] = {}
-    for label, (sx, su, sy) in UNIT_VARIANTS.items():
-        w = weights_in_si(note_weights(), list(sx), su, sy)
-        full_u = design_lqg(_siso(pf(dc)), w).controller
+    design_plant = _siso(pf(dc))
+    for label, (length, angle) in UNIT_VARIANTS.items():
+        sx, su, sy = unit_scales(design_plant.state_labels, length, angle)
+        w = weights_in_si(note_weights(design_plant.nstates), sx, su, sy)
+        full_u = design_lqg(design_plant, w).controller
         red_u = balanced_reduction(full_u, order).controller
         units[label] = {
             "full_unstable": [(float(p.mach), float(p.q_psf)) for p in pts

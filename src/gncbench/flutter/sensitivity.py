@@ -17,24 +17,15 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass
 
-import numpy as np
-
-from ..units import FT, INCH
 from .conditions import DESIGN_POINTS
 from .controllers.lqg import design_lqg, note_weights, weights_in_si
 from .controllers.reduced import balanced_reduction
-from .plant import plant, state_names
+from .linear_study import UNIT_VARIANTS, unit_scales
+from .plant import plant
 from .simulate import closed_loop
 from .wing import DEFAULT_WING, Wing
 
-__all__ = ["UNIT_SYSTEMS", "Variant", "VariantResult", "default_variants", "run_variants"]
-
-UNIT_SYSTEMS: dict[str, tuple[float, float]] = {
-    "SI": (1.0, 1.0),
-    "ft-rad": (1.0 / FT, 1.0),
-    "in-deg": (1.0 / INCH, 180.0 / np.pi),
-}
-"""Scale of a length and of an angle from SI to the unit system of the weights (-)."""
+__all__ = ["Variant", "VariantResult", "default_variants", "run_variants"]
 
 
 @dataclass(frozen=True)
@@ -50,13 +41,14 @@ class Variant:
     sensor : str
         Feedback output (:data:`gncbench.flutter.plant.OUTPUT_NAMES`).
     units : str
-        Unit system of the Eq. (8) weights (:data:`UNIT_SYSTEMS`).
+        Unit system of the Eq. (8) weights, a key of
+        :data:`gncbench.flutter.linear_study.UNIT_VARIANTS`.
     """
 
     name: str
     wing: Wing = DEFAULT_WING
     sensor: str = "accel"
-    units: str = "SI"
+    units: str = "SI (m, rad)"
 
 
 @dataclass(frozen=True)
@@ -76,13 +68,6 @@ class VariantResult:
     reduced_stable: int
 
 
-def _scales(names: tuple[str, ...], units: str) -> np.ndarray:
-    length, angle = UNIT_SYSTEMS[units]
-    per = {"h": length, "hdot": length, "theta": angle, "thetadot": angle,
-           "delta": angle, "deltadot": angle}
-    return np.array([per.get(n, 1.0) for n in names])
-
-
 def _with(wing: Wing, **assumptions: float) -> Wing:
     return dataclasses.replace(wing, assumptions=dataclasses.replace(wing.assumptions,
                                                                      **assumptions))
@@ -93,8 +78,7 @@ def default_variants() -> tuple[Variant, ...]:
     w = DEFAULT_WING
     return (
         Variant("nominal (SI weights, trailing-edge accelerometer, 5 lags)"),
-        Variant("Eq. (8) weights on ft, rad", units="ft-rad"),
-        Variant("Eq. (8) weights on in, deg", units="in-deg"),
+        *(Variant(f"Eq. (8) weights on {u}", units=u) for u in list(UNIT_VARIANTS)[1:]),
         Variant("sensor: leading-edge accelerometer", sensor="accel_le"),
         Variant("sensor: three-quarter-chord accelerometer", sensor="accel_3c4"),
         Variant("sensor: pitch angle", sensor="theta"),
@@ -126,10 +110,8 @@ def run_variants(variants: tuple[Variant, ...] | None = None) -> tuple[VariantRe
     out = []
     for v in variants or default_variants():
         p_mq = plant(DESIGN_POINTS.max_q_point, wing=v.wing, outputs=(v.sensor,))
-        n = p_mq.nstates
-        _length, angle = UNIT_SYSTEMS[v.units]
-        w = weights_in_si(note_weights(n), _scales(state_names(v.wing.aero.n_lags), v.units),
-                          angle, 1.0)
+        sx, su, sy = unit_scales(p_mq.state_labels, *UNIT_VARIANTS[v.units])
+        w = weights_in_si(note_weights(p_mq.nstates), sx, su, sy)
         design = design_lqg(p_mq, w)
         red = balanced_reduction(design.controller, 6).controller
         counts = [0, 0]

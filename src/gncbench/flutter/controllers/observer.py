@@ -8,8 +8,9 @@ unstable pole of the design plant (damping ratio below the minimum: the flutter 
 modes) is moved to ``factor * |lambda|`` in magnitude with the minimum damping ratio (unstable
 flutter poles are mirrored into the left half plane); the well-damped poles (the aerodynamic
 lags, the actuator) are kept where they are: they already decay fast, and moving them would
-only cost gain (with one output, moving the near-repeated lag poles is also ill-conditioned). The gain is computed by
-pole placement (:func:`control.place`, the Kautsky-Nichols-Van Dooren / Tits-Yang algorithm).
+only cost gain (with one output, moving the near-repeated lag poles is also ill-conditioned).
+The gain is computed by pole placement (:func:`control.place`, the Kautsky-Nichols-Van
+Dooren / Tits-Yang algorithm).
 
 The observer uses the accelerometer's feed-through ``D`` (the flap's non-circulatory loads make
 the acceleration depend on the commanded deflection through the actuator), so the innovation is

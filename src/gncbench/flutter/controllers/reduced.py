@@ -185,7 +185,9 @@ def balanced_reduction(
                          f"the controller has {nu} unstable modes, kept exactly")
     ns_keep = order - nu
     gs = split.stable
-    hsv = (np.sort(np.asarray(control.hankel_singular_values(gs), float))[::-1]
+    # Real parts: the Gramian product of a nearly non-minimal part has eigenvalues of round-off
+    # size and either sign, whose square roots come back complex or NaN (they are 0).
+    hsv = (np.sort(np.nan_to_num(np.real(control.hankel_singular_values(gs))))[::-1]
            if gs.nstates else np.zeros(0))
     if ns_keep == gs.nstates:
         gs_r = gs
@@ -194,6 +196,10 @@ def balanced_reduction(
                           np.zeros((gs.noutputs, 0)), np.zeros((gs.noutputs, gs.ninputs)))
     else:
         gs_r = control.balred(gs, ns_keep, method="truncate")
+    # SLICOT drops states whose Hankel singular values are negligible (a non-minimal part of
+    # the compensator): the controller then has fewer states than asked for, and says so.
+    order = nu + int(gs_r.nstates)
+    ns_keep = int(gs_r.nstates)
     a = scipy.linalg.block_diag(np.asarray(split.unstable.A), np.asarray(gs_r.A))
     b = np.vstack([np.asarray(split.unstable.B), np.asarray(gs_r.B)])
     c = np.hstack([np.asarray(split.unstable.C), np.asarray(gs_r.C)])
