@@ -166,6 +166,12 @@ def _build_aero(args: argparse.Namespace) -> int:
     from .dlm import Mesh
 
     wing = _wing(args)
+    if args.flap_span is not None:
+        import dataclasses
+
+        start, end = args.flap_span
+        wing = dataclasses.replace(wing, assumptions=dataclasses.replace(
+            wing.assumptions, flap_span_start=start, flap_span_end=end))
     machs = TABLE_MACHS[::4] if args.coarse else TABLE_MACHS
     ks = TABLE_REDUCED_FREQUENCIES[::4] if args.coarse else TABLE_REDUCED_FREQUENCIES
     mesh = Mesh(*args.mesh)
@@ -233,6 +239,8 @@ def add_commands(cmds: argparse._SubParsersAction) -> None:
                     help="output .npz (default: the package's shipped table)")
     pa.add_argument("--mesh", type=int, nargs=2, default=[12, 14], metavar=("NC", "NS"),
                     help="chordwise and half-span boxes (default: 12 14)")
+    pa.add_argument("--flap-span", type=float, nargs=2, default=None, metavar=("START", "END"),
+                    help="control-surface edges, fractions of the span from the wall")
     pa.add_argument("--coarse", action="store_true",
                     help="every fourth Mach number and reduced frequency only (tests)")
     pa.add_argument("--no-progress", action="store_true", help="no progress bar")

@@ -17,6 +17,7 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass
 
+from .aero_tables import SHIPPED_VARIANTS
 from .conditions import DESIGN_POINTS
 from .controllers.lqg import design_lqg, note_weights, weights_in_si
 from .controllers.reduced import balanced_reduction
@@ -86,6 +87,9 @@ def default_variants() -> tuple[Variant, ...]:
                                                                                n_lags=4))),
         Variant("6 lags", wing=dataclasses.replace(w, aero=dataclasses.replace(w.aero,
                                                                                n_lags=6))),
+        *(Variant(f"control surface at {a:g}-{b:g} of the span",
+                  wing=_with(w, flap_span_start=a, flap_span_end=b))
+          for a, b in SHIPPED_VARIANTS.values()),
         Variant("flap effectiveness -20 %", wing=dataclasses.replace(
             w, aero=dataclasses.replace(w.aero, flap_effectiveness=0.8))),
         Variant("structural damping 0.001", wing=_with(w, damping_ratio_plunge=0.001,
