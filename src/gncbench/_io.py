@@ -38,6 +38,11 @@ def atomic_path(target: str | os.PathLike[str]) -> Iterator[Path]:
     Use it for writers that want a file name (``savefig``, ``scipy.io.savemat``). On an
     exception the temporary file is removed and ``target`` is left untouched.
 
+    Parameters
+    ----------
+    target : str or path-like
+        File to create or replace.
+
     Examples
     --------
     >>> import tempfile, pathlib
@@ -65,7 +70,15 @@ def atomic_path(target: str | os.PathLike[str]) -> Iterator[Path]:
 
 
 def atomic_write(target: str | os.PathLike[str], data: str | bytes) -> Path:
-    """Write ``data`` (text as UTF-8, or bytes) to ``target`` atomically; return the path."""
+    """Write ``data`` (text as UTF-8, or bytes) to ``target`` atomically; return the path.
+
+    Parameters
+    ----------
+    target : str or path-like
+        File to create or replace.
+    data : str or bytes
+        Content (text is written as UTF-8).
+    """
     payload = data.encode("utf-8") if isinstance(data, str) else data
     with atomic_path(target) as tmp:
         tmp.write_bytes(payload)
@@ -76,6 +89,11 @@ def to_jsonable(obj: Any) -> Any:
     """Convert numpy scalars/arrays, dataclasses, paths and non-finite floats for JSON.
 
     Non-finite floats become ``None`` (JSON has no NaN or infinity).
+
+    Parameters
+    ----------
+    obj : object
+        Value to convert (nested containers are converted recursively).
     """
     if dataclasses.is_dataclass(obj) and not isinstance(obj, type):
         return {f.name: to_jsonable(getattr(obj, f.name)) for f in dataclasses.fields(obj)}
@@ -100,17 +118,41 @@ def to_jsonable(obj: Any) -> Any:
 
 
 def dumps_json(obj: Any, *, indent: int | None = 2) -> str:
-    """Serialise ``obj`` with :func:`to_jsonable`; strict JSON (no NaN)."""
+    """Serialise ``obj`` with :func:`to_jsonable`; strict JSON (no NaN).
+
+    Parameters
+    ----------
+    obj : object
+        Value to serialise (through :func:`to_jsonable`).
+    indent : int or None
+        Indentation [spaces]; None writes one line.
+    """
     return json.dumps(to_jsonable(obj), indent=indent, allow_nan=False) + "\n"
 
 
 def write_json(target: str | os.PathLike[str], obj: Any) -> Path:
-    """Write ``obj`` as strict JSON to ``target`` atomically."""
+    """Write ``obj`` as strict JSON to ``target`` atomically.
+
+    Parameters
+    ----------
+    target : str or path-like
+        File to create or replace.
+    obj : object
+        Value to write (through :func:`to_jsonable`).
+    """
     return atomic_write(target, dumps_json(obj))
 
 
 def ensure_writable_dir(path: str | os.PathLike[str], parameter: str = "--out") -> Path:
-    """Create ``path`` if needed and check it is a writable folder, else raise InputError."""
+    """Create ``path`` if needed and check it is a writable folder, else raise InputError.
+
+    Parameters
+    ----------
+    path : str or path-like
+        Folder to create or check.
+    parameter : str
+        Option name used in the error message.
+    """
     p = Path(path)
     try:
         p.mkdir(parents=True, exist_ok=True)

@@ -26,7 +26,15 @@ def _as_float(name: str, value: Any) -> float:
 
 
 def check_finite(name: str, value: Any) -> float:
-    """Return ``value`` as a float, or raise if it is not a finite real number."""
+    """Return ``value`` as a float, or raise if it is not a finite real number.
+
+    Parameters
+    ----------
+    name : str
+        Parameter name used in the error message.
+    value : object
+        Value to check (the parameter's unit).
+    """
     x = _as_float(name, value)
     if not math.isfinite(x):
         raise InputError(name, value, "a finite real number")
@@ -35,6 +43,13 @@ def check_finite(name: str, value: Any) -> float:
 
 def check_positive(name: str, value: Any) -> float:
     """Return ``value`` as a float, or raise if it is not finite and strictly positive.
+
+    Parameters
+    ----------
+    name : str
+        Parameter name used in the error message.
+    value : object
+        Value to check (the parameter's unit).
 
     Examples
     --------
@@ -84,7 +99,17 @@ def check_range(
 
 
 def check_int(name: str, value: Any, lo: int | None = None, hi: int | None = None) -> int:
-    """Return ``value`` as an int, or raise if it is not an integer within ``[lo, hi]``."""
+    """Return ``value`` as an int, or raise if it is not an integer within ``[lo, hi]``.
+
+    Parameters
+    ----------
+    name : str
+        Parameter name used in the error message.
+    value : object
+        Value to check [count].
+    lo, hi : int, optional
+        Inclusive bounds; ``None`` means unbounded on that side.
+    """
     if isinstance(value, bool) or not float(value if _is_number(value) else math.nan).is_integer():
         raise InputError(name, value, "an integer")
     n = int(value)
@@ -104,7 +129,17 @@ def _is_number(value: Any) -> bool:
 
 
 def check_choice(name: str, value: Any, choices: Iterable[str]) -> str:
-    """Return ``value`` if it is one of ``choices`` (case-sensitive), else raise."""
+    """Return ``value`` if it is one of ``choices`` (case-sensitive), else raise.
+
+    Parameters
+    ----------
+    name : str
+        Parameter name used in the error message.
+    value : object
+        Value to check.
+    choices : iterable of str
+        The allowed values.
+    """
     options = list(choices)
     if value not in options:
         raise InputError(name, value, "one of " + ", ".join(repr(c) for c in options))

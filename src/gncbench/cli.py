@@ -64,7 +64,17 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def emit(args: argparse.Namespace, obj: Any, text: str) -> None:
-    """Print ``obj`` as JSON when ``args.json`` is set, else the human-readable ``text``."""
+    """Print ``obj`` as JSON when ``args.json`` is set, else the human-readable ``text``.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        Parsed arguments (``args.json`` selects the JSON form).
+    obj : object
+        The JSON document.
+    text : str
+        The human-readable form.
+    """
     if getattr(args, "json", False):
         sys.stdout.write(dumps_json(obj))
     else:
@@ -72,7 +82,13 @@ def emit(args: argparse.Namespace, obj: Any, text: str) -> None:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run the command line; return the exit status (never raises for user errors)."""
+    """Run the command line; return the exit status (never raises for user errors).
+
+    Parameters
+    ----------
+    argv : sequence of str, optional
+        Arguments after ``gncbench``; default ``sys.argv[1:]``.
+    """
     parser = build_parser()
     args = parser.parse_args(argv)
     threads = getattr(args, "blas_threads", None)

@@ -47,6 +47,11 @@ SLUG_FT2: float = SLUG * FT**2
 def psf_to_pa(q_psf: float) -> float:
     """Convert a pressure from lbf/ft^2 to Pa.
 
+    Parameters
+    ----------
+    q_psf : float
+        Pressure [lbf/ft^2].
+
     Examples
     --------
     >>> round(psf_to_pa(1.0), 4)
@@ -56,25 +61,55 @@ def psf_to_pa(q_psf: float) -> float:
 
 
 def pa_to_psf(q_pa: float) -> float:
-    """Convert a pressure from Pa to lbf/ft^2."""
+    """Convert a pressure from Pa to lbf/ft^2.
+
+    Parameters
+    ----------
+    q_pa : float
+        Pressure [Pa].
+    """
     return q_pa / PSF
 
 
 def ft_to_m(x_ft: float) -> float:
-    """Convert a length or speed from ft (ft/s) to m (m/s)."""
+    """Convert a length or speed from ft (ft/s) to m (m/s).
+
+    Parameters
+    ----------
+    x_ft : float
+        Length [ft] or speed [ft/s].
+    """
     return x_ft * FT
 
 
 def m_to_ft(x_m: float) -> float:
-    """Convert a length or speed from m (m/s) to ft (ft/s)."""
+    """Convert a length or speed from m (m/s) to ft (ft/s).
+
+    Parameters
+    ----------
+    x_m : float
+        Length [m] or speed [m/s].
+    """
     return x_m / FT
 
 
 def deg_to_rad(x_deg: float) -> float:
-    """Convert an angle from degrees to radians."""
+    """Convert an angle from degrees to radians.
+
+    Parameters
+    ----------
+    x_deg : float
+        Angle [deg].
+    """
     return x_deg * math.pi / 180.0
 
 
 def rad_to_deg(x_rad: float) -> float:
-    """Convert an angle from radians to degrees."""
+    """Convert an angle from radians to degrees.
+
+    Parameters
+    ----------
+    x_rad : float
+        Angle [rad].
+    """
     return x_rad * 180.0 / math.pi

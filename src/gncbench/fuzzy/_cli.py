@@ -15,7 +15,13 @@ from ..errors import InputError
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    """Add the `fuzzy` command group to the top-level parser."""
+    """Add the `fuzzy` command group to the top-level parser.
+
+    Parameters
+    ----------
+    sub : argparse._SubParsersAction
+        The top-level parser's subcommands.
+    """
     grp = sub.add_parser("fuzzy", help="fuzzy-inference engine (IEC 61131-7 FCL)")
     cmds = grp.add_subparsers(dest="fuzzy_command", metavar="COMMAND")
     cmds.required = True

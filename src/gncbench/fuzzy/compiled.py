@@ -77,7 +77,13 @@ class CompiledSystem:
     compiled: bool = _kernel.HAVE_NUMBA
 
     def eval2(self, x0: float, x1: float) -> float:
-        """First output of a two-input system at ``(x0, x1)`` (scalar fast path)."""
+        """First output of a two-input system at ``(x0, x1)`` (scalar fast path).
+
+        Parameters
+        ----------
+        x0, x1 : float
+            Values of the first and second input (their variables' units).
+        """
         if len(self.system.inputs) != 2:
             raise InputError("inputs", len(self.system.inputs), "a two-input system for eval2")
         a, b = float(x0), float(x1)
@@ -88,7 +94,13 @@ class CompiledSystem:
         return float(_kernel.eval_point2(a, b, self.idata, self.fdata))
 
     def __call__(self, *x: float) -> NDArray[np.float64]:
-        """Outputs at one input vector (inputs in the system's order)."""
+        """Outputs at one input vector (inputs in the system's order).
+
+        Parameters
+        ----------
+        *x : float
+            One value per input variable, in the system's order (each in its variable's unit).
+        """
         xs = np.array(x, dtype=float).reshape(-1)
         if xs.size != len(self.system.inputs):
             raise InputError("x", x, f"{len(self.system.inputs)} input values")
@@ -178,6 +190,11 @@ def compile_system(fis: FuzzySystem) -> CompiledSystem:
     The kernel handles every operator and defuzzifier, piecewise-linear and Gaussian input
     terms, piecewise-linear output terms (exact centroid), and flat rules (a single AND or a
     single OR of clauses, each input at most once, NOT allowed).
+
+    Parameters
+    ----------
+    fis : FuzzySystem
+        The system to pack.
 
     Raises
     ------

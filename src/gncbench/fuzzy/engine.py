@@ -47,6 +47,16 @@ def _or(op: str, a: NDArray, b: NDArray) -> NDArray:
 
 
 def firing(fis: FuzzySystem, xs: Sequence[NDArray]) -> NDArray:
+    """Degrees of fulfilment of every rule (weights included), shape (n, n_rules).
+
+    Parameters
+    ----------
+    fis : FuzzySystem
+        The system.
+    xs : sequence of ndarray, shape (n,)
+        Input values, one array per input variable in the system's order, already clipped
+        (their variables' units).
+    """
     cache: dict[tuple[int, str], NDArray] = {}
     pos = {v.name: i for i, v in enumerate(fis.inputs)}
 
@@ -115,6 +125,20 @@ def _aggregate(accu: str, vals: NDArray) -> NDArray:
 
 
 def output(fis: FuzzySystem, o: int, fire: NDArray, exact: bool) -> NDArray:
+    """Crisp values of output ``o`` (its unit) for the firing degrees ``fire``; NaN where no
+    rule fires.
+
+    Parameters
+    ----------
+    fis : FuzzySystem
+        The system.
+    o : int
+        Index of the output variable.
+    fire : ndarray, shape (n, n_rules)
+        Degrees of fulfilment (:func:`firing`).
+    exact : bool
+        Exact (piecewise-linear) integration, else the sampled mode.
+    """
     var = fis.outputs[o]
     w, terms = _activated_sets(fis, o, fire)
     n = fire.shape[0]

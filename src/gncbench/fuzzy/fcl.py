@@ -522,7 +522,15 @@ def parse_fcl(text: str, source: str = "<string>", *, out_of_range: str = "clip"
 
 
 def read_fcl(path: str | os.PathLike[str], *, out_of_range: str = "clip") -> FuzzySystem:
-    """Read an FCL file (UTF-8); see :func:`parse_fcl`."""
+    """Read an FCL file (UTF-8); see :func:`parse_fcl`.
+
+    Parameters
+    ----------
+    path : str or path-like
+        The FCL file.
+    out_of_range : str
+        Input policy of the system, ``"clip"`` or ``"error"`` (see :class:`FuzzySystem`).
+    """
     p = Path(path)
     try:
         text = p.read_text(encoding="utf-8")
@@ -550,6 +558,11 @@ def _ant_text(ant: Antecedent, top: bool = True) -> str:
 
 def to_fcl(fis: FuzzySystem) -> str:
     """The FCL text of ``fis`` (lossless: floats written with ``repr``).
+
+    Parameters
+    ----------
+    fis : FuzzySystem
+        The system to write.
 
     Examples
     --------
@@ -590,5 +603,13 @@ def to_fcl(fis: FuzzySystem) -> str:
 
 
 def write_fcl(fis: FuzzySystem, path: str | os.PathLike[str]) -> Path:
-    """Write ``fis`` as FCL to ``path`` atomically; return the path."""
+    """Write ``fis`` as FCL to ``path`` atomically; return the path.
+
+    Parameters
+    ----------
+    fis : FuzzySystem
+        The system to write.
+    path : str or path-like
+        Destination file.
+    """
     return atomic_write(path, to_fcl(fis))

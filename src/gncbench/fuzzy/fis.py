@@ -88,6 +88,11 @@ def _rule_line(fis: FuzzySystem, k: int, rule: Rule) -> str:
 def to_fis(fis: FuzzySystem) -> str:
     """The MATLAB ``.fis`` text of ``fis``.
 
+    Parameters
+    ----------
+    fis : FuzzySystem
+        The system to write.
+
     Raises
     ------
     InputError
@@ -140,5 +145,13 @@ def to_fis(fis: FuzzySystem) -> str:
 
 
 def write_fis(fis: FuzzySystem, path: str | os.PathLike[str]) -> Path:
-    """Write :func:`to_fis` of ``fis`` to ``path`` atomically; return the path."""
+    """Write :func:`to_fis` of ``fis`` to ``path`` atomically; return the path.
+
+    Parameters
+    ----------
+    fis : FuzzySystem
+        The system to write.
+    path : str or path-like
+        Destination file.
+    """
     return atomic_write(path, to_fis(fis))

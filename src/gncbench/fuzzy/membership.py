@@ -110,7 +110,13 @@ class PiecewiseLinear:
         return self.points
 
     def __call__(self, x: ArrayLike) -> NDArray[np.float64]:
-        """Membership degree(s) of ``x`` (array of the same shape, values in [0, 1])."""
+        """Membership degree(s) of ``x`` (array of the same shape, values in [0, 1]).
+
+        Parameters
+        ----------
+        x : array_like
+            Value(s) of the variable (its unit).
+        """
         return _pl_eval(self.points, np.asarray(x, dtype=float))
 
 
@@ -155,7 +161,13 @@ class Triangular:
         return ((self.a, 0.0), (self.b, 1.0), (self.c, 0.0))
 
     def __call__(self, x: ArrayLike) -> NDArray[np.float64]:
-        """Membership degree(s) of ``x``."""
+        """Membership degree(s) of ``x``.
+
+        Parameters
+        ----------
+        x : array_like
+            Value(s) of the variable (its unit).
+        """
         return _pl_eval(self.breakpoints, np.asarray(x, dtype=float))
 
 
@@ -188,7 +200,13 @@ class Trapezoidal:
         return ((self.a, 0.0), (self.b, 1.0), (self.c, 1.0), (self.d, 0.0))
 
     def __call__(self, x: ArrayLike) -> NDArray[np.float64]:
-        """Membership degree(s) of ``x``."""
+        """Membership degree(s) of ``x``.
+
+        Parameters
+        ----------
+        x : array_like
+            Value(s) of the variable (its unit).
+        """
         return _pl_eval(self.breakpoints, np.asarray(x, dtype=float))
 
 
@@ -230,7 +248,13 @@ class Gaussian:
         return None
 
     def __call__(self, x: ArrayLike) -> NDArray[np.float64]:
-        """Membership degree(s) of ``x``."""
+        """Membership degree(s) of ``x``.
+
+        Parameters
+        ----------
+        x : array_like
+            Value(s) of the variable (its unit).
+        """
         z = (np.asarray(x, dtype=float) - self.mean) / self.sigma
         return np.exp(-0.5 * z * z)
 

@@ -81,6 +81,15 @@ DEFAULT_SAMPLES = 2001
 
 
 def check_name(parameter: str, name: object) -> str:
+    """Return ``name`` if it is an identifier, else raise InputError naming ``parameter``.
+
+    Parameters
+    ----------
+    parameter : str
+        Parameter name used in the error message.
+    name : object
+        The value to check.
+    """
     if not isinstance(name, str) or not name.isidentifier():
         raise InputError(parameter, name, "an identifier (letters, digits, underscore)")
     return name
@@ -119,7 +128,13 @@ class Variable:
         return tuple(t for t, _ in self.terms)
 
     def term(self, name: str) -> MembershipFunction:
-        """The membership function of term ``name``."""
+        """The membership function of term ``name``.
+
+        Parameters
+        ----------
+        name : str
+            Name of the term.
+        """
         for t, mf in self.terms:
             if t == name:
                 return mf
@@ -237,6 +252,15 @@ class Rule:
     ) -> Rule:
         """Rule ``IF v1 IS t1 AND v2 IS t2 ... THEN ...`` from ``{variable: term}`` maps.
 
+        Parameters
+        ----------
+        conditions : mapping of str to str
+            ``{input variable: term}`` of the clauses, joined by AND.
+        then : mapping of str to str
+            ``{output variable: term}`` of the consequents.
+        weight : float
+            Rule weight, 0 <= weight <= 1 (dimensionless).
+
         Examples
         --------
         >>> r = Rule.conjunction({"e": "Z", "de": "N"}, {"u": "S"})
@@ -251,13 +275,30 @@ class Rule:
 
 
 def clauses(ant: Antecedent) -> list[Clause]:
+    """The clauses of an antecedent, depth first.
+
+    Parameters
+    ----------
+    ant : Clause or Connective
+        The antecedent.
+    """
     if isinstance(ant, Clause):
         return [ant]
     return [c for item in ant.items for c in clauses(item)]
 
 
 def check_inputs(var: InputVariable, x: NDArray[np.float64], policy: str) -> None:
-    """Raise InputError for NaN in ``x``, or for values outside the range under ``"error"``."""
+    """Raise InputError for NaN in ``x``, or for values outside the range under ``"error"``.
+
+    Parameters
+    ----------
+    var : InputVariable
+        The variable the values belong to.
+    x : ndarray
+        Values (the variable's unit).
+    policy : str
+        ``"clip"`` or ``"error"`` (see :class:`~gncbench.fuzzy.FuzzySystem`).
+    """
     if np.isnan(x).any():
         raise InputError(var.name, float("nan"), "a real number, not NaN")
     if policy == "error":

@@ -152,7 +152,13 @@ class FuzzySystem:
         return out, shape
 
     def firing(self, inputs: Mapping[str, ArrayLike]) -> NDArray[np.float64]:
-        """Degrees of fulfilment of the rules, weights included, shape ``(*batch, n_rules)``."""
+        """Degrees of fulfilment of the rules, weights included, shape ``(*batch, n_rules)``.
+
+        Parameters
+        ----------
+        inputs : mapping of str to array_like
+            Value(s) of every input variable (its unit), broadcast together.
+        """
         xs, shape = self._prepare(inputs)
         return firing(self, xs).reshape((*shape, len(self.rules)))
 

@@ -114,7 +114,13 @@ class Table1Parameters:
 
     @classmethod
     def from_vector(cls, v: ArrayLike) -> Table1Parameters:
-        """Inverse of :meth:`to_vector` (validated)."""
+        """Inverse of :meth:`to_vector` (validated).
+
+        Parameters
+        ----------
+        v : array_like
+            The parameters in the order of :meth:`to_vector` (their units there).
+        """
         a = np.asarray(v, dtype=float).ravel()
         if a.size != 11:
             raise InputError("v", a.size, "11 values (see Table1Parameters.to_vector)")
@@ -185,6 +191,13 @@ def table1_compiled(
     params: Table1Parameters | None = None, *, out_of_range: str = "clip"
 ) -> CompiledSystem:
     """:func:`table1_system` packed for the compiled kernel.
+
+    Parameters
+    ----------
+    params : Table1Parameters, optional
+        Membership-function parameters; default the note's.
+    out_of_range : str
+        Input policy, ``"clip"`` or ``"error"`` (see :class:`FuzzySystem`).
 
     Examples
     --------

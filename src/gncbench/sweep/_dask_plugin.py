@@ -30,11 +30,23 @@ class BlasThreadsPlugin(WorkerPlugin):
         self._limits: Any = None
 
     def setup(self, worker: Any) -> None:
-        """Apply the limit on ``worker`` (a :class:`distributed.Worker`) when it starts."""
+        """Apply the limit on ``worker`` (a :class:`distributed.Worker`) when it starts.
+
+        Parameters
+        ----------
+        worker : distributed.Worker
+            The worker starting.
+        """
         self._limits = blas_threads(self.threads)
 
     def teardown(self, worker: Any) -> None:
-        """Give ``worker`` back the thread counts it had before :meth:`setup`."""
+        """Give ``worker`` back the thread counts it had before :meth:`setup`.
+
+        Parameters
+        ----------
+        worker : distributed.Worker
+            The worker stopping (or the plugin being removed).
+        """
         if self._limits is not None:
             self._limits.restore_original_limits()
             self._limits = None

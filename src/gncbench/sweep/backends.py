@@ -112,6 +112,11 @@ def processes_backend(workers: int) -> Backend:
     results), like Dask does for a lost worker. After :data:`MAX_POOL_RESTARTS` restarts in
     one run it raises :class:`SweepError` naming the cases that were in flight, since a case
     that kills its process every time would otherwise loop forever.
+
+    Parameters
+    ----------
+    workers : int
+        Number of worker processes [count, >= 1].
     """
 
     def run(func: CaseFunction, chunks: Iterable[Chunk], seed: int) -> Iterator[list[CaseOutcome]]:
@@ -180,7 +185,15 @@ def processes_backend(workers: int) -> Backend:
 
 
 def check_dask_address(address: str, parameter: str = "scheduler") -> str:
-    """Return ``address`` if it looks like ``tcp://host:port`` with ``1 <= port <= 65535``."""
+    """Return ``address`` if it looks like ``tcp://host:port`` with ``1 <= port <= 65535``.
+
+    Parameters
+    ----------
+    address : str
+        The address to check.
+    parameter : str
+        Parameter name used in the error message.
+    """
     m = DASK_ADDRESS_PATTERN.match(address)
     if m is None or not 1 <= int(m.group(2)) <= 65535:
         raise InputError(parameter, address,

@@ -77,7 +77,13 @@ def random_closed_loop(case: Any, rng: np.random.Generator) -> dict[str, Any]:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run the demo sweep from the command line; return the exit status."""
+    """Run the demo sweep from the command line; return the exit status.
+
+    Parameters
+    ----------
+    argv : sequence of str, optional
+        Command-line arguments; default ``sys.argv[1:]``.
+    """
     parser = argparse.ArgumentParser(prog="python -m gncbench.sweep.demo",
                                      description="Benchmark/smoke-test sweep of random "
                                      "8-state closed loops.")

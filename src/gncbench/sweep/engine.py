@@ -182,6 +182,11 @@ class SweepResult:
     def group_by(self, key: Callable[[Any], Hashable]) -> dict[Hashable, tuple[CaseOutcome, ...]]:
         """Group the outcomes by ``key(case)``, groups and members in case order.
 
+        Parameters
+        ----------
+        key : callable
+            ``key(case)`` -> a hashable group label.
+
         Examples
         --------
         >>> res = run_sweep(lambda c, rng: c["x"], [{"p": 0, "x": 1}, {"p": 1, "x": 2},
@@ -276,7 +281,18 @@ def _function_name(func: Any) -> tuple[str, bool]:
 def check_scheduler(
     scheduler: Any, workers: int | None, parameter: str = "scheduler"
 ) -> tuple[str, str | None]:
-    """Return ``(backend kind, address)`` for a ``scheduler`` value, else raise InputError."""
+    """Return ``(backend kind, address)`` for a ``scheduler`` value, else raise InputError.
+
+    Parameters
+    ----------
+    scheduler : str or None
+        ``"serial"``, ``"processes"``, a Dask address ``tcp://host:port``, or None (processes
+        when more than one worker is available, else serial).
+    workers : int or None
+        Requested number of workers [count]; None: the CPUs available.
+    parameter : str
+        Parameter name used in the error message.
+    """
     if scheduler is None:
         n = available_cpus() if workers is None else workers
         return ("processes" if n > 1 else "serial"), None
@@ -292,6 +308,13 @@ def check_results_path(results_file: Any, parameter: str = "results_file") -> Pa
     """Return ``results_file`` as a Path if it can be read/written or created, else raise.
 
     Nothing is created: the nearest existing ancestor folder must be writable.
+
+    Parameters
+    ----------
+    results_file : str, path-like or None
+        The results file (None: no file).
+    parameter : str
+        Parameter name used in the error message.
     """
     if results_file is None:
         return None

@@ -32,6 +32,13 @@ def check_seed(seed: object, parameter: str = "seed") -> int:
 
     Integers are checked exactly (no conversion through float, which would round seeds
     above 2**53); booleans and non-integral numbers are refused.
+
+    Parameters
+    ----------
+    seed : object
+        The value to check (an integer).
+    parameter : str
+        Parameter name used in the error message.
     """
     if isinstance(seed, numbers.Integral) and not isinstance(seed, bool | np.bool_):
         value = int(seed)

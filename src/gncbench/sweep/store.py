@@ -70,6 +70,11 @@ def _canonical(obj: Any) -> str:
 def cases_digest(cases: Sequence[Any]) -> str:
     """Return the SHA-256 (hex) of the canonical JSON of each case, one per line.
 
+    Parameters
+    ----------
+    cases : sequence
+        The sweep's cases (JSON-serialisable).
+
     Raises
     ------
     TypeError
@@ -165,7 +170,17 @@ def _header_line(identity: SweepIdentity) -> bytes:
 def write_results(
     path: str | os.PathLike[str], identity: SweepIdentity, outcomes: Iterable[CaseOutcome] = ()
 ) -> None:
-    """Write a results file (header and ``outcomes``) atomically, replacing ``path``."""
+    """Write a results file (header and ``outcomes``) atomically, replacing ``path``.
+
+    Parameters
+    ----------
+    path : str or path-like
+        The results file.
+    identity : SweepIdentity
+        Identity of the sweep (the header).
+    outcomes : iterable of CaseOutcome
+        Outcomes to write after the header.
+    """
     data = _header_line(identity) + b"".join(_record_line(o) for o in outcomes)
     atomic_write(path, data)
 
@@ -258,7 +273,15 @@ def read_results(path: str | os.PathLike[str]) -> StoredResults:
 
 
 def identity_mismatch(header: dict[str, Any], identity: SweepIdentity) -> list[str]:
-    """Return the identity fields in which ``header`` differs from ``identity`` (empty: same)."""
+    """Return the identity fields in which ``header`` differs from ``identity`` (empty: same).
+
+    Parameters
+    ----------
+    header : dict
+        Header read from a results file.
+    identity : SweepIdentity
+        Identity of the sweep being run.
+    """
     diff = [f for f in _IDENTITY_FIELDS if header.get(f) != getattr(identity, f)]
     if not diff and header.get("fingerprint") != identity.fingerprint:
         diff.append("fingerprint")
@@ -278,7 +301,13 @@ class ResultsAppender:
         self._fh = open(path, "ab")
 
     def append(self, outcomes: Iterable[CaseOutcome]) -> None:
-        """Write the records of ``outcomes``, flush and fsync them."""
+        """Write the records of ``outcomes``, flush and fsync them.
+
+        Parameters
+        ----------
+        outcomes : iterable of CaseOutcome
+            Outcomes to record.
+        """
         data = b"".join(_record_line(o) for o in outcomes)
         if data:
             self._fh.write(data)

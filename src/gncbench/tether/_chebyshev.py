@@ -45,11 +45,24 @@ FloatArray = NDArray[np.float64]
 
 
 def chebyshev_nodes(n: int) -> FloatArray:
-    """Chebyshev-Lobatto points of degree ``n`` on [0, 1], increasing (``n + 1`` points)."""
+    """Chebyshev-Lobatto points of degree ``n`` on [0, 1], increasing (``n + 1`` points).
+
+    Parameters
+    ----------
+    n : int
+        Polynomial degree.
+    """
     return 0.5 * (1.0 - np.cos(np.pi * np.arange(n + 1) / n))
 
 
 def lobatto_weights(n: int) -> FloatArray:
+    """Barycentric weights of the Chebyshev-Lobatto points of degree ``n``.
+
+    Parameters
+    ----------
+    n : int
+        Polynomial degree.
+    """
     w = (-1.0) ** np.arange(n + 1)
     w[0] *= 0.5
     w[-1] *= 0.5
@@ -89,7 +102,13 @@ def lobatto_data(n: int) -> tuple[FloatArray, FloatArray, FloatArray]:
 
 
 def differentiation_matrix(n: int) -> FloatArray:
-    """Chebyshev differentiation matrix on the points of :func:`chebyshev_nodes` (d/ds)."""
+    """Chebyshev differentiation matrix on the points of :func:`chebyshev_nodes` (d/ds).
+
+    Parameters
+    ----------
+    n : int
+        Polynomial degree.
+    """
     s = chebyshev_nodes(n)
     w = lobatto_weights(n)
     ds = s[:, None] - s[None, :]
@@ -101,11 +120,25 @@ def differentiation_matrix(n: int) -> FloatArray:
 
 
 def read_only(a: FloatArray) -> FloatArray:
+    """Make ``a`` read-only (for cached arrays) and return it.
+
+    Parameters
+    ----------
+    a : ndarray
+        The array.
+    """
     a.setflags(write=False)
     return a
 
 
 def first_kind_nodes(n: int) -> FloatArray:
+    """The ``n`` first-kind Chebyshev points on [0, 1], increasing (the collocation points).
+
+    Parameters
+    ----------
+    n : int
+        Polynomial degree.
+    """
     return 0.5 * (1.0 - np.cos(np.pi * (2.0 * np.arange(n) + 1.0) / (2.0 * n)))
 
 
@@ -177,25 +210,49 @@ class ChebyshevTrajectory:
         return chebyshev_nodes(self.degree)
 
     def __call__(self, s: FloatArray | float) -> FloatArray:
-        """Evaluate at ``s`` in [0, 1]; returns shape (n_state,) or (n_state, k)."""
+        """Evaluate at ``s`` in [0, 1]; returns shape (n_state,) or (n_state, k).
+
+        Parameters
+        ----------
+        s : float or ndarray
+            Points of [0, 1] (``s = tau / tau_f``, dimensionless).
+        """
         x = np.atleast_1d(np.asarray(s, dtype=float))
         nodes, weights, _ = lobatto_data(self.degree)
         out = self.values @ barycentric_matrix(nodes, weights, x).T
         return out[:, 0] if np.ndim(s) == 0 else out
 
     def derivative(self, s: FloatArray | float) -> FloatArray:
-        """Derivative d/ds at ``s``."""
+        """Derivative d/ds at ``s``.
+
+        Parameters
+        ----------
+        s : float or ndarray
+            Points of [0, 1] (``s = tau / tau_f``, dimensionless).
+        """
         d = ChebyshevTrajectory(self.values @ lobatto_data(self.degree)[2].T)
         return d(s)
 
     def resample(self, n: int) -> ChebyshevTrajectory:
-        """The same polynomial (degree <= n) or its interpolant, at degree ``n``."""
+        """The same polynomial (degree <= n) or its interpolant, at degree ``n``.
+
+        Parameters
+        ----------
+        n : int
+            New polynomial degree.
+        """
         if n == self.degree:
             return self
         return ChebyshevTrajectory(self.values @ resample_matrix(self.degree, n))
 
     def uniform(self, m: int) -> FloatArray:
-        """Values on ``m`` uniform points of [0, 1] (ends included), shape (n_state, m)."""
+        """Values on ``m`` uniform points of [0, 1] (ends included), shape (n_state, m).
+
+        Parameters
+        ----------
+        m : int
+            Number of uniform points [count, >= 2].
+        """
         return self.values @ uniform_matrix(self.degree, m)
 
 
@@ -223,7 +280,13 @@ def integration_operator(n: int) -> FloatArray:
 
 
 def clenshaw_curtis_integral(values: FloatArray) -> float:
-    """Clenshaw-Curtis integral over s in [0, 1] of a function given at Chebyshev points."""
+    """Clenshaw-Curtis integral over s in [0, 1] of a function given at Chebyshev points.
+
+    Parameters
+    ----------
+    values : ndarray, shape (..., n + 1)
+        Values at :func:`chebyshev_nodes` ``(n)`` (last axis).
+    """
     return float(clenshaw_curtis_weights(values.shape[-1] - 1) @ values)
 
 

@@ -33,7 +33,13 @@ def _float(text: str) -> float:
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    """Add the ``tether`` command group to the top-level parser."""
+    """Add the ``tether`` command group to the top-level parser.
+
+    Parameters
+    ----------
+    sub : argparse._SubParsersAction
+        The top-level parser's subcommands.
+    """
     grp = sub.add_parser("tether", help="geodesic deployment/retrieval of a tethered subsatellite")
     cmds = grp.add_subparsers(dest="tether_command", metavar="COMMAND")
     cmds.required = True

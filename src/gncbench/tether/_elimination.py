@@ -128,7 +128,13 @@ class Factorisation:
     k: int
 
     def solve(self, r: FloatArray) -> tuple[FloatArray, FloatArray]:
-        """Newton step ``(dy, dp)`` for the residual ``r`` (layout of ``residual``)."""
+        """Newton step ``(dy, dp)`` for the residual ``r`` (layout of ``residual``).
+
+        Parameters
+        ----------
+        r : ndarray
+            Collocation residual: the ODE rows (states x points) then the boundary rows.
+        """
         n, keep, quad, k = self.n, self.keep, self.quad, self.k
         n_state = keep.size + quad.size
         m1 = n + 1
@@ -172,7 +178,21 @@ class Factorisation:
 
 def factorise(jac: OdeJac, bc_jac: BcJac, y: FloatArray, p: FloatArray, n: int
                ) -> Factorisation | None:
-    """Assemble and factorise the Newton matrix at ``(y, p)``; None if it is singular."""
+    """Assemble and factorise the Newton matrix at ``(y, p)``; None if it is singular.
+
+    Parameters
+    ----------
+    jac : callable
+        ``jac(s, y, p) -> (df/dy, df/dp)``, vectorised over the points.
+    bc_jac : callable
+        ``bc_jac(ya, yb, p) -> (d/dya, d/dyb, d/dp)`` of the boundary residuals.
+    y : ndarray, shape (n_state, n + 1)
+        Iterate at the Lobatto points.
+    p : ndarray
+        Unknown parameters.
+    n : int
+        Polynomial degree.
+    """
     n_state, m1 = y.shape
     k = p.size
     s_c, pmat, drect = collocation_operators(n)

@@ -284,7 +284,15 @@ def fixed_duration_optimum(note: GeodesicResult, *, tol: float | None = None) ->
 
 
 def with_tol(result: GeodesicResult, tol: float) -> GeodesicResult:
-    """Re-solve ``result``'s problem at another tolerance, warm-started (convergence studies)."""
+    """Re-solve ``result``'s problem at another tolerance, warm-started (convergence studies).
+
+    Parameters
+    ----------
+    result : GeodesicResult
+        A solution (warm start, same formulation and length scale).
+    tol : float
+        New relative residual tolerance, 1e-10 to 1e-3 (dimensionless).
+    """
     pr = result.problem
     return solve_geodesic(pr.l0, pr.lf, pr.orbits, tol=tol,
                           formulation=result.diagnostics.formulation,  # type: ignore[arg-type]

@@ -73,6 +73,13 @@ def mirror(values: FloatArray, t_f: float) -> FloatArray:
 
     ``(q, p, l, t*, p_q, p_p, p_l)(s) -> (-q, p, l, t*_f - t*, p_q, -p_p, -p_l)(1 - s)``;
     the Chebyshev points are symmetric, so reversing s reverses the columns.
+
+    Parameters
+    ----------
+    values : ndarray, shape (7, n + 1)
+        Nondimensional state at the Lobatto points.
+    t_f : float
+        Duration in normalised time t* (rad).
     """
     v = values[:, ::-1].copy()
     v[0] *= -1.0
@@ -89,6 +96,15 @@ def guess_from_seed(ratio: float, t_f: float, degree: int | None) -> tuple[Cheby
     Lengths are mapped in the logarithm (``l -> l^(ln r / ln r_seed)``), time and the
     transformed time are stretched by ``t_f / t_seed``, angles and costates scaled by the
     mean log-rate ``ln r / t_f`` relative to the seed's. Exact for the seed's own problem.
+
+    Parameters
+    ----------
+    ratio : float
+        Length ratio lf / l0 (dimensionless).
+    t_f : float
+        Duration in normalised time t* = Omega t (rad).
+    degree : int or None
+        Degree to resample to; None keeps the seed's.
     """
     values, tau_seed, r_seed, orb_seed = packaged_seed()
     t_seed = dynamics.ORBIT * orb_seed
@@ -134,6 +150,15 @@ def line_guess(ratio: float, t_f: float, degree: int) -> tuple[ChebyshevTrajecto
     Against all states but l and t* zero, this cuts the Newton iterations of cold starts by
     about a fifth and converges on more problems (measured on a 50-problem grid,
     ``docs/tether.md``).
+
+    Parameters
+    ----------
+    ratio : float
+        Length ratio lf / l0 (dimensionless).
+    t_f : float
+        Duration in normalised time t* = Omega t (rad).
+    degree : int
+        Polynomial degree of the guess.
     """
     s, _, dmat = lobatto_data(degree)
     v = np.zeros((7, degree + 1))
@@ -157,7 +182,21 @@ def _params(formulation: Formulation, tau_f_nd: float, p_t_nd: float = 0.0) -> F
 
 def initial_guesses(problem: GeodesicProblem, formulation: Formulation, scale: float,
              warm: GeodesicResult | None, mode: str) -> list[Guess]:
-    """Initial guesses in the order they are tried (all nondimensional with ``scale``)."""
+    """Initial guesses in the order they are tried (all nondimensional with ``scale``).
+
+    Parameters
+    ----------
+    problem : GeodesicProblem
+        The manoeuvre.
+    formulation : {"note", "fixed_duration"}
+        Problem solved.
+    scale : float
+        Reference length of the nondimensionalisation [L].
+    warm : GeodesicResult or None
+        A neighbouring solution (warm start).
+    mode : {"auto", "cold", "line"}
+        ``initial_guess`` of :func:`~gncbench.tether.solve_geodesic`.
+    """
     r, t_f = problem.ratio, problem.t_f
     l0_nd = problem.l0 / scale
     out: list[Guess] = []

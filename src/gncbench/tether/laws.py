@@ -79,7 +79,13 @@ class TensionLaw:
         return dynamics.ORBIT * self.orbits
 
     def reference(self, t: float) -> tuple[float, float, float]:
-        """Commanded ``(l_r, l_r', l_r'')`` at time ``t`` (held constant after ``t*_f``)."""
+        """Commanded ``(l_r, l_r', l_r'')`` at time ``t`` (held constant after ``t*_f``).
+
+        Parameters
+        ----------
+        t : float
+            Normalised time t* = Omega t (rad).
+        """
         x = min(max(t / self.t_f, 0.0), 1.0)
         c = math.log(self.lf / self.l0)
         sig = x - math.sin(2.0 * math.pi * x) / (2.0 * math.pi)
@@ -91,7 +97,17 @@ class TensionLaw:
         return lr, lr * c * dsig, lr * (c * ddsig + (c * dsig) ** 2)
 
     def tension(self, t: float, ell: float, l_dot: float) -> float:
-        """Commanded ``T / (m Omega^2)`` [L]."""
+        """Commanded ``T / (m Omega^2)`` [L].
+
+        Parameters
+        ----------
+        t : float
+            Normalised time t* = Omega t (rad).
+        ell : float
+            Tether length [L].
+        l_dot : float
+            Length rate dl/dt* [L per unit t*].
+        """
         lr, lrd, lrdd = self.reference(t)
         kp, kd = self.omega_n**2, 2.0 * self.damping * self.omega_n
         return 3.0 * ell - lrdd + kp * (ell - lr) + kd * (l_dot - lrd)

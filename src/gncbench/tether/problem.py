@@ -122,6 +122,13 @@ class GeodesicProblem:
 
 # ----------------------------------------------------------------------------------------
 def check_tol(tol: Any) -> float:
+    """Return ``tol`` as a float if it is in :data:`TOL_RANGE`, else raise InputError.
+
+    Parameters
+    ----------
+    tol : float
+        Relative residual tolerance (dimensionless).
+    """
     return check_range("tol", tol, *TOL_RANGE,
                        reason="relative residual of the collocation equations")
 
@@ -133,6 +140,15 @@ SCALE_POWERS = np.array([0.0, 1.0, 1.0, 0.0, 2.0, 1.0, 1.0])
 
 
 def dimensional(y_nd: FloatArray, scale: float) -> FloatArray:
+    """The state ``[q, p, l, t*, p_q, p_p, p_l]`` in user units from its nondimensional form.
+
+    Parameters
+    ----------
+    y_nd : ndarray, shape (7,) or (7, m)
+        Nondimensional state (lengths divided by ``scale``).
+    scale : float
+        Reference length [L].
+    """
     f = scale**SCALE_POWERS
     return y_nd * (f[:, None] if y_nd.ndim == 2 else f)
 
@@ -142,6 +158,13 @@ def rescale_nd(v: FloatArray, factor: float) -> FloatArray:
 
     A state nondimensionalised with L becomes the one nondimensionalised with L / factor
     (each component times ``factor ** power``, see ``SCALE_POWERS``).
+
+    Parameters
+    ----------
+    v : ndarray, shape (7, m)
+        State nondimensionalised with L.
+    factor : float
+        Ratio of the old to the new reference length (dimensionless).
     """
     f = factor**SCALE_POWERS
     return v * f[:, None]
@@ -152,6 +175,21 @@ def rescale_nd(v: FloatArray, factor: float) -> FloatArray:
 def make_bvp(
     l0: float, lf: float, t_f: float, formulation: Formulation
 ) -> tuple[Callable[..., Any], Callable[..., Any], Callable[..., Any], Callable[..., Any]]:
+    """The boundary-value problem in ``s`` (nondimensional): ``(fun, jac, bc, bc_jac)``.
+
+    The state is ``[q, p, l, t*, p_q, p_p, p_l]``, the parameters ``[tau_f]`` (``"note"``) or
+    ``[tau_f, p_t]`` (``"fixed_duration"``), in the form
+    :func:`~gncbench.tether._newton.solve_collocation` takes.
+
+    Parameters
+    ----------
+    l0, lf : float
+        Initial and final length, nondimensional (divided by the reference length).
+    t_f : float
+        Duration in normalised time t* = Omega t (rad).
+    formulation : {"note", "fixed_duration"}
+        Problem solved.
+    """
     fixed = formulation == "fixed_duration"
     n_bc = 9 if fixed else 8
     ja = np.zeros((n_bc, 7))

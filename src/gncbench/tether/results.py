@@ -191,7 +191,13 @@ class GeodesicResult:
         return self.impulse_initial < 0.0 or self.impulse_final < 0.0
 
     def at(self, s: FloatArray | float) -> FloatArray:
-        """State ``[q, p, l, t*, p_q, p_p, p_l]`` in user units at ``s = tau/tau_f``."""
+        """State ``[q, p, l, t*, p_q, p_p, p_l]`` in user units at ``s = tau/tau_f``.
+
+        Parameters
+        ----------
+        s : float or ndarray
+            Points of [0, 1] (``s = tau / tau_f``, dimensionless).
+        """
         return dimensional(self.polynomial(s), self.length_scale)
 
     def summary(self) -> dict[str, Any]:
@@ -227,6 +233,25 @@ class GeodesicResult:
 
 def package_result(problem: GeodesicProblem, formulation: Formulation, tol: float, scale: float,
              res: CollocationResult, label: str, seconds: float) -> GeodesicResult:
+    """The :class:`GeodesicResult` of a converged collocation solution, in user units.
+
+    Parameters
+    ----------
+    problem : GeodesicProblem
+        The manoeuvre.
+    formulation : {"note", "fixed_duration"}
+        Problem solved.
+    tol : float
+        Tolerance of the solve (dimensionless).
+    scale : float
+        Reference length of the nondimensionalisation [L].
+    res : CollocationResult
+        The converged solution (nondimensional).
+    label : str
+        Where its initial guess came from.
+    seconds : float
+        Wall-clock time of the solve [s].
+    """
     traj = res.trajectory
     tau_f_nd = float(res.params[0])
     p_t_nd = float(res.params[1]) if formulation == "fixed_duration" else 0.0
