@@ -100,6 +100,7 @@ def test_cli_help_and_version(run_cli):
     assert status == 2 and "invalid choice" in err
 
 
+@pytest.mark.slow
 def test_python_dash_m_entry_point(subprocess_env):
     r = subprocess.run([sys.executable, "-m", "gncbench", "--help"], capture_output=True,
                        text=True, check=False, env=subprocess_env)

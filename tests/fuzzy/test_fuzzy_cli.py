@@ -80,6 +80,7 @@ def test_eval_missing_file(run_cli, inputs_csv):
     assert status == 2 and "readable" in err
 
 
+@pytest.mark.slow
 def test_eval_subprocess_stdin(subprocess_env):
     res = subprocess.run(
         [sys.executable, "-m", "gncbench", "fuzzy", "eval", EXAMPLE, "--csv", "-", "--json"],

@@ -40,6 +40,7 @@ def _inputs(spec, rng, n):
     return np.column_stack([rng.uniform(lo - 0.2, hi + 0.2, n) for lo, hi, _ in spec["inputs"]])
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("accumulation", ["max", "bsum", "sum", "nsum"])
 @pytest.mark.parametrize("activation", ["min", "prod"])
 @pytest.mark.parametrize("method", ["centroid", "bisector", "mom", "lm", "rm"])
@@ -79,6 +80,7 @@ def test_kernel_equals_numpy_path(accumulation, method):
         np.testing.assert_allclose(cs(*x[0])[0], a[0], rtol=0, atol=1e-12)
 
 
+@pytest.mark.slow
 def test_kernel_pure_python_equals_compiled(subprocess_env):
     """The uncompiled kernel (what runs without Numba) gives the compiled kernel's numbers."""
     if not HAVE_NUMBA:
@@ -130,6 +132,7 @@ def _simpful_table1(p: Table1Parameters):
     return fs
 
 
+@pytest.mark.slow
 def test_table1_against_simpful_bounded_sum():
     """simpful with a bounded-sum aggregation samples the universe (Riemann sum, error O(h))."""
     p = Table1Parameters()
@@ -148,6 +151,7 @@ def test_table1_against_simpful_bounded_sum():
         assert abs(ours[k] - ref) <= 2 * h, (x[k], ours[k], ref)
 
 
+@pytest.mark.slow
 def test_table1_against_scikit_fuzzy_max():
     """scikit-fuzzy (max aggregation only) on a 20 001-point universe; error O(h^2)."""
     fuzz = pytest.importorskip("skfuzzy")

@@ -44,6 +44,7 @@ def test_failing_section_leaves_no_report(tmp_path):
     assert list((tmp_path / "o").iterdir()) == []  # no staging folder, no stray figure
 
 
+@pytest.mark.slow
 def test_failing_run_leaves_the_previous_report_as_it_was(tmp_path):
     out = tmp_path / "o"
     reproduce(out, builders=["_fake_section"], show_progress=False)

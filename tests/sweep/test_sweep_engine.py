@@ -116,6 +116,7 @@ def test_default_scheduler_is_serial_with_one_worker():
     assert run_sweep(eig_case, 2, workers=1, progress=False).backend == "serial"
 
 
+@pytest.mark.slow
 def test_importing_the_sweep_package_imports_no_dask_tqdm_or_matplotlib(subprocess_env):
     code = ("import sys, gncbench, gncbench.sweep, gncbench.sweep.demo; "
             "print([m for m in sys.modules if m.split('.')[0] in "

@@ -259,6 +259,7 @@ def _reference_20():
     return run_sweep(eig_case, 20, seed=21, scheduler="serial", progress=False)
 
 
+@pytest.mark.slow
 @given(stop=st.integers(0, 19), chunk=st.integers(1, 6), resume_chunk=st.integers(1, 6))
 def test_any_interruption_point_resumes_to_the_uninterrupted_result(stop, chunk,
                                                                     resume_chunk):
@@ -280,6 +281,7 @@ def test_any_interruption_point_resumes_to_the_uninterrupted_result(stop, chunk,
         assert sorted(r["index"] for r in _records(path)) == list(range(20))
 
 
+@pytest.mark.slow
 @given(cut=st.integers(1, 400))
 def test_any_torn_tail_is_recovered(cut):
     with tempfile.TemporaryDirectory() as d:

@@ -35,6 +35,7 @@ def test_with_tol_refines_a_loose_solution():
     assert tight.J == pytest.approx(ref.J, rel=1e-10)
 
 
+@pytest.mark.slow
 def test_fixed_duration_optimum_is_mirror_symmetric_too():
     dep = T.fixed_duration_optimum(solve_geodesic(1.0, 10.0, 1.0))
     ret = T.fixed_duration_optimum(solve_geodesic(1.0, 0.1, 1.0))

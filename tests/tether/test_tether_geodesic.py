@@ -131,6 +131,7 @@ def test_second_library_agrees(note_deploy):
     assert j == pytest.approx(note_deploy.J, rel=1e-7)
 
 
+@pytest.mark.slow
 def test_fixed_duration_optimum(note_deploy):
     opt = fixed_duration_optimum(note_deploy)
     assert opt.diagnostics.formulation == "fixed_duration"
@@ -178,6 +179,7 @@ def test_end_rates_are_impulsive_and_reported(note_deploy):
     assert summ["impulsive_push"] is True and summ["impulse_initial"] < 0
 
 
+@pytest.mark.slow
 def test_seed_file_is_current():
     from gncbench.tether._seed import compute_seed_text
 
@@ -194,6 +196,7 @@ def test_cold_start_finds_the_same_solution(note_deploy):
     assert cold.J == pytest.approx(note_deploy.J, rel=1e-10)
 
 
+@pytest.mark.slow
 def test_homotopy_reaches_a_far_problem():
     # far from the seed (5x in a tenth of an orbit): neither the mapped seed nor the straight
     # line converges; the continuation from the seed does

@@ -73,6 +73,7 @@ def test_non_convergence_raises_with_diagnostics(monkeypatch):
     assert all("message" in a for a in diag["attempts"])
 
 
+@pytest.mark.slow
 def test_cli_solve_json_keys(run_cli, tmp_path):
     status, out, err = run_cli("tether", "solve", "--l0", "1", "--lf", "10", "--json",
                                "--out", str(tmp_path / "o"))
@@ -131,6 +132,7 @@ def test_negative_tension_is_reported_not_hidden(run_cli):
     assert status == 0 and "NEGATIVE TENSION" in out
 
 
+@pytest.mark.slow
 def test_cli_map_and_law(run_cli, tmp_path):
     status, out, _ = run_cli("tether", "map", "--n", "2", "--json", "--out", str(tmp_path))
     assert status == 0
@@ -150,6 +152,7 @@ def test_cli_subprocess_entry_point(subprocess_env):
     assert json.loads(proc.stdout)["kind"] == "retrieval"
 
 
+@pytest.mark.slow
 def test_core_import_does_not_import_matplotlib(subprocess_env):
     code = ("import sys, gncbench.tether; "
             "sys.exit(1 if any(m.startswith('matplotlib') for m in sys.modules) else 0)")

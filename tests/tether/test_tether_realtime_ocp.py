@@ -60,6 +60,7 @@ def _solve_realtime(system, geo, t_f):
     return sol, j
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(("l0", "lf", "orbits"), [(1.0, 10.0, 1.0), (1.0, 0.1, 1.0),
                                                    (1.0, 4.0, 1.7)])
 def test_fixed_duration_optimum_equals_realtime_pontryagin(realtime_system, l0, lf, orbits):
@@ -75,6 +76,7 @@ def test_fixed_duration_optimum_equals_realtime_pontryagin(realtime_system, l0, 
     np.testing.assert_allclose(sol.sol(y[3])[0], y[0], atol=1e-6)
 
 
+@pytest.mark.slow
 @settings(max_examples=6, deadline=None)
 @given(st.floats(1.5, 15.0), st.floats(0.6, 2.5))
 def test_mirror_symmetry_and_resimulation_property(ratio, orbits):

@@ -19,6 +19,8 @@ q, p, l, pq, pp, pl, pt = sp.symbols("q p l p_q p_p p_l p_t", real=True)  # noqa
 qd, pd, ld, lam1, lam2 = sp.symbols("qd pd ld lambda1 lambda2", real=True)
 STATE = (q, p, l, sp.Symbol("tstar"), pq, pp, pl)
 
+pytestmark = pytest.mark.slow  # symbolic derivations: seconds each
+
 
 @pytest.fixture(scope="module")
 def derived():
