@@ -40,11 +40,9 @@ BcJac = Callable[[FloatArray, FloatArray, FloatArray], tuple[FloatArray, FloatAr
 
 ELIMINATE_FROM_DEGREE: int = 20
 """Lowest degree at which the quadrature states are eliminated (:class:`Factorisation`).
-Below it the dense LU is a few hundredths of a millisecond even without elimination, less
-than the elimination's own array bookkeeping in the assembly and in every solve: at degree 16
-the full 120 x 120 system made the note's cold start 4-6 % faster than the 88 x 88 one with
-t* and p_q eliminated (measured before q was eliminated too); at degree 28 and above the
-elimination pays."""
+Below it the dense LU (0.1 ms for the 120 x 120 system at degree 16) costs less than the
+elimination's own array bookkeeping in the assembly and in every solve; at degree 28 and
+above the elimination pays."""
 
 
 @lru_cache(maxsize=64)

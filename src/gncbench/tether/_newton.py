@@ -3,14 +3,15 @@ degree ladder.
 
 Why hand-written instead of :func:`scipy.integrate.solve_bvp`: SciPy's solver is a 4th-order
 Lobatto collocation; at the relative residual 1e-8 asked for here it needs about two thousand
-mesh nodes for the geodesic problem and spends ~0.1-0.3 s per solve. The geodesic trajectories
-are analytic functions of tau, so a global polynomial (Chebyshev) collocation converges
-spectrally: 30-50 nodes reach 1e-10, and Newton's method on the few hundred unknowns is a
-millisecond dense solve. No library solver in the dependencies does spectral collocation for
-boundary-value problems with unknown parameters; written here, it can also exploit what a
-generic one would not: a coarse-to-fine degree ladder with loose Newton on the coarse
-degrees, exact elimination of the states that are integrals of the others (quadrature
-states, :mod:`._elimination`), Broyden steps that reuse the LU, and LAPACK called directly.
+mesh nodes for the geodesic problem and takes a few hundred milliseconds per solve. The
+geodesic trajectories are analytic functions of tau, so a global polynomial (Chebyshev)
+collocation converges spectrally: 30-50 nodes reach 1e-10, and Newton's method on the few
+hundred unknowns is a millisecond dense solve. No library solver in the dependencies does
+spectral collocation for boundary-value problems with unknown parameters; written here, it
+can also exploit what a generic one would not: a coarse-to-fine degree ladder with loose
+Newton on the coarse degrees, exact elimination of the states that are integrals of the
+others (quadrature states, :mod:`._elimination`), Broyden steps that reuse the LU, and LAPACK
+called directly.
 
 The method is the rectangular collocation of Driscoll & Hale (values at Chebyshev-Lobatto
 points, differential equation imposed at first-kind Chebyshev points, so that the boundary
@@ -64,11 +65,9 @@ CHORD_CONTRACTION: float = 0.5
 """A Newton factorisation is reused while each step cuts the residual norm by at least this
 factor; otherwise the Jacobian is rebuilt and refactorised. The steps on a reused
 factorisation are Broyden steps (:func:`_broyden_step`: a residual, a triangular solve and a
-few dot products, against up to ten times more for a factorisation). With plain chord steps
-0.3 was best (0.1 -> 0.3 saved a sixth of the factorisations); the Broyden steps contract
-faster, and 0.5 saves one of the three factorisations of the note's cold start at degree 16
-for one more iteration (0.3: no factorisation saved; 0.7 and above: more iterations on other
-problems, measured)."""
+few dot products, against up to ten times more for a factorisation). At 0.5 the note's cold
+start needs two factorisations at degree 16 instead of three; smaller values save none,
+larger ones cost iterations on other problems."""
 
 
 MAX_BROYDEN: int = 8

@@ -46,7 +46,7 @@ DEGREE_GROWTH: float = 1.75
 """Second degree of the coarse-to-fine ladder relative to the first (16 -> 28): the residuals
 at two degrees give the decay rate from which the final degree is predicted; 28 is close
 enough to the final degree (30-80 in the design-map range) for a reliable rate and still a
-cheap Newton system (measured over 37 problems, ``docs/tether.md``)."""
+cheap Newton system (measured over 37 problems)."""
 
 
 COARSE_TOL: float = 1e-4

@@ -148,8 +148,8 @@ def line_guess(ratio: float, t_f: float, degree: int) -> tuple[ChebyshevTrajecto
       gravity gradient), and ``p = q'``. It ignores ``q = 0`` at the ends; Newton fixes that.
 
     Against all states but l and t* zero, this cuts the Newton iterations of cold starts by
-    about a fifth and converges on more problems (measured on a 50-problem grid,
-    ``docs/tether.md``).
+    about a fifth and converges on more problems (measured on a 50-problem grid of ratios and
+    durations).
 
     Parameters
     ----------
