@@ -1,6 +1,6 @@
 """The rule base of Table 1 of the flutter note, with parametrised membership functions.
 
-The note (``/work/shared/spec/flutter.md``, controller 3) schedules the gain ``Kfuzz`` of
+The flutter note (controller 3) schedules the gain ``Kfuzz`` of
 Eq. (9) with a two-input Mamdani system: inputs ``x2hat`` (pitch estimate, rad) and ``x4hat``
 (pitch-rate estimate, rad/s) with terms N, NS, Z, PS, P; output ``kfuzz`` (dimensionless) with
 terms VS, S, M, L, XL; 25 rules; min AND, min implication, bounded-sum aggregation and
@@ -114,7 +114,13 @@ class Table1Parameters:
 
     @classmethod
     def from_vector(cls, v: ArrayLike) -> Table1Parameters:
-        """Inverse of :meth:`to_vector` (validated)."""
+        """Inverse of :meth:`to_vector` (validated).
+
+        Parameters
+        ----------
+        v : array_like
+            The parameters in the order of :meth:`to_vector` (their units there).
+        """
         a = np.asarray(v, dtype=float).ravel()
         if a.size != 11:
             raise InputError("v", a.size, "11 values (see Table1Parameters.to_vector)")
@@ -185,6 +191,13 @@ def table1_compiled(
     params: Table1Parameters | None = None, *, out_of_range: str = "clip"
 ) -> CompiledSystem:
     """:func:`table1_system` packed for the compiled kernel.
+
+    Parameters
+    ----------
+    params : Table1Parameters, optional
+        Membership-function parameters; default the note's.
+    out_of_range : str
+        Input policy, ``"clip"`` or ``"error"`` (see :class:`FuzzySystem`).
 
     Examples
     --------

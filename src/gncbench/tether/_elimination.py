@@ -40,11 +40,9 @@ BcJac = Callable[[FloatArray, FloatArray, FloatArray], tuple[FloatArray, FloatAr
 
 ELIMINATE_FROM_DEGREE: int = 20
 """Lowest degree at which the quadrature states are eliminated (:class:`Factorisation`).
-Below it the dense LU is a few hundredths of a millisecond even without elimination, less
-than the elimination's own array bookkeeping in the assembly and in every solve: at degree 16
-the full 120 x 120 system made the note's cold start 4-6 % faster than the 88 x 88 one with
-t* and p_q eliminated (measured before q was eliminated too); at degree 28 and above the
-elimination pays."""
+Below it the dense LU (0.1 ms for the 120 x 120 system at degree 16) costs less than the
+elimination's own array bookkeeping in the assembly and in every solve; at degree 28 and
+above the elimination pays."""
 
 
 @lru_cache(maxsize=64)
@@ -128,7 +126,13 @@ class Factorisation:
     k: int
 
     def solve(self, r: FloatArray) -> tuple[FloatArray, FloatArray]:
-        """Newton step ``(dy, dp)`` for the residual ``r`` (layout of ``residual``)."""
+        """Newton step ``(dy, dp)`` for the residual ``r`` (layout of ``residual``).
+
+        Parameters
+        ----------
+        r : ndarray
+            Collocation residual: the ODE rows (states x points) then the boundary rows.
+        """
         n, keep, quad, k = self.n, self.keep, self.quad, self.k
         n_state = keep.size + quad.size
         m1 = n + 1
@@ -172,7 +176,21 @@ class Factorisation:
 
 def factorise(jac: OdeJac, bc_jac: BcJac, y: FloatArray, p: FloatArray, n: int
                ) -> Factorisation | None:
-    """Assemble and factorise the Newton matrix at ``(y, p)``; None if it is singular."""
+    """Assemble and factorise the Newton matrix at ``(y, p)``; None if it is singular.
+
+    Parameters
+    ----------
+    jac : callable
+        ``jac(s, y, p) -> (df/dy, df/dp)``, vectorised over the points.
+    bc_jac : callable
+        ``bc_jac(ya, yb, p) -> (d/dya, d/dyb, d/dp)`` of the boundary residuals.
+    y : ndarray, shape (n_state, n + 1)
+        Iterate at the Lobatto points.
+    p : ndarray
+        Unknown parameters.
+    n : int
+        Polynomial degree.
+    """
     n_state, m1 = y.shape
     k = p.size
     s_c, pmat, drect = collocation_operators(n)

@@ -46,7 +46,7 @@ DEGREE_GROWTH: float = 1.75
 """Second degree of the coarse-to-fine ladder relative to the first (16 -> 28): the residuals
 at two degrees give the decay rate from which the final degree is predicted; 28 is close
 enough to the final degree (30-80 in the design-map range) for a reliable rate and still a
-cheap Newton system (measured over 37 problems, ``docs/tether.md``)."""
+cheap Newton system (measured over 37 problems)."""
 
 
 COARSE_TOL: float = 1e-4
@@ -284,7 +284,15 @@ def fixed_duration_optimum(note: GeodesicResult, *, tol: float | None = None) ->
 
 
 def with_tol(result: GeodesicResult, tol: float) -> GeodesicResult:
-    """Re-solve ``result``'s problem at another tolerance, warm-started (convergence studies)."""
+    """Re-solve ``result``'s problem at another tolerance, warm-started (convergence studies).
+
+    Parameters
+    ----------
+    result : GeodesicResult
+        A solution (warm start, same formulation and length scale).
+    tol : float
+        New relative residual tolerance, 1e-10 to 1e-3 (dimensionless).
+    """
     pr = result.problem
     return solve_geodesic(pr.l0, pr.lf, pr.orbits, tol=tol,
                           formulation=result.diagnostics.formulation,  # type: ignore[arg-type]
