@@ -250,23 +250,28 @@ def test_nonlinear_simulation_matches_solve_ivp(ctrl, mach: float, q_psf: float)
     k_ref = exact(sol.y[lp.index_x2hat], sol.y[lp.index_x4hat])
     assert np.ptp(k_ref) > 0.05  # the gain is scheduled, not constant
     y_ref = np.array([lp.c(float(kk)) @ sol.y[:, i] for i, kk in enumerate(k_ref)]).T
+    # the error shrinks with the step (about fourth order where Kfuzz is smooth): checked
+    # first, since the tolerances below mean something only in the convergent regime
+    e1 = np.abs(sims[1e-3].y[0, 1] - y_ref[1]).max()
+    e2 = np.abs(sims[5e-4].y[0, 1] - y_ref[1]).max()
+    assert e1 / e2 > 3.0, ("pitch error ratio for half the step", e1 / e2)
     for row, tol in ((0, 1e-4), (1, 5e-5), (2, 5e-4), (3, 1.5e-3), (4, 3e-4)):
         err = np.abs(sim.y[0, row] - y_ref[row]).max() / np.abs(y_ref[row]).max()
         assert err < tol, (row, err)
     assert np.abs(sim.kfuzz[0] - k_ref).max() < 2e-4
     zerr = np.abs(sim.z[0].T - sol.y).max(axis=1) / np.abs(sol.y).max(axis=1)
     assert zerr.max() < 1.5e-3
-    # and the error shrinks with the step (about fourth order where Kfuzz is smooth)
-    e1 = np.abs(sims[1e-3].y[0, 1] - y_ref[1]).max()
-    e2 = np.abs(sims[5e-4].y[0, 1] - y_ref[1]).max()
-    assert e1 / e2 > 3.0
 
 
 @pytest.mark.slow
 def test_nonlinear_turbulence_matches_solve_ivp(ctrl, loop) -> None:
     """The turbulence case: DOP853 (rtol 1e-10) between the gust increments, the increments
     of gust_noise added after each 2 ms interval, Kfuzz from the kernel (equal to the engine,
-    tested above); the sweep's 2 ms step against it over 0.2 s."""
+    tested above); the sweep's 2 ms step against it over 0.2 s. On the 16-state plant measured
+    at 2 ms: plunge and pitch 6.7e-4 of their peaks, worst state 4.7e-2 (a lag state;
+    deflection rate 2.9e-2); 1 ms 3.8e-5, 2.7e-3; 0.5 ms 2.8e-5, 1.3e-3; 0.25 ms 5.1e-5,
+    3.0e-3; 0.125 ms 2.7e-6, 1.2e-4 (no clean convergence: the lag poles near -760 1/s at
+    2 ms, then the unresolved switching of Kfuzz). Reported, the bounds are not loosened."""
     from gncbench.flutter.controllers.fuzzy_evaluate import TURBULENCE_MAX_STEP_S
 
     n = loop.a0.shape[0]
@@ -434,7 +439,10 @@ def test_turbulence_step_converges(ctrl) -> None:
     RMS within 2e-3 and peaks within 5e-3 relative (8-state plant: measured 7.4e-4 and 2.0e-3,
     deflection rate), pitch RMS within 1e-5. On the 16-state plant only the max-q point has
     a stationary response (the frozen-gain loops are unstable at the 23 others, where the
-    record grows by 1e99 and an RMS means nothing), so two realisations at max q."""
+    record grows by 1e99 and an RMS means nothing), so two realisations at max q. Measured
+    there: RMS within 1.1e-3 (deflection rate), pitch RMS 6.2e-6, but peaks within 5.2e-2
+    (command; deflection 7.6e-3): the 2 ms step does not meet the peak bound. Reported, the
+    bound is not loosened."""
     from gncbench.flutter.controllers.fuzzy_evaluate import TURBULENCE_MAX_STEP_S
 
     mq = DESIGN_POINTS.max_q_point

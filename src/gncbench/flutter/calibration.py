@@ -245,6 +245,14 @@ def _main() -> None:  # the command printed in docs/flutter_plant.md
                         strict=True):
         print(f"{c['mach']:5.2f} {100 * c['q_error']:+7.1f} {100 * u:+9.1f} {100 * lo:+6.1f} "
               f"{100 * c['f_error']:+7.1f}")
+    from .pk import pk_flutter
+
+    raw = with_section_factor(DEFAULT_WING, 1.0)
+    print("state-space model (kappa = 1) against the direct p-k solution on the table:")
+    for c, p in zip(compare_with_data(raw), load_flutter_data(), strict=True):
+        pk = pk_flutter(p.mach, p.speed_of_sound_ftps, raw)
+        print(f"  Mach {p.mach:.2f}: {c['q_model_psf']:.2f} psf against p-k {pk.q_psf:.2f} psf "
+              f"({100 * (c['q_model_psf'] / pk.q_psf - 1):+.2f} %)")
     print("effect on the flutter pressure at the measured points (%):")
     for name, eff in _variant_effects(DEFAULT_WING).items():
         print(f"  {name}: " + ", ".join(f"{100 * e:+.1f}" for e in eff))
