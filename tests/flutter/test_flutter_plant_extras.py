@@ -134,5 +134,7 @@ def test_sensitivity_nominal_row_equals_the_evaluation():
     for name, count in (("lqg", r.lqg_stable), ("reduced", r.reduced_stable)):
         ev = evaluate_controller(build_controller(name), margins=False, turbulence_sim=False)
         assert count == sum(p.stable for p in ev.points)
-    with pytest.raises(KeyError):
-        run_variants((Variant("bad", units="furlongs"),))
+    with pytest.raises(InputError):
+        Variant("bad", units="furlongs")
+    with pytest.raises(InputError):
+        Variant("bad", sensor="nose")

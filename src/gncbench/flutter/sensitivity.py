@@ -17,12 +17,13 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass
 
+from .._validate import check_choice
 from .aero_tables import SHIPPED_VARIANTS
 from .conditions import DESIGN_POINTS
 from .controllers.lqg import design_lqg, note_weights, weights_in_si
 from .controllers.reduced import balanced_reduction
 from .linear_study import UNIT_VARIANTS, unit_scales
-from .plant import plant
+from .plant import OUTPUT_NAMES, plant
 from .simulate import closed_loop
 from .wing import DEFAULT_WING, Wing
 
@@ -50,6 +51,10 @@ class Variant:
     wing: Wing = DEFAULT_WING
     sensor: str = "accel"
     units: str = "SI (m, rad)"
+
+    def __post_init__(self) -> None:
+        check_choice("units", self.units, UNIT_VARIANTS)
+        check_choice("sensor", self.sensor, OUTPUT_NAMES)
 
 
 @dataclass(frozen=True)
