@@ -77,10 +77,13 @@ BLAS_THREADS: int = 1
 """BLAS threads inside the frozen-gain scans and set-up: the matrices are 18-20 states, where a
 thread pool costs far more than it gains on 2 shared cores."""
 RK4_MAX_STEP_S: float = 1e-3
-"""Largest step of the classical RK4 integrator (s). The fastest closed-loop eigenvalue over
-the 24 points and the whole Kfuzz range is -433 1/s (Mach 0.5, 100 psf, Kfuzz = 1), so
-``|h lambda| <= 0.43``, well inside RK4's stability interval (2.78 on the real axis); the
-accuracy against a tight-tolerance ODE solution is measured in the tests and the docs."""
+"""Largest step of the classical RK4 integrator (s). The fastest closed-loop eigenvalues are
+those of the aerodynamic lag states, near -790 1/s at max q, so ``|h lambda| <= 0.8``, inside
+RK4's stability interval (2.78 on the real axis). Where ``Kfuzz`` switches across its range
+faster than one step (the shipped tuning saturates its ``x2hat`` sets at 2e-5 rad, so each zero
+crossing of the pitch estimate switches it within about 0.1 ms), the fixed step does not
+resolve the switching and the error is set by it, not by the fourth order: the accuracy
+against a tight-tolerance ODE solution is measured in the tests."""
 FROZEN_GRID: int = 41
 """Number of frozen gains, uniform over the whole Kfuzz output range, for stability checks."""
 

@@ -65,15 +65,15 @@ DECAY_WINDOW_S: float = 1.0
 DECAY_DT_S: float = 4e-3
 """Sampling interval of the continuation of the disturbance response beyond the metrics window
 (s); it is integrated at the step :data:`DECAY_MAX_STEP_S`."""
-DECAY_MAX_STEP_S: float = 2e-3
-"""RK4 step of the decay-check continuation (s): it only decides "decays" from peak pitch,
-which at 2 ms is within 5e-5 of its peak of a DOP853 (rtol 1e-10) solution over 2 s at max q."""
-TURBULENCE_MAX_STEP_S: float = 2e-3
-"""RK4 step of the turbulence simulation (s), equal to its sampling interval
-(:data:`~gncbench.flutter.evaluate.TURBULENCE_SIM_DT`). Against the same realisation at 0.25 ms
-the RMS values change by at most 7e-4 relative (deflection rate; 7e-6 or less for pitch,
-plunge, deflection and command) and the peaks by at most 2e-3 (deflection rate), at max q
-and Mach 0.7, 150 psf."""
+DECAY_MAX_STEP_S: float = 1e-3
+"""RK4 step of the decay-check continuation (s): it only decides "decays" from peak pitch.
+The fastest closed-loop eigenvalues (the aerodynamic lags, near -790 1/s) give
+``|h lambda| = 0.8`` at 1 ms; at 2 ms (1.6) RK4 is stable but no longer accurate."""
+TURBULENCE_MAX_STEP_S: float = 1e-3
+"""RK4 step of the turbulence simulation (s), half its sampling interval
+(:data:`~gncbench.flutter.evaluate.TURBULENCE_SIM_DT`), for the same reason as
+:data:`DECAY_MAX_STEP_S`; the accuracy against DOP853 on the same realisation is measured in
+``tests/flutter/test_flutter_fuzzy_controller.py``."""
 BOUNDED_RATIO: float = 3.0
 """Largest accepted ratio of the pitch RMS over the second and the first half of the
 turbulence record (-): sampling variability of a stationary 5 s window stays well below it."""
