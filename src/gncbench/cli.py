@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import re
 import sys
 from collections.abc import Sequence
 from typing import Any
@@ -34,12 +35,30 @@ _GROUPS: tuple[str, ...] = (
 )
 
 
+# A negative number in any notation argparse's float() accepts (-1, -1.5, -.5, -1e-8, -1E+3,
+# -inf, -nan) is a value, not an option: argparse's own matcher only knows -1 and -1.5, so
+# ``--tol -1e-8`` failed with "expected one argument" instead of reaching the range check.
+_NEGATIVE_NUMBER = re.compile(
+    r"^-(?:(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?|inf(?:inity)?|nan)$", re.IGNORECASE
+)
+
+
 class _Parser(argparse.ArgumentParser):
-    """ArgumentParser whose errors are one line plus the usage, exit status 2."""
+    """ArgumentParser of every gncbench command and subcommand.
+
+    Errors are ONE line ``gncbench: error: <command>: <message>`` on standard error with exit
+    status 2 (no usage block), and negative numbers in scientific notation parse as values.
+    """
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        super().__init__(*args, **kwargs)
+        self._negative_number_matcher = _NEGATIVE_NUMBER
 
     def error(self, message: str) -> None:  # type: ignore[override]
-        self.print_usage(sys.stderr)
-        self.exit(EXIT_INPUT, f"{self.prog}: error: {message}\n")
+        command = self.prog.removeprefix("gncbench").strip()
+        where = f"{command}: " if command else ""
+        text = " ".join(f"{where}{message} (see '{self.prog} --help')".split())
+        self.exit(EXIT_INPUT, f"gncbench: error: {text}\n")
 
 
 def build_parser() -> argparse.ArgumentParser:
