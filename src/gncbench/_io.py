@@ -2,7 +2,9 @@
 
 Every file gncbench writes goes through :func:`atomic_write` or :func:`atomic_path`: the
 content is written to a temporary file in the destination folder, flushed, ``fsync``-ed and
-renamed over the target, so a crash never leaves a half-written file.
+renamed over the target, so a crash never leaves a half-written file. The file gets the mode a
+plain ``open(target, "w")`` would give it, ``0o666 & ~umask`` (``tempfile.mkstemp`` creates
+``0o600``), so figures, results and exported files are as readable as the user's umask says.
 """
 
 from __future__ import annotations
@@ -22,6 +24,9 @@ import numpy as np
 from .errors import InputError
 
 __all__ = [
+    "FILE_MODE",
+    "FOLDER_MODE",
+    "UMASK",
     "atomic_path",
     "atomic_write",
     "dumps_json",
@@ -29,6 +34,32 @@ __all__ = [
     "to_jsonable",
     "write_json",
 ]
+
+
+def _read_umask() -> int:
+    """The process umask, read without changing it.
+
+    Linux reports it in ``/proc/self/status`` (``Umask:\t0022``). Elsewhere the only way is to
+    set and restore it, done once here at import, before any thread of gncbench exists.
+    """
+    try:
+        with open("/proc/self/status", encoding="ascii") as fh:
+            for line in fh:
+                if line.startswith("Umask:"):
+                    return int(line.split()[1], 8) & 0o777
+    except (OSError, ValueError, IndexError):
+        pass
+    old = os.umask(0o022)
+    os.umask(old)
+    return old & 0o777
+
+
+UMASK: int = _read_umask()
+"""The umask of the process when gncbench was imported."""
+FILE_MODE: int = 0o666 & ~UMASK
+"""Mode of every file gncbench writes (what ``open(path, "w")`` gives)."""
+FOLDER_MODE: int = 0o777 & ~UMASK
+"""Mode of the folders gncbench creates with ``tempfile.mkdtemp`` (which gives ``0o700``)."""
 
 
 @contextlib.contextmanager
@@ -56,6 +87,7 @@ def atomic_path(target: str | os.PathLike[str]) -> Iterator[Path]:
     try:
         yield tmp
         with open(tmp, "rb+") as fh:
+            os.fchmod(fh.fileno(), FILE_MODE)
             os.fsync(fh.fileno())
         os.replace(tmp, target)
     except BaseException:
