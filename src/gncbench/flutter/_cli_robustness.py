@@ -69,6 +69,16 @@ def _check_out(value: str | None) -> Path | None:
     return path
 
 
+def _same_file(a: Path, b: Path) -> bool:
+    """Whether ``a`` and ``b`` name the same file (also through links or ``..``)."""
+    try:
+        if a.exists() and b.exists():
+            return os.path.samefile(a, b)
+    except OSError:
+        pass
+    return os.path.realpath(a) == os.path.realpath(b)
+
+
 def _controllers(value: str | None) -> list[str] | None:
     if value is None:
         return None
@@ -86,6 +96,9 @@ def _robustness(args: argparse.Namespace) -> int:
 
     opts = sweep_options(args)
     out = _check_out(args.out)
+    if out is not None and opts.results_file is not None and _same_file(out, opts.results_file):
+        raise InputError("--out", args.out, "a file other than --results",
+                         "the JSON document would overwrite the sweep results")
     names = _controllers(args.controllers)
     if not 0 <= args.worst <= 100:
         raise InputError("--worst", args.worst, "an integer 0 <= --worst <= 100")

@@ -291,7 +291,8 @@ def check_scheduler(
 def check_results_path(results_file: Any, parameter: str = "results_file") -> Path | None:
     """Return ``results_file`` as a Path if it can be read/written or created, else raise.
 
-    Nothing is created: the nearest existing ancestor folder must be writable.
+    Nothing is created: the folder of the file must exist and be writable (a missing folder
+    is an error, not created, so a typo in the path does not scatter folders).
     """
     if results_file is None:
         return None
@@ -305,12 +306,15 @@ def check_results_path(results_file: Any, parameter: str = "results_file") -> Pa
         if not os.access(path, os.R_OK | os.W_OK):
             raise InputError(parameter, os.fspath(path), "a readable and writable file")
         return path
-    ancestor = path.parent
-    while not ancestor.exists() and ancestor != ancestor.parent:
-        ancestor = ancestor.parent
-    if not ancestor.is_dir() or not os.access(ancestor, os.W_OK | os.X_OK):
-        raise InputError(parameter, os.fspath(path), "a path in a writable folder",
-                         f"{os.fspath(ancestor)} is not writable")
+    if not os.fspath(path).strip():
+        raise InputError(parameter, os.fspath(results_file), "a file path (not empty)")
+    folder = path.parent
+    if not folder.is_dir():
+        raise InputError(parameter, os.fspath(path), "a file in an existing writable folder",
+                         f"the folder {os.fspath(folder)} does not exist")
+    if not os.access(folder, os.W_OK | os.X_OK):
+        raise InputError(parameter, os.fspath(path), "a file in an existing writable folder",
+                         f"{os.fspath(folder)} is not writable")
     return path
 
 
@@ -348,7 +352,6 @@ def _load_previous(path: Path, identity: SweepIdentity, resume: bool) -> StoredR
 
 def _write(path: Path, identity: SweepIdentity, outcomes: list[CaseOutcome]) -> None:
     try:
-        path.parent.mkdir(parents=True, exist_ok=True)
         write_results(path, identity, outcomes)
     except OSError as exc:
         raise InputError("results_file", os.fspath(path), "a writable file path",
