@@ -25,7 +25,8 @@ def register(sub: argparse._SubParsersAction) -> None:
         description="Evaluate an IEC 61131-7 FCL function block on each row of a CSV file "
         "whose header names the input variables. Prints the inputs and outputs as CSV, or "
         "one JSON document with --json. Inputs outside a variable's RANGE are clipped to it; "
-        "NaN or non-numeric cells are errors (exit 2).",
+        "NaN or non-numeric cells and empty rows between data rows are errors (exit 2); "
+        "blank lines at the end of the file and a UTF-8 byte-order mark are ignored.",
     )
     ev.add_argument("file", metavar="FILE.fcl", help="FCL function block")
     ev.add_argument("--csv", required=True, metavar="INPUTS.csv",
@@ -34,12 +35,20 @@ def register(sub: argparse._SubParsersAction) -> None:
     ev.set_defaults(func=_eval)
 
 
+def _blank(row: list[str]) -> bool:
+    return all(not c.strip() for c in row)
+
+
 def _read_csv(path: str, names: list[str]) -> dict[str, np.ndarray]:
     try:
-        text = sys.stdin.read() if path == "-" else Path(path).read_text(encoding="utf-8")
+        # utf-8-sig: a byte-order mark (Excel writes one) is not part of the first header
+        text = sys.stdin.read() if path == "-" else Path(path).read_text(encoding="utf-8-sig")
     except (OSError, UnicodeDecodeError) as exc:
         raise InputError("--csv", path, "a readable UTF-8 CSV file", str(exc)) from None
+    text = text.removeprefix("\ufeff")
     rows = list(csv.reader(io.StringIO(text)))
+    while rows and _blank(rows[-1]):  # blank lines after the last row are not rows
+        rows.pop()
     if not rows:
         raise InputError("--csv", path, "a CSV with a header row naming the inputs",
                          "the file is empty")
@@ -51,8 +60,9 @@ def _read_csv(path: str, names: list[str]) -> dict[str, np.ndarray]:
                          f"unknown {unknown}, missing {missing}")
     cols: dict[str, list[float]] = {h: [] for h in header}
     for lineno, row in enumerate(rows[1:], start=2):
-        if not row or all(not c.strip() for c in row):
-            continue
+        if _blank(row):
+            raise InputError(f"{path}:{lineno}", ",".join(row), "a row of numbers",
+                             "an empty row inside the data (every row gives one result)")
         if len(row) != len(header):
             raise InputError(f"{path}:{lineno}", len(row), f"{len(header)} columns")
         for h, cell in zip(header, row, strict=True):

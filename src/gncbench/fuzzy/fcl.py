@@ -59,6 +59,10 @@ from .membership import Gaussian, MembershipFunction, PiecewiseLinear, Trapezoid
 
 __all__ = ["FCLError", "parse_fcl", "read_fcl", "to_fcl", "write_fcl"]
 
+MAX_NESTING: int = 100
+"""Deepest nesting of parentheses accepted in a rule condition (a deeper one is an FCLError,
+not a RecursionError; real rule bases nest a few levels)."""
+
 _METHODS = {"COG": "centroid", "COA": "bisector", "MM": "mom", "MOM": "mom", "LM": "lm",
             "RM": "rm"}
 _METHOD_NAMES = {"centroid": "COG", "bisector": "COA", "mom": "MM", "lm": "LM", "rm": "RM"}
@@ -136,6 +140,7 @@ class _Parser:
             raise FCLError("unterminated comment '(*'", *unterminated, source)
         self.toks = _tokenize(text, source)
         self.i = 0
+        self.depth = 0  # parentheses open in the current condition
 
     # -- token helpers
     def peek(self) -> _Tok:
@@ -465,8 +470,12 @@ class _Parser:
     def factor(self, inputs: dict, fuzz: dict) -> Antecedent:
         t = self.peek()
         if t.kind == "op" and t.text == "(":
+            if self.depth >= MAX_NESTING:
+                raise self.err(f"parentheses nested deeper than {MAX_NESTING} levels")
             self.next()
+            self.depth += 1
             c = self.condition(inputs, fuzz)
+            self.depth -= 1
             self.op(")")
             return c
         v = self.ident("an input variable")
@@ -522,7 +531,7 @@ def parse_fcl(text: str, source: str = "<string>", *, out_of_range: str = "clip"
         Syntax error, unknown variable or term, points out of order, unsupported feature; the
         message starts with ``source:line:col``.
     """
-    fis = _Parser(text, source).parse()
+    fis = _Parser(text.removeprefix("\ufeff"), source).parse()
     if out_of_range == "clip":
         return fis
     return dataclasses.replace(fis, out_of_range=out_of_range)
@@ -532,7 +541,7 @@ def read_fcl(path: str | os.PathLike[str], *, out_of_range: str = "clip") -> Fuz
     """Read an FCL file (UTF-8); see :func:`parse_fcl`."""
     p = Path(path)
     try:
-        text = p.read_text(encoding="utf-8")
+        text = p.read_text(encoding="utf-8-sig")  # a byte-order mark is accepted
     except (OSError, UnicodeDecodeError) as exc:
         raise InputError("FILE", str(p), "a readable UTF-8 FCL file", str(exc)) from None
     return parse_fcl(text, str(p), out_of_range=out_of_range)
