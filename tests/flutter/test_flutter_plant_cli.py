@@ -56,9 +56,9 @@ def test_flutter_plant_cli_plant_json(run_cli):
     ("argv", "word"),
     [
         (("flutter", "boundary", "--mach", "0.95"), "not transonic"),
-        (("flutter", "boundary", "--mach", "0.5", "--speed-of-sound", "0"), "speed_of_sound"),
+        (("flutter", "boundary", "--mach", "0.5", "--speed-of-sound", "0"), "--speed-of-sound"),
         (("flutter", "boundary", "--mach", "0.5", "--medium", "helium"), "invalid choice"),
-        (("flutter", "plant", "--mach", "0.5", "--q-psf", "-3"), "q_psf"),
+        (("flutter", "plant", "--mach", "0.5", "--q-psf", "-3"), "--q-psf"),
         (("flutter", "plant", "--mach", "0.02", "--q-psf", "100"), "mach"),
         (("flutter", "plant", "--mach", "0.5"), "--q-psf"),
     ],

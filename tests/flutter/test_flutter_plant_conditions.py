@@ -14,6 +14,7 @@ from gncbench.flutter.conditions import (
     DESIGN_POINTS,
     MACH_MAX,
     MACH_MIN,
+    Q_PSF_MAX,
     FlightCondition,
     get_medium,
 )
@@ -66,9 +67,11 @@ def test_flutter_plant_design_points_grid():
     [
         ({"mach": 0.95, "q_psf": 100}, "mach", "subsonic"),
         ({"mach": 0.0, "q_psf": 100}, "mach", "not transonic"),
-        ({"mach": 0.5, "q_psf": 0.0}, "q_psf", "> 0"),
-        ({"mach": 0.5, "q_psf": -5.0}, "q_psf", "> 0"),
-        ({"mach": 0.5, "q_psf": 100, "speed_of_sound_ftps": 0.0}, "speed_of_sound_ftps", "> 0"),
+        ({"mach": 0.5, "q_psf": 0.0}, "q_psf", "0 < q_psf"),
+        ({"mach": 0.5, "q_psf": -5.0}, "q_psf", "0 < q_psf"),
+        ({"mach": 0.5, "q_psf": 1e300}, "q_psf", "q_psf <= 10000"),
+        ({"mach": 0.5, "q_psf": 100, "speed_of_sound_ftps": 0.0}, "speed_of_sound_ftps",
+         "100 <= speed_of_sound_ftps <= 2000"),
         ({"mach": 0.5, "q_psf": 100, "medium": "helium"}, "medium", "'air', 'r12'"),
         ({"mach": float("nan"), "q_psf": 100}, "mach", "NaN"),
     ],
@@ -92,7 +95,7 @@ def test_flutter_plant_condition_mach_validation_property(m):
 
 @given(st.floats(allow_nan=False, min_value=-1e6, max_value=1e6))
 def test_flutter_plant_condition_q_validation_property(q):
-    if q > 0:
+    if 0 < q <= Q_PSF_MAX:
         assert FlightCondition(0.5, q).q_psf == q
     else:
         with pytest.raises(InputError):

@@ -3,18 +3,39 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
+from collections.abc import Iterator
 
 import numpy as np
 
-from .conditions import MEDIA, FlightCondition
+from ..errors import InputError
+from .conditions import MEDIA, Q_PSF_MAX, SPEED_OF_SOUND_RANGE_FTPS, FlightCondition
 
 __all__ = ["add_commands"]
+
+_OPTION = {"mach": "--mach", "q_psf": "--q-psf", "speed_of_sound_ftps": "--speed-of-sound",
+           "medium": "--medium"}
+
+
+@contextlib.contextmanager
+def _options() -> Iterator[None]:
+    """Name the command-line option (``--speed-of-sound``) in errors of the API checks."""
+    try:
+        yield
+    except InputError as exc:
+        if exc.parameter in _OPTION:
+            raise InputError(_OPTION[exc.parameter], exc.value, exc.allowed.replace(
+                exc.parameter, _OPTION[exc.parameter]), exc.reason) from None
+        raise
 
 
 def _boundary(args: argparse.Namespace) -> int:
     from ..cli import emit
     from .boundary import flutter_boundary
 
+    with _options():  # every Mach number is checked before the first boundary is computed
+        for m in args.mach:
+            FlightCondition(m, 1.0, args.medium, args.speed_of_sound)
     pts = [
         flutter_boundary(m, medium=args.medium, speed_of_sound_ftps=args.speed_of_sound)
         for m in args.mach
@@ -59,7 +80,8 @@ def _plant(args: argparse.Namespace) -> int:
         plant_matrices,
     )
 
-    fc = FlightCondition(args.mach, args.q_psf, args.medium, args.speed_of_sound)
+    with _options():
+        fc = FlightCondition(args.mach, args.q_psf, args.medium, args.speed_of_sound)
     pm = plant_matrices(fc.mach, fc.q_pa, fc.speed_of_sound)
     eig = np.linalg.eigvals(pm.A)
     obj = {
@@ -95,8 +117,10 @@ def _add_medium(p: argparse.ArgumentParser) -> None:
     p.add_argument("--medium", default="air", choices=sorted(MEDIA),
                    help="test medium (default: %(default)s)")
     p.add_argument("--speed-of-sound", dest="speed_of_sound", type=float, default=None,
-                   metavar="FTPS", help="speed of sound, ft/s (default: the medium's nominal "
-                   "value, 1100 for air, 500 for r12)")
+                   metavar="FTPS",
+                   help=f"speed of sound, ft/s, {SPEED_OF_SOUND_RANGE_FTPS[0]:g} to "
+                   f"{SPEED_OF_SOUND_RANGE_FTPS[1]:g} (default: the medium's nominal value, "
+                   "1100 for air, 500 for r12)")
     p.add_argument("--json", action="store_true", help="print one JSON document")
 
 
@@ -111,6 +135,6 @@ def add_commands(cmds: argparse._SubParsersAction) -> None:
     pp = cmds.add_parser("plant", help="state-space matrices of the plant at one condition")
     pp.add_argument("--mach", type=float, required=True, metavar="M", help="Mach number")
     pp.add_argument("--q-psf", dest="q_psf", type=float, required=True, metavar="Q",
-                    help="dynamic pressure, psf")
+                    help=f"dynamic pressure, psf, 0 < Q <= {Q_PSF_MAX:g}")
     _add_medium(pp)
     pp.set_defaults(func=_plant)

@@ -20,7 +20,7 @@ import math
 from collections.abc import Iterator
 from dataclasses import dataclass
 
-from .._validate import check_choice, check_positive, check_range
+from .._validate import check_choice, check_range
 from ..errors import InputError
 from ..units import FT, PSF
 
@@ -32,7 +32,9 @@ __all__ = [
     "MACH_MAX",
     "MACH_MIN",
     "MEDIA",
+    "Q_PSF_MAX",
     "R12",
+    "SPEED_OF_SOUND_RANGE_FTPS",
     "DesignPoints",
     "FlightCondition",
     "Medium",
@@ -46,6 +48,18 @@ MACH_MAX: float = 0.85
 """Highest Mach number accepted: the model is subsonic (Prandtl-Glauert), not transonic. The
 measured air points reach M = 0.82; beyond about 0.85 the benchmark wing shows the transonic
 flutter dip, which linear potential theory does not capture."""
+
+SPEED_OF_SOUND_RANGE_FTPS: tuple[float, float] = (100.0, 2000.0)
+"""Speeds of sound accepted, ft/s. Every gas of a subsonic or transonic test lies well inside:
+sulphur hexafluoride about 440, R-12 about 500, R-134a about 530, air 1000-1200 at tunnel
+temperatures; 100 ft/s would be a gas far below its boiling point and 2000 ft/s is hotter
+than any tunnel's air (helium, about 3300, is used only in hypersonic facilities). Outside
+the range the density ``2 q / (M a)**2`` and the aerodynamic matrices reach values no test
+has (a = 0.001 ft/s gives 4.6e9 slug/ft^3) and the numerics overflow."""
+Q_PSF_MAX: float = 10000.0
+"""Highest dynamic pressure accepted, psf: ``q = gamma p M**2 / 2`` at Mach 0.85 is about
+1070 psf at one atmosphere and about 5000 psf in a tunnel pressurised to 4.5 atmospheres, so
+10 000 psf is above any test of this subsonic model."""
 
 
 @dataclass(frozen=True)
@@ -118,11 +132,12 @@ class FlightCondition:
     mach : float
         Mach number (-), ``MACH_MIN <= mach <= MACH_MAX`` (subsonic model).
     q_psf : float
-        Dynamic pressure, lbf/ft^2, > 0.
+        Dynamic pressure, lbf/ft^2, ``0 < q_psf <= Q_PSF_MAX``.
     medium : str
         ``"air"`` or ``"r12"``.
     speed_of_sound_ftps : float, optional
-        Speed of sound, ft/s, > 0; default: the medium's nominal value.
+        Speed of sound, ft/s, within :data:`SPEED_OF_SOUND_RANGE_FTPS` (100 to 2000); default:
+        the medium's nominal value.
 
     Examples
     --------
@@ -141,12 +156,14 @@ class FlightCondition:
             "mach", self.mach, MACH_MIN, MACH_MAX,
             reason="the plant model is subsonic (Prandtl-Glauert), not transonic",
         )
-        q = check_positive("q_psf", self.q_psf)
+        q = check_range("q_psf", self.q_psf, 0.0, Q_PSF_MAX, lo_open=True,
+                        reason="no subsonic tunnel test reaches more")
         med = get_medium(self.medium)
         a = self.speed_of_sound_ftps
         if a is None:
             a = med.speed_of_sound_ftps
-        a = check_positive("speed_of_sound_ftps", a)
+        a = check_range("speed_of_sound_ftps", a, *SPEED_OF_SOUND_RANGE_FTPS,
+                        reason="the speeds of sound of real test gases")
         object.__setattr__(self, "mach", mach)
         object.__setattr__(self, "q_psf", q)
         object.__setattr__(self, "medium", med.name)
