@@ -29,6 +29,8 @@ __all__ = [
     "UMASK",
     "atomic_path",
     "atomic_write",
+    "check_output_dir",
+    "check_output_file",
     "dumps_json",
     "ensure_writable_dir",
     "to_jsonable",
@@ -141,9 +143,70 @@ def write_json(target: str | os.PathLike[str], obj: Any) -> Path:
     return atomic_write(target, dumps_json(obj))
 
 
+def _nonempty(path: str | os.PathLike[str], parameter: str, what: str) -> Path:
+    if not os.fspath(path).strip():  # Path("") is ".": it would write into the current folder
+        raise InputError(parameter, os.fspath(path), f"{what} (not empty)")
+    return Path(path)
+
+
+def _check_creatable(p: Path, parameter: str, what: str) -> None:
+    """``p`` does not exist: its nearest existing ancestor must be a writable folder."""
+    ancestor = p.parent
+    while not ancestor.exists() and ancestor != ancestor.parent:
+        ancestor = ancestor.parent
+    if not ancestor.is_dir():
+        raise InputError(parameter, os.fspath(p), what,
+                         f"cannot be created: {os.fspath(ancestor)} is not a folder")
+    if not os.access(ancestor, os.W_OK | os.X_OK):
+        raise InputError(parameter, os.fspath(p), what, f"{os.fspath(ancestor)} is not writable")
+
+
+def check_output_dir(
+    path: str | os.PathLike[str], names: tuple[str, ...] = (), parameter: str = "--out"
+) -> Path:
+    """Check, before any work, that ``path`` is (or can be created as) a writable folder in
+    which the files ``names`` can be written; create nothing, raise InputError if not.
+
+    Running as root, permission bits do not stop a write: what is checked then is that the
+    folder or its nearest existing ancestor is a folder (not a file) and no target is a folder.
+    """
+    p = _nonempty(path, parameter, "a folder path")
+    what = "a writable folder"
+    if not p.exists():
+        _check_creatable(p, parameter, what)
+        return p
+    if not p.is_dir():
+        raise InputError(parameter, os.fspath(p), what, "it is a file")
+    if not os.access(p, os.W_OK | os.X_OK):
+        raise InputError(parameter, os.fspath(p), what, "it is not writable")
+    for name in names:
+        if (p / name).is_dir():
+            raise InputError(parameter, os.fspath(p), f"a folder where {name} can be written",
+                             f"{os.fspath(p / name)} is a folder")
+    return p
+
+
+def check_output_file(path: str | os.PathLike[str], parameter: str) -> Path:
+    """Check, before any work, that the file ``path`` can be written (atomically) in an
+    existing writable folder; create nothing, raise InputError if not."""
+    p = _nonempty(path, parameter, "a file path")
+    what = "a file in an existing writable folder"
+    if p.is_dir() or os.fspath(path).endswith(os.sep):
+        raise InputError(parameter, os.fspath(path), what, "it is a folder")
+    folder = p.parent
+    if not folder.is_dir():
+        raise InputError(parameter, os.fspath(path), what,
+                         f"{os.fspath(folder)} is not an existing folder")
+    if not os.access(folder, os.W_OK | os.X_OK):
+        raise InputError(parameter, os.fspath(path), what, f"{os.fspath(folder)} is not writable")
+    return p
+
+
 def ensure_writable_dir(path: str | os.PathLike[str], parameter: str = "--out") -> Path:
-    """Create ``path`` if needed and check it is a writable folder, else raise InputError."""
-    p = Path(path)
+    """Create ``path`` if needed and check it is a writable folder, else raise InputError.
+
+    An empty path is refused (it would mean the current folder)."""
+    p = _nonempty(path, parameter, "a folder path")
     try:
         p.mkdir(parents=True, exist_ok=True)
     except OSError as exc:

@@ -101,6 +101,11 @@ def main(argv: Sequence[str] | None = None) -> int:
                             "diagnostics": exc.diagnostics})
             )
         return EXIT_NOT_CONVERGED
+    except OSError as exc:  # an output the checks could not foresee (full disk, read-only
+        # file system, a folder created meanwhile): one line, not a traceback
+        where = f": {exc.filename}" if exc.filename else ""
+        print(f"gncbench: error: cannot write{where}: {exc.strerror or exc}", file=sys.stderr)
+        return EXIT_INPUT
     except GncbenchError as exc:  # a run that could not complete (e.g. a sweep's workers died)
         print(f"gncbench: error: {exc}", file=sys.stderr)
         return 1

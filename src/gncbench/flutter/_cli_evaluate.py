@@ -35,10 +35,13 @@ def add_commands(cmds: argparse._SubParsersAction) -> None:
 
 
 def _evaluate(args: argparse.Namespace) -> int:
+    from .._io import check_output_file
     from ..cli import emit
     from .controllers.export_linear import save_mat
     from .evaluate import build_controller, evaluate_controller
 
+    if args.export_mat is not None:  # before the controller is designed
+        check_output_file(args.export_mat, "--export-mat")
     try:
         law = build_controller(args.controller, order=args.order)
     except InputError as exc:
@@ -49,7 +52,11 @@ def _evaluate(args: argparse.Namespace) -> int:
         if law.controller is None:
             raise InputError("--export-mat", args.export_mat,
                              "only with a fixed linear controller (lqg, reduced)")
-        save_mat(law.controller, Path(args.export_mat))
+        try:
+            save_mat(law.controller, Path(args.export_mat))
+        except OSError as exc:  # e.g. a read-only file system, found only by writing
+            raise InputError("--export-mat", args.export_mat, "a writable file",
+                             exc.strerror or str(exc)) from None
     ev = evaluate_controller(law)
     doc = ev.to_cli_json()
     if args.export_mat is not None:

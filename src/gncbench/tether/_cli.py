@@ -9,18 +9,35 @@ from __future__ import annotations
 import argparse
 import io
 import math
+import re
 import sys
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from .._io import atomic_write, ensure_writable_dir, write_json
-from .._validate import check_int, check_positive, check_range
+from .._io import atomic_write, check_output_dir, ensure_writable_dir, write_json
+from .._validate import check_int, check_range
+from ..errors import InputError
 
 __all__ = ["register"]
 
 _FORMULATIONS = {"note": "note", "fixed-duration": "fixed_duration"}
+_SOLVE_FILES = ("trajectory.csv", "trajectory.json", "phase_plane.png", "orbital_plane.png",
+                "histories.png")
+_MAP_FILES = ("design_map.json", "design_map.png")
+_OPTIONS = {"l0": "--l0", "lf": "--lf", "orbits": "--orbits"}
+
+
+def _problem_checks(build: Any, *args: Any) -> Any:
+    """Run an API constructor (its checks), naming the CLI options in its errors."""
+    try:
+        return build(*args)
+    except InputError as exc:
+        if exc.parameter in _OPTIONS:
+            allowed = re.sub(r"\b(l0|lf|orbits)\b", lambda m: _OPTIONS[m.group()], exc.allowed)
+            raise InputError(_OPTIONS[exc.parameter], exc.value, allowed, exc.reason) from None
+        raise
 
 
 def _float(text: str) -> float:
@@ -73,8 +90,10 @@ def _solve(args: argparse.Namespace) -> int:
     from .geodesic import GeodesicProblem, solve_geodesic
     from .validate import resimulate
 
-    GeodesicProblem(args.l0, args.lf, args.orbits)  # validates before any work
+    _problem_checks(GeodesicProblem, args.l0, args.lf, args.orbits)  # before any work
     check_range("--tol", args.tol, 1e-10, 1e-3)
+    if args.out is not None:  # the targets are checked before the solve, written after it
+        check_output_dir(args.out, _SOLVE_FILES)
     res = solve_geodesic(args.l0, args.lf, args.orbits, tol=args.tol,
                          formulation=_FORMULATIONS[args.formulation])  # type: ignore[arg-type]
     sim = resimulate(res)
@@ -85,7 +104,7 @@ def _solve(args: argparse.Namespace) -> int:
         "resim_J": sim.J,
         "resim_s_end": sim.s_end,
     })
-    if args.out:
+    if args.out is not None:
         out = ensure_writable_dir(args.out)
         _write_solution(out, res, summary)
         summary["out"] = str(out)
@@ -137,6 +156,8 @@ def _map(args: argparse.Namespace) -> int:
     o0 = check_range("--orbits-min", args.orbits_min, 0.05, 20.0)
     o1 = check_range("--orbits-max", args.orbits_max, o0, 20.0)
     check_range("--tol", args.tol, 1e-10, 1e-3)
+    if args.out is not None:  # before the whole map is computed
+        check_output_dir(args.out, _MAP_FILES)
     dm = design_map(np.linspace(r0, r1, n), np.linspace(o0, o1, n), tol=args.tol,
                     progress=lambda d, t: print(f"\rmap {d}/{t}", end="", file=sys.stderr))
     print(file=sys.stderr)
@@ -145,7 +166,7 @@ def _map(args: argparse.Namespace) -> int:
            "negative_tension": dm.negative_tension, "converged": dm.converged,
            "impulse_initial": dm.impulse_initial, "impulsive_push": dm.impulsive_push,
            "tau_f": dm.tau_f, "nodes": dm.nodes, "seconds": dm.seconds, "tol": dm.tol}
-    if args.out:
+    if args.out is not None:
         out = ensure_writable_dir(args.out)
         write_json(out / "design_map.json", doc)
         import matplotlib
@@ -164,8 +185,8 @@ def _law(args: argparse.Namespace) -> int:
     from ..cli import emit
     from .laws import TensionLaw, simulate_law
 
-    check_positive("--l0", args.l0)
-    res = simulate_law(TensionLaw(args.l0, args.lf, args.orbits))
+    law = _problem_checks(TensionLaw, args.l0, args.lf, args.orbits)
+    res = simulate_law(law)
     doc = {k: getattr(res, k) for k in ("theta_end_deg", "theta_dot_end", "length_error",
                                         "max_abs_theta_deg", "tension_min", "tension_max", "J")}
     text = "\n".join(f"{k} = {v:.6g}" for k, v in doc.items())

@@ -28,7 +28,10 @@ from numpy.typing import ArrayLike, NDArray
 
 __all__ = [
     "GRAVITY_GRADIENT",
+    "LENGTH_RANGE",
     "ORBIT",
+    "ORBITS_RANGE",
+    "RATIO_RANGE",
     "control_u",
     "full_rhs",
     "libration_rhs",
@@ -48,6 +51,38 @@ terms of Eqs. (1a), (1b)."""
 
 ORBIT: float = 2.0 * np.pi
 """One orbit in normalised time t* = Omega t."""
+
+LENGTH_RANGE: tuple[float, float] = (1e-6, 1e9)
+"""Allowed tether lengths l0, lf, in the user's length unit L (shared by the geodesic solve and
+the tension law). The equations are solved in that unit and the cost J scales with l^2, the
+tension with l, so a length of 1e-320 (subnormal: J underflows to 0, tau_f to nothing) or 1e300
+(l^2 overflows) gives no answer; a micrometre to a million kilometres in metres (or the same
+span in any unit) covers every tether that was flown or studied (tens of metres to 100 km)."""
+RATIO_RANGE: tuple[float, float] = (1.0 / 1000.0, 1000.0)
+"""Allowed length ratios lf / l0, shared by the geodesic solve and the tension law (beyond,
+the polynomial degree the geodesic needs exceeds the cap)."""
+ORBITS_RANGE: tuple[float, float] = (0.05, 20.0)
+"""Allowed durations [orbits]."""
+
+
+def check_lengths(l0: float, lf: float, names: tuple[str, str] = ("l0", "lf")) -> tuple[
+        float, float]:
+    """Return ``(l0, lf)`` as floats if both lie in :data:`LENGTH_RANGE`, differ and their
+    ratio lies in :data:`RATIO_RANGE`; else raise :class:`~gncbench.errors.InputError`."""
+    from .._validate import check_range
+    from ..errors import InputError
+
+    lo, hi = LENGTH_RANGE
+    why = "tether length in the user's unit; J ~ l^2 must stay a normal double"
+    a = check_range(names[0], l0, lo, hi, reason=why)
+    b = check_range(names[1], lf, lo, hi, reason=why)
+    if a == b:
+        raise InputError(names[1], lf, f"> 0 and != {names[0]}", "no manoeuvre")
+    ratio = b / a
+    if not RATIO_RANGE[0] <= ratio <= RATIO_RANGE[1]:
+        raise InputError(names[1], lf, f"{RATIO_RANGE[0]:g} <= {names[1]}/{names[0]} <= "
+                         f"{RATIO_RANGE[1]:g}")
+    return a, b
 
 
 def libration_rhs(theta: ArrayLike, theta_dot: ArrayLike, ell: ArrayLike, l_dot: ArrayLike

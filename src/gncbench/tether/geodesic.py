@@ -79,10 +79,12 @@ TOL_RANGE: tuple[float, float] = (1e-10, 1e-3)
 """Allowed tolerances: below 1e-10 the round-off of the spectral derivative (about
 n^2 eps ~ 1e-11 at degree 65, measured) dominates the residual test; above 1e-3 the
 trajectory is not worth calling a solution."""
-RATIO_RANGE: tuple[float, float] = (1.0 / 1000.0, 1000.0)
+RATIO_RANGE = dynamics.RATIO_RANGE
 """Allowed length ratios lf / l0 (beyond, the polynomial degree needed exceeds the cap)."""
-ORBITS_RANGE: tuple[float, float] = (0.05, 20.0)
+ORBITS_RANGE = dynamics.ORBITS_RANGE
 """Allowed durations [orbits]."""
+LENGTH_RANGE = dynamics.LENGTH_RANGE
+"""Allowed lengths l0, lf in the user's unit (see :data:`dynamics.LENGTH_RANGE`)."""
 N_OUT: int = 201
 """Points of the uniform tau grid on which results are sampled."""
 FINE_FACTOR: int = 4
@@ -100,7 +102,8 @@ class GeodesicProblem:
     Attributes
     ----------
     l0, lf : float
-        Initial and final tether length [any length unit L, > 0, lf != l0].
+        Initial and final tether length [any length unit L, within LENGTH_RANGE (1e-6 to
+        1e9), lf != l0, lf / l0 within RATIO_RANGE (1/1000 to 1000)].
     orbits : float
         Duration in orbits; ``t*_f = 2 pi orbits``.
     """
@@ -110,13 +113,7 @@ class GeodesicProblem:
     orbits: float = 1.0
 
     def __post_init__(self) -> None:
-        l0 = check_positive("l0", self.l0)
-        lf = check_positive("lf", self.lf)
-        if lf == l0:
-            raise InputError("lf", self.lf, "> 0 and != l0", "no manoeuvre")
-        ratio = lf / l0
-        if not RATIO_RANGE[0] <= ratio <= RATIO_RANGE[1]:
-            raise InputError("lf", self.lf, f"{RATIO_RANGE[0]:g} <= lf/l0 <= {RATIO_RANGE[1]:g}")
+        l0, lf = dynamics.check_lengths(self.l0, self.lf)
         orbits = check_range("orbits", self.orbits, *ORBITS_RANGE)
         object.__setattr__(self, "l0", l0)
         object.__setattr__(self, "lf", lf)

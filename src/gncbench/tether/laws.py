@@ -27,8 +27,8 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.integrate import solve_ivp
 
-from .._validate import check_positive, check_range
-from ..errors import ConvergenceError, InputError
+from .._validate import check_range
+from ..errors import ConvergenceError
 from . import dynamics
 
 __all__ = ["DEFAULT_DAMPING", "DEFAULT_OMEGA_N", "LawResult", "TensionLaw", "simulate_law"]
@@ -65,11 +65,8 @@ class TensionLaw:
     damping: float = DEFAULT_DAMPING
 
     def __post_init__(self) -> None:
-        check_positive("l0", self.l0)
-        check_positive("lf", self.lf)
-        if float(self.lf) == float(self.l0):
-            raise InputError("lf", self.lf, "> 0 and != l0", "no manoeuvre")
-        check_range("orbits", self.orbits, 0.05, 20.0)
+        dynamics.check_lengths(self.l0, self.lf)  # the same ranges as the geodesic solve
+        check_range("orbits", self.orbits, *dynamics.ORBITS_RANGE)
         check_range("omega_n", self.omega_n, 0.0, 100.0, lo_open=True)
         check_range("damping", self.damping, 0.0, 10.0)
 
