@@ -44,16 +44,25 @@ def test_failing_section_leaves_no_report(tmp_path):
     assert list((tmp_path / "o").iterdir()) == []  # no staging folder, no stray figure
 
 
+def _visible(out: Path) -> dict[str, bytes]:
+    """What a reader of ``out`` sees through the stable names (links are followed)."""
+    seen = {n: (out / n).read_bytes() for n in ("report.html", "results.json", "assumptions.md")
+            if (out / n).exists()}
+    if (out / "figures").is_dir():
+        seen.update({f"figures/{p.name}": p.read_bytes() for p in (out / "figures").iterdir()})
+    return seen
+
+
 def test_failing_run_leaves_the_previous_report_as_it_was(tmp_path):
     out = tmp_path / "o"
     reproduce(out, builders=["_fake_section"], show_progress=False)
-    before = {p.relative_to(out): p.read_bytes() for p in out.rglob("*") if p.is_file()}
-    assert set(before) >= {Path("report.html"), Path("results.json"),
-                           Path("figures/fake_line.png")}
+    before = _visible(out)
+    assert set(before) >= {"report.html", "results.json", "figures/fake_line.png"}
+    tree = sorted(p.relative_to(out) for p in out.rglob("*"))
     with pytest.raises(ModuleNotFoundError):
         reproduce(out, builders=["_fake_section", "no_such_section_mod"], show_progress=False)
-    after = {p.relative_to(out): p.read_bytes() for p in out.rglob("*") if p.is_file()}
-    assert after == before
+    assert _visible(out) == before
+    assert sorted(p.relative_to(out) for p in out.rglob("*")) == tree
     # a second successful run replaces the figure folder as a whole (no stale figures)
     (out / "figures" / "stale.png").write_bytes(b"x")
     reproduce(out, builders=["_fake_section"], show_progress=False)

@@ -6,8 +6,9 @@ Each part of the mission contributes a *section* through a builder function
 standard error, and writes ``report.html`` (self-contained: figures are PNG files beside it,
 referenced relatively, no network), ``figures/*.png``, ``results.json`` and
 ``assumptions.md`` (the model assumptions as Markdown). Everything is built in a staging
-folder and moved into place only when every section has succeeded, each file and the figure
-folder by an atomic rename: a failed run leaves the previous report as it was.
+folder and published only when every section has succeeded, by one atomic replacement of a
+link (:mod:`gncbench.report._publish`): a failed or killed run leaves the previous report as it
+was, and a reader sees the old report or the new one, whole.
 """
 
 from __future__ import annotations
@@ -15,18 +16,16 @@ from __future__ import annotations
 import html
 import importlib
 import json
-import os
 import platform
-import shutil
 import sys
-import tempfile
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Literal
 
-from .._io import atomic_path, dumps_json, ensure_writable_dir, to_jsonable
+from .._io import atomic_path, check_output_dir, dumps_json, ensure_writable_dir, to_jsonable
+from . import _publish
 
 __all__ = [
     "ASSUMPTIONS_HEADER",
@@ -239,16 +238,6 @@ def assumptions_markdown(sections: Sequence[Section]) -> str:
     return "\n".join(parts)
 
 
-def _publish(staging: Path, out: Path, names: Sequence[str]) -> None:
-    """Move ``names`` from ``staging`` into ``out``, each by one atomic rename; the report
-    page goes last, so it never references figures that are not there yet."""
-    if (staging / "figures").is_dir() and (out / "figures").exists():
-        os.replace(out / "figures", staging / "figures.previous")  # removed with staging
-    for name in names:
-        if (staging / name).exists():
-            os.replace(staging / name, out / name)
-
-
 def reproduce(
     out_dir: str | Path,
     *,
@@ -280,11 +269,21 @@ def reproduce(
     matplotlib.use("Agg")
     from tqdm import tqdm
 
-    out = ensure_writable_dir(out_dir)
-    # Everything is built in a staging folder inside ``out`` and moved into place only when
-    # every section has succeeded: a failed run leaves the previous report untouched.
-    staging = Path(tempfile.mkdtemp(prefix=".reproduce-", dir=out))
-    try:
+    # Checked before any work: "" (it would be the current folder), a file in place of the
+    # folder, a folder in place of one of the report's files, a file in place of figures/.
+    out = check_output_dir(out_dir, ("report.html", "results.json", "assumptions.md"))
+    for name, bad, what in (("figures", Path.is_file, "a file"),
+                            (_publish.CURRENT, lambda p: not p.is_symlink(), "not a link")):
+        if (out / name).exists() and bad(out / name):
+            from ..errors import InputError
+
+            raise InputError("--out", str(out_dir), f"a folder where {name} can be written",
+                             f"{out / name} is {what}")
+    out = ensure_writable_dir(out)
+    _publish.remove_stale(out)  # what killed runs left behind (not a live run's folders)
+    # Everything is built in a staging folder inside ``out`` and published only when every
+    # section has succeeded: a failed run leaves the previous report untouched.
+    with _publish.staged(out) as staging:
         t0 = time.perf_counter()
         bar = tqdm(total=len(builders), desc="reproduce", unit="section", file=sys.stderr,
                    disable=not show_progress)
@@ -313,9 +312,8 @@ def reproduce(
         json.loads(text["results.json"])  # validate the JSON before anything is published
         for fname, body in text.items():
             (staging / fname).write_text(body, encoding="utf-8")
-        _publish(staging, out, ("figures", *text))
-    finally:
-        shutil.rmtree(staging, ignore_errors=True)
+        (staging / "figures").mkdir(exist_ok=True)  # the stable link needs it, even empty
+        _publish.publish(staging, out)
     res_path, rep_path = out / "results.json", out / "report.html"
     figs = tuple(out / f.relpath for s in sections for f in s.figures)
     return ReproduceResult(report=rep_path, results=res_path, figures=figs, seconds=seconds)
