@@ -91,7 +91,7 @@ def _controllers(value: str | None) -> list[str] | None:
 def _robustness(args: argparse.Namespace) -> int:
     from .._io import write_json
     from ..cli import emit
-    from ..sweep import sweep_options
+    from ..sweep import quiet_dask_logs, sweep_options
     from .robustness import FlutterDataFilter, prepare_study, run_robustness
 
     opts = sweep_options(args)
@@ -115,8 +115,9 @@ def _robustness(args: argparse.Namespace) -> int:
             raise InputError("--controllers", exc.value, exc.allowed, exc.reason) from None
         raise
     try:
-        res = run_robustness(opts.samples, n_worst=args.worst, setup=setup,
-                             **opts.run_kwargs())
+        with quiet_dask_logs(opts.scheduler):  # this process is ours: one-line errors only
+            res = run_robustness(opts.samples, n_worst=args.worst, setup=setup,
+                                 **opts.run_kwargs())
     except InputError as exc:  # name the option, not the API keyword
         if exc.parameter in ("scheduler", "results_file"):
             opt = "--scheduler" if exc.parameter == "scheduler" else "--results"

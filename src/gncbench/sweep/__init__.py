@@ -9,6 +9,8 @@ The public API:
 * :func:`add_sweep_arguments` and :func:`sweep_options` give commands the standard sweep
   options (``--samples``, ``--seed``, ``--scheduler``, ``--workers``, ``--results``,
   ``--resume``, ``--no-progress``, ``--connect-timeout``).
+* :func:`quiet_dask_logs` silences Dask's own tracebacks for the duration of a command-line run
+  (the sweep reports a lost scheduler in one line); library calls leave logging alone.
 
 Importing this package imports neither Dask nor tqdm; Dask is imported only when a scheduler
 address is given. See ``docs/sweeps.md``.
@@ -17,6 +19,7 @@ address is given. See ``docs/sweeps.md``.
 from __future__ import annotations
 
 from .arguments import SweepOptions, add_sweep_arguments, sweep_options
+from .backends import quiet_dask_logs
 from .engine import (
     DEFAULT_CONNECT_TIMEOUT,
     DEFAULT_SEED,
@@ -49,6 +52,7 @@ __all__ = [
     "available_cpus",
     "case_rng",
     "case_seed_sequence",
+    "quiet_dask_logs",
     "read_results",
     "run_sweep",
     "sweep_options",

@@ -15,6 +15,7 @@ that already runs threads (the progress bar, BLAS) is unsafe.
 from __future__ import annotations
 
 import contextlib
+import logging
 import multiprocessing
 import re
 import uuid
@@ -38,6 +39,7 @@ __all__ = [
     "check_dask_address",
     "dask_backend",
     "processes_backend",
+    "quiet_dask_logs",
     "serial_backend",
 ]
 
@@ -237,6 +239,42 @@ def dask_backend(address: str, connect_timeout: float) -> Iterator[Backend]:
         client.close()
 
 
+#: Loggers that report a lost scheduler with tracebacks of their own (the sweep then raises
+#: its one-line SweepError): Dask's and those of tornado, its event loop.
+_DASK_LOGGERS: tuple[str, ...] = ("distributed", "tornado")
+
+
+@contextlib.contextmanager
+def quiet_dask_logs(
+    scheduler: str | None = "dask", level: int = logging.CRITICAL
+) -> Iterator[None]:
+    """Raise the level of Dask's loggers to ``level`` for the duration of the block, then
+    restore each exactly as it was.
+
+    For the code that owns the process (the command line): a lost scheduler makes
+    ``distributed`` log two tracebacks before the sweep raises its own one-line error. Library
+    calls of :func:`~gncbench.sweep.run_sweep` leave logging as they find it. With a
+    ``scheduler`` that is not a Dask address (``"serial"``, ``"processes"``, None) nothing is
+    done; otherwise ``distributed`` is imported first (its import configures its loggers).
+    """
+    if scheduler in (None, "serial", "processes"):
+        yield
+        return
+    with contextlib.suppress(ImportError):
+        import distributed  # noqa: F401 - configures its loggers at import: before we change them
+    manager = logging.Logger.manager
+    names = set(_DASK_LOGGERS) | {n for n in list(manager.loggerDict)
+                                  if n.split(".", 1)[0] in _DASK_LOGGERS}
+    saved = {n: logging.getLogger(n).level for n in names}
+    for n in names:
+        logging.getLogger(n).setLevel(level)
+    try:
+        yield
+    finally:
+        for n, lvl in saved.items():
+            logging.getLogger(n).setLevel(lvl)
+
+
 def _dask_runner(
     client: Any, threads: int
 ) -> Callable[[CaseFunction, Iterable[Chunk], int], Iterator[list[CaseOutcome]]]:
@@ -272,8 +310,9 @@ def _dask_runner(
                         "kept in the results file"
                     ) from None
                 except (OSError, CancelledError) as exc:  # Dask: FutureCancelledError
+                    why = " ".join(str(exc).split())  # Dask's message has line breaks
                     raise SweepError(
-                        f"lost the Dask scheduler ({type(exc).__name__}: {exc}); completed "
+                        f"lost the Dask scheduler ({type(exc).__name__}: {why}); completed "
                         "cases are kept in the results file, run again to resume"
                     ) from None
                 fut.release()

@@ -26,6 +26,7 @@ from scipy.integrate import solve_ivp
 from .._io import dumps_json
 from ..errors import InputError
 from .arguments import add_sweep_arguments, sweep_options
+from .backends import quiet_dask_logs
 from .engine import run_sweep
 from .errors import SweepError
 
@@ -86,7 +87,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         opts = sweep_options(args)
-        res = run_sweep(random_closed_loop, opts.samples, **opts.run_kwargs())
+        with quiet_dask_logs(opts.scheduler):  # a lost scheduler: our one line, no tracebacks
+            res = run_sweep(random_closed_loop, opts.samples, **opts.run_kwargs())
     except InputError as exc:
         print(f"gncbench: error: {exc}", file=sys.stderr)
         return 2
