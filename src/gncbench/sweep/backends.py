@@ -256,6 +256,21 @@ def quiet_dask_logs(
     calls of :func:`~gncbench.sweep.run_sweep` leave logging as they find it. With a
     ``scheduler`` that is not a Dask address (``"serial"``, ``"processes"``, None) nothing is
     done; otherwise ``distributed`` is imported first (its import configures its loggers).
+
+    Parameters
+    ----------
+    scheduler : str or None, optional
+        The sweep's scheduler: a Dask address quiets the loggers; ``"serial"``,
+        ``"processes"`` or None (local backends) leave them alone.
+    level : int, optional
+        Level set on the ``distributed*`` and ``tornado*`` loggers (default CRITICAL).
+
+    Examples
+    --------
+    >>> import logging
+    >>> with quiet_dask_logs("tcp://127.0.0.1:8786"):
+    ...     logging.getLogger("distributed.client").isEnabledFor(logging.ERROR)
+    False
     """
     if scheduler in (None, "serial", "processes"):
         yield
