@@ -41,11 +41,17 @@ def test_results_in_a_missing_folder_is_exit_2_and_creates_nothing(run_cli, tmp_
     assert out == ""
 
 
-def test_run_sweep_refuses_a_missing_folder_too(tmp_path):
-    from gncbench import InputError
-    from gncbench.sweep import run_sweep
+def test_sweep_options_refuse_a_missing_folder_but_the_api_creates_it(tmp_path):
+    import argparse
 
+    from gncbench import InputError
+    from gncbench.sweep import add_sweep_arguments, run_sweep, sweep_options
+
+    p = argparse.ArgumentParser()
+    add_sweep_arguments(p)
     with pytest.raises(InputError, match="does not exist"):
-        run_sweep(abs, [1.0], scheduler="serial", results_file=tmp_path / "no" / "r.jsonl",
-                  progress=False)
+        sweep_options(p.parse_args(["--results", str(tmp_path / "no" / "r.jsonl")]))
     assert not (tmp_path / "no").exists()
+    res = run_sweep(abs, [1.0], scheduler="serial", results_file=tmp_path / "api" / "r.jsonl",
+                    progress=False)
+    assert res.results_file.is_file()  # the documented behaviour of the API

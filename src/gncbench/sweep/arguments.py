@@ -169,7 +169,7 @@ def sweep_options(args: argparse.Namespace) -> SweepOptions:
     check_scheduler(args.scheduler, workers, "--scheduler")
     timeout = check_range("--connect-timeout", args.connect_timeout, 0.0, MAX_CONNECT_TIMEOUT,
                           lo_open=True)
-    path = check_results_path(args.results, "--results")
+    path = check_results_path(args.results, "--results", create_folders=False)
     if path is not None and path.exists() and not args.resume:
         raise InputError("--results", os.fspath(path), "a file that does not exist yet",
                          "it exists; pass --resume to continue it or choose another file")

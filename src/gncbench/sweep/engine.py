@@ -288,11 +288,15 @@ def check_scheduler(
     return "dask", check_dask_address(scheduler, parameter)
 
 
-def check_results_path(results_file: Any, parameter: str = "results_file") -> Path | None:
+def check_results_path(
+    results_file: Any, parameter: str = "results_file", *, create_folders: bool = True
+) -> Path | None:
     """Return ``results_file`` as a Path if it can be read/written or created, else raise.
 
-    Nothing is created: the folder of the file must exist and be writable (a missing folder
-    is an error, not created, so a typo in the path does not scatter folders).
+    Nothing is created here. With ``create_folders`` (the API's default) missing folders are
+    allowed and created when the file is first written: the nearest existing ancestor must be a
+    writable folder. Without it (the command line's ``--results``) the folder of the file must
+    exist and be writable, so a typo in the path is an error rather than new folders.
     """
     if results_file is None:
         return None
@@ -300,21 +304,29 @@ def check_results_path(results_file: Any, parameter: str = "results_file") -> Pa
         path = Path(os.fspath(results_file))
     except TypeError:
         raise InputError(parameter, results_file, "a file path or None") from None
+    if not os.fspath(path).strip():
+        raise InputError(parameter, os.fspath(results_file), "a file path (not empty)")
     if path.is_dir():
         raise InputError(parameter, os.fspath(path), "a file path, not a folder")
     if path.exists():
         if not os.access(path, os.R_OK | os.W_OK):
             raise InputError(parameter, os.fspath(path), "a readable and writable file")
         return path
-    if not os.fspath(path).strip():
-        raise InputError(parameter, os.fspath(results_file), "a file path (not empty)")
-    folder = path.parent
-    if not folder.is_dir():
-        raise InputError(parameter, os.fspath(path), "a file in an existing writable folder",
-                         f"the folder {os.fspath(folder)} does not exist")
-    if not os.access(folder, os.W_OK | os.X_OK):
-        raise InputError(parameter, os.fspath(path), "a file in an existing writable folder",
-                         f"{os.fspath(folder)} is not writable")
+    if not create_folders:
+        folder = path.parent
+        if not folder.is_dir():
+            raise InputError(parameter, os.fspath(path), "a file in an existing writable folder",
+                             f"the folder {os.fspath(folder)} does not exist")
+        if not os.access(folder, os.W_OK | os.X_OK):
+            raise InputError(parameter, os.fspath(path), "a file in an existing writable folder",
+                             f"{os.fspath(folder)} is not writable")
+        return path
+    ancestor = path.parent
+    while not ancestor.exists() and ancestor != ancestor.parent:
+        ancestor = ancestor.parent
+    if not ancestor.is_dir() or not os.access(ancestor, os.W_OK | os.X_OK):
+        raise InputError(parameter, os.fspath(path), "a path in a writable folder",
+                         f"{os.fspath(ancestor)} is not writable")
     return path
 
 
@@ -352,6 +364,7 @@ def _load_previous(path: Path, identity: SweepIdentity, resume: bool) -> StoredR
 
 def _write(path: Path, identity: SweepIdentity, outcomes: list[CaseOutcome]) -> None:
     try:
+        path.parent.mkdir(parents=True, exist_ok=True)
         write_results(path, identity, outcomes)
     except OSError as exc:
         raise InputError("results_file", os.fspath(path), "a writable file path",
