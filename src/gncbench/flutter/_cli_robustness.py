@@ -69,6 +69,16 @@ def _check_out(value: str | None) -> Path | None:
     return path
 
 
+def _same_file(a: Path, b: Path) -> bool:
+    """Whether ``a`` and ``b`` name the same file (also through links or ``..``)."""
+    try:
+        if a.exists() and b.exists():
+            return os.path.samefile(a, b)
+    except OSError:
+        pass
+    return os.path.realpath(a) == os.path.realpath(b)
+
+
 def _controllers(value: str | None) -> list[str] | None:
     if value is None:
         return None
@@ -81,11 +91,14 @@ def _controllers(value: str | None) -> list[str] | None:
 def _robustness(args: argparse.Namespace) -> int:
     from .._io import write_json
     from ..cli import emit
-    from ..sweep import sweep_options
+    from ..sweep import quiet_dask_logs, sweep_options
     from .robustness import FlutterDataFilter, prepare_study, run_robustness
 
     opts = sweep_options(args)
     out = _check_out(args.out)
+    if out is not None and opts.results_file is not None and _same_file(out, opts.results_file):
+        raise InputError("--out", args.out, "a file other than --results",
+                         "the JSON document would overwrite the sweep results")
     names = _controllers(args.controllers)
     if not 0 <= args.worst <= 100:
         raise InputError("--worst", args.worst, "an integer 0 <= --worst <= 100")
@@ -102,8 +115,9 @@ def _robustness(args: argparse.Namespace) -> int:
             raise InputError("--controllers", exc.value, exc.allowed, exc.reason) from None
         raise
     try:
-        res = run_robustness(opts.samples, n_worst=args.worst, setup=setup,
-                             **opts.run_kwargs())
+        with quiet_dask_logs(opts.scheduler):  # this process is ours: one-line errors only
+            res = run_robustness(opts.samples, n_worst=args.worst, setup=setup,
+                                 **opts.run_kwargs())
     except InputError as exc:  # name the option, not the API keyword
         if exc.parameter in ("scheduler", "results_file"):
             opt = "--scheduler" if exc.parameter == "scheduler" else "--results"

@@ -27,8 +27,7 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import NDArray
 
-from .._validate import check_positive, check_range
-from ..errors import InputError
+from .._validate import check_range
 from . import dynamics
 from .hamiltonian import (
     canonical_rhs,
@@ -39,6 +38,7 @@ from .hamiltonian import (
 
 __all__ = [
     "DEFAULT_TOL",
+    "LENGTH_RANGE",
     "ORBITS_RANGE",
     "RATIO_RANGE",
     "SCALE_POWERS",
@@ -67,12 +67,16 @@ n^2 eps ~ 1e-11 at degree 65, measured) dominates the residual test; above 1e-3 
 trajectory is not worth calling a solution."""
 
 
-RATIO_RANGE: tuple[float, float] = (1.0 / 1000.0, 1000.0)
+RATIO_RANGE = dynamics.RATIO_RANGE
 """Allowed length ratios lf / l0 (beyond, the polynomial degree needed exceeds the cap)."""
 
 
-ORBITS_RANGE: tuple[float, float] = (0.05, 20.0)
+ORBITS_RANGE = dynamics.ORBITS_RANGE
 """Allowed durations [orbits]."""
+
+
+LENGTH_RANGE = dynamics.LENGTH_RANGE
+"""Allowed lengths l0, lf in the user's unit (see :data:`dynamics.LENGTH_RANGE`)."""
 
 
 @dataclass(frozen=True)
@@ -82,7 +86,8 @@ class GeodesicProblem:
     Attributes
     ----------
     l0, lf : float
-        Initial and final tether length [any length unit L, > 0, lf != l0].
+        Initial and final tether length [any length unit L, within LENGTH_RANGE (1e-6 to
+        1e9), lf != l0, lf / l0 within RATIO_RANGE (1/1000 to 1000)].
     orbits : float
         Duration in orbits; ``t*_f = 2 pi orbits``.
     """
@@ -92,13 +97,7 @@ class GeodesicProblem:
     orbits: float = 1.0
 
     def __post_init__(self) -> None:
-        l0 = check_positive("l0", self.l0)
-        lf = check_positive("lf", self.lf)
-        if lf == l0:
-            raise InputError("lf", self.lf, "> 0 and != l0", "no manoeuvre")
-        ratio = lf / l0
-        if not RATIO_RANGE[0] <= ratio <= RATIO_RANGE[1]:
-            raise InputError("lf", self.lf, f"{RATIO_RANGE[0]:g} <= lf/l0 <= {RATIO_RANGE[1]:g}")
+        l0, lf = dynamics.check_lengths(self.l0, self.lf)
         orbits = check_range("orbits", self.orbits, *ORBITS_RANGE)
         object.__setattr__(self, "l0", l0)
         object.__setattr__(self, "lf", lf)
