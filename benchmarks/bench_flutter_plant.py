@@ -1,7 +1,7 @@
 """Benchmarks of the flutter plant (pytest-benchmark; run with
 ``python -m pytest benchmarks/bench_flutter_plant.py --benchmark-only``, or as a script).
 
-Targets (issue 3): one plant in under 1 ms; the open-loop flutter boundary at 50 Mach numbers
+Targets: one plant in under 1 ms; the open-loop flutter boundary at 50 Mach numbers
 in under 1 s. Timings on a shared 2-core machine are pessimistic.
 """
 

@@ -2,7 +2,8 @@
 
 Python code blocks (```python) in README.md and docs/*.md are executed in order, one namespace
 per file, in a temporary working folder; shell blocks that call ``gncbench`` are run through
-the in-process CLI, in a scratch folder holding ``docs/examples/*`` and a link to ``src/``, and
+the in-process CLI, in a scratch folder holding ``docs/examples/*`` (flat and under its
+path) and a link to ``src/``, and
 must exit 0 (or the status written after ``# exit`` on the line).
 Docstring examples of every module are run as doctests.
 """
@@ -62,9 +63,12 @@ _CLI = [(p, argv, st) for p in DOCS for argv, st in _cli_lines(p)]
                          ids=[f"{p.name}:{' '.join(a)[:40]}" for p, a, _ in _CLI])
 def test_markdown_cli_examples_run(path, argv, status, run_cli, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
-    # The examples run in a scratch folder that holds docs/examples/* and a link to src/.
+    # The examples run in a scratch folder that holds docs/examples/* (also under their own
+    # path, as from the repository root, where the README's commands run) and a link to src/.
     for f in (ROOT / "docs" / "examples").glob("*"):
         (tmp_path / f.name).write_bytes(f.read_bytes())
+    (tmp_path / "docs").mkdir()
+    (tmp_path / "docs" / "examples").symlink_to(ROOT / "docs" / "examples")
     (tmp_path / "src").symlink_to(ROOT / "src")
     got, _, err = run_cli(*argv)
     assert got == status, err

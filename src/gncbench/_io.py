@@ -203,6 +203,15 @@ def check_output_dir(
 
     Running as root, permission bits do not stop a write: what is checked then is that the
     folder or its nearest existing ancestor is a folder (not a file) and no target is a folder.
+
+    Parameters
+    ----------
+    path : str or path-like
+        The output folder.
+    names : tuple of str
+        File names that will be written in it.
+    parameter : str
+        Option name used in the error message.
     """
     p = _nonempty(path, parameter, "a folder path")
     what = "a writable folder"
@@ -222,7 +231,15 @@ def check_output_dir(
 
 def check_output_file(path: str | os.PathLike[str], parameter: str) -> Path:
     """Check, before any work, that the file ``path`` can be written (atomically) in an
-    existing writable folder; create nothing, raise InputError if not."""
+    existing writable folder; create nothing, raise InputError if not.
+
+    Parameters
+    ----------
+    path : str or path-like
+        The output file.
+    parameter : str
+        Option name used in the error message.
+    """
     p = _nonempty(path, parameter, "a file path")
     what = "a file in an existing writable folder"
     if p.is_dir() or os.fspath(path).endswith(os.sep):

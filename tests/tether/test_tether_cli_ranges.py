@@ -81,14 +81,14 @@ def test_out_under_a_regular_file_is_refused_at_once(run_cli, tmp_path, command)
 
 def test_map_out_read_only_is_refused_before_the_map(run_cli, tmp_path, monkeypatch):
     """Read-only by mocking os.access (root can write into a 0o555 folder)."""
-    import gncbench.tether.geodesic as geodesic
+    import gncbench.tether.design_maps as design_maps
 
     ro = tmp_path / "ro"
     ro.mkdir()
     real = os.access
     monkeypatch.setattr(os, "access", lambda p, m, *a, **k: False if os.fspath(p) == str(ro)
                         else real(p, m, *a, **k))
-    monkeypatch.setattr(geodesic, "design_map", lambda *a, **k: pytest.fail("map computed"))
+    monkeypatch.setattr(design_maps, "design_map", lambda *a, **k: pytest.fail("map computed"))
     status, _, err = run_cli("tether", "map", "--n", "2", "--out", str(ro))
     _one_line_exit_2(status, err)
     assert "not writable" in err

@@ -183,7 +183,7 @@ _LIFT_CURVE_SLOPE = ParameterRange(
 
 _AERODYNAMIC_CENTRE = ParameterRange(
     -0.02, 0.02, "absolute", "fraction of chord (positive aft)",
-    "the doublet-lattice centre moves by 0.017 c over Mach 0-0.82; thickness and viscous "
+    "the doublet-lattice centre moves by 0.016 c over Mach 0-0.82; thickness and viscous "
     "effects move the section centre by about 0.01 c")
 
 _FLAP_EFFECTIVENESS = ParameterRange(

@@ -228,7 +228,8 @@ class WingAssumptions:
             "ones, wind-off 3.348 Hz and 5.138 Hz against the measured 3.36 Hz and 5.20 Hz; "
             "stiffnesses from the measured frequencies raise the flutter pressure by 3.5 %).",
             "damping_ratio_plunge": f"Plunge structural damping ratio {self.damping_ratio_plunge:g}"
-            " (not published; 'small' per the spec, lightly damped flexure mount; +-3 % in "
+            " (not published; 'small' in the test-case literature, lightly damped flexure "
+            "mount; +-3 % in "
             "flutter q over 0.001-0.002).",
             "damping_ratio_pitch": f"Pitch structural damping ratio {self.damping_ratio_pitch:g}"
             " (not published; as plunge).",

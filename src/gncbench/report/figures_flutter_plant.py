@@ -26,7 +26,8 @@ def boundary_figure(
     Parameters
     ----------
     curves : dict of str to sequence of FlutterPoint
-        Labelled model boundaries (e.g. the model in air, the plain strip model, R-12).
+        Labelled model boundaries (e.g. the model in air, the model without its fitted
+        factor, R-12).
     measured : sequence of MeasuredFlutterPoint
         The measured points (air).
     model_at_measured : sequence of FlutterPoint

@@ -187,8 +187,9 @@ def build(ctx: ReportContext) -> Section:
     body = (
         "<p>Eq. (9) with Kfuzz from the Table 1 rule base (min AND and implication, bounded "
         "sum, centroid) on the engine of <code>gncbench.fuzzy</code>; x2hat and x4hat from a "
-        "full-order Luenberger observer on the accelerometer (poles: twice the design plant's "
-        "pole magnitudes, damping ratio at least 0.5). The note's K1-K4 do not suppress "
+        "full-order Luenberger observer on the accelerometer (the lightly damped and unstable "
+        "poles of the design plant moved to twice their magnitude with damping ratio 0.5, "
+        "the others kept). The note's K1-K4 do not suppress "
         f"flutter on this plant (best frozen-gain largest real part {note_best:.2e} 1/s), so "
         f"K1-K3 were retuned at Mach 0.77, 225 psf only: K1 = {g.k1:.4g} 1/s, K2 = {g.k2:.4g} "
         f"1/s^2, K3 = {g.k3:.4g} s^2, K4 = {g.k4:g}; membership functions by minimising "
@@ -209,15 +210,16 @@ def build(ctx: ReportContext) -> Section:
         assumptions=[
             "Eq. (9) read in SI: x2, x4 in rad and rad/s, u in rad, Kfuzz dimensionless "
             "(the note does not state its units).",
-            "Observer poles: twice the design plant's pole magnitudes with damping ratio at "
-            "least 0.5 (the note does not give them; Franklin, Powell and Emami-Naeini's rule "
-            "of thumb).",
+            "Observer poles: the design plant's poles with damping ratio below 0.5 (the "
+            "flutter and plunge modes) moved to twice their magnitude with damping ratio 0.5, "
+            "the well-damped ones (aerodynamic lags, actuator) kept (the note does not give "
+            "them; Franklin, Powell and Emami-Naeini's rule of thumb for the speed).",
             "Membership functions: symmetric Ruspini partitions of the inputs and equally "
             "spaced output triangles, tuned at the maximum dynamic pressure point only (the "
             "note's are not published).",
-            "Nonlinear simulations: classical RK4 (1 ms step over the 2 s disturbance "
-            "record, 2 ms for the decay continuation and in turbulence), compiled, with Kfuzz "
-            "from the exact compiled Mamdani kernel at every stage; turbulence as the exact "
+            "Nonlinear simulations: classical RK4 at a 1 ms step (the fastest closed-loop "
+            "eigenvalues, of the aerodynamic lags, near -790 1/s), compiled, with Kfuzz from "
+            "the exact compiled Mamdani kernel at every stage; turbulence as the exact "
             "discrete increments of the Dryden filter added every 2 ms.",
         ],
     )

@@ -39,7 +39,8 @@ NOTE = "Flutter note"
 
 ASSUMPTIONS: tuple[str, ...] = (
     "LQG weights of the note's Eq. (8) (Q = 100 I, R = 1, Xi = I, Theta = 1) applied to the "
-    "package's SI states (m, rad, m/s, rad/s, lag states in rad, deflection in rad), the "
+    "package's SI states (m, rad, m/s, rad/s, dimensionless aerodynamic lag states, "
+    "deflection in rad), the "
     "command in rad and the accelerometer in m/s^2; the note's own units are not published, "
     "so the same numbers on other units are a different design.",
     "Process noise enters every state (G = I); measurement: the trailing-edge accelerometer.",

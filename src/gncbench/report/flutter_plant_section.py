@@ -101,11 +101,13 @@ def build(ctx: ReportContext) -> Section:
     ]
     ctx.progress("flutter plant: root locus")
     qf77 = flutter_boundary(0.77, speed_of_sound_ftps=1100.0)
-    rl = root_locus(0.77, np.linspace(1.0, 250.0, 60 if ctx.quick else 250),
+    q_rl = (1.0, 250.0)
+    rl = root_locus(0.77, np.linspace(*q_rl, 60 if ctx.quick else 250),
                     speed_of_sound_ftps=1100.0)
     figs.append(ctx.save_figure(
         root_locus_figure(rl, qf77.q_psf), "flutter_plant_root_locus_M077",
-        "Open-loop root locus over dynamic pressure 1-250 psf at Mach 0.77 (a = 1100 ft/s); "
+        f"Open-loop root locus over dynamic pressure {q_rl[0]:g}-{q_rl[1]:g} psf at Mach 0.77 "
+        "(a = 1100 ft/s); "
         "the pitch-mode pair crosses the imaginary axis at the flutter pressure.",
     ))
 
@@ -172,6 +174,7 @@ def build(ctx: ReportContext) -> Section:
         "residue_max_q_over_point": {"min": min(res_ratio), "max": max(res_ratio)},
         "residue_phase_rotation_deg_max": max(res_rot),
         "design_points": design,
+        "root_locus_q_range_psf": list(q_rl),
         "sensitivity": [dataclasses.asdict(v) for v in variants],
     }
     rows = [

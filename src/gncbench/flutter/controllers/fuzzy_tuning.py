@@ -74,7 +74,7 @@ __all__ = [
 ]
 
 TUNING_SEED: int = 5
-"""Seed of the random searches (issue 5)."""
+"""Seed of the random searches."""
 RHO_U: float = 0.01
 """Weight of the control effort in the objective (-): commanded deflection and pitch in the
 same unit, the deflection weighted 100 times less in energy (10 times in amplitude)."""
