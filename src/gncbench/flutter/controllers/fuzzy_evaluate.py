@@ -285,33 +285,11 @@ def _sweep(ctrl: FuzzyController, pts: list[Any], gust: DrydenGust, plant_fn: An
     nw0 = round(DECAY_WINDOW_S / INITIAL_RESPONSE_DT)
     nw1 = round(DECAY_WINDOW_S / DECAY_DT_S)
     out = []
-    for i, c in enumerate(pts):
-        y = ini.y[i]
-        th_tail = np.abs(tail.y[i, 1])
-        finite = bool(np.all(np.isfinite(y)) and np.all(np.isfinite(tail.y[i])))
-        ratio = (float(th_tail[-nw1:].max() / np.abs(y[1, :nw0]).max()) if finite
-                 else math.inf)
-        yt = tur.y[i]
-        tfin = bool(np.all(np.isfinite(yt)))
-        rms_t = np.sqrt(np.mean(yt**2, axis=1)) if tfin else np.full(5, math.inf)
-        half = yt.shape[1] // 2
-        bounded = tfin and bool(np.sqrt(np.mean(yt[1, half:] ** 2))
-                                < BOUNDED_RATIO * np.sqrt(np.mean(yt[1, :half] ** 2)))
-        yw = y
-        out.append(FuzzyPoint(
-            mach=float(c.mach), q_psf=float(c.q_psf), frozen_max_real=frozen[i],
-            frozen_stable=frozen[i] < 0.0, decay_ratio=ratio, decays=finite and ratio < 1.0,
-            turbulence_bounded=bounded,
-            initial_rms_si=tuple(float(v) for v in np.sqrt(np.mean(yw**2, axis=1))),
-            initial_peak_si=tuple(float(v) for v in np.max(np.abs(yw), axis=1)),
-            turbulence_rms_si=tuple(float(v) for v in rms_t),
-            turbulence_peak_si=tuple(float(v) for v in np.max(np.abs(yt), axis=1)),
-            frozen_lyapunov_rms_si=_lyapunov_rms(loops_t[i], k00),
-            kfuzz_range=(float(min(ini.kfuzz[i].min(), tail.kfuzz[i].min(),
-                                   tur.kfuzz[i].min())),
-                         float(max(ini.kfuzz[i].max(), tail.kfuzz[i].max(),
-                                   tur.kfuzz[i].max()))),
-        ))
+    # an unstable loop's records grow without bound: their squares may overflow to inf, which
+    # is what the statistics then say (no warning; the verdicts come from the flags)
+    with np.errstate(over="ignore", invalid="ignore"):
+        for i, c in enumerate(pts):
+            out.append(_point(c, i, ini, tail, tur, frozen, loops_t, k00, nw0, nw1))
     secs["total"] = time.perf_counter() - t0
     sims = {"initial": ini, "decay_tail": tail, "turbulence": tur}
     diag = {
@@ -324,6 +302,37 @@ def _sweep(ctrl: FuzzyController, pts: list[Any], gust: DrydenGust, plant_fn: An
     }
     return FuzzySweep(points=tuple(out), t_initial=ini.t, y_initial=ini.y, k_initial=ini.kfuzz,
                       seconds=secs, diagnostics=diag)
+
+
+def _point(c: Any, i: int, ini: Any, tail: Any, tur: Any, frozen: Any, loops_t: Any,
+           k00: float, nw0: int, nw1: int) -> FuzzyPoint:
+    """The statistics of one design point from the batched simulations."""
+    y = ini.y[i]
+    th_tail = np.abs(tail.y[i, 1])
+    finite = bool(np.all(np.isfinite(y)) and np.all(np.isfinite(tail.y[i])))
+    ratio = (float(th_tail[-nw1:].max() / np.abs(y[1, :nw0]).max()) if finite
+             else math.inf)
+    yt = tur.y[i]
+    tfin = bool(np.all(np.isfinite(yt)))
+    rms_t = np.sqrt(np.mean(yt**2, axis=1)) if tfin else np.full(5, math.inf)
+    half = yt.shape[1] // 2
+    bounded = tfin and bool(np.sqrt(np.mean(yt[1, half:] ** 2))
+                            < BOUNDED_RATIO * np.sqrt(np.mean(yt[1, :half] ** 2)))
+    yw = y
+    return FuzzyPoint(
+        mach=float(c.mach), q_psf=float(c.q_psf), frozen_max_real=frozen[i],
+        frozen_stable=frozen[i] < 0.0, decay_ratio=ratio, decays=finite and ratio < 1.0,
+        turbulence_bounded=bounded,
+        initial_rms_si=tuple(float(v) for v in np.sqrt(np.mean(yw**2, axis=1))),
+        initial_peak_si=tuple(float(v) for v in np.max(np.abs(yw), axis=1)),
+        turbulence_rms_si=tuple(float(v) for v in rms_t),
+        turbulence_peak_si=tuple(float(v) for v in np.max(np.abs(yt), axis=1)),
+        frozen_lyapunov_rms_si=_lyapunov_rms(loops_t[i], k00),
+        kfuzz_range=(float(min(ini.kfuzz[i].min(), tail.kfuzz[i].min(),
+                               tur.kfuzz[i].min())),
+                     float(max(ini.kfuzz[i].max(), tail.kfuzz[i].max(),
+                               tur.kfuzz[i].max()))),
+    )
 
 
 def fuzzy_law(ctrl: FuzzyController, *, n_frozen: int = 41, name: str = "fuzzy") -> Any:
