@@ -204,4 +204,7 @@ def test_bench_fuzzy_sweep(benchmark) -> None:  # pytest-benchmark entry point
 
 
 if __name__ == "__main__":
-    raise SystemExit(main())
+    from gncbench._blas import blas_threads
+
+    with blas_threads():  # the benchmark owns its process, as the commands do
+        raise SystemExit(main())

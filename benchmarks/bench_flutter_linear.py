@@ -4,7 +4,8 @@
 1 deg initial-disturbance response, the Lyapunov turbulence RMS and the seeded 10 s turbulence
 realisation, for ``lqg`` (max-q design), ``lqg-scheduled`` (24 designs) and ``reduced``
 (order 6), on the full-order plant. Measured with the BLAS thread pool left alone and limited
-to one thread (threadpoolctl); the package uses the faster (``evaluate.BLAS_THREADS``).
+to one thread (threadpoolctl); the ``gncbench`` commands use the faster
+(``gncbench._blas.BLAS_THREADS``).
 
 Run::
 

@@ -97,4 +97,7 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    from gncbench._blas import blas_threads
+
+    with blas_threads():  # the benchmark owns its process, as the commands do
+        sys.exit(main())

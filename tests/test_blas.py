@@ -58,3 +58,30 @@ def test_the_tether_cli_restores_the_pools(run_cli):
     assert status == 0
     assert _pools() == before
 
+
+
+def test_two_threads_evaluating_flutter_controllers_leave_the_blas_pools_as_they_found_them():
+    """The same for the flutter evaluation (it limited the pools inside the library too)."""
+    from gncbench.flutter.conditions import DESIGN_POINTS
+    from gncbench.flutter.evaluate import build_controller, evaluate_controller
+
+    law = build_controller("lqg")
+    pts = list(DESIGN_POINTS)[:4]
+    before = _pools()
+    errors: list[BaseException] = []
+    start = threading.Barrier(2)
+
+    def work() -> None:
+        try:
+            start.wait()
+            evaluate_controller(law, pts, margins=False, turbulence_sim=False)
+        except BaseException as exc:
+            errors.append(exc)
+
+    threads = [threading.Thread(target=work) for _ in range(2)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert not errors
+    assert _pools() == before

@@ -10,6 +10,7 @@ import argparse
 import math
 from pathlib import Path
 
+from .._blas import BLAS_THREADS
 from ..errors import InputError
 
 
@@ -35,7 +36,7 @@ def add_commands(cmds: argparse._SubParsersAction) -> None:
     p.add_argument("--export-mat", metavar="FILE", default=None,
                    help="also write the controller to a MATLAB .mat file")
     p.add_argument("--json", action="store_true", help="print one JSON document")
-    p.set_defaults(func=_evaluate)
+    p.set_defaults(func=_evaluate, blas_threads=BLAS_THREADS)
 
 
 def _evaluate(args: argparse.Namespace) -> int:

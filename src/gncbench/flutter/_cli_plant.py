@@ -11,6 +11,7 @@ from typing import Any
 
 import numpy as np
 
+from .._blas import BLAS_THREADS
 from ..errors import InputError
 from .conditions import MEDIA, Q_PSF_MAX, SPEED_OF_SOUND_RANGE_FTPS, FlightCondition
 
@@ -234,7 +235,7 @@ def add_commands(cmds: argparse._SubParsersAction) -> None:
                     help="compare with the measured air flutter points instead")
     _add_medium(pb)
     _add_wing(pb)
-    pb.set_defaults(func=_boundary)
+    pb.set_defaults(func=_boundary, blas_threads=BLAS_THREADS)
 
     pp = cmds.add_parser("plant", help="state-space matrices of the plant at one condition")
     pp.add_argument("--mach", type=float, required=True, metavar="M", help="Mach number")
@@ -242,7 +243,7 @@ def add_commands(cmds: argparse._SubParsersAction) -> None:
                     help=f"dynamic pressure, psf, 0 < Q <= {Q_PSF_MAX:g}")
     _add_medium(pp)
     _add_wing(pp)
-    pp.set_defaults(func=_plant)
+    pp.set_defaults(func=_plant, blas_threads=BLAS_THREADS)
 
     pd = cmds.add_parser("diagnostics", help="control-surface derivatives and flutter-mode "
                          "residues of the plant")
@@ -253,7 +254,7 @@ def add_commands(cmds: argparse._SubParsersAction) -> None:
                     help="output of the residues (default: %(default)s)")
     pd.add_argument("--json", action="store_true", help="print one JSON document")
     _add_wing(pd)
-    pd.set_defaults(func=_diagnostics)
+    pd.set_defaults(func=_diagnostics, blas_threads=BLAS_THREADS)
 
     pa = cmds.add_parser("build-aero", help="regenerate the doublet-lattice table (needs the "
                          "aero extra)")
@@ -267,4 +268,4 @@ def add_commands(cmds: argparse._SubParsersAction) -> None:
                     help="every fourth Mach number and reduced frequency only (tests)")
     pa.add_argument("--no-progress", action="store_true", help="no progress bar")
     _add_wing(pa)
-    pa.set_defaults(func=_build_aero)
+    pa.set_defaults(func=_build_aero, blas_threads=BLAS_THREADS)

@@ -15,6 +15,7 @@ import os
 from pathlib import Path
 from typing import Any
 
+from .._blas import BLAS_THREADS
 from ..errors import InputError
 
 __all__ = ["DEFAULT_SAMPLES", "add_commands"]
@@ -52,7 +53,7 @@ def add_commands(cmds: argparse._SubParsersAction) -> None:
     p.add_argument("--out", default=None, metavar="FILE",
                    help="also write the JSON document to FILE (atomically)")
     p.add_argument("--json", action="store_true", help="print one JSON document")
-    p.set_defaults(func=_robustness)
+    p.set_defaults(func=_robustness, blas_threads=BLAS_THREADS)
 
 
 def _check_out(value: str | None) -> Path | None:

@@ -32,6 +32,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable, Iterable, Mapping, Sequence
+from contextlib import nullcontext
 from dataclasses import dataclass, field
 from types import MappingProxyType
 from typing import TYPE_CHECKING, Any
@@ -93,10 +94,6 @@ MARGIN_GRID_RAD_S: tuple[float, float, int] = (1e-2, 1e5, 6000)
 DESIGN_POINT_MAX_Q: tuple[float, float] = (0.77, 225.0)
 """The note's maximum dynamic pressure design point (Mach, psf)."""
 
-BLAS_THREADS: int | None = 1
-"""BLAS threads used by :func:`evaluate_controller`: one thread is 2-5x faster than the
-default pool on these small dense problems (measured by ``benchmarks/bench_flutter_linear.py``
-on 2 shared cores)."""
 
 PlantFn = Callable[..., Any]  # (condition, *, outputs, gust) -> control.StateSpace
 
@@ -765,7 +762,7 @@ def evaluate_controller(
     margins: bool = True,
     turbulence_sim: bool = True,
     plants: Mapping[tuple[float, float], control.StateSpace] | None = None,
-    blas_threads: int | None = BLAS_THREADS,
+    blas_threads: int | None = None,
 ) -> Evaluation:
     """Evaluate ``law`` at every point on the full-order plant.
 
@@ -784,9 +781,11 @@ def evaluate_controller(
     plants : mapping, optional
         Pre-built plants with gust input, keyed by ``(mach, q_psf)`` (reused across laws).
     blas_threads : int or None
-        BLAS threads during the evaluation (:mod:`threadpoolctl`); None leaves them alone.
-        The default 1 is faster for these 8-20 state problems (see
-        ``benchmarks/bench_flutter_linear.py``).
+        BLAS threads during the evaluation (:mod:`threadpoolctl`, a setting of the whole
+        process: pass it only from code that owns the process); None (default) leaves them
+        alone. One thread is about twice as fast for these 16-18 state problems
+        (``benchmarks/bench_flutter_linear.py``); the ``gncbench`` commands set it
+        (:data:`gncbench._blas.BLAS_THREADS`).
 
     Returns
     -------
@@ -796,7 +795,7 @@ def evaluate_controller(
     pts = _default_points() if points is None else list(points)
     pf = _default_plant_fn() if plant_fn is None else plant_fn
     results = []
-    with threadpool_limits(blas_threads):
+    with threadpool_limits(blas_threads) if blas_threads is not None else nullcontext():
         for cond in pts:
             pg = plants.get(_key(cond)) if plants is not None else None
             if pg is None:

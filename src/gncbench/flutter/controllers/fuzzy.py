@@ -73,9 +73,6 @@ __all__ = [
     "simulate_batch",
 ]
 
-BLAS_THREADS: int = 1
-"""BLAS threads inside the frozen-gain scans and set-up: the matrices are 18-20 states, where a
-thread pool costs far more than it gains on 2 shared cores."""
 RK4_MAX_STEP_S: float = 1e-3
 """Largest step of the classical RK4 integrator (s). The fastest closed-loop eigenvalues are
 those of the aerodynamic lag states, near -790 1/s at max q, so ``|h lambda| <= 0.8``, inside

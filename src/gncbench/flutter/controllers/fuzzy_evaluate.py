@@ -29,13 +29,11 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import scipy.linalg
 from numpy.typing import NDArray
-from threadpoolctl import threadpool_limits
 
 from ..._validate import check_range
 from ...errors import InputError
 from ..simulate import DEFAULT_GUST, DrydenGust, InitialResponse
 from .fuzzy import (
-    BLAS_THREADS,
     AffineLoop,
     FuzzyController,
     affine_closed_loop,
@@ -246,8 +244,7 @@ def sweep(
     decay_seconds = check_range(
         "decay_seconds", decay_seconds, INITIAL_RESPONSE_SECONDS + DECAY_WINDOW_S,
         reason="the metrics' window plus the decay check's window (s)")
-    with threadpool_limits(BLAS_THREADS):
-        return _sweep(ctrl, pts, gust, plant_fn, n_frozen, decay_seconds)
+    return _sweep(ctrl, pts, gust, plant_fn, n_frozen, decay_seconds)
 
 
 def _sweep(ctrl: FuzzyController, pts: list[Any], gust: DrydenGust, plant_fn: Any,
