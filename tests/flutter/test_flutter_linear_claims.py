@@ -11,7 +11,7 @@ import scipy.linalg
 
 from gncbench.flutter.conditions import DESIGN_POINTS
 from gncbench.flutter.controllers import balanced_reduction, design_lqg, note_weights
-from gncbench.flutter.evaluate import _siso, closed_loop_max_real_eig
+from gncbench.flutter.evaluate import closed_loop_max_real_eig, siso
 from gncbench.flutter.linear_study import EFFORT_SIGNIFICANT_RATIO, check_claims, run_linear_study
 from gncbench.flutter.plant import STATE_NAMES, plant
 
@@ -118,7 +118,7 @@ def test_claim_six_states_all_24_verdict_matches_eigenvalues(study, max_q_plant)
     claims = check_claims(study)
     red = balanced_reduction(study.lqg.controller, 6).controller.system
     unstable = [(p.mach, p.q_psf) for p in DESIGN_POINTS
-                if closed_loop_max_real_eig(_siso(plant(p)), red) >= 0]
+                if closed_loop_max_real_eig(siso(plant(p)), red) >= 0]
     assert claims[1].verdict == ("holds" if not unstable else "fails")
     assert claims[1].numbers["unstable_points"] == unstable
     for m, q in unstable:

@@ -343,7 +343,7 @@ def test_cli_unreachable_scheduler_fails_within_the_timeout(run_cli, tmp_path):
 def test_fuzzy_nominal_is_the_max_over_its_frozen_gain_loops():
     """The fuzzy law's verdict: the largest real part over its frozen-gain closed loops, here
     recomputed one loop at a time with the simulation module's interconnection."""
-    from gncbench.flutter.evaluate import CONTROLLER_NAMES, _siso, closed_loop_max_real_eig
+    from gncbench.flutter.evaluate import CONTROLLER_NAMES, closed_loop_max_real_eig, siso
     from gncbench.flutter.plant import plant
 
     if "fuzzy" not in CONTROLLER_NAMES:
@@ -355,7 +355,7 @@ def test_fuzzy_nominal_is_the_max_over_its_frozen_gain_loops():
     nominal = evaluate_perturbation(st1, Perturbation())["fuzzy"]
     law = build_controller("fuzzy")
     for pt, got in zip(pts, nominal, strict=True):
-        g = _siso(plant(pt))
+        g = siso(plant(pt))
         ref = max(closed_loop_max_real_eig(g, k) for k in law.systems_at(pt, g))
         assert got == pytest.approx(ref, abs=1e-9)
 

@@ -73,8 +73,12 @@ __all__ = [
     "build_controller",
     "closed_loop_boundary",
     "closed_loop_max_real_eig",
+    "condition_at",
+    "default_plant_fn",
+    "default_points",
     "evaluate_controller",
     "loop_margins",
+    "siso",
 ]
 
 INITIAL_PITCH_DEG: float = 1.0
@@ -349,26 +353,43 @@ class ControllerLaw:
         return [self.linear_at(condition, plant)]
 
 
-def _default_plant_fn() -> PlantFn:
+def default_plant_fn() -> PlantFn:
+    """The plant factory used by default: :func:`gncbench.flutter.plant.plant`."""
     from .plant import plant  # the plant contract; imported lazily (separate module)
 
     return plant
 
 
-def _default_points() -> list[Any]:
+def default_points() -> list[Any]:
+    """The 24 design points (:data:`gncbench.flutter.conditions.DESIGN_POINTS`)."""
     from .conditions import DESIGN_POINTS
 
     return list(DESIGN_POINTS)
 
 
-def _condition_at(mach: float, q_psf: float) -> Any:
+def condition_at(mach: float, q_psf: float) -> Any:
+    """The design condition at ``mach`` (-) and ``q_psf`` (psf), in air at 1100 ft/s.
+
+    Parameters
+    ----------
+    mach : float
+        Mach number (-).
+    q_psf : float
+        Dynamic pressure, psf.
+    """
     from .conditions import FlightCondition
 
     return FlightCondition(mach, q_psf)
 
 
-def _siso(plant: control.StateSpace) -> control.StateSpace:
-    """The ``delta_cmd -> measurement`` channel, keeping the state names."""
+def siso(plant: control.StateSpace) -> control.StateSpace:
+    """The ``delta_cmd -> measurement`` channel, keeping the state names.
+
+    Parameters
+    ----------
+    plant : control.StateSpace
+        Plant whose first input is ``delta_cmd`` (rad) and first output the measurement.
+    """
     import control  # lazily: python-control imports matplotlib
     return control.ss(plant.A, np.asarray(plant.B)[:, :1], np.asarray(plant.C)[:1, :],
                       np.asarray(plant.D)[:1, :1], states=list(plant.state_labels),
@@ -422,7 +443,7 @@ def _build_open_loop(opt: BuildOptions) -> ControllerLaw:
 
 
 def _max_q_design(opt: BuildOptions) -> LinearController:
-    plant = _siso(opt.plant_fn(opt.design_condition))
+    plant = siso(opt.plant_fn(opt.design_condition))
     return design_lqg(plant, opt.weights, name="lqg",
                       design_point=_key(opt.design_condition)).controller
 
@@ -519,8 +540,8 @@ def build_controller(
         raise InputError("fcl", str(fcl), "only with controller 'fuzzy'")
     if order is not None:
         order = check_int("order", order, 1 if name != "open-loop" else 0)
-    pf = _default_plant_fn() if plant_fn is None else plant_fn
-    dc = _condition_at(*DESIGN_POINT_MAX_Q) if design_condition is None else design_condition
+    pf = default_plant_fn() if plant_fn is None else plant_fn
+    dc = condition_at(*DESIGN_POINT_MAX_Q) if design_condition is None else design_condition
     return CONTROLLER_BUILDERS[name](BuildOptions(pf, dc, order, weights, fcl))
 
 
@@ -714,7 +735,7 @@ def evaluate_point(
                                       or law.simulate_turbulence is None):
         raise InputError("law", law.name, "a law with frozen_at must also give "
                          "simulate_initial and simulate_turbulence (its own simulations)")
-    plant = _siso(plant_gust)
+    plant = siso(plant_gust)
     systems = law.systems_at(condition, plant)
     eig_sets = [closed_loop(plant, k).eigenvalues for k in systems]
     max_re = max(float(e.real.max()) for e in eig_sets)
@@ -792,8 +813,8 @@ def evaluate_controller(
     Evaluation
     """
     t0 = time.perf_counter()
-    pts = _default_points() if points is None else list(points)
-    pf = _default_plant_fn() if plant_fn is None else plant_fn
+    pts = default_points() if points is None else list(points)
+    pf = default_plant_fn() if plant_fn is None else plant_fn
     results = []
     with threadpool_limits(blas_threads) if blas_threads is not None else nullcontext():
         for cond in pts:
@@ -881,12 +902,12 @@ def closed_loop_boundary(
     check_positive("q_min_psf", q_min_psf)
     if q_max_psf <= q_min_psf:
         raise InputError("q_max_psf", q_max_psf, f"> q_min_psf = {q_min_psf:g}")
-    pf = _default_plant_fn() if plant_fn is None else plant_fn
-    cf = _condition_at if condition_fn is None else condition_fn
+    pf = default_plant_fn() if plant_fn is None else plant_fn
+    cf = condition_at if condition_fn is None else condition_fn
 
     def worst(q: float) -> tuple[float, float]:
         cond = cf(mach, q)
-        plant = _siso(pf(cond))
+        plant = siso(pf(cond))
         best = (-math.inf, 0.0)
         for k in law.systems_at(cond, plant):
             e = closed_loop(plant, k).eigenvalues

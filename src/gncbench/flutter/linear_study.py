@@ -27,13 +27,13 @@ from .evaluate import (
     REDUCED_DEFAULT_ORDER,
     BoundaryPoint,
     Evaluation,
-    _default_plant_fn,
-    _default_points,
-    _siso,
     build_controller,
     closed_loop_boundary,
     closed_loop_max_real_eig,
+    default_plant_fn,
+    default_points,
     evaluate_controller,
+    siso,
 )
 
 __all__ = [
@@ -185,12 +185,12 @@ def run_linear_study(
     LinearStudy
     """
     t0 = time.perf_counter()
-    pf = _default_plant_fn() if plant_fn is None else plant_fn
-    pts = _default_points() if points is None else list(points)
+    pf = default_plant_fn() if plant_fn is None else plant_fn
+    pts = default_points() if points is None else list(points)
     if design_condition is None:
-        from .evaluate import DESIGN_POINT_MAX_Q, _condition_at
+        from .evaluate import DESIGN_POINT_MAX_Q, condition_at
 
-        dc = _condition_at(*DESIGN_POINT_MAX_Q)
+        dc = condition_at(*DESIGN_POINT_MAX_Q)
     else:
         dc = design_condition
     plants = {(float(p.mach), float(p.q_psf)): pf(p, outputs=("accel",), gust=True)
@@ -201,11 +201,11 @@ def run_linear_study(
         laws[name] = build_controller(name, plant_fn=pf, design_condition=dc,
                                       order=order if name == "reduced" else None)
         evals[name] = evaluate_controller(laws[name], pts, plant_fn=pf, plants=plants)
-    lqg = design_lqg(_siso(pf(dc)), name="lqg", design_point=(float(dc.mach), float(dc.q_psf)))
+    lqg = design_lqg(siso(pf(dc)), name="lqg", design_point=(float(dc.mach), float(dc.q_psf)))
     red = balanced_reduction(lqg.controller, order, name="reduced")
 
     def stable(ctrl: Any, cond: Any) -> bool:
-        plant = _siso(plants[(float(cond.mach), float(cond.q_psf))])
+        plant = siso(plants[(float(cond.mach), float(cond.q_psf))])
         return closed_loop_max_real_eig(plant, ctrl.system) < 0
 
     best, failures = smallest_stabilising_order(lqg.controller, pts, stable)
@@ -219,7 +219,7 @@ def run_linear_study(
         lqg_bal[r] = [(float(p.mach), float(p.q_psf)) for p in pts
                       if not stable(rb.controller, p)]
     units: dict[str, dict[str, list[tuple[float, float]]]] = {}
-    design_plant = _siso(pf(dc))
+    design_plant = siso(pf(dc))
     for label, (length, angle) in UNIT_VARIANTS.items():
         sx, su, sy = unit_scales(design_plant.state_labels, length, angle)
         w = weights_in_si(note_weights(design_plant.nstates), sx, su, sy)

@@ -598,7 +598,7 @@ def prepare_study(
         An unknown or repeated controller name, no controller, a bad model, points or
         filter.
     """
-    from .evaluate import _siso, build_controller  # python-control, imported lazily
+    from .evaluate import build_controller, siso  # python-control, imported lazily
     from .plant import plant
 
     names = _default_controllers() if controllers is None else tuple(controllers)
@@ -619,7 +619,7 @@ def prepare_study(
     if data_filter is not None and not isinstance(data_filter, FlutterDataFilter):
         raise InputError("data_filter", data_filter, "a FlutterDataFilter or None")
     plant_fn = partial(plant, wing=wing)
-    nominal = [_siso(plant_fn(p, outputs=("accel",), gust=False)) for p in pts]
+    nominal = [siso(plant_fn(p, outputs=("accel",), gust=False)) for p in pts]
     sets = []
     shared: dict[bytes, tuple[NDArray[np.float64], ...]] = {}
     for n in names:

@@ -13,8 +13,8 @@ from ..flutter.evaluate import (
     INITIAL_RESPONSE_DT,
     INITIAL_RESPONSE_SECONDS,
     Evaluation,
-    _default_plant_fn,
-    _siso,
+    default_plant_fn,
+    siso,
 )
 from ..flutter.linear_study import (
     EFFORT_SIGNIFICANT_RATIO,
@@ -112,14 +112,14 @@ def build(ctx: ReportContext) -> Section:
     }
     figures = []
     ctx.progress("linear figures")
-    pf = _default_plant_fn()
+    pf = default_plant_fn()
     from ..flutter.conditions import DESIGN_POINTS
 
     ctrls = {"open-loop": None, "lqg": study.lqg.controller.system,
              "reduced": study.reduced.controller.system}
     responses = {}
     for key in REPRESENTATIVE_POINTS:
-        plant = _siso(pf(DESIGN_POINTS.lookup(*key)))
+        plant = siso(pf(DESIGN_POINTS.lookup(*key)))
         responses[key] = {n: initial_response(closed_loop(plant, k),
                                               theta0_rad=math.radians(INITIAL_PITCH_DEG),
                                               t_final_s=INITIAL_RESPONSE_SECONDS)
