@@ -3,7 +3,7 @@
 The loop integrates ``z' = A(Kfuzz(z)) z`` with ``A(k) = A0 + K2 k M2 + K1 k**K4 M4``
 (:class:`gncbench.flutter.controllers.fuzzy.AffineLoop`) by the classical fourth-order
 Runge-Kutta method at a fixed step, and evaluates ``Kfuzz`` with the exact compiled Mamdani
-kernel (:func:`gncbench.fuzzy._kernel.eval_point2_ws`, the same closed-form centroid as
+kernel (:func:`gncbench.fuzzy.eval_point2_ws`, the same closed-form centroid as
 :meth:`gncbench.fuzzy.FuzzySystem.evaluate`) at every stage of every step: four kernel
 evaluations per step, no lookup table, no tabulated transition matrices.
 
@@ -30,7 +30,7 @@ import math
 import numpy as np
 from numba import njit
 
-from ...fuzzy import _kernel
+from ...fuzzy import eval_point2_ws, make_workspace
 
 __all__ = ["KFUZZ_CONSTANT", "KFUZZ_KERNEL", "simulate_compiled"]
 
@@ -50,7 +50,7 @@ def _kfuzz(x2, x4, mode, k_const, idata, fdata, fws, iws):  # type: ignore[no-un
         return k_const
     if x2 != x2 or x4 != x4:  # NaN state (a diverged loop): propagate, do not raise
         return math.nan
-    return _kernel.eval_point2_ws(x2, x4, idata, fdata, fws, iws)
+    return eval_point2_ws(x2, x4, idata, fdata, fws, iws)
 
 
 @njit(cache=True, nogil=True, fastmath=_FASTMATH)
@@ -121,7 +121,7 @@ def simulate_compiled(  # type: ignore[no-untyped-def]
     nb = z0.shape[0]
     n = z0.shape[1]
     n_out = c_out.shape[2]
-    fws, iws = _kernel.make_workspace(idata)
+    fws, iws = make_workspace(idata)
     s1 = np.empty(n)
     s2 = np.empty(n)
     s3 = np.empty(n)
