@@ -346,8 +346,7 @@ def test_fuzzy_nominal_is_the_max_over_its_frozen_gain_loops():
     from gncbench.flutter.evaluate import CONTROLLER_NAMES, closed_loop_max_real_eig, siso
     from gncbench.flutter.plant import plant
 
-    if "fuzzy" not in CONTROLLER_NAMES:
-        pytest.skip("the fuzzy controller is not registered")
+    assert "fuzzy" in CONTROLLER_NAMES  # a missing controller is a failure, not a skip
     pts = [DESIGN_POINTS.lookup(0.77, 225), DESIGN_POINTS.lookup(0.6, 150),
            DESIGN_POINTS.lookup(0.5, 100)]
     st1 = prepare_study(["fuzzy"], points=pts)
@@ -362,8 +361,9 @@ def test_fuzzy_nominal_is_the_max_over_its_frozen_gain_loops():
 
 @pytest.mark.slow
 def test_dask_cluster_gives_the_serial_result(setup):
-    distributed = pytest.importorskip("distributed")
     import logging
+
+    import distributed  # in the test extra: a missing one is a failure, not a skip
 
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
                                   host="127.0.0.1", dashboard_address=":0",

@@ -14,8 +14,8 @@ BENCH = Path(__file__).resolve().parents[2] / "benchmarks" / "bench_fuzzy.py"
 
 @pytest.mark.slow
 def test_bench_fuzzy_quick(subprocess_env):
-    pytest.importorskip("skfuzzy")
-    pytest.importorskip("simpful")
+    import simpful  # noqa: F401  (in the test extra: a missing one fails)
+    import skfuzzy  # noqa: F401
     res = subprocess.run([sys.executable, str(BENCH), "--quick", "--json"], env=subprocess_env,
                          capture_output=True, text=True, timeout=600, check=True)
     doc = json.loads(res.stdout)

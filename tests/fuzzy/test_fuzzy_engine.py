@@ -83,8 +83,7 @@ def test_kernel_equals_numpy_path(accumulation, method):
 @pytest.mark.slow
 def test_kernel_pure_python_equals_compiled(subprocess_env):
     """The uncompiled kernel (what runs without Numba) gives the compiled kernel's numbers."""
-    if not HAVE_NUMBA:
-        pytest.skip("numba not installed: the kernel already runs as plain Python here")
+    assert HAVE_NUMBA  # numba is a dependency of the package
     import json
     import subprocess
     import sys
@@ -104,7 +103,7 @@ def test_kernel_pure_python_equals_compiled(subprocess_env):
 
 
 def _simpful_table1(p: Table1Parameters):
-    simpful = pytest.importorskip("simpful")
+    import simpful  # in the test extra
     fs = simpful.FuzzySystem(show_banner=False)
     names = ("N", "NS", "Z", "PS", "P")
     for var, s, lg, mx in (("x2hat", p.x2_small, p.x2_large, p.x2_max),
@@ -154,7 +153,7 @@ def test_table1_against_simpful_bounded_sum():
 @pytest.mark.slow
 def test_table1_against_scikit_fuzzy_max():
     """scikit-fuzzy (max aggregation only) on a 20 001-point universe; error O(h^2)."""
-    fuzz = pytest.importorskip("skfuzzy")
+    import skfuzzy as fuzz  # in the test extra
     p = Table1Parameters()
     fis = table1_system(p)
     fis_max = FuzzySystem(fis.inputs, fis.outputs, fis.rules, accumulation="max")

@@ -17,13 +17,12 @@ import threading
 import time
 from functools import partial
 
+import distributed  # in the test extra: a missing one is a failure, not a skip
 import numpy as np
 import pytest
 from _sweep_cases import eig_case, pid_case, slow_marked_case
 
 from gncbench.sweep import SchedulerUnreachableError, run_sweep
-
-distributed = pytest.importorskip("distributed")
 
 pytestmark = pytest.mark.slow  # cluster start-up and a worker restart: ~10-20 s in all
 

@@ -9,8 +9,6 @@ import pytest
 
 from gncbench.sweep import SweepError, quiet_dask_logs, run_sweep
 
-distributed = pytest.importorskip("distributed")
-
 
 class _Records(logging.Handler):
     def __init__(self) -> None:
