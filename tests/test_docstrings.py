@@ -25,6 +25,8 @@ PACKAGES: list[str] = [
     "gncbench._validate",
     "gncbench._blas",
     "gncbench.cli",
+    "gncbench.flutter",
+    "gncbench.report",
 ]
 
 _HEADER = re.compile(r"^\s*([\w*][\w*, ]*?)\s*(?::.*)?$")
