@@ -12,7 +12,13 @@ from . import _cli_evaluate, _cli_plant, _cli_robustness
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    """Add the ``flutter`` command group to the top-level parser."""
+    """Add the ``flutter`` command group to the top-level parser.
+
+    Parameters
+    ----------
+    sub : argparse._SubParsersAction
+        The sub-command collection of the top-level ``gncbench`` parser.
+    """
     grp = sub.add_parser("flutter", help="BACT flutter suppression: plant, boundary, controllers")
     cmds = grp.add_subparsers(dest="flutter_command", metavar="COMMAND")
     cmds.required = True

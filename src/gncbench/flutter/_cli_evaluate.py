@@ -15,7 +15,13 @@ from ..errors import InputError
 
 
 def add_commands(cmds: argparse._SubParsersAction) -> None:
-    """Add this module's commands to the `flutter` group."""
+    """Add this module's commands to the `flutter` group.
+
+    Parameters
+    ----------
+    cmds : argparse._SubParsersAction
+        The sub-command collection of the ``flutter`` command group.
+    """
     from .evaluate import CONTROLLER_NAMES
 
     p = cmds.add_parser(

@@ -227,7 +227,13 @@ def _add_medium(p: argparse.ArgumentParser) -> None:
 
 
 def add_commands(cmds: argparse._SubParsersAction) -> None:
-    """Add ``boundary`` and ``plant`` to the ``flutter`` group."""
+    """Add ``boundary`` and ``plant`` to the ``flutter`` group.
+
+    Parameters
+    ----------
+    cmds : argparse._SubParsersAction
+        The sub-command collection of the ``flutter`` command group.
+    """
     pb = cmds.add_parser("boundary", help="open-loop flutter boundary of the plant model")
     pb.add_argument("--mach", type=float, nargs="+", default=[], metavar="M",
                     help="Mach number(s), subsonic model: 0.05 <= M <= 0.85")

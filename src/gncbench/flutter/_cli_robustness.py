@@ -25,7 +25,13 @@ DEFAULT_SAMPLES: int = 200
 
 
 def add_commands(cmds: argparse._SubParsersAction) -> None:
-    """Add ``robustness`` to the ``flutter`` command group."""
+    """Add ``robustness`` to the ``flutter`` command group.
+
+    Parameters
+    ----------
+    cmds : argparse._SubParsersAction
+        The sub-command collection of the ``flutter`` command group.
+    """
     from ..sweep import add_sweep_arguments
     from .robustness import DEFAULT_N_WORST, MAX_SAMPLES, NOTE_CONTROLLERS
 

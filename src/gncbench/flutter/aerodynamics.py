@@ -56,7 +56,13 @@ def theodorsen(k: ArrayLike) -> NDArray[np.complex128]:
 
 
 def prandtl_glauert_beta(mach: ArrayLike) -> NDArray[np.float64]:
-    """Prandtl-Glauert factor ``beta = sqrt(1 - M**2)`` (-), for ``0 <= M < 1``."""
+    """Prandtl-Glauert factor ``beta = sqrt(1 - M**2)`` (-), for ``0 <= M < 1``.
+
+    Parameters
+    ----------
+    mach : array_like
+        Mach number(s) (-), subsonic: ``0 <= mach < 1``.
+    """
     m = np.asarray(mach, dtype=float)
     if np.any(m < 0) or np.any(m >= 1):
         raise ValueError("Prandtl-Glauert needs 0 <= M < 1 (subsonic)")

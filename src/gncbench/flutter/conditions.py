@@ -108,6 +108,11 @@ MEDIA: dict[str, Medium] = {AIR.name: AIR, R12.name: R12}
 def get_medium(name: str | Medium) -> Medium:
     """Return the test medium called ``name`` (``"air"`` or ``"r12"``).
 
+    Parameters
+    ----------
+    name : str or Medium
+        Name of the medium, ``"air"`` or ``"r12"``; a :class:`Medium` is returned as is.
+
     Raises
     ------
     InputError
@@ -255,6 +260,13 @@ class DesignPoints:
     def lookup(self, mach: float, q_psf: float) -> FlightCondition:
         """Return the design point at ``(mach, q_psf)`` (matched to 1e-9).
 
+        Parameters
+        ----------
+        mach : float
+            Mach number (-).
+        q_psf : float
+            Dynamic pressure (psf).
+
         Raises
         ------
         InputError
@@ -269,7 +281,15 @@ class DesignPoints:
         )
 
     def index(self, mach: float, q_psf: float) -> int:
-        """Position of the design point ``(mach, q_psf)`` in iteration order."""
+        """Position of the design point ``(mach, q_psf)`` in iteration order.
+
+        Parameters
+        ----------
+        mach : float
+            Mach number (-).
+        q_psf : float
+            Dynamic pressure (psf).
+        """
         return self.points.index(self.lookup(mach, q_psf))
 
     @property
