@@ -55,7 +55,13 @@ def _field_name(name: str) -> str:
 
 
 def controller_struct(controller: LinearController) -> dict[str, Any]:
-    """The ``.mat`` struct of one controller (a dict of arrays and strings)."""
+    """The ``.mat`` struct of one controller (a dict of arrays and strings).
+
+    Parameters
+    ----------
+    controller : LinearController
+        The controller: input ``accel`` (m/s^2), output ``delta_cmd`` (rad).
+    """
     s = controller.system
     mach, q = controller.design_point or (np.nan, np.nan)
     return {
@@ -101,7 +107,13 @@ def save_mat(controllers: LinearController | Iterable[LinearController],
 
 
 def load_mat(path: str | os.PathLike[str]) -> dict[str, control.StateSpace]:
-    """Read a file written by :func:`save_mat` back as ``{name: StateSpace}``."""
+    """Read a file written by :func:`save_mat` back as ``{name: StateSpace}``.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The ``.mat`` file.
+    """
     import control  # lazily: python-control imports matplotlib
     raw = scipy.io.loadmat(path, squeeze_me=False, struct_as_record=True)
     out = {}

@@ -117,7 +117,15 @@ class Eq9Gains:
         object.__setattr__(self, "k4", check_positive("k4", self.k4))
 
     def coefficients(self, k: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-        """``(a2, a4) = (K2 k, K1 k**K4)`` of ``x10dot = a4 (x4hat - x10) + a2 (x2hat - x9)``."""
+        """``(a2, a4) = (K2 k, K1 k**K4)`` of ``x10dot = a4 (x4hat - x10) + a2 (x2hat - x9)``.
+
+        ``a2`` is in 1/s^2 and ``a4`` in 1/s.
+
+        Parameters
+        ----------
+        k : array_like
+            ``Kfuzz`` (-), >= 0.
+        """
         kk = np.asarray(k, dtype=float)
         return self.k2 * kk, self.k1 * np.power(kk, self.k4)
 
@@ -153,7 +161,14 @@ class KfuzzSurface:
 
     @classmethod
     def from_system(cls, fis: FuzzySystem) -> KfuzzSurface:
-        """Compile ``fis`` (inputs ``x2hat``, ``x4hat`` in that order; one output)."""
+        """Compile ``fis`` (inputs ``x2hat``, ``x4hat`` in that order; one output).
+
+        Parameters
+        ----------
+        fis : FuzzySystem
+            Mamdani system with inputs ``x2hat`` (rad) and ``x4hat`` (rad/s), in that order,
+            and one output ``Kfuzz`` (-).
+        """
         return cls(fis.compile())
 
     @property
@@ -190,7 +205,15 @@ class KfuzzSurface:
         return float(v.lo), float(v.hi)
 
     def __call__(self, x2: ArrayLike, x4: ArrayLike) -> NDArray[np.float64]:
-        """``Kfuzz`` at ``(x2hat, x4hat)`` (rad, rad/s), broadcast; NaN inputs are an error."""
+        """``Kfuzz`` at ``(x2hat, x4hat)`` (rad, rad/s), broadcast; NaN inputs are an error.
+
+        Parameters
+        ----------
+        x2 : array_like
+            Pitch estimate ``x2hat`` (rad).
+        x4 : array_like
+            Pitch-rate estimate ``x4hat`` (rad/s).
+        """
         a, b = np.broadcast_arrays(np.asarray(x2, float), np.asarray(x4, float))
         if np.isnan(a).any() or np.isnan(b).any():
             raise InputError("x2hat, x4hat", "NaN", "finite values")
@@ -217,7 +240,15 @@ class ConstantKfuzz:
         object.__setattr__(self, "value", v)
 
     def __call__(self, x2: ArrayLike, x4: ArrayLike) -> NDArray[np.float64]:
-        """``value`` in the broadcast shape of the inputs."""
+        """``value`` in the broadcast shape of the inputs.
+
+        Parameters
+        ----------
+        x2 : array_like
+            Pitch estimate ``x2hat`` (rad).
+        x4 : array_like
+            Pitch-rate estimate ``x4hat`` (rad/s).
+        """
         a, _ = np.broadcast_arrays(np.asarray(x2, float), np.asarray(x4, float))
         return np.full(a.shape, self.value)
 
@@ -305,11 +336,23 @@ class FuzzyController:
         return self.observer.n + 2
 
     def frozen(self, k: float) -> control.StateSpace:
-        """Frozen-gain linear controller (see :func:`frozen_controller`)."""
+        """Frozen-gain linear controller (see :func:`frozen_controller`).
+
+        Parameters
+        ----------
+        k : float
+            Frozen ``Kfuzz`` (-), finite and >= 0.
+        """
         return frozen_controller(self.observer, self.gains, k)
 
     def frozen_gains(self, n: int = FROZEN_GRID) -> NDArray[np.float64]:
-        """``n`` gains uniform over the whole output range, ends included."""
+        """``n`` gains uniform over the whole output range, ends included.
+
+        Parameters
+        ----------
+        n : int
+            Number of gains (-), >= 2.
+        """
         return np.linspace(self.k_range[0], self.k_range[1], check_int("n", n, 2))
 
 
@@ -356,17 +399,35 @@ class AffineLoop:
         return self.n_plant + 3
 
     def a(self, k: float) -> NDArray[np.float64]:
-        """Closed-loop matrix at frozen ``Kfuzz = k`` (1/s)."""
+        """Closed-loop matrix at frozen ``Kfuzz = k`` (1/s).
+
+        Parameters
+        ----------
+        k : float
+            Frozen ``Kfuzz`` (-).
+        """
         a2, a4 = self.gains.coefficients(k)
         return self.a0 + float(a2) * self.m2 + float(a4) * self.m4
 
     def c(self, k: float) -> NDArray[np.float64]:
-        """Output matrix at frozen ``Kfuzz = k``."""
+        """Output matrix at frozen ``Kfuzz = k``.
+
+        Parameters
+        ----------
+        k : float
+            Frozen ``Kfuzz`` (-).
+        """
         a2, a4 = self.gains.coefficients(k)
         return self.c_out[0] + float(a2) * self.c_out[1] + float(a4) * self.c_out[2]
 
     def eigenvalues(self, k: float) -> NDArray[np.complex128]:
-        """Eigenvalues of plant + controller at frozen ``k`` (1/s), gust filter excluded."""
+        """Eigenvalues of plant + controller at frozen ``k`` (1/s), gust filter excluded.
+
+        Parameters
+        ----------
+        k : float
+            Frozen ``Kfuzz`` (-).
+        """
         n = self.n_plant + self.n_controller
         return np.linalg.eigvals(self.a(k)[:n, :n])
 
@@ -414,7 +475,15 @@ def affine_closed_loop(
 
 
 def frozen_gain_scan(loop: AffineLoop, gains_k: ArrayLike) -> NDArray[np.float64]:
-    """Largest real part (1/s) of the frozen-gain closed loop at each ``k`` in ``gains_k``."""
+    """Largest real part (1/s) of the frozen-gain closed loop at each ``k`` in ``gains_k``.
+
+    Parameters
+    ----------
+    loop : AffineLoop
+        The closed loop.
+    gains_k : array_like
+        Frozen ``Kfuzz`` values (-), flattened.
+    """
     return np.array([float(loop.eigenvalues(float(k)).real.max()) for k in np.ravel(gains_k)])
 
 
@@ -478,7 +547,15 @@ class SimulationBatch:
 
 
 def rk4_substeps(dt_s: float, max_step_s: float = RK4_MAX_STEP_S) -> int:
-    """RK4 steps per sample interval ``dt_s``: the fewest with a step <= ``max_step_s``."""
+    """RK4 steps per sample interval ``dt_s``: the fewest with a step <= ``max_step_s``.
+
+    Parameters
+    ----------
+    dt_s : float
+        Sample interval (s), > 0.
+    max_step_s : float
+        Largest RK4 step (s), > 0.
+    """
     dt = check_positive("dt_s", dt_s)
     hmax = check_positive("max_step_s", max_step_s)
     return max(1, math.ceil(dt / hmax * (1.0 - 1e-12)))
@@ -494,6 +571,18 @@ def gust_noise(
     is ``chol(X) n0`` and the increment added after interval ``j`` is ``chol(Q_d) n_j`` with
     ``Q_d = X - Phi X Phi'`` (the exact discretisation of the filter over ``dt``), all normals
     from ``numpy.random.default_rng(noise_seed[b])`` in that order.
+
+    Parameters
+    ----------
+    loops : sequence of AffineLoop
+        The closed loops (batch), each with the same number ``ng`` of gust-filter states,
+        the last ``ng`` of its state.
+    noise_seed : sequence
+        One seed for :func:`numpy.random.default_rng` per loop.
+    dt_s : float
+        Sample interval (s), > 0.
+    n_steps : int
+        Number of sample intervals (-).
 
     Returns
     -------
