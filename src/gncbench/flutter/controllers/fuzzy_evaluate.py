@@ -338,6 +338,15 @@ def fuzzy_law(ctrl: FuzzyController, *, n_frozen: int = 41, name: str = "fuzzy")
     ``frozen_at`` gives the frozen-gain controllers over the whole output range;
     ``simulate_initial`` and ``simulate_turbulence`` run the nonlinear loop at one point (the
     same simulations as :func:`sweep`, batch of one, same seeds).
+
+    Parameters
+    ----------
+    ctrl : FuzzyController
+        The controller.
+    n_frozen : int
+        Number of frozen gains over the output range (-), >= 2.
+    name : str
+        Name of the law in the results.
     """
     from ..evaluate import TURBULENCE_SEED, TURBULENCE_SIM_DT, TURBULENCE_SIM_SECONDS, ControllerLaw
 
@@ -373,6 +382,12 @@ def build_fuzzy_law(opt: Any) -> Any:
     observer designed at ``opt.design_condition`` (default the max-q point); ``opt.fcl`` (a
     path or a parsed system), if set, replaces the shipped Kfuzz system (see
     :func:`~gncbench.flutter.controllers.fuzzy_tuning.kfuzz_system`).
+
+    Parameters
+    ----------
+    opt : BuildOptions
+        The :class:`gncbench.flutter.evaluate.BuildOptions`: ``plant_fn``,
+        ``design_condition``, ``order`` (``None`` or the full order) and ``fcl``.
     """
     from .fuzzy_tuning import kfuzz_system, tuned_controller
 

@@ -264,12 +264,24 @@ def tuned_fcl() -> str:
 
 def write_tuned_fcl(path: str) -> Any:
     """Write :func:`tuned_fcl` to ``path`` atomically (the shipped
-    ``gncbench/data/fuzzy_flutter.fcl`` is this file); return the path."""
+    ``gncbench/data/fuzzy_flutter.fcl`` is this file); return the path.
+
+    Parameters
+    ----------
+    path : str
+        Output FCL file.
+    """
     return atomic_write(path, tuned_fcl())
 
 
 def kfuzz_surface(params: Table1Parameters) -> KfuzzSurface:
-    """The Table 1 system with ``params``, compiled for the exact kernel."""
+    """The Table 1 system with ``params``, compiled for the exact kernel.
+
+    Parameters
+    ----------
+    params : Table1Parameters
+        Membership functions (``x2hat`` in rad, ``x4hat`` in rad/s, ``Kfuzz`` -).
+    """
     return KfuzzSurface.from_system(table1_system(params))
 
 
@@ -280,7 +292,21 @@ def build_fuzzy_controller(
     observer: Observer | None = None,
 ) -> FuzzyController:
     """Assemble the controller: observer at the design plant, Kfuzz from the exact compiled
-    Table 1 system."""
+    Table 1 system.
+
+    Parameters
+    ----------
+    gains : Eq9Gains
+        The Eq. (9) constants K1-K4 (1/s, 1/s^2, s^2, -).
+    params : Table1Parameters
+        Membership functions of the Table 1 Kfuzz system (``x2hat`` in rad, ``x4hat`` in
+        rad/s, ``Kfuzz`` -).
+    design_plant : control.StateSpace
+        Plant at the design point: input 0 ``delta_cmd`` (rad), output 0 the accelerometer
+        (m/s^2).
+    observer : Observer, optional
+        The Luenberger observer (default: designed on ``design_plant``).
+    """
     obs = design_observer(design_plant) if observer is None else observer
     surface = kfuzz_surface(params)
     k = params.k_centres
@@ -313,7 +339,24 @@ def _params_from(v: NDArray[np.float64]) -> Table1Parameters:
 
 def objective(gains: Eq9Gains, params: Table1Parameters, design_plant: control.StateSpace,
               observer: Observer | None = None) -> tuple[float, float]:
-    """``(J, worst frozen real part)`` at the design plant (see the module docstring)."""
+    """``(J, worst frozen real part)`` at the design plant (see the module docstring).
+
+    ``J`` is in s, the real part in 1/s; ``J`` is infinite when the frozen-gain stability
+    constraint fails.
+
+    Parameters
+    ----------
+    gains : Eq9Gains
+        The Eq. (9) constants K1-K4 (1/s, 1/s^2, s^2, -).
+    params : Table1Parameters
+        Membership functions of the Table 1 Kfuzz system (``x2hat`` in rad, ``x4hat`` in
+        rad/s, ``Kfuzz`` -).
+    design_plant : control.StateSpace
+        Plant at the design point: input 0 ``delta_cmd`` (rad), output 0 the accelerometer
+        (m/s^2).
+    observer : Observer, optional
+        The Luenberger observer (default: designed on ``design_plant``).
+    """
     from ..evaluate import INITIAL_PITCH_DEG, INITIAL_RESPONSE_DT, INITIAL_RESPONSE_SECONDS
 
     ctrl = build_fuzzy_controller(gains, params, design_plant, observer)
@@ -333,7 +376,19 @@ def objective(gains: Eq9Gains, params: Table1Parameters, design_plant: control.S
 
 def tune(seed: int = TUNING_SEED, n_random_a: int = 300, n_random_b: int = 24,
          maxiter_b: int = 40) -> TunedFuzzy:
-    """Run stages A and B (see the module docstring); deterministic for a given seed."""
+    """Run stages A and B (see the module docstring); deterministic for a given seed.
+
+    Parameters
+    ----------
+    seed : int
+        Seed of the random searches (:func:`numpy.random.default_rng`).
+    n_random_a : int
+        Random candidates of stage A (-), >= 1.
+    n_random_b : int
+        Random candidates of stage B (-), >= 1.
+    maxiter_b : int
+        Largest number of Nelder-Mead iterations of stage B (-).
+    """
     if n_random_a < 1 or n_random_b < 1:
         raise InputError("n_random", (n_random_a, n_random_b), ">= 1")
     dp = _design_plant()
@@ -393,7 +448,13 @@ def tune(seed: int = TUNING_SEED, n_random_a: int = 300, n_random_b: int = 24,
 
 def source_block(r: TunedFuzzy) -> str:
     """Python source of ``_TUNED_GAINS`` and ``_TUNED_PARAMS`` for a tuning result (to paste
-    into this module when the plant calibration changes)."""
+    into this module when the plant calibration changes).
+
+    Parameters
+    ----------
+    r : TunedFuzzy
+        The tuning result (e.g. of :func:`tune`).
+    """
     g, q, k = r.gains, r.params, r.params.k_centres
     return (
         f"_TUNED_GAINS = Eq9Gains(k1={g.k1!r}, k2={g.k2!r}, k3={g.k3!r},\n"
