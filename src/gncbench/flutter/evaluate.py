@@ -271,7 +271,15 @@ class Evaluation:
         return all(p.stable for p in self.points)
 
     def point(self, mach: float, q_psf: float) -> PointResult:
-        """The result at ``(mach, q_psf)``."""
+        """The result at ``(mach, q_psf)``.
+
+        Parameters
+        ----------
+        mach : float
+            Mach number (-).
+        q_psf : float
+            Dynamic pressure (psf).
+        """
         for p in self.points:
             if math.isclose(p.mach, mach) and math.isclose(p.q_psf, q_psf):
                 return p
@@ -345,7 +353,16 @@ class ControllerLaw:
 
     def systems_at(self, condition: Any, plant: control.StateSpace
                    ) -> list[control.StateSpace | None]:
-        """The linear system(s) whose closed loops decide stability at ``condition``."""
+        """The linear system(s) whose closed loops decide stability at ``condition``.
+
+        Parameters
+        ----------
+        condition : FlightCondition
+            The flight condition (Mach number, dynamic pressure in psf).
+        plant : control.StateSpace
+            The SISO plant at ``condition``: input ``delta_cmd`` (rad), output the
+            accelerometer (m/s^2).
+        """
         if self.frozen_at is not None:
             return list(self.frozen_at(condition, plant))
         if self.linear_at is None:

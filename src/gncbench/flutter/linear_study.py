@@ -300,6 +300,11 @@ def check_claims(study: LinearStudy) -> list[ClaimCheck]:
     2. "A single reduced controller, designed around the maximal dynamic pressure point,
        stabilizes all 24 points of the full-order model" (sixth order, Fig. 2).
 
+    Parameters
+    ----------
+    study : LinearStudy
+        The linear study (evaluations of ``lqg``, ``lqg-scheduled`` and ``reduced``).
+
     Returns
     -------
     list of ClaimCheck

@@ -146,11 +146,23 @@ class ParameterRange:
                              "a parameter would change sign")
 
     def value(self, u: float) -> float:
-        """The error at the uniform variate ``u`` in [0, 1): ``low + (high - low) u``."""
+        """The error at the uniform variate ``u`` in [0, 1): ``low + (high - low) u``.
+
+        Parameters
+        ----------
+        u : float
+            Uniform variate (-), in [0, 1).
+        """
         return self.low + (self.high - self.low) * u
 
     def scaled(self, factor: float) -> ParameterRange:
-        """The range with both bounds multiplied by ``factor`` (0 gives the nominal value)."""
+        """The range with both bounds multiplied by ``factor`` (0 gives the nominal value).
+
+        Parameters
+        ----------
+        factor : float
+            Scale factor of the bounds (-), >= 0.
+        """
         f = check_range("factor", factor, 0.0)
         return dataclasses.replace(self, low=self.low * f, high=self.high * f)
 
@@ -263,7 +275,13 @@ class UncertaintyModel:
         return {n: getattr(self, n) for n in self.names()}
 
     def scaled(self, factor: float) -> UncertaintyModel:
-        """Every range multiplied by ``factor`` (0: no uncertainty, the nominal plant)."""
+        """Every range multiplied by ``factor`` (0: no uncertainty, the nominal plant).
+
+        Parameters
+        ----------
+        factor : float
+            Scale factor of every range (-), >= 0.
+        """
         return UncertaintyModel(**{n: r.scaled(factor) for n, r in self.ranges().items()})
 
 
@@ -846,7 +864,13 @@ class RobustnessResult:
     diagnostics: dict[str, Any] = field(default_factory=dict)
 
     def p_stable(self, controller: str) -> NDArray[np.float64]:
-        """P(stable) over the points (shape ``(len(points),)``) of ``controller``."""
+        """P(stable) over the points (shape ``(len(points),)``) of ``controller``.
+
+        Parameters
+        ----------
+        controller : str
+            Controller name, a key of :attr:`estimates`.
+        """
         return np.array([e.p_stable for e in self.estimates[controller]])
 
     def to_json(self) -> dict[str, Any]:

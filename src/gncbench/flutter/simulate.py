@@ -339,6 +339,11 @@ def turbulence_covariance(cl: ClosedLoop) -> np.ndarray:
 
     Solves ``A X + X A' + B B' = 0`` for unit-intensity white noise.
 
+    Parameters
+    ----------
+    cl : ClosedLoop
+        Closed loop built with a gust filter (``gust=...``), asymptotically stable.
+
     Raises
     ------
     InputError
@@ -354,7 +359,13 @@ def turbulence_covariance(cl: ClosedLoop) -> np.ndarray:
 
 
 def turbulence_rms(cl: ClosedLoop) -> np.ndarray:
-    """Stationary RMS of ``h, theta, delta, deltadot, u`` in turbulence (SI units)."""
+    """Stationary RMS of ``h, theta, delta, deltadot, u`` in turbulence (SI units).
+
+    Parameters
+    ----------
+    cl : ClosedLoop
+        Closed loop built with a gust filter (``gust=...``), asymptotically stable.
+    """
     x = turbulence_covariance(cl)
     return np.sqrt(np.maximum(np.diag(cl.c_out @ x @ cl.c_out.T), 0.0))
 
