@@ -42,7 +42,13 @@ def _run(args: argparse.Namespace) -> int:
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    """Add ``reproduce`` to the top-level parser."""
+    """Add ``reproduce`` to the top-level parser.
+
+    Parameters
+    ----------
+    sub : argparse._SubParsersAction
+        The sub-command collection of the top-level ``gncbench`` parser.
+    """
     p = sub.add_parser("reproduce", help="reproduce every figure and table of both notes")
     p.add_argument("--out", default="reproduce-out", help="output folder (default: %(default)s)")
     p.add_argument("--quick", action="store_true", help="reduced setting, for tests")

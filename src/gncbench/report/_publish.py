@@ -85,7 +85,13 @@ def _step(name: str) -> None:
 
 
 def hold(folder: Path) -> IO[str]:
-    """Create and lock ``folder/.owner.lock`` for this process; keep the returned file open."""
+    """Create and lock ``folder/.owner.lock`` for this process; keep the returned file open.
+
+    Parameters
+    ----------
+    folder : Path
+        The staging folder or version to hold (it must exist).
+    """
     fh = open(folder / LOCK_NAME, "w", encoding="ascii")  # held open for the run
     if fcntl is not None:
         fcntl.flock(fh.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
@@ -96,7 +102,13 @@ def hold(folder: Path) -> IO[str]:
 
 
 def new_staging(out: Path) -> tuple[Path, IO[str]]:
-    """A new staging folder in ``out``, locked by this process."""
+    """A new staging folder in ``out``, locked by this process.
+
+    Parameters
+    ----------
+    out : Path
+        The output folder (it must exist).
+    """
     staging = Path(tempfile.mkdtemp(prefix=STAGING_PREFIX, dir=out))
     return staging, hold(staging)
 
@@ -149,6 +161,11 @@ def remove_stale(out: Path) -> list[Path]:
 
     Staging folders and versions other than the current one are removed when no live run
     holds their lock; temporary links when the run whose pid they carry is gone.
+
+    Parameters
+    ----------
+    out : Path
+        The output folder.
     """
     removed: list[Path] = []
     candidates = [p for p in out.glob(STAGING_PREFIX + "*") if p.is_dir() and not p.is_symlink()]
@@ -314,6 +331,15 @@ def publish(staging: Path, out: Path, names: Sequence[str] = PUBLISHED) -> Path:
 
     Returns the version folder. The only visible step is the replacement of the ``current``
     link; the stable names are created (first run) or adopted (older layout) before it.
+
+    Parameters
+    ----------
+    staging : Path
+        The staging folder holding the complete report (from :func:`new_staging`).
+    out : Path
+        The output folder.
+    names : sequence of str
+        Stable names in ``out``, each linked through ``current``; the page goes last.
     """
     _adopt_legacy(out, names)
     vid = _install(staging, out)

@@ -133,7 +133,18 @@ class Section:
 
 @dataclass
 class ReportContext:
-    """What a section builder gets: where to write, how thorough to be, a progress hook."""
+    """What a section builder gets: where to write, how thorough to be, a progress hook.
+
+    Attributes
+    ----------
+    out_dir : Path
+        The report folder; figures go to its ``figures/``.
+    quick : bool
+        Reduced setting (fewer samples, for tests).
+    progress : callable
+        ``progress(message)``, called with a short description of each step (default: does
+        nothing).
+    """
 
     out_dir: Path
     quick: bool = False
@@ -147,7 +158,17 @@ class ReportContext:
         return d
 
     def save_figure(self, fig: Any, name: str, caption: str) -> Figure:
-        """Write a matplotlib figure to ``figures/<name>.png`` atomically and close it."""
+        """Write a matplotlib figure to ``figures/<name>.png`` atomically and close it.
+
+        Parameters
+        ----------
+        fig : matplotlib.figure.Figure
+            The figure (closed afterwards).
+        name : str
+            File stem of the PNG, also the figure's name in the report.
+        caption : str
+            Caption printed under the figure (plain text).
+        """
         import matplotlib.pyplot as plt
 
         target = self.fig_dir / f"{name}.png"
@@ -172,6 +193,13 @@ def html_table(headers: Sequence[str], rows: Sequence[Sequence[Any]]) -> str:
 
     The table sits in its own horizontally scrolling box (``<div class='scroll'>``), so a
     wide table scrolls inside the page instead of widening it.
+
+    Parameters
+    ----------
+    headers : sequence of str
+        Column headings.
+    rows : sequence of sequence
+        The rows, one value per column; each cell is shown as ``str(cell)``, escaped.
     """
     head = "".join(f"<th>{html.escape(str(h))}</th>" for h in headers)
     body = "".join(
