@@ -7,6 +7,7 @@ there), and for a public class its public methods. Extend the list to cover more
 
 from __future__ import annotations
 
+import dataclasses
 import importlib
 import inspect
 import pkgutil
@@ -56,8 +57,11 @@ def public_functions(packages: list[str]) -> dict[str, Callable[..., object]]:
         for mod in _modules(package):
             for obj in _public(mod):
                 if inspect.isclass(obj):
+                    # a dataclass field whose default is a function is data, not a method
+                    fields = {f.name for f in dataclasses.fields(obj)} \
+                        if dataclasses.is_dataclass(obj) else set()
                     for name, member in vars(obj).items():
-                        if name.startswith("_") and name != "__call__":
+                        if (name.startswith("_") and name != "__call__") or name in fields:
                             continue
                         if isinstance(member, (staticmethod, classmethod)):
                             member = member.__func__
