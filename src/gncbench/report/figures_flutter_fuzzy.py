@@ -27,7 +27,13 @@ _DEG = 180.0 / math.pi
 
 
 def fig_kfuzz_surface(surface: Any) -> Any:
-    """Kfuzz over (x2hat, x4hat) from the exact engine (a ``KfuzzSurface``; deg, deg/s axes)."""
+    """Kfuzz over (x2hat, x4hat) from the exact engine (a ``KfuzzSurface``; deg, deg/s axes).
+
+    Parameters
+    ----------
+    surface : KfuzzSurface
+        ``Kfuzz(x2hat, x4hat)`` (rad, rad/s -> -), plotted over its input universes.
+    """
     fig, ax = plt.subplots(figsize=(6.0, 4.5))
     x2 = np.linspace(*surface.x2_range, 241)
     x4 = np.linspace(*surface.x4_range, 241)
@@ -42,7 +48,14 @@ def fig_kfuzz_surface(surface: Any) -> Any:
 
 
 def fig_membership(fis: Any) -> Any:
-    """The membership functions of the two inputs and the output."""
+    """The membership functions of the two inputs and the output.
+
+    Parameters
+    ----------
+    fis : FuzzySystem
+        The Kfuzz system: inputs ``x2hat`` (rad) and ``x4hat`` (rad/s), plotted in deg and
+        deg/s, and the output ``Kfuzz`` (-).
+    """
     fig, axes = plt.subplots(1, 3, figsize=(12.0, 3.2))
     for ax, var, scale, unit in zip(
         axes, (*fis.inputs, fis.outputs[0]), (_DEG, _DEG, 1.0), ("deg", "deg/s", "-"),
@@ -66,6 +79,15 @@ def fig_responses(t: NDArray[np.float64], curves: Sequence[tuple[str, NDArray[np
 
     ``curves``: (label, y) with ``y`` of shape (5, nt): h (m), theta, delta, deltadot (rad, rad/s),
     u (rad).
+
+    Parameters
+    ----------
+    t : ndarray, shape (nt,)
+        Time (s).
+    curves : sequence of (str, ndarray)
+        ``(label, y)``, ``y`` of shape (5, nt) as above (SI: m, rad, rad, rad/s, rad).
+    title : str
+        Title of the figure.
     """
     fig, axes = plt.subplots(2, 2, figsize=(10.0, 6.0), sharex=True)
     spec = ((1, _DEG, "pitch (deg)"), (0, 1.0 / INCH, "plunge (in)"),
@@ -85,7 +107,17 @@ def fig_responses(t: NDArray[np.float64], curves: Sequence[tuple[str, NDArray[np
 
 def fig_kfuzz_time(t: NDArray[np.float64], curves: Sequence[tuple[str, NDArray[np.float64]]],
                    k_range: tuple[float, float]) -> Any:
-    """Kfuzz against time along disturbance responses."""
+    """Kfuzz against time along disturbance responses.
+
+    Parameters
+    ----------
+    t : ndarray, shape (nt,)
+        Time (s).
+    curves : sequence of (str, ndarray)
+        ``(label, kfuzz)`` with ``kfuzz`` of shape (nt,), ``Kfuzz`` at the samples (-).
+    k_range : tuple of float
+        ``(k_min, k_max)``, the output range of the Kfuzz system (-), drawn dotted.
+    """
     fig, ax = plt.subplots(figsize=(8.0, 3.5))
     for name, k in curves:
         ax.plot(t, k, label=name, lw=1.0)

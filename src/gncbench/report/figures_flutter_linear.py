@@ -27,7 +27,17 @@ _STYLE = {"open-loop": ("0.5", ":"), "lqg": ("C0", "-"), "lqg-scheduled": ("C2",
 
 def fig_responses(study: LinearStudy, responses: dict[str, Any]) -> Any:
     """Pitch, plunge and deflection after a 1 deg pitch disturbance at the representative
-    points. ``responses[(mach, q)][name] = InitialResponse``."""
+    points. ``responses[(mach, q)][name] = InitialResponse``.
+
+    Parameters
+    ----------
+    study : LinearStudy
+        The linear study (:func:`gncbench.flutter.linear_study.run_linear_study`).
+    responses : dict
+        ``(mach, q_psf)`` (-, psf) of each representative point -> controller name ->
+        :class:`~gncbench.flutter.simulate.InitialResponse` (time in s; rows ``h`` in m,
+        ``theta`` and ``delta`` in rad).
+    """
     import matplotlib.pyplot as plt
 
     rows = (("theta", 1, 180 / math.pi, "pitch (deg)"), ("h", 0, 1 / 0.0254, "plunge (in)"),
@@ -52,7 +62,13 @@ def fig_responses(study: LinearStudy, responses: dict[str, Any]) -> Any:
 
 
 def fig_poles(study: LinearStudy) -> Any:
-    """Closed-loop eigenvalues over the 24 points, one panel per controller."""
+    """Closed-loop eigenvalues over the 24 points, one panel per controller.
+
+    Parameters
+    ----------
+    study : LinearStudy
+        The linear study (:func:`gncbench.flutter.linear_study.run_linear_study`).
+    """
     import matplotlib.pyplot as plt
 
     fig, axes = plt.subplots(2, 2, figsize=(10, 7.5), sharex=True, sharey=True)
@@ -79,7 +95,13 @@ def fig_poles(study: LinearStudy) -> Any:
 
 
 def fig_hsv(study: LinearStudy) -> Any:
-    """Hankel singular values of the (stable part of the) max-q LQG controller."""
+    """Hankel singular values of the (stable part of the) max-q LQG controller.
+
+    Parameters
+    ----------
+    study : LinearStudy
+        The linear study (:func:`gncbench.flutter.linear_study.run_linear_study`).
+    """
     import matplotlib.pyplot as plt
 
     hsv = study.reduced.hankel_singular_values
@@ -106,6 +128,11 @@ def fig_boundaries(study: LinearStudy) -> Any:
     stable to unstable that the scan found (the top of a band below the scan end), never the
     scan start. A band reaching the scan end is stable up to there at least. The legend sits
     below the axes so that it covers neither the bands nor the scan limits.
+
+    Parameters
+    ----------
+    study : LinearStudy
+        The linear study (:func:`gncbench.flutter.linear_study.run_linear_study`).
     """
     import matplotlib.pyplot as plt
     from matplotlib.lines import Line2D

@@ -97,7 +97,14 @@ def root_locus_figure(rl: RootLocus, q_flutter_psf: float) -> Any:
 
 
 def derivatives_figure(derivs: Sequence[Any]) -> Any:
-    """Control-surface lift and pitching-moment derivatives against Mach number."""
+    """Control-surface lift and pitching-moment derivatives against Mach number.
+
+    Parameters
+    ----------
+    derivs : sequence of ControlDerivatives
+        :func:`gncbench.flutter.diagnostics.control_derivatives` at ascending Mach numbers
+        (``cl_delta`` and ``cm_delta`` in 1/rad).
+    """
     import matplotlib.pyplot as plt
 
     fig, (ax_l, ax_m) = plt.subplots(2, 1, figsize=(6.4, 5.2), sharex=True,
@@ -116,7 +123,15 @@ def derivatives_figure(derivs: Sequence[Any]) -> Any:
 
 
 def residue_figure(residues: Sequence[Any]) -> Any:
-    """Flutter-mode residue (magnitude, phase) from the flap command to the sensor."""
+    """Flutter-mode residue (magnitude, phase) from the flap command to the sensor.
+
+    Parameters
+    ----------
+    residues : sequence of ModeResidue
+        :func:`gncbench.flutter.diagnostics.flutter_mode_residue` at the design points
+        (``q_psf`` in psf, ``magnitude`` in the sensor's SI unit per rad per s, ``phase_deg``
+        in deg), one curve per Mach number.
+    """
     import matplotlib.pyplot as plt
 
     fig, (ax_a, ax_p) = plt.subplots(1, 2, figsize=(9.0, 3.6), constrained_layout=True)

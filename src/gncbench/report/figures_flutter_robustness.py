@@ -14,7 +14,13 @@ CMAP: str = "cividis"
 
 
 def text_colour(rgba: Any) -> str:
-    """Black or white, whichever reads better on ``rgba`` (WCAG relative luminance)."""
+    """Black or white, whichever reads better on ``rgba`` (WCAG relative luminance).
+
+    Parameters
+    ----------
+    rgba : sequence of float
+        Background colour, sRGB components in [0, 1] (-); only the first three are used.
+    """
     def lin(c: float) -> float:
         return c / 12.92 if c <= 0.03928 else ((c + 0.055) / 1.055) ** 2.4
 
@@ -39,6 +45,13 @@ def fig_p_stable(doc: dict[str, Any]) -> Any:
 
     ``doc`` is :meth:`gncbench.flutter.robustness.RobustnessResult.to_json`. Each cell shows
     the estimate and its Wilson interval; hatched cells are unstable on the nominal plant.
+
+    Parameters
+    ----------
+    doc : dict
+        The JSON document of a robustness run (``samples``, ``seed`` and, per controller,
+        the points with ``mach`` (-), ``q_psf`` (psf), ``p_stable``, ``ci_low``, ``ci_high``
+        (-) and ``nominal_stable``).
     """
     import matplotlib.pyplot as plt
 

@@ -51,6 +51,12 @@ def phase_plane(results: Sequence[Any]) -> Figure:
     """Closed paths in the libration phase plane (q, q'), note's Fig. 2.
 
     ``q'`` is ``dq/dtau`` with lengths divided by the longest length.
+
+    Parameters
+    ----------
+    results : sequence of GeodesicResult
+        The trajectories (:func:`gncbench.tether.solve_geodesic`), lengths in the unit L of
+        each problem, time in t* = Omega t (-).
     """
     fig, ax = plt.subplots(figsize=(5.5, 4.5))
     for i, r in enumerate(results):
@@ -69,7 +75,14 @@ def phase_plane(results: Sequence[Any]) -> Figure:
 
 
 def orbital_plane(results: Sequence[Any]) -> Figure:
-    """Subsatellite paths in the orbital X-Y plane, note's Fig. 3 (X = local vertical, up)."""
+    """Subsatellite paths in the orbital X-Y plane, note's Fig. 3 (X = local vertical, up).
+
+    Parameters
+    ----------
+    results : sequence of GeodesicResult
+        The trajectories (:func:`gncbench.tether.solve_geodesic`), lengths in the unit L of
+        each problem, time in t* = Omega t (-).
+    """
     fig, ax = plt.subplots(figsize=(4.5, 5.5))
     for i, r in enumerate(results):
         x = r.length * np.cos(r.q) / _longest(r)
@@ -86,7 +99,14 @@ def orbital_plane(results: Sequence[Any]) -> Figure:
 
 
 def histories(results: Sequence[Any]) -> Figure:
-    """Length, libration and tension against real time t*."""
+    """Length, libration and tension against real time t*.
+
+    Parameters
+    ----------
+    results : sequence of GeodesicResult
+        The trajectories (:func:`gncbench.tether.solve_geodesic`), lengths in the unit L of
+        each problem, time in t* = Omega t (-).
+    """
     fig, axs = plt.subplots(3, 1, figsize=(6.5, 7.0), sharex=True)
     for i, r in enumerate(results):
         st = _style(r, i)
@@ -104,7 +124,16 @@ def histories(results: Sequence[Any]) -> Figure:
 
 
 def law_comparison(geodesic: Any, law: Any) -> Figure:
-    """Geodesic against the tension-law simulation: libration and length."""
+    """Geodesic against the tension-law simulation: libration and length.
+
+    Parameters
+    ----------
+    geodesic : GeodesicResult
+        The geodesic (:func:`gncbench.tether.solve_geodesic`; libration in rad, length in L,
+        time t* = Omega t, -).
+    law : LawResult
+        The tension-law simulation of the same manoeuvre (:func:`gncbench.tether.simulate_law`).
+    """
     fig, axs = plt.subplots(2, 1, figsize=(6.5, 5.5), sharex=True)
     axs[0].plot(geodesic.t_star, np.degrees(geodesic.q), label="geodesic (note)")
     axs[0].plot(law.t_star, np.degrees(law.theta), "--", label="Rupp-type tension law")
@@ -120,7 +149,14 @@ def law_comparison(geodesic: Any, law: Any) -> Figure:
 
 
 def design_map_figure(dm: Any) -> Figure:
-    """Contours of J, peak libration and minimum tension over (ratio, duration)."""
+    """Contours of J, peak libration and minimum tension over (ratio, duration).
+
+    Parameters
+    ----------
+    dm : DesignMap
+        The design map (:func:`gncbench.tether.design_map`): ratio ``lf / l0`` (-), duration
+        in orbits, ``J`` in l0^2, libration in deg, tension in ``m Omega^2 l0``.
+    """
     # Constrained layout keeps titles, labels and colour bars apart; the panels share the
     # duration axis, labelled once, so no y-label sits next to a neighbour's colour bar.
     fig, axs = plt.subplots(1, 4, figsize=(18.5, 4.6), sharey=True, layout="constrained")
@@ -156,7 +192,17 @@ def design_map_figure(dm: Any) -> Figure:
 
 
 def save(fig: Figure, target: str | os.PathLike[str], dpi: int = 110) -> None:
-    """Write ``fig`` as PNG atomically and close it."""
+    """Write ``fig`` as PNG atomically and close it.
+
+    Parameters
+    ----------
+    fig : Figure
+        The figure (closed afterwards).
+    target : str or os.PathLike
+        Output PNG file.
+    dpi : int
+        Resolution (dots per inch).
+    """
     with atomic_path(target) as tmp:
         fig.savefig(tmp, format="png", dpi=dpi, bbox_inches="tight")
     plt.close(fig)

@@ -43,7 +43,13 @@ def _kernel_vs_engine(ctrl: Any, n: int = 400, seed: int = 0) -> float:
 
 
 def build(ctx: ReportContext) -> Section:
-    """Build the section (about 15 s on two shared cores)."""
+    """Build the section (about 15 s on two shared cores).
+
+    Parameters
+    ----------
+    ctx : ReportContext
+        Output folder, ``quick`` setting and progress hook.
+    """
     from ..flutter.conditions import DESIGN_POINTS
     from ..flutter.controllers.fuzzy import NOTE_GAINS, affine_closed_loop, frozen_gain_scan
     from ..flutter.controllers.fuzzy_evaluate import sweep

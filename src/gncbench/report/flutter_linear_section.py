@@ -84,7 +84,13 @@ def _eval_results(ev: Evaluation) -> dict[str, Any]:
 
 
 def build(ctx: ReportContext) -> Section:
-    """Build the "flutter_linear" section: tables, figures and claim checks."""
+    """Build the "flutter_linear" section: tables, figures and claim checks.
+
+    Parameters
+    ----------
+    ctx : ReportContext
+        Output folder, ``quick`` setting and progress hook.
+    """
     ctx.progress("linear study")
     step, step_s = (25.0, 50.0) if ctx.quick else (12.5, 25.0)
     study = run_linear_study(boundary_step_psf=step, boundary_step_scheduled_psf=step_s)

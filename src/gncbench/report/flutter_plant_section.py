@@ -62,7 +62,13 @@ def assumptions() -> list[str]:
 
 
 def build(ctx: ReportContext) -> Section:
-    """Build the ``flutter_plant`` section (tables, figures, claims)."""
+    """Build the ``flutter_plant`` section (tables, figures, claims).
+
+    Parameters
+    ----------
+    ctx : ReportContext
+        Output folder, ``quick`` setting and progress hook.
+    """
     from .figures_flutter_plant import (
         boundary_figure,
         derivatives_figure,

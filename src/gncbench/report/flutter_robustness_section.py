@@ -89,7 +89,13 @@ def _summary(doc: dict[str, Any]) -> dict[str, dict[str, Any]]:
 
 
 def build(ctx: ReportContext) -> Section:
-    """Build the "flutter_robustness" section: P(stable) tables, heat map, worst cases."""
+    """Build the "flutter_robustness" section: P(stable) tables, heat map, worst cases.
+
+    Parameters
+    ----------
+    ctx : ReportContext
+        Output folder, ``quick`` setting and progress hook.
+    """
     ctx.progress("robustness study")
     samples = QUICK_SAMPLES if ctx.quick else FULL_SAMPLES
     scheduler = "serial" if ctx.quick else None

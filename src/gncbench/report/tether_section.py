@@ -67,7 +67,13 @@ def _paths(res: Any) -> tuple[np.ndarray, np.ndarray]:
 
 
 def build(ctx: ReportContext) -> Section:
-    """Build the tether section (``ctx.quick``: a 4 x 4 design map instead of 10 x 10)."""
+    """Build the tether section (``ctx.quick``: a 4 x 4 design map instead of 10 x 10).
+
+    Parameters
+    ----------
+    ctx : ReportContext
+        Output folder, ``quick`` setting and progress hook.
+    """
     t0 = time.perf_counter()
     ctx.progress("tether: geodesics")
     dep = solve_geodesic(1.0, 10.0, 1.0)
