@@ -214,6 +214,7 @@ def _steady_from_q(q0: np.ndarray, geom: PlanformGeometry) -> tuple[float, float
     return cla, xac, cld
 
 
+@pytest.mark.slow
 def test_dlm_steady_limit_against_vlm_and_spec():
     """At k = 0 the shipped table's plunge column is exactly 0 and every entry real (a steady
     plunge displacement makes no normalwash). ``CL_alpha = -Q[h, theta] / (c s)`` (h positive

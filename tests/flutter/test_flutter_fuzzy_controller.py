@@ -123,6 +123,7 @@ def _engine(ctrl):
     return lambda a, b: fis.evaluate({"x2hat": a, "x4hat": b})["kfuzz"]
 
 
+@pytest.mark.slow
 def test_kfuzz_surface_is_the_exact_engine(ctrl) -> None:
     """The controller's Kfuzz is the compiled kernel of the Table 1 system: equal to the Python
     engine to 1e-12 at random points (inside and beyond the universes, which are clipped)."""
@@ -141,6 +142,7 @@ def test_kfuzz_surface_is_the_exact_engine(ctrl) -> None:
     assert sf.k_range == pytest.approx(ctrl.k_range, abs=0)
 
 
+@pytest.mark.slow
 def test_frozen_gain_simulation_matches_matrix_exponential(ctrl, loop) -> None:
     """ConstantKfuzz: the compiled RK4 at 1 ms against expm(A(k) t) z0 over 0.5 s. The error is
     RK4's truncation error: it falls by 2^4 per halving of the step (measured 15.9-16.5 from
@@ -316,6 +318,7 @@ def test_kfuzz_along_trajectory_equals_python_engine(ctrl, loop) -> None:
                                atol=1e-12)
 
 
+@pytest.mark.slow
 def test_batch_does_not_change_a_loop(ctrl, loop) -> None:
     cond = DESIGN_POINTS.lookup(0.7, 200.0)
     other = affine_closed_loop(ctrl, plant(cond, gust=True), gust=DEFAULT_GUST,
@@ -435,6 +438,7 @@ def test_gain_validation_property(k1: float, k2: float) -> None:
             Eq9Gains(k1, k2, 1.0, 0.85)
 
 
+@pytest.mark.slow
 def test_turbulence_step_converges(ctrl) -> None:
     """The sweep's 2 ms RK4 step in turbulence against 0.25 ms, same realisation, 10 s record:
     RMS within 2e-3 and peaks within 5e-3 relative (8-state plant: measured 7.4e-4 and 2.0e-3,

@@ -69,6 +69,7 @@ def test_achieved_poles_match_requested(obs) -> None:
     np.testing.assert_allclose(got, want, rtol=1e-8)
 
 
+@pytest.mark.slow
 def test_estimation_error_decays_with_the_observer_poles(obs, design_plant) -> None:
     """Plant + observer driven by an arbitrary command (solve_ivp): e(t) = expm((A-LC) t) e0."""
     a, b, c, d, el = obs.A, obs.B, obs.C, obs.D, obs.L

@@ -235,6 +235,7 @@ def test_report_section(tmp_path) -> None:
     assert r["kfuzz_kernel_vs_engine_max_error"] < 1e-12
 
 
+@pytest.mark.slow
 def test_fuzzy_core_does_not_load_matplotlib(subprocess_env) -> None:
     import subprocess
     import sys

@@ -85,17 +85,20 @@ def test_weights_in_si_equals_design_in_other_units(max_q_plant):
     assert np.abs(d_si.l_gain - design_lqg(max_q_plant).l_gain).max() > 0.01
 
 
+@pytest.mark.slow
 def test_max_q_design_stabilises_its_design_point(study):
     for name in ("lqg", "lqg-scheduled", "reduced"):
         assert study.evaluations[name].point(0.77, 225.0).stable
 
 
+@pytest.mark.slow
 def test_scheduled_lqg_stabilises_all_24(study):
     """A design at every point stabilises that point (separation principle + stabilisable)."""
     ev = study.evaluations["lqg-scheduled"]
     assert ev.all_stable, [(p.mach, p.q_psf) for p in ev.points if not p.stable]
 
 
+@pytest.mark.slow
 def test_open_loop_matches_plant_boundary(study):
     """Open-loop points above the plant's own flutter boundary are the unstable ones."""
     from gncbench.flutter.boundary import flutter_boundary
@@ -105,6 +108,7 @@ def test_open_loop_matches_plant_boundary(study):
         assert p.stable == (p.q_psf < q_f), (p.mach, p.q_psf, q_f)
 
 
+@pytest.mark.slow
 def test_reduced_error_bound_on_plant(study):
     red = study.reduced
     k, kr = study.lqg.controller.system, red.controller.system
@@ -113,6 +117,7 @@ def test_reduced_error_bound_on_plant(study):
     assert err <= red.error_bound + 1e-7 * red.hankel_singular_values[0]
 
 
+@pytest.mark.slow
 def test_claim_six_states_all_24_verdict_matches_eigenvalues(study, max_q_plant):
     """The verdict is computed, never asserted: it must say what the eigenvalues say."""
     claims = check_claims(study)
@@ -125,6 +130,7 @@ def test_claim_six_states_all_24_verdict_matches_eigenvalues(study, max_q_plant)
         assert f"M{m:g}/{q:g} psf" in claims[1].evidence
 
 
+@pytest.mark.slow
 def test_claim_effort_verdict_follows_criterion(study):
     c = check_claims(study)[0]
     nums = c.numbers["lqg"]

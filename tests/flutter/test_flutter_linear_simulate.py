@@ -101,6 +101,7 @@ def test_lyapunov_rms_matches_frequency_integral(ctrl):
     np.testing.assert_allclose(rms, np.sqrt(var), rtol=2e-3)
 
 
+@pytest.mark.slow
 def test_lyapunov_rms_matches_seeded_simulation(ctrl):
     """python-control simulation of a separately generated gust record (short scale length
     so the statistics converge in a short record). Tolerance: 4 standard errors of an RMS

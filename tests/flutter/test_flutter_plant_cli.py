@@ -73,6 +73,7 @@ def test_flutter_plant_cli_bad_input_exit_2(run_cli, argv, word):
     assert err.strip().splitlines()[-1].count("\n") == 0
 
 
+@pytest.mark.slow
 def test_flutter_plant_cli_subprocess_exit_status(subprocess_env):
     r = subprocess.run([sys.executable, "-m", "gncbench", "flutter", "boundary", "--mach", "0.9"],
                        capture_output=True, text=True, env=subprocess_env, timeout=120)

@@ -6,9 +6,12 @@ import json
 import subprocess
 import sys
 
+import pytest
+
 from gncbench.report.build import reproduce
 
 
+@pytest.mark.slow
 def test_flutter_plant_report_section_quick(tmp_path):
     res = reproduce(tmp_path, quick=True, builders=("gncbench.report.flutter_plant_section",),
                     show_progress=False)

@@ -325,6 +325,7 @@ def test_cli_bad_input_exits_2_with_one_line(run_cli, args, needle, tmp_path):
     assert len(lines) == 1 and needle in lines[0]
 
 
+@pytest.mark.slow
 def test_cli_unreachable_scheduler_fails_within_the_timeout(run_cli, tmp_path):
     import time
 
@@ -386,6 +387,7 @@ def test_monotone_in_lift_slope_and_structural_damping(setup):
     assert np.all(np.diff(lift) > 0) and np.all(np.diff(damp) < 0)
 
 
+@pytest.mark.slow
 def test_sensitivity_signs_follow_the_coalescence_physics_for_the_open_loop(setup):
     """Open-loop flutter is a plunge-pitch coalescence: whatever brings the two frequencies
     together (more lift, lift further forward of the mid-chord axis, a higher plunge or a

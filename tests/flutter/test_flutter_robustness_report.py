@@ -4,7 +4,11 @@ from __future__ import annotations
 
 import json
 
+import pytest
+
 from gncbench.report.build import reproduce
+
+pytestmark = pytest.mark.slow  # a quick reproduce of the section: ~10 s
 
 
 def test_robustness_section_quick(tmp_path):

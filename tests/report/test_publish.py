@@ -95,6 +95,7 @@ def _steps(tmp_path, old_reports, layout) -> list[str]:
     return seen
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("layout", ["links", "legacy", "fresh"])
 def test_kill_at_every_step_of_publishing(tmp_path, old_reports, layout, monkeypatch):
     """Layouts: a report of this version, one of an older version (real files, adopted), an
@@ -167,6 +168,7 @@ def _script(body: str) -> str:
     return head + textwrap.dedent(body)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("label", ["installed", "current", "legacy link figures"])
 def test_sigkill_while_publishing(tmp_path, old_reports, subprocess_env, label):
     out = tmp_path / "R"
@@ -231,6 +233,7 @@ def test_staging_of_a_killed_run_is_removed_but_not_that_of_a_live_one(tmp_path,
     assert _publish.remove_stale(out) == [live]
 
 
+@pytest.mark.slow
 def test_sigterm_removes_the_staging_folder(tmp_path, subprocess_env):
     out = tmp_path / "R"
     out.mkdir()
