@@ -95,8 +95,6 @@ TURBULENCE_SEED: int = 20260
 """Seed of the turbulence realisation (fixed: results are reproducible)."""
 MARGIN_GRID_RAD_S: tuple[float, float, int] = (1e-2, 1e5, 6000)
 """Frequency grid of the margin computation: (lowest, highest, points), rad/s, log spaced."""
-DESIGN_POINT_MAX_Q: tuple[float, float] = (0.77, 225.0)
-"""The note's maximum dynamic pressure design point (Mach, psf)."""
 
 
 PlantFn = Callable[..., Any]  # (condition, *, outputs, gust) -> control.StateSpace
@@ -558,7 +556,12 @@ def build_controller(
     if order is not None:
         order = check_int("order", order, 1 if name != "open-loop" else 0)
     pf = default_plant_fn() if plant_fn is None else plant_fn
-    dc = condition_at(*DESIGN_POINT_MAX_Q) if design_condition is None else design_condition
+    if design_condition is None:
+        from .conditions import DESIGN_POINTS
+
+        dc = DESIGN_POINTS.max_q_point
+    else:
+        dc = design_condition
     return CONTROLLER_BUILDERS[name](BuildOptions(pf, dc, order, weights, fcl))
 
 

@@ -188,9 +188,9 @@ def run_linear_study(
     pf = default_plant_fn() if plant_fn is None else plant_fn
     pts = default_points() if points is None else list(points)
     if design_condition is None:
-        from .evaluate import DESIGN_POINT_MAX_Q, condition_at
+        from .conditions import DESIGN_POINTS
 
-        dc = condition_at(*DESIGN_POINT_MAX_Q)
+        dc = DESIGN_POINTS.max_q_point
     else:
         dc = design_condition
     plants = {(float(p.mach), float(p.q_psf)): pf(p, outputs=("accel",), gust=True)

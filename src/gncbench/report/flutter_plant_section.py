@@ -147,9 +147,10 @@ def build(ctx: ReportContext) -> Section:
     max_f_err = max(abs(c["f_error"]) for c in comp)
     pk_err = [fp.q_psf / p.q_psf - 1.0 for fp, p in zip(at_meas, pk, strict=True)]
     r12_vs_air = [r.q_psf / a.q_psf - 1.0 for r, a in zip(curve_r12_a, curve_air, strict=True)]
-    mq = next(d for d in design if (d["mach"], d["q_psf"]) == (0.77, 225.0))
+    top = DESIGN_POINTS.max_q_point
+    mq = next(d for d in design if (d["mach"], d["q_psf"]) == (top.mach, top.q_psf))
     fit = rational_fit()
-    res_mq = next(r for r in residues if (r.mach, r.q_psf) == (0.77, 225.0))
+    res_mq = next(r for r in residues if (r.mach, r.q_psf) == (top.mach, top.q_psf))
     res_ratio = [res_mq.magnitude / r.magnitude for r in residues]
     res_rot = [abs((r.phase_deg - res_mq.phase_deg + 180.0) % 360.0 - 180.0) for r in residues]
 
