@@ -38,6 +38,7 @@ __all__ = [
     "DesignPoints",
     "FlightCondition",
     "Medium",
+    "airspeed",
     "get_medium",
 ]
 
@@ -307,3 +308,28 @@ DESIGN_POINTS = DesignPoints(
 )
 """The 24 design points: Mach {0.50, 0.60, 0.70, 0.77} x q {100, ..., 225} psf, air,
 a = 1100 ft/s (Mach-major order)."""
+
+
+def airspeed(condition: object) -> float:
+    """Airspeed of a flight condition, m/s.
+
+    The one definition used by the evaluations: the condition's ``velocity`` (a
+    :class:`FlightCondition`) or ``airspeed_mps``, else ``mach`` times its
+    ``speed_of_sound_ftps`` (default 1100 ft/s, the design points' air).
+
+    Parameters
+    ----------
+    condition : FlightCondition or object
+        A condition with ``velocity`` (m/s), or ``airspeed_mps`` (m/s), or ``mach`` (-) and
+        optionally ``speed_of_sound_ftps`` (ft/s).
+
+    Returns
+    -------
+    float
+        Airspeed, m/s.
+    """
+    for attr in ("velocity", "airspeed_mps"):
+        if hasattr(condition, attr):
+            return float(getattr(condition, attr))
+    a_ftps = float(getattr(condition, "speed_of_sound_ftps", 1100.0))
+    return float(condition.mach) * a_ftps * FT  # type: ignore[attr-defined]

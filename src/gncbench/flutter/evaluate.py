@@ -44,6 +44,7 @@ from threadpoolctl import threadpool_limits
 from .._validate import check_int, check_positive
 from ..errors import InputError
 from ..units import FT, INCH
+from .conditions import airspeed
 from .controllers.lqg import LinearController, LqgWeights, design_lqg
 from .controllers.reduced import balanced_reduction
 from .simulate import (
@@ -714,14 +715,6 @@ def closed_loop_max_real_eig(plant: control.StateSpace,
     return float(closed_loop(plant, controller).eigenvalues.real.max())
 
 
-def _airspeed(condition: Any) -> float:
-    for attr in ("velocity", "airspeed_mps"):
-        if hasattr(condition, attr):
-            return float(getattr(condition, attr))
-    a_ftps = float(getattr(condition, "speed_of_sound_ftps", 1100.0))
-    return float(condition.mach) * a_ftps * FT
-
-
 def evaluate_point(
     law: ControllerLaw,
     condition: Any,
@@ -760,7 +753,7 @@ def evaluate_point(
     eig_sets = [closed_loop(plant, k).eigenvalues for k in systems]
     max_re = max(float(e.real.max()) for e in eig_sets)
     stable = bool(max_re < 0.0)
-    v = _airspeed(condition)
+    v = airspeed(condition)
     kmain = systems[0]
     m = None
     if margins and stable and law.frozen_at is None and kmain is not None:

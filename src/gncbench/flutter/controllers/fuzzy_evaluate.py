@@ -32,6 +32,7 @@ from numpy.typing import NDArray
 
 from ..._validate import check_range
 from ...errors import InputError
+from ..conditions import airspeed
 from ..simulate import DEFAULT_GUST, DrydenGust, InitialResponse
 from .fuzzy import (
     AffineLoop,
@@ -161,10 +162,6 @@ class FuzzySweep:
         return all(p.frozen_stable and p.decays and p.turbulence_bounded for p in self.points)
 
 
-def _airspeed(condition: Any) -> float:
-    return float(condition.velocity)
-
-
 def _seed_for(seed: int, condition: Any) -> list[int]:
     return [int(seed), round(float(condition.mach) * 1000), round(float(condition.q_psf) * 10)]
 
@@ -262,7 +259,7 @@ def _sweep(ctrl: FuzzyController, pts: list[Any], gust: DrydenGust, plant_fn: An
     t0 = time.perf_counter()
     plants = [plant_fn(c, outputs=("accel",), gust=True) for c in pts]
     loops_i = [affine_closed_loop(ctrl, p) for p in plants]
-    loops_t = [affine_closed_loop(ctrl, p, gust=gust, airspeed_mps=_airspeed(c))
+    loops_t = [affine_closed_loop(ctrl, p, gust=gust, airspeed_mps=airspeed(c))
                for p, c in zip(plants, pts, strict=True)]
     ks = ctrl.frozen_gains(n_frozen)
     frozen = [float(frozen_gain_scan(lp, ks).max()) for lp in loops_i]
@@ -363,7 +360,7 @@ def fuzzy_law(ctrl: FuzzyController, *, n_frozen: int = 41, name: str = "fuzzy")
 
     def sim_turb(cond: Any, plant_gust: control.StateSpace, gust: DrydenGust
                  ) -> tuple[list[float], list[float]]:
-        lp = affine_closed_loop(ctrl, plant_gust, gust=gust, airspeed_mps=_airspeed(cond))
+        lp = affine_closed_loop(ctrl, plant_gust, gust=gust, airspeed_mps=airspeed(cond))
         res = _turbulence(ctrl, [lp], [_seed_for(TURBULENCE_SEED, cond)],
                           TURBULENCE_SIM_SECONDS, TURBULENCE_SIM_DT)
         y = res.y[0]
