@@ -16,7 +16,7 @@ def _one_line_exit_2(status, err):
 
 @pytest.fixture
 def no_design(monkeypatch):
-    import gncbench.flutter.evaluate as ev
+    import gncbench.cli.flutter_evaluate as ev  # the name the command calls
 
     monkeypatch.setattr(ev, "build_controller",
                         lambda *a, **k: pytest.fail("controller designed before the check"))
@@ -44,7 +44,7 @@ def test_read_only_folder_is_refused_first(run_cli, tmp_path, no_design, monkeyp
 
 def test_write_failure_found_only_by_writing_is_one_line(run_cli, tmp_path, monkeypatch):
     """A read-only file system (or root's view of one) fails only at the write."""
-    import gncbench.flutter.controllers.export_linear as ex
+    import gncbench.cli.flutter_evaluate as ex  # the name the command calls
 
     def read_only(*a, **k):
         raise OSError(30, "Read-only file system", str(tmp_path / "k.mat"))
@@ -57,7 +57,7 @@ def test_write_failure_found_only_by_writing_is_one_line(run_cli, tmp_path, monk
 
 
 def test_cli_turns_an_unforeseen_os_error_into_one_line(run_cli, monkeypatch):
-    import gncbench.tether._cli as tcli
+    import gncbench.cli.tether as tcli
 
     def boom(args):
         raise IsADirectoryError(21, "Is a directory", "/x/trajectory.csv")

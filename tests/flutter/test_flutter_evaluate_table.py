@@ -6,7 +6,7 @@ import re
 
 import pytest
 
-from gncbench.flutter._cli_evaluate import _text
+from gncbench.cli.flutter_evaluate import _text
 
 _UNITS = {"rms_*": "rms", "peak_*": "peak"}
 

@@ -32,11 +32,13 @@ def test_core_modules_do_not_import_matplotlib():
     import ast
     from pathlib import Path
 
+    import gncbench.cli
     import gncbench.flutter
 
     root = Path(gncbench.flutter.__file__).parent
     files = [root / "evaluate.py", root / "simulate.py", root / "linear_study.py",
-             root / "_cli_evaluate.py", *sorted((root / "controllers").glob("*.py"))]
+             Path(gncbench.cli.__file__).parent / "flutter_evaluate.py",
+             *sorted((root / "controllers").glob("*.py"))]
     for f in files:
         tree = ast.parse(f.read_text())
         for node in ast.walk(tree):

@@ -32,7 +32,7 @@ def test_flutter_plant_report_section_quick(tmp_path):
 
 def test_flutter_plant_core_does_not_import_matplotlib(subprocess_env):
     code = ("import sys, gncbench.flutter, gncbench.flutter.boundary, gncbench.flutter.calibration;"
-            "import gncbench.flutter._cli_plant;"
+            "import gncbench.cli.flutter_plant;"
             "print('matplotlib' in sys.modules)")
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                        env=subprocess_env, timeout=120)

@@ -77,7 +77,7 @@ def test_library_run_sweep_leaves_logging_as_it_found_it(dask_logger):
 
 def test_cli_run_is_one_line_when_the_scheduler_is_lost(dask_logger, run_cli, monkeypatch):
     """The robustness command quiets Dask's loggers while the sweep runs (and only then)."""
-    import gncbench.flutter.robustness as rob
+    import gncbench.cli.flutter_robustness as rob  # the names the command calls
 
     lg, h = dask_logger
     seen = {}

@@ -5,15 +5,45 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import dataclasses
 import sys
 from collections.abc import Iterator
+from importlib import resources
 from typing import Any
 
 import numpy as np
 
 from .._blas import BLAS_THREADS
 from ..errors import InputError
-from .conditions import MEDIA, Q_PSF_MAX, SPEED_OF_SOUND_RANGE_FTPS, FlightCondition
+from ..flutter.aero_tables import (
+    SHIPPED_TABLE,
+    TABLE_MACHS,
+    TABLE_REDUCED_FREQUENCIES,
+    build_table,
+)
+from ..flutter.boundary import flutter_boundary
+from ..flutter.calibration import compare_with_data
+from ..flutter.conditions import (
+    DESIGN_POINTS,
+    MEDIA,
+    Q_PSF_MAX,
+    SPEED_OF_SOUND_RANGE_FTPS,
+    FlightCondition,
+)
+from ..flutter.diagnostics import control_derivatives, flutter_mode_residue
+from ..flutter.dlm import Mesh
+from ..flutter.plant import (
+    INPUT_NAMES,
+    INPUT_UNITS,
+    OUTPUT_NAMES,
+    OUTPUT_UNITS,
+    plant_matrices,
+    state_names,
+    state_units,
+)
+from ..flutter.wing import DEFAULT_WING
+from ..flutter.wing_file import load_wing
+from .output import emit
 
 __all__ = ["add_commands"]
 
@@ -34,19 +64,13 @@ def _options() -> Iterator[None]:
 
 
 def _wing(args: argparse.Namespace) -> Any:
-    from .wing import DEFAULT_WING
-
     if getattr(args, "wing", None) is None:
         return DEFAULT_WING
-    from .wing_file import load_wing
 
     return load_wing(args.wing)
 
 
 def _compare(args: argparse.Namespace) -> int:
-    from ..cli import emit
-    from .calibration import compare_with_data
-
     rows = compare_with_data(_wing(args))
     lines = [f"{'mach':>6} {'a_ftps':>8} {'q_meas':>8} {'q_model':>8} {'q_err%':>7} "
              f"{'f_meas':>7} {'f_model':>7} {'f_err%':>7}"]
@@ -62,9 +86,6 @@ def _compare(args: argparse.Namespace) -> int:
 
 
 def _boundary(args: argparse.Namespace) -> int:
-    from ..cli import emit
-    from .boundary import flutter_boundary
-
     if args.compare_data:
         return _compare(args)
     if not args.mach:
@@ -107,17 +128,6 @@ def _labels(names: tuple[str, ...], units: tuple[str, ...]) -> str:
 
 
 def _plant(args: argparse.Namespace) -> int:
-    from ..cli import emit
-    from .plant import (
-        INPUT_NAMES,
-        INPUT_UNITS,
-        OUTPUT_NAMES,
-        OUTPUT_UNITS,
-        plant_matrices,
-        state_names,
-        state_units,
-    )
-
     with _options():
         fc = FlightCondition(args.mach, args.q_psf, args.medium, args.speed_of_sound)
     wing = _wing(args)
@@ -155,10 +165,6 @@ def _plant(args: argparse.Namespace) -> int:
 
 
 def _diagnostics(args: argparse.Namespace) -> int:
-    from ..cli import emit
-    from .conditions import DESIGN_POINTS
-    from .diagnostics import control_derivatives, flutter_mode_residue
-
     wing = _wing(args)
     derivs = control_derivatives(args.mach, wing)
     residues = [flutter_mode_residue(fc, args.sensor, wing) for fc in DESIGN_POINTS]
@@ -183,13 +189,8 @@ def _diagnostics(args: argparse.Namespace) -> int:
 
 
 def _build_aero(args: argparse.Namespace) -> int:
-    from .aero_tables import SHIPPED_TABLE, TABLE_MACHS, TABLE_REDUCED_FREQUENCIES, build_table
-    from .dlm import Mesh
-
     wing = _wing(args)
     if args.flap_span is not None:
-        import dataclasses
-
         start, end = args.flap_span
         wing = dataclasses.replace(wing, assumptions=dataclasses.replace(
             wing.assumptions, flap_span_start=start, flap_span_end=end))
@@ -198,8 +199,6 @@ def _build_aero(args: argparse.Namespace) -> int:
     mesh = Mesh(*args.mesh)
     tab = build_table(wing.geometry(), mesh, machs, ks, progress=not args.no_progress)
     if args.out is None:
-        from importlib import resources
-
         out = resources.files("gncbench").joinpath("data", SHIPPED_TABLE)
     else:
         out = args.out

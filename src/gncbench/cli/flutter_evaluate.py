@@ -11,7 +11,11 @@ import math
 from pathlib import Path
 
 from .._blas import BLAS_THREADS
+from .._io import check_output_file
 from ..errors import InputError
+from ..flutter.controllers.export_linear import save_mat
+from ..flutter.evaluate import CONTROLLER_NAMES, build_controller, evaluate_controller
+from .output import emit
 
 
 def add_commands(cmds: argparse._SubParsersAction) -> None:
@@ -22,8 +26,6 @@ def add_commands(cmds: argparse._SubParsersAction) -> None:
     cmds : argparse._SubParsersAction
         The sub-command collection of the ``flutter`` command group.
     """
-    from .evaluate import CONTROLLER_NAMES
-
     p = cmds.add_parser(
         "evaluate",
         help="evaluate a flutter-suppression controller at the 24 design points",
@@ -46,11 +48,6 @@ def add_commands(cmds: argparse._SubParsersAction) -> None:
 
 
 def _evaluate(args: argparse.Namespace) -> int:
-    from .._io import check_output_file
-    from ..cli import emit
-    from .controllers.export_linear import save_mat
-    from .evaluate import build_controller, evaluate_controller
-
     if args.export_mat is not None:  # before the controller is designed
         check_output_file(args.export_mat, "--export-mat")
     try:

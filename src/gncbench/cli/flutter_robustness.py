@@ -16,7 +16,18 @@ from pathlib import Path
 from typing import Any
 
 from .._blas import BLAS_THREADS
+from .._io import write_json
 from ..errors import InputError
+from ..flutter.robustness import (
+    DEFAULT_N_WORST,
+    MAX_SAMPLES,
+    NOTE_CONTROLLERS,
+    FlutterDataFilter,
+    prepare_study,
+    run_robustness,
+)
+from ..sweep import add_sweep_arguments, quiet_dask_logs, sweep_options
+from .output import emit
 
 __all__ = ["DEFAULT_SAMPLES", "add_commands"]
 
@@ -32,9 +43,6 @@ def add_commands(cmds: argparse._SubParsersAction) -> None:
     cmds : argparse._SubParsersAction
         The sub-command collection of the ``flutter`` command group.
     """
-    from ..sweep import add_sweep_arguments
-    from .robustness import DEFAULT_N_WORST, MAX_SAMPLES, NOTE_CONTROLLERS
-
     p = cmds.add_parser(
         "robustness",
         help="Monte Carlo robustness of the controllers to parameter errors",
@@ -96,11 +104,6 @@ def _controllers(value: str | None) -> list[str] | None:
 
 
 def _robustness(args: argparse.Namespace) -> int:
-    from .._io import write_json
-    from ..cli import emit
-    from ..sweep import quiet_dask_logs, sweep_options
-    from .robustness import FlutterDataFilter, prepare_study, run_robustness
-
     opts = sweep_options(args)
     out = _check_out(args.out)
     if out is not None and opts.results_file is not None and _same_file(out, opts.results_file):

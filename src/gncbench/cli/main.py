@@ -1,10 +1,11 @@
-"""Command-line entry point ``gncbench``.
+"""The ``gncbench`` entry point: the top-level parser and the exit-status contract.
 
-Each subsystem registers its own command group from a private ``_cli`` module (listed in
-:data:`_GROUPS`) so that the commands live next to the code they drive. Conventions
-(``docs/cli.md``): ``--json`` prints exactly one JSON document on standard output; progress
-and logs go to standard error; a user error exits with status 2 and a one-line message, a
-non-converged solve with status 3.
+Every command group is a module of :mod:`gncbench.cli` (:data:`GROUPS`) with a
+``configure(parser)`` function that adds its commands to the group's parser. A group's module
+is imported only when its command runs (or when the full parser is built), so ``gncbench
+--help`` imports no subcommand's dependencies. Conventions (``docs/cli.md``): ``--json``
+prints exactly one JSON document on standard output; progress and logs go to standard error;
+a user error exits with status 2 and a one-line message, a non-converged solve with status 3.
 
 The command line owns its process, so it sets the BLAS thread pools
 (:func:`gncbench._blas.blas_threads`) for the commands that ask for it: a command's parser
@@ -18,32 +19,32 @@ import contextlib
 import importlib
 import re
 import sys
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 from typing import Any
 
-from . import __version__
-from ._blas import blas_threads
-from ._io import dumps_json
-from .errors import ConvergenceError, GncbenchError, InputError
+from .. import __version__
+from .._blas import blas_threads
+from ..errors import ConvergenceError, GncbenchError, InputError
+from .output import dumps_json
 
-__all__ = ["EXIT_INPUT", "EXIT_NOT_CONVERGED", "EXIT_OK", "build_parser", "emit", "main"]
+__all__ = ["EXIT_INPUT", "EXIT_NOT_CONVERGED", "EXIT_OK", "GROUPS", "build_parser", "main"]
 
 EXIT_OK = 0
 EXIT_INPUT = 2
 EXIT_NOT_CONVERGED = 3
 
-# Modules exposing ``register(subparsers)``; each adds one command group.
-_GROUPS: tuple[str, ...] = (
-    "gncbench.report._cli",
-    "gncbench.tether._cli",
-    "gncbench.flutter._cli",
-    "gncbench.fuzzy._cli",
-)
+GROUPS: dict[str, tuple[str, str]] = {
+    "reproduce": ("gncbench.cli.reproduce", "reproduce every figure and table of both notes"),
+    "tether": ("gncbench.cli.tether", "geodesic deployment/retrieval of a tethered subsatellite"),
+    "flutter": ("gncbench.cli.flutter", "BACT flutter suppression: plant, boundary, controllers"),
+    "fuzzy": ("gncbench.cli.fuzzy", "fuzzy-inference engine (IEC 61131-7 FCL)"),
+}
+"""Command group -> (module with ``configure(parser)``, one-line help)."""
 
 
 # A negative number in any notation argparse's float() accepts (-1, -1.5, -.5, -1e-8, -1E+3,
 # -inf, -nan) is a value, not an option: argparse's own matcher only knows -1 and -1.5, so
-# ``--tol -1e-8`` failed with "expected one argument" instead of reaching the range check.
+# ``--tol -1e-8`` would fail with "expected one argument" instead of reaching the range check.
 _NEGATIVE_NUMBER = re.compile(
     r"^-(?:(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?|inf(?:inity)?|nan)$", re.IGNORECASE
 )
@@ -67,8 +68,20 @@ class _Parser(argparse.ArgumentParser):
         self.exit(EXIT_INPUT, f"gncbench: error: {text}\n")
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """Build the full ``gncbench`` argument parser."""
+def build_parser(groups: Iterable[str] | None = None) -> argparse.ArgumentParser:
+    """Build the ``gncbench`` argument parser.
+
+    Parameters
+    ----------
+    groups : iterable of str, optional
+        The command groups (keys of :data:`GROUPS`) whose commands are configured; the others
+        are listed with their help only. Default: all of them.
+
+    Returns
+    -------
+    argparse.ArgumentParser
+    """
+    wanted = set(GROUPS) if groups is None else set(groups)
     parser = _Parser(
         prog="gncbench",
         description="Reproduce and extend two AIAA JGCD notes: BACT flutter suppression and "
@@ -77,27 +90,11 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"gncbench {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     sub.required = True
-    for name in _GROUPS:
-        importlib.import_module(name).register(sub)
+    for name, (module, text) in GROUPS.items():
+        group = sub.add_parser(name, help=text, description=text)
+        if name in wanted:
+            importlib.import_module(module).configure(group)
     return parser
-
-
-def emit(args: argparse.Namespace, obj: Any, text: str) -> None:
-    """Print ``obj`` as JSON when ``args.json`` is set, else the human-readable ``text``.
-
-    Parameters
-    ----------
-    args : argparse.Namespace
-        Parsed arguments (``args.json`` selects the JSON form).
-    obj : object
-        The JSON document.
-    text : str
-        The human-readable form.
-    """
-    if getattr(args, "json", False):
-        sys.stdout.write(dumps_json(obj))
-    else:
-        sys.stdout.write(text if text.endswith("\n") else text + "\n")
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -108,7 +105,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     argv : sequence of str, optional
         Arguments after ``gncbench``; default ``sys.argv[1:]``.
     """
-    parser = build_parser()
+    argv = list(sys.argv[1:] if argv is None else argv)
+    parser = build_parser([argv[0]] if argv and argv[0] in GROUPS else [])
     args = parser.parse_args(argv)
     threads = getattr(args, "blas_threads", None)
     try:

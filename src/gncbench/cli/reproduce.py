@@ -10,6 +10,9 @@ from collections.abc import Iterator
 from types import FrameType
 
 from .._blas import BLAS_THREADS
+from ..report.build import reproduce
+
+__all__ = ["configure"]
 
 
 def _terminate(signum: int, _frame: FrameType | None) -> None:
@@ -32,8 +35,6 @@ def _terminate_cleanly() -> Iterator[None]:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from .build import reproduce
-
     with _terminate_cleanly():
         res = reproduce(args.out, quick=args.quick, show_progress=not args.no_progress)
     print(f"report: {res.report}\nresults: {res.results}\nfigures: {len(res.figures)}\n"
@@ -41,15 +42,14 @@ def _run(args: argparse.Namespace) -> int:
     return 0
 
 
-def register(sub: argparse._SubParsersAction) -> None:
-    """Add ``reproduce`` to the top-level parser.
+def configure(p: argparse.ArgumentParser) -> None:
+    """Add the options of ``gncbench reproduce`` to its parser.
 
     Parameters
     ----------
-    sub : argparse._SubParsersAction
-        The sub-command collection of the top-level ``gncbench`` parser.
+    p : argparse.ArgumentParser
+        The ``reproduce`` parser of the top-level ``gncbench`` parser.
     """
-    p = sub.add_parser("reproduce", help="reproduce every figure and table of both notes")
     p.add_argument("--out", default="reproduce-out", help="output folder (default: %(default)s)")
     p.add_argument("--quick", action="store_true", help="reduced setting, for tests")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")

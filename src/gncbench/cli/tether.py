@@ -12,6 +12,7 @@ import math
 import re
 import sys
 from pathlib import Path
+from types import ModuleType
 from typing import Any
 
 import numpy as np
@@ -20,8 +21,14 @@ from .._blas import BLAS_THREADS
 from .._io import atomic_write, check_output_dir, ensure_writable_dir, write_json
 from .._validate import check_int, check_range
 from ..errors import InputError
+from ..tether.design_maps import design_map
+from ..tether.geodesic import solve_geodesic
+from ..tether.laws import TensionLaw, simulate_law
+from ..tether.problem import GeodesicProblem
+from ..tether.validate import resimulate
+from .output import emit
 
-__all__ = ["register"]
+__all__ = ["configure"]
 
 _FORMULATIONS = {"note": "note", "fixed-duration": "fixed_duration"}
 _SOLVE_FILES = ("trajectory.csv", "trajectory.json", "phase_plane.png", "orbital_plane.png",
@@ -49,15 +56,14 @@ def _float(text: str) -> float:
         raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
 
 
-def register(sub: argparse._SubParsersAction) -> None:
-    """Add the ``tether`` command group to the top-level parser.
+def configure(grp: argparse.ArgumentParser) -> None:
+    """Add the ``tether`` commands (``solve``, ``map``, ``law``) to the group's parser.
 
     Parameters
     ----------
-    sub : argparse._SubParsersAction
-        The top-level parser's subcommands.
+    grp : argparse.ArgumentParser
+        The ``tether`` parser of the top-level ``gncbench`` parser.
     """
-    grp = sub.add_parser("tether", help="geodesic deployment/retrieval of a tethered subsatellite")
     cmds = grp.add_subparsers(dest="tether_command", metavar="COMMAND")
     cmds.required = True
 
@@ -93,11 +99,6 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def _solve(args: argparse.Namespace) -> int:
-    from ..cli import emit
-    from .geodesic import solve_geodesic
-    from .problem import GeodesicProblem
-    from .validate import resimulate
-
     _problem_checks(GeodesicProblem, args.l0, args.lf, args.orbits)  # before any work
     check_range("--tol", args.tol, 1e-10, 1e-3)
     if args.out is not None:  # the targets are checked before the solve, written after it
@@ -135,6 +136,17 @@ def _solve(args: argparse.Namespace) -> int:
     return 0
 
 
+def _figures() -> ModuleType:
+    """The tether figures module, on the non-interactive backend (matplotlib is imported only
+    when a command writes a figure)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from ..report import figures_tether
+
+    return figures_tether
+
+
 def _write_solution(out: Path, res: Any, summary: dict[str, Any]) -> None:
     cols = {"tau": res.tau, "t_star": res.t_star, "q_rad": res.q, "q_prime": res.p,
             "l": res.length, "l_dot": res.l_dot, "l_ddot": res.l_ddot, "theta_dot": res.theta_dot,
@@ -144,11 +156,7 @@ def _write_solution(out: Path, res: Any, summary: dict[str, Any]) -> None:
                header=",".join(cols), comments="")
     atomic_write(out / "trajectory.csv", buf.getvalue())
     write_json(out / "trajectory.json", {"summary": summary, "trajectory": cols})
-    import matplotlib
-
-    matplotlib.use("Agg")
-    from ..report import figures_tether as figs
-
+    figs = _figures()
     for name, fig in (("phase_plane", figs.phase_plane([res])),
                       ("orbital_plane", figs.orbital_plane([res])),
                       ("histories", figs.histories([res]))):
@@ -156,9 +164,6 @@ def _write_solution(out: Path, res: Any, summary: dict[str, Any]) -> None:
 
 
 def _map(args: argparse.Namespace) -> int:
-    from ..cli import emit
-    from .design_maps import design_map
-
     n = check_int("--n", args.n, 1, 40)
     r0 = check_range("--ratio-min", args.ratio_min, 1.0, 1000.0, lo_open=True)
     r1 = check_range("--ratio-max", args.ratio_max, r0, 1000.0)
@@ -178,11 +183,7 @@ def _map(args: argparse.Namespace) -> int:
     if args.out is not None:
         out = ensure_writable_dir(args.out)
         write_json(out / "design_map.json", doc)
-        import matplotlib
-
-        matplotlib.use("Agg")
-        from ..report import figures_tether as figs
-
+        figs = _figures()
         figs.save(figs.design_map_figure(dm), out / "design_map.png")
     text = (f"design map {n}x{n}: {int(dm.converged.sum())}/{dm.converged.size} converged, "
             f"{int(dm.negative_tension.sum())} with negative tension, {dm.seconds:.2f} s")
@@ -191,9 +192,6 @@ def _map(args: argparse.Namespace) -> int:
 
 
 def _law(args: argparse.Namespace) -> int:
-    from ..cli import emit
-    from .laws import TensionLaw, simulate_law
-
     law = _problem_checks(TensionLaw, args.l0, args.lf, args.orbits)
     res = simulate_law(law)
     doc = {k: getattr(res, k) for k in ("theta_end_deg", "theta_dot_end", "length_error",

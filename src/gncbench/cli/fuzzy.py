@@ -12,17 +12,18 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError
+from ..fuzzy.fcl import read_fcl
+from .output import emit
 
 
-def register(sub: argparse._SubParsersAction) -> None:
-    """Add the `fuzzy` command group to the top-level parser.
+def configure(grp: argparse.ArgumentParser) -> None:
+    """Add the ``fuzzy`` commands (``eval``) to the group's parser.
 
     Parameters
     ----------
-    sub : argparse._SubParsersAction
-        The top-level parser's subcommands.
+    grp : argparse.ArgumentParser
+        The ``fuzzy`` parser of the top-level ``gncbench`` parser.
     """
-    grp = sub.add_parser("fuzzy", help="fuzzy-inference engine (IEC 61131-7 FCL)")
     cmds = grp.add_subparsers(dest="fuzzy_command", metavar="COMMAND")
     cmds.required = True
     ev = cmds.add_parser(
@@ -83,9 +84,6 @@ def _read_csv(path: str, names: list[str]) -> dict[str, np.ndarray]:
 
 
 def _eval(args: argparse.Namespace) -> int:
-    from ..cli import emit
-    from .fcl import read_fcl
-
     fis = read_fcl(args.file)
     names = [v.name for v in fis.inputs]
     inputs = _read_csv(args.csv, names)

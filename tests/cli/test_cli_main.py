@@ -1,0 +1,54 @@
+"""The top-level parser: lazy command groups, and what ``gncbench --help`` imports."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import pytest
+
+from gncbench.cli import GROUPS, build_parser
+
+HEAVY = ("scipy", "numba", "control", "matplotlib", "dask", "panelaero", "tqdm",
+         "gncbench.flutter", "gncbench.tether", "gncbench.fuzzy", "gncbench.sweep",
+         "gncbench.report")
+
+
+def _loaded_after(argv: list[str], subprocess_env: dict[str, str]) -> list[str]:
+    code = ("import sys\nfrom gncbench.cli import main\n"
+            f"try:\n    main({argv!r})\nexcept SystemExit:\n    pass\n"
+            f"print(sorted(m for m in {HEAVY!r} if m in sys.modules), file=sys.stderr)")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                       env=subprocess_env, timeout=120, check=True)
+    return eval(r.stderr.strip().splitlines()[-1])  # a list of str printed by the child
+
+
+def test_help_imports_no_command_group(subprocess_env):
+    assert _loaded_after(["--help"], subprocess_env) == []
+
+
+def test_a_group_imports_only_its_own_dependencies(subprocess_env):
+    loaded = _loaded_after(["fuzzy", "--help"], subprocess_env)
+    assert "gncbench.fuzzy" in loaded
+    assert not {"gncbench.flutter", "gncbench.tether", "gncbench.report", "matplotlib",
+                "dask"} & set(loaded)
+
+
+def test_help_lists_every_group(run_cli):
+    status, out, _ = run_cli("--help")
+    assert status == 0
+    for name, (_module, text) in GROUPS.items():
+        assert name in out and text in out
+
+
+@pytest.mark.parametrize("group", sorted(GROUPS))
+def test_every_group_is_configured_in_the_full_parser(group):
+    parser = build_parser()
+    sub = next(a for a in parser._actions if a.dest == "command")
+    grp = sub.choices[group]
+    assert len(grp._actions) > 1, f"{group} has no options or commands"
+
+
+def test_unknown_command_is_exit_2_without_loading_groups(run_cli):
+    status, out, err = run_cli("tethr", "solve")
+    assert status == 2 and out == "" and "invalid choice" in err
