@@ -9,13 +9,29 @@ Importing the package imports neither matplotlib nor Dask.
 
 from __future__ import annotations
 
-from importlib.metadata import PackageNotFoundError, version
+from typing import Any
 
 from .errors import ConvergenceError, GncbenchError, InputError
 
-try:
-    __version__ = version("gncbench")
-except PackageNotFoundError:  # running from a source tree that is not installed
-    __version__ = "0.0.0+unknown"
-
 __all__ = ["ConvergenceError", "GncbenchError", "InputError", "__version__"]
+
+
+def __getattr__(name: str) -> Any:
+    """``__version__``, read from the installed metadata on first use (importing
+    :mod:`importlib.metadata` costs more than the rest of ``import gncbench``).
+
+    Parameters
+    ----------
+    name : str
+        The attribute asked for.
+    """
+    if name != "__version__":
+        raise AttributeError(f"module 'gncbench' has no attribute {name!r}")
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        value = version("gncbench")
+    except PackageNotFoundError:  # running from a source tree that is not installed
+        value = "0.0.0+unknown"
+    globals()["__version__"] = value
+    return value

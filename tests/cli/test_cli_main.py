@@ -9,7 +9,7 @@ import pytest
 
 from gncbench.cli import GROUPS, build_parser
 
-HEAVY = ("scipy", "numba", "control", "matplotlib", "dask", "panelaero", "tqdm",
+HEAVY = ("numpy", "scipy", "numba", "control", "matplotlib", "dask", "panelaero", "tqdm",
          "gncbench.flutter", "gncbench.tether", "gncbench.fuzzy", "gncbench.sweep",
          "gncbench.report")
 

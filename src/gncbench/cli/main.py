@@ -22,10 +22,10 @@ import sys
 from collections.abc import Iterable, Sequence
 from typing import Any
 
-from .. import __version__
+import gncbench
+
 from .._blas import blas_threads
 from ..errors import ConvergenceError, GncbenchError, InputError
-from .output import dumps_json
 
 __all__ = ["EXIT_INPUT", "EXIT_NOT_CONVERGED", "EXIT_OK", "GROUPS", "build_parser", "main"]
 
@@ -68,6 +68,18 @@ class _Parser(argparse.ArgumentParser):
         self.exit(EXIT_INPUT, f"gncbench: error: {text}\n")
 
 
+class _Version(argparse.Action):
+    """``--version``, reading the installed version only when asked (not for every command)."""
+
+    def __init__(self, option_strings: Sequence[str], dest: str, **kwargs: Any) -> None:
+        super().__init__(option_strings, dest, nargs=0, default=argparse.SUPPRESS, **kwargs)
+
+    def __call__(self, parser: argparse.ArgumentParser, namespace: argparse.Namespace,
+                 values: Any, option_string: str | None = None) -> None:
+        sys.stdout.write(f"gncbench {gncbench.__version__}\n")
+        parser.exit()
+
+
 def build_parser(groups: Iterable[str] | None = None) -> argparse.ArgumentParser:
     """Build the ``gncbench`` argument parser.
 
@@ -87,7 +99,7 @@ def build_parser(groups: Iterable[str] | None = None) -> argparse.ArgumentParser
         description="Reproduce and extend two AIAA JGCD notes: BACT flutter suppression and "
         "geodesic tethered-subsatellite deployment/retrieval.",
     )
-    parser.add_argument("--version", action="version", version=f"gncbench {__version__}")
+    parser.add_argument("--version", action=_Version, help="show the version and exit")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     sub.required = True
     for name, (module, text) in GROUPS.items():
@@ -118,6 +130,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     except ConvergenceError as exc:
         print(f"gncbench: not converged: {exc.message}", file=sys.stderr)
         if getattr(args, "json", False):
+            from .output import dumps_json  # NumPy: left out of --help; a solve has loaded it
+
             sys.stdout.write(
                 dumps_json({"converged": False, "message": exc.message,
                             "diagnostics": exc.diagnostics})
