@@ -32,7 +32,7 @@ from numpy.typing import NDArray
 from .._io import atomic_write
 from .._validate import check_range
 from ..errors import InputError
-from .dlm import DEFAULT_MESH, Mesh, PlanformGeometry
+from .dlm import DEFAULT_MESH, Mesh, PlanformGeometry, generalized_forces
 
 __all__ = [
     "SHIPPED_TABLE",
@@ -199,11 +199,9 @@ def build_table(
     -------
     AeroTable
     """
-    from importlib.metadata import PackageNotFoundError, version
+    from importlib.metadata import PackageNotFoundError, version  # only when building
 
     from tqdm.auto import tqdm
-
-    from .dlm import generalized_forces
 
     m = np.array([check_range("machs", x, 0.0, 0.95) for x in machs], dtype=float)
     k = np.array([check_range("reduced_frequencies", x, 0.0, 10.0)

@@ -30,6 +30,7 @@ import numpy as np
 
 from ..errors import InputError
 from .boundary import flutter_boundary
+from .pk import pk_flutter
 from .wing import DEFAULT_WING, Wing
 
 __all__ = [
@@ -245,8 +246,6 @@ def _main() -> None:  # the command printed in docs/flutter_plant.md
                         strict=True):
         print(f"{c['mach']:5.2f} {100 * c['q_error']:+7.1f} {100 * u:+9.1f} {100 * lo:+6.1f} "
               f"{100 * c['f_error']:+7.1f}")
-    from .pk import pk_flutter
-
     raw = with_section_factor(DEFAULT_WING, 1.0)
     print("state-space model (kappa = 1) against the direct p-k solution on the table:")
     for c, p in zip(compare_with_data(raw), load_flutter_data(), strict=True):

@@ -22,7 +22,7 @@ from dataclasses import dataclass
 
 from .._validate import check_choice, check_range
 from ..errors import InputError
-from ..units import FT, PSF
+from ..units import FT, PSF, SLUG_PER_FT3
 
 __all__ = [
     "AIR",
@@ -208,8 +208,6 @@ class FlightCondition:
     @property
     def density_slugft3(self) -> float:
         """Free-stream density, slug/ft^3."""
-        from ..units import SLUG_PER_FT3
-
         return self.density / SLUG_PER_FT3
 
     @property

@@ -26,6 +26,9 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from .._validate import check_range
+from ..errors import InputError
+
 __all__ = [
     "GRAVITY_GRADIENT",
     "LENGTH_RANGE",
@@ -69,9 +72,6 @@ def check_lengths(l0: float, lf: float, names: tuple[str, str] = ("l0", "lf")) -
         float, float]:
     """Return ``(l0, lf)`` as floats if both lie in :data:`LENGTH_RANGE`, differ and their
     ratio lies in :data:`RATIO_RANGE`; else raise :class:`~gncbench.errors.InputError`."""
-    from .._validate import check_range
-    from ..errors import InputError
-
     lo, hi = LENGTH_RANGE
     why = "tether length in the user's unit; J ~ l^2 must stay a normal double"
     a = check_range(names[0], l0, lo, hi, reason=why)
