@@ -27,8 +27,9 @@ import time
 from threadpoolctl import threadpool_info
 
 from gncbench.flutter.conditions import DESIGN_POINTS
-from gncbench.flutter.evaluate import build_controller, evaluate_controller
+from gncbench.flutter.evaluate import evaluate_controller
 from gncbench.flutter.plant import plant
+from gncbench.flutter.registry import build_controller
 
 VARIANTS = ("lqg", "lqg-scheduled", "reduced")
 

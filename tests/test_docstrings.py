@@ -22,6 +22,7 @@ PACKAGES: list[str] = [
     "gncbench.sweep",
     "gncbench.errors",
     "gncbench.units",
+    "gncbench.claims",
     "gncbench._io",
     "gncbench._validate",
     "gncbench._blas",

@@ -16,7 +16,7 @@ def _one_line_exit_2(status, err):
 
 @pytest.fixture
 def no_design(monkeypatch):
-    import gncbench.flutter.evaluate as ev
+    import gncbench.flutter.registry as ev
 
     monkeypatch.setattr(ev, "build_controller",
                         lambda *a, **k: pytest.fail("controller designed before the check"))

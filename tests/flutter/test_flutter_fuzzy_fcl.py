@@ -16,7 +16,7 @@ from gncbench.flutter.controllers.fuzzy_tuning import (
     kfuzz_system,
     tuned_controller,
 )
-from gncbench.flutter.evaluate import build_controller
+from gncbench.flutter.registry import build_controller
 from gncbench.fuzzy import table1_system, to_fcl, write_fcl
 
 ROOT = Path(__file__).resolve().parents[2]

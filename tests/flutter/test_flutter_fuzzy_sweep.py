@@ -14,14 +14,10 @@ from gncbench.flutter.conditions import DESIGN_POINTS
 from gncbench.flutter.controllers.fuzzy import affine_closed_loop
 from gncbench.flutter.controllers.fuzzy_evaluate import fuzzy_law, sweep
 from gncbench.flutter.controllers.fuzzy_tuning import TUNED, tuned_controller
-from gncbench.flutter.evaluate import (
-    CONTROLLER_NAMES,
-    INITIAL_RESPONSE_DT,
-    INITIAL_RESPONSE_SECONDS,
-    build_controller,
-    evaluate_point,
-)
+from gncbench.flutter.evaluate import evaluate_point
+from gncbench.flutter.law import INITIAL_RESPONSE_DT, INITIAL_RESPONSE_SECONDS
 from gncbench.flutter.plant import plant
+from gncbench.flutter.registry import CONTROLLER_NAMES, build_controller
 from gncbench.flutter.simulate import DEFAULT_GUST
 
 
@@ -180,7 +176,7 @@ def test_report_section(tmp_path) -> None:
 
     from gncbench.flutter.controllers.fuzzy import NOTE_GAINS
     from gncbench.flutter.controllers.fuzzy_tuning import STABILITY_MARGIN
-    from gncbench.report.flutter_fuzzy_section import RESEMBLANCE_FACTOR
+    from gncbench.flutter.fuzzy_study import RESEMBLANCE_FACTOR
 
     ctrl = tuned_controller(plant(DESIGN_POINTS.max_q_point))
     red = build_controller("reduced")

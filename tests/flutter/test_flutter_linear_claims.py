@@ -11,7 +11,8 @@ import scipy.linalg
 
 from gncbench.flutter.conditions import DESIGN_POINTS
 from gncbench.flutter.controllers import balanced_reduction, design_lqg, note_weights
-from gncbench.flutter.evaluate import closed_loop_max_real_eig, siso
+from gncbench.flutter.evaluate import closed_loop_max_real_eig
+from gncbench.flutter.law import siso
 from gncbench.flutter.linear_study import EFFORT_SIGNIFICANT_RATIO, check_claims, run_linear_study
 from gncbench.flutter.plant import STATE_NAMES, plant
 

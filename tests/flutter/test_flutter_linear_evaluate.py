@@ -10,6 +10,7 @@ import pytest
 from flutter_linear_synth import MAX_Q, POINTS, Cond, synth_plant
 
 from gncbench.errors import InputError
+from gncbench.flutter.closed_loop_boundary import closed_loop_boundary
 from gncbench.flutter.controllers import (
     balanced_reduction,
     design_lqg,
@@ -17,14 +18,9 @@ from gncbench.flutter.controllers import (
     save_mat,
     to_statespace,
 )
-from gncbench.flutter.evaluate import (
-    CONTROLLER_NAMES,
-    build_controller,
-    closed_loop_boundary,
-    closed_loop_max_real_eig,
-    evaluate_controller,
-    loop_margins,
-)
+from gncbench.flutter.evaluate import closed_loop_max_real_eig, evaluate_controller
+from gncbench.flutter.margins import loop_margins
+from gncbench.flutter.registry import CONTROLLER_NAMES, build_controller
 
 W = np.logspace(-2, 5, 20000)
 
@@ -135,7 +131,8 @@ def test_names_registry():
 
 def test_nonlinear_law_hook(ctrl):
     """A law given as frozen-gain systems plus its own simulations (the fuzzy hook)."""
-    from gncbench.flutter.evaluate import ControllerLaw, evaluate_point
+    from gncbench.flutter.evaluate import evaluate_point
+    from gncbench.flutter.law import ControllerLaw
     from gncbench.flutter.simulate import closed_loop, initial_response
 
     gains = (0.8, 1.0, 1.25)

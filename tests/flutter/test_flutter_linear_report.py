@@ -35,8 +35,10 @@ def test_core_modules_do_not_import_matplotlib():
     import gncbench.flutter
 
     root = Path(gncbench.flutter.__file__).parent
-    files = [root / "evaluate.py", root / "simulate.py", root / "linear_study.py",
-             root / "_cli_evaluate.py", *sorted((root / "controllers").glob("*.py"))]
+    files = [root / "law.py", root / "registry.py", root / "margins.py", root / "evaluate.py",
+             root / "closed_loop_boundary.py", root / "simulate.py", root / "linear_study.py",
+             root / "fuzzy_study.py", root / "_cli_evaluate.py",
+             *sorted((root / "controllers").glob("*.py"))]
     for f in files:
         tree = ast.parse(f.read_text())
         for node in ast.walk(tree):
@@ -66,6 +68,7 @@ def test_core_import_does_not_load_matplotlib(subprocess_env):
     "gncbench.flutter.controllers.reduced",
     "gncbench.flutter.simulate",
     "gncbench.flutter.evaluate",
+    "gncbench.flutter.margins",
 ])
 def test_docstring_examples_run(module):
     import doctest

@@ -126,7 +126,8 @@ def test_shipped_flap_variant_tables_regenerate(name):
 def test_sensitivity_nominal_row_equals_the_evaluation():
     """The nominal variant's counts are those of `gncbench flutter evaluate` (another path:
     the registry, the evaluation module), and a unit variant changes only the design."""
-    from gncbench.flutter.evaluate import build_controller, evaluate_controller
+    from gncbench.flutter.evaluate import evaluate_controller
+    from gncbench.flutter.registry import build_controller
     from gncbench.flutter.sensitivity import Variant, default_variants, run_variants
 
     nominal = default_variants()[0]

@@ -16,8 +16,9 @@ from hypothesis import strategies as st
 from gncbench.errors import InputError
 from gncbench.flutter.boundary import flutter_boundary
 from gncbench.flutter.conditions import DESIGN_POINTS, FlightCondition
-from gncbench.flutter.evaluate import build_controller, evaluate_controller
+from gncbench.flutter.evaluate import evaluate_controller
 from gncbench.flutter.plant import plant_matrices
+from gncbench.flutter.registry import build_controller
 from gncbench.flutter.robustness import (
     ParameterRange,
     Perturbation,
@@ -344,8 +345,10 @@ def test_cli_unreachable_scheduler_fails_within_the_timeout(run_cli, tmp_path):
 def test_fuzzy_nominal_is_the_max_over_its_frozen_gain_loops():
     """The fuzzy law's verdict: the largest real part over its frozen-gain closed loops, here
     recomputed one loop at a time with the simulation module's interconnection."""
-    from gncbench.flutter.evaluate import CONTROLLER_NAMES, closed_loop_max_real_eig, siso
+    from gncbench.flutter.evaluate import closed_loop_max_real_eig
+    from gncbench.flutter.law import siso
     from gncbench.flutter.plant import plant
+    from gncbench.flutter.registry import CONTROLLER_NAMES
 
     assert "fuzzy" in CONTROLLER_NAMES  # a missing controller is a failure, not a skip
     pts = [DESIGN_POINTS.lookup(0.77, 225), DESIGN_POINTS.lookup(0.6, 150),

@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import matplotlib.pyplot as plt
 
-from gncbench.report.build import Claim, ReportContext, Section, html_table
+from gncbench.claims import Claim
+from gncbench.report.build import ReportContext, Section, html_table
 
 
 def build(ctx: ReportContext) -> Section:

@@ -145,11 +145,13 @@ def test_claim_sources_and_text_reaching_the_html_name_the_notes():
     the section modules is a note and its section, or a model check."""
     import ast
 
+    import gncbench.flutter.fuzzy_study as fuzzy_study
     import gncbench.flutter.linear_study as linear_study
     import gncbench.report as report_pkg
 
     word = re.compile(r"\bissue\s*\d+|\bspecs?\b|\bspec page\b", re.I)
-    files = [*Path(report_pkg.__file__).parent.glob("*.py"), Path(linear_study.__file__)]
+    files = [*Path(report_pkg.__file__).parent.glob("*.py"), Path(linear_study.__file__),
+             Path(fuzzy_study.__file__)]
     for f in files:
         for node in ast.walk(ast.parse(f.read_text())):
             if isinstance(node, ast.Constant) and isinstance(node.value, str):

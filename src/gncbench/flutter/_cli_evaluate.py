@@ -1,6 +1,6 @@
 """Flutter commands owned by the evaluate part of the package: ``gncbench flutter evaluate``.
 
-``--controller`` takes any key of :data:`gncbench.flutter.evaluate.CONTROLLER_BUILDERS`; a new
+``--controller`` takes any key of :data:`gncbench.flutter.registry.CONTROLLER_BUILDERS`; a new
 controller (the fuzzy one) becomes available here by adding its builder there.
 """
 
@@ -22,7 +22,7 @@ def add_commands(cmds: argparse._SubParsersAction) -> None:
     cmds : argparse._SubParsersAction
         The sub-command collection of the ``flutter`` command group.
     """
-    from .evaluate import CONTROLLER_NAMES
+    from .registry import CONTROLLER_NAMES
 
     p = cmds.add_parser(
         "evaluate",
@@ -49,7 +49,8 @@ def _evaluate(args: argparse.Namespace) -> int:
     from .._io import check_output_file
     from ..cli import emit
     from .controllers.export_linear import save_mat
-    from .evaluate import build_controller, evaluate_controller
+    from .evaluate import evaluate_controller
+    from .registry import build_controller
 
     if args.export_mat is not None:  # before the controller is designed
         check_output_file(args.export_mat, "--export-mat")

@@ -13,9 +13,12 @@ import math
 import statistics
 import time
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
+from ..claims import Claim
+from .closed_loop_boundary import BoundaryPoint, closed_loop_boundary
+from .conditions import DESIGN_POINTS
 from .controllers.lqg import LqgDesign, design_lqg, note_weights, weights_in_si
 from .controllers.reduced import (
     ReducedController,
@@ -23,24 +26,14 @@ from .controllers.reduced import (
     lqg_balanced_reduction,
     smallest_stabilising_order,
 )
-from .evaluate import (
-    REDUCED_DEFAULT_ORDER,
-    BoundaryPoint,
-    Evaluation,
-    build_controller,
-    closed_loop_boundary,
-    closed_loop_max_real_eig,
-    default_plant_fn,
-    default_points,
-    evaluate_controller,
-    siso,
-)
+from .evaluate import Evaluation, closed_loop_max_real_eig, default_points, evaluate_controller
+from .law import default_plant_fn, siso
+from .registry import REDUCED_DEFAULT_ORDER, build_controller
 
 __all__ = [
     "EFFORT_SIGNIFICANT_RATIO",
     "LINEAR_CONTROLLERS",
     "UNIT_VARIANTS",
-    "ClaimCheck",
     "LinearStudy",
     "check_claims",
     "run_linear_study",
@@ -95,18 +88,6 @@ EFFORT_SIGNIFICANT_RATIO: float = 1.2
 effort (RMS command in turbulence and peak command after the 1 deg pitch disturbance, median
 over the points where both controllers are stable) at least 20 % above the reduced one's. The
 note gives no number; 20 % is fixed here before looking at the results and not tuned."""
-
-
-@dataclass(frozen=True)
-class ClaimCheck:
-    """A claim of the note with its verdict ("holds", "fails", "partly") and evidence."""
-
-    claim: str
-    verdict: str
-    evidence: str
-    numbers: dict[str, Any] = field(default_factory=dict)
-    source: str = "Flutter note"
-    """The note and its section where the claim is made."""
 
 
 @dataclass(frozen=True)
@@ -187,12 +168,7 @@ def run_linear_study(
     t0 = time.perf_counter()
     pf = default_plant_fn() if plant_fn is None else plant_fn
     pts = default_points() if points is None else list(points)
-    if design_condition is None:
-        from .conditions import DESIGN_POINTS
-
-        dc = DESIGN_POINTS.max_q_point
-    else:
-        dc = design_condition
+    dc = DESIGN_POINTS.max_q_point if design_condition is None else design_condition
     plants = {(float(p.mach), float(p.q_psf)): pf(p, outputs=("accel",), gust=True)
               for p in pts}
     evals: dict[str, Evaluation] = {}
@@ -286,7 +262,7 @@ def _effort_comparison(full: Evaluation, red: Evaluation) -> dict[str, Any]:
     }
 
 
-def check_claims(study: LinearStudy) -> list[ClaimCheck]:
+def check_claims(study: LinearStudy) -> list[Claim]:
     """Check the note's claims on the linear controllers against the study's numbers.
 
     1. "Of the two linear controllers, the full-order is superior in performance, but
@@ -307,7 +283,7 @@ def check_claims(study: LinearStudy) -> list[ClaimCheck]:
 
     Returns
     -------
-    list of ClaimCheck
+    list of Claim
     """
     ev = study.evaluations
     out = []
@@ -344,11 +320,11 @@ def check_claims(study: LinearStudy) -> list[ClaimCheck]:
            f" against a largest of {hsv[0]:.3g}, so on this plant the reduced controller is "
            f"nearly the full-order one (error bound {study.reduced.error_bound:.3g} rad per "
            "m/s^2).")
-    out.append(ClaimCheck(
+    out.append(Claim(
+        note="Flutter note, Sec. V (Conclusions)",
         claim="Of the two linear controllers, the full-order one performs better but needs "
               "significantly more control effort.",
-        verdict=verdict, evidence="; ".join(parts) + "." + why, numbers=nums,
-        source="Flutter note, Sec. V (Conclusions)"))
+        verdict=verdict, evidence="; ".join(parts) + "." + why, numbers=nums))
 
     red = ev["reduced"]
     bad = [(p.mach, p.q_psf, p.max_real_eig) for p in red.points if not p.stable]
@@ -370,12 +346,12 @@ def check_claims(study: LinearStudy) -> list[ClaimCheck]:
                + "; ".join(f"{k}: {len(v['reduced_unstable'])} unstable"
                            for k, v in study.unit_variants.items()) + ".")
         v2 = "fails"
-    out.append(ClaimCheck(
+    out.append(Claim(
+        note="Flutter note, Sec. III (reduced-order controller)",
         claim="A single sixth-order controller designed at the maximum dynamic pressure point "
               "stabilises all 24 points of the full-order model.",
         verdict=v2, evidence=ev2,
         numbers={"unstable_points": [(m, q) for m, q, _ in bad],
-                 "max_real_eig": [float(p.max_real_eig) for p in red.points]},
-        source="Flutter note, Sec. III (reduced-order controller)"))
+                 "max_real_eig": [float(p.max_real_eig) for p in red.points]}))
     return out
 

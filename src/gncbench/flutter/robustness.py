@@ -471,7 +471,7 @@ class ControllerSystems:
     Attributes
     ----------
     name : str
-        Controller name (a key of ``evaluate.CONTROLLER_BUILDERS``).
+        Controller name (a key of ``registry.CONTROLLER_BUILDERS``).
     order : int
         Controller states.
     systems : tuple
@@ -532,8 +532,8 @@ class RobustnessSetup:
 
 
 def available_controllers() -> tuple[str, ...]:
-    """Controllers the study can evaluate (the registered ones of ``evaluate``)."""
-    from .evaluate import CONTROLLER_NAMES
+    """Controllers the study can evaluate (the registered ones of ``registry``)."""
+    from .registry import CONTROLLER_NAMES
 
     return CONTROLLER_NAMES
 
@@ -616,8 +616,9 @@ def prepare_study(
         An unknown or repeated controller name, no controller, a bad model, points or
         filter.
     """
-    from .evaluate import build_controller, siso  # python-control, imported lazily
+    from .law import siso  # python-control, imported lazily
     from .plant import plant
+    from .registry import build_controller
 
     names = _default_controllers() if controllers is None else tuple(controllers)
     avail = available_controllers()

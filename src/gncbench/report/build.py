@@ -22,16 +22,16 @@ import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Literal
+from typing import Any
 
 from .._io import atomic_path, check_output_dir, dumps_json, ensure_writable_dir, to_jsonable
+from ..claims import Claim
 from . import _publish
 
 __all__ = [
     "ASSUMPTIONS_HEADER",
     "SECTION_BUILDERS",
     "VERDICT_MEANINGS",
-    "Claim",
     "Figure",
     "ReportContext",
     "ReproduceResult",
@@ -40,8 +40,6 @@ __all__ = [
     "html_table",
     "reproduce",
 ]
-
-Verdict = Literal["holds", "fails", "partly", "not checked"]
 
 # Modules exposing ``build(ctx) -> Section``, in report order.
 SECTION_BUILDERS: tuple[str, ...] = (
@@ -75,28 +73,6 @@ VERDICT_MEANINGS: dict[str, str] = {
 """What each verdict of the claims table means (the report's "How to read this report")."""
 
 
-@dataclass(frozen=True)
-class Claim:
-    """A claim of one of the notes, with its measured verdict and the evidence.
-
-    Attributes
-    ----------
-    note : str
-        Source of the claim, as the note and its section, e.g. ``"Flutter note, Sec. V
-        (Conclusions)"`` or ``"Tether note, Sec. IV, Eq. (6)"``; a check of the model that is
-        not a claim of the notes starts with ``"Model check"`` and names its data.
-    claim : str
-    verdict : {"holds", "partly", "fails", "not checked"}
-        See :data:`VERDICT_MEANINGS`.
-    evidence : str
-    """
-
-    note: str
-    claim: str
-    verdict: Verdict
-    evidence: str
-
-
 @dataclass
 class Section:
     """One part of the report.
@@ -113,6 +89,7 @@ class Section:
     results : dict
         JSON-serialisable numbers; every number printed in ``html`` must come from here.
     claims : list of Claim
+        The section's judged claims (:class:`gncbench.claims.Claim`).
     assumptions : list of str
         Model assumptions used by this section, one sentence each with its source or reason.
     model : str
@@ -398,7 +375,9 @@ def reproduce(
         versions = _versions()
         results = {
             "sections": {s.key: s.results for s in sections},
-            "claims": [to_jsonable(c) for s in sections for c in s.claims],
+            "claims": [to_jsonable({"note": c.note, "claim": c.claim, "verdict": c.verdict,
+                                    "evidence": c.evidence})
+                       for s in sections for c in s.claims],
             "assumptions": [a for s in sections for a in s.assumptions],
             "figures": [f.relpath for s in sections for f in s.figures],
             "versions": versions,

@@ -1,8 +1,8 @@
 """Report section ``flutter_fuzzy``: the fuzzy gain-scheduled controller at the 24 points.
 
-Runs the 24-point nonlinear sweep of the shipped controller, the linear evaluation of the
-reduced-order controller (for the side-by-side comparison the note's claim asks for), checks
-the note's two claims about the fuzzy controller with stated criteria, and draws the figures.
+Renders :mod:`gncbench.flutter.fuzzy_study` (the 24-point nonlinear sweep of the shipped
+controller, the reduced-order controller beside it, the note's claims judged there): the
+per-point table, the figures and the claims.
 """
 
 from __future__ import annotations
@@ -12,25 +12,15 @@ from typing import Any
 
 import numpy as np
 
-from .build import Claim, ReportContext, Section, html_table
+from .build import ReportContext, Section, html_table
 
-__all__ = ["RESEMBLANCE_FACTOR", "build"]
-
-RESEMBLANCE_FACTOR: float = 2.0
-"""Criterion for "its performance resembles the reduced-order controller's": at every point
-where both are stable, the fuzzy controller's RMS pitch in turbulence and its peak command in
-the disturbance response are within this factor of the reduced controller's (either way). The
-note gives no number; a factor of 2 is a generous reading of "resembles"."""
+__all__ = ["build"]
 
 _DEG = 180.0 / math.pi
 
 
 def _fmt(x: float, spec: str) -> str:
     return "-" if x is None or not math.isfinite(x) else format(x, spec)
-
-
-def _ratio(a: float, b: float) -> float:
-    return a / b if b and math.isfinite(a) and math.isfinite(b) else math.nan
 
 
 def _kernel_vs_engine(ctrl: Any, n: int = 400, seed: int = 0) -> float:
@@ -51,42 +41,22 @@ def build(ctx: ReportContext) -> Section:
         Output folder, ``quick`` setting and progress hook.
     """
     from ..flutter.conditions import DESIGN_POINTS
-    from ..flutter.controllers.fuzzy import NOTE_GAINS, affine_closed_loop, frozen_gain_scan
-    from ..flutter.controllers.fuzzy_evaluate import sweep
-    from ..flutter.controllers.fuzzy_tuning import RHO_U, STABILITY_MARGIN, TUNED, tuned_controller
-    from ..flutter.evaluate import build_controller, evaluate_controller
+    from ..flutter.controllers.fuzzy_tuning import RHO_U, STABILITY_MARGIN, TUNED
+    from ..flutter.fuzzy_study import check_claims, run_fuzzy_study
     from ..flutter.plant import plant
     from ..flutter.simulate import closed_loop, initial_response
     from . import figures_flutter_fuzzy as ff
 
-    ctx.progress("flutter fuzzy: controller and 24-point sweep")
+    study = run_fuzzy_study(ctx.progress)
+    ctrl, sw, red, red_law = study.controller, study.sweep, study.reduced, study.reduced_law
     mq = DESIGN_POINTS.max_q_point
-    ctrl = tuned_controller(plant(mq))
-    sw = sweep(ctrl)
-    ctx.progress("flutter fuzzy: reduced-order controller for comparison")
-    red_law = build_controller("reduced")
-    red = evaluate_controller(red_law, margins=False, turbulence_sim=False)
-
-    # Note's K1-K4 on this plant: best frozen gain at the design point.
-    note_ctrl = type(ctrl)(ctrl.observer, NOTE_GAINS, ctrl.kfuzz, (1e-9, 1.0))
-    note_ks = np.logspace(-9, 0, 91)
-    note_scan = frozen_gain_scan(affine_closed_loop(note_ctrl, plant(mq)), note_ks)
-    note_best = float(note_scan.min())
-    note_best_k = float(note_ks[int(np.argmin(note_scan))])
+    note_best = study.note_best_frozen_max_real
 
     rows, pts = [], []
-    both, ratios_pitch, ratios_u = 0, [], []
-    for p, r in zip(sw.points, red.points, strict=True):
-        ok = p.frozen_stable and p.decays and p.turbulence_bounded
+    for p, r, ok in zip(sw.points, red.points, study.stable, strict=True):
         f_rms_th = p.turbulence_rms_si[1] * _DEG
         f_peak_u = p.initial_peak_si[4] * _DEG
         f_rms_u = p.turbulence_rms_si[4] * _DEG
-        rp = _ratio(f_rms_th, r.turbulence.rms_pitch_deg) if ok and r.stable else math.nan
-        ru = _ratio(f_peak_u, r.initial.peak_u_deg) if ok and r.stable else math.nan
-        if ok and r.stable:
-            both += 1
-            ratios_pitch.append(rp)
-            ratios_u.append(ru)
         pts.append({
             "mach": p.mach, "q_psf": p.q_psf, "stable": ok,
             "frozen_max_real": p.frozen_max_real, "decay_ratio": p.decay_ratio,
@@ -109,12 +79,6 @@ def build(ctx: ReportContext) -> Section:
             "yes" if r.stable else "NO", f"{r.max_real_eig:.3f}",
             _fmt(r.turbulence.rms_pitch_deg, ".4f"), _fmt(r.initial.peak_u_deg, ".2f"),
         ))
-    n_ok = sum(1 for q in pts if q["stable"])
-    n_red = sum(1 for q in pts if q["reduced_stable"])
-    worst_frozen = max(p.frozen_max_real for p in sw.points)
-    fac = RESEMBLANCE_FACTOR
-    within = [(1 / fac <= a <= fac) and (1 / fac <= b <= fac)
-              for a, b in zip(ratios_pitch, ratios_u, strict=True)]
     results: dict[str, Any] = {
         "gains": {"k1_per_s": TUNED.gains.k1, "k2_per_s2": TUNED.gains.k2,
                   "k3_s2": TUNED.gains.k3, "k4": TUNED.gains.k4},
@@ -125,46 +89,16 @@ def build(ctx: ReportContext) -> Section:
                        "k_centres": list(TUNED.params.k_centres)},
         "tuning": dict(TUNED.record), "rho_u": RHO_U, "stability_margin": STABILITY_MARGIN,
         "observer_poles": [[float(z.real), float(z.imag)] for z in ctrl.observer.poles],
-        "note_gains_best_frozen_max_real": note_best, "note_gains_best_k": note_best_k,
+        "note_gains_best_frozen_max_real": note_best, "note_gains_best_k": study.note_best_k,
         "kfuzz_kernel_vs_engine_max_error": _kernel_vs_engine(ctrl),
-        "points": pts, "n_stable": n_ok, "n_reduced_stable": n_red, "n_both_stable": both,
-        "worst_frozen_max_real": worst_frozen,
-        "ratio_rms_pitch": ratios_pitch, "ratio_peak_u": ratios_u,
+        "points": pts, "n_stable": study.n_stable, "n_reduced_stable": study.n_reduced_stable,
+        "n_both_stable": study.n_both_stable,
+        "worst_frozen_max_real": study.worst_frozen_max_real,
+        "ratio_rms_pitch": list(study.ratio_rms_pitch),
+        "ratio_peak_u": list(study.ratio_peak_u),
         "sweep_seconds": sw.seconds,
     }
-
-    verdict1 = "holds" if n_ok == len(pts) else "fails"
-    ev1 = (f"stable (frozen gains over Kfuzz in [{ctrl.k_range[0]:.3f}, {ctrl.k_range[1]:.3f}] "
-           f"all stable, disturbance response decays, turbulence bounded) at {n_ok} of "
-           f"{len(pts)} points; largest frozen-gain real part over all points "
-           f"{worst_frozen:.3f} 1/s (the reduced controller: stable at {n_red} of {len(pts)})")
-    if not ratios_pitch:
-        verdict2, ev2 = "not checked", "no point where both controllers are stable"
-    else:
-        verdict2 = "holds" if all(within) and both == len(pts) else (
-            "partly" if any(within) else "fails")
-        ev2 = (f"at the {both} points where both are stable: fuzzy/reduced RMS pitch in "
-               f"turbulence {min(ratios_pitch):.2f}-{max(ratios_pitch):.2f} (median "
-               f"{float(np.median(ratios_pitch)):.2f}), peak command after the 1 deg "
-               f"disturbance {min(ratios_u):.2f}-{max(ratios_u):.2f} (median "
-               f"{float(np.median(ratios_u)):.2f}); within a factor {fac:g} both ways at "
-               f"{sum(within)} of {both}")
-    claims = [
-        Claim("Flutter note, Sec. IV",
-              "One fuzzy controller stabilises all 24 design points.", verdict1, ev1),
-        Claim("Flutter note, Sec. V (Conclusions)",
-              "The fuzzy controller's performance resembles the reduced-order "
-              "controller's.", verdict2, ev2),
-        Claim("Flutter note, Sec. IV, Eq. (9)",
-              "Eq. (9) with K1 = 40.375, K2 = 2697.9, K3 = 2300, K4 = 0.85 "
-              "(read in SI) suppresses flutter at the maximum dynamic pressure point.",
-              "holds" if note_best < -STABILITY_MARGIN else "fails",
-              f"best largest real part over frozen Kfuzz in [1e-9, 1]: {note_best:.2e} 1/s "
-              f"(at Kfuzz = {note_best_k:.2g}; a decay time constant of "
-              f"{-1 / note_best if note_best < 0 else math.inf:.3g} s, against the "
-              f"{STABILITY_MARGIN:g} 1/s decay rate required of the tuned design); K1-K3 "
-              "retuned at that point only"),
-    ]
+    claims = check_claims(study)
 
     figs = []
     ctx.progress("flutter fuzzy: figures")

@@ -8,11 +8,11 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from ..flutter.evaluate import (
+from ..flutter.evaluate import Evaluation
+from ..flutter.law import (
     INITIAL_PITCH_DEG,
     INITIAL_RESPONSE_DT,
     INITIAL_RESPONSE_SECONDS,
-    Evaluation,
     default_plant_fn,
     siso,
 )
@@ -24,7 +24,7 @@ from ..flutter.linear_study import (
 )
 from ..flutter.simulate import DEFAULT_GUST, closed_loop, initial_response
 from ..units import FT
-from .build import Claim, ReportContext, Section, html_table
+from .build import ReportContext, Section, html_table
 from .figures_flutter_linear import (
     REPRESENTATIVE_POINTS,
     fig_boundaries,
@@ -113,7 +113,8 @@ def build(ctx: ReportContext) -> Section:
         "lqg_characteristic_values": list(study.lqg_characteristic_values),
         "boundaries": {k: [vars(b) for b in v] for k, v in study.boundaries.items()},
         "unit_variants": study.unit_variants,
-        "claims": [vars(c) for c in claims],
+        "claims": [{"claim": c.claim, "verdict": c.verdict, "evidence": c.evidence,
+                    "numbers": c.numbers, "source": c.note} for c in claims],
         "study_seconds": study.seconds,
     }
     figures = []
@@ -151,8 +152,7 @@ def build(ctx: ReportContext) -> Section:
         key="flutter_linear",
         title="Flutter suppression: full-order LQG and sixth-order controller",
         html=html, figures=figures, results=res,
-        claims=[Claim(note=c.source, claim=c.claim, verdict=c.verdict,  # type: ignore[arg-type]
-                      evidence=c.evidence) for c in claims],
+        claims=claims,
         assumptions=list(ASSUMPTIONS),
     )
 

@@ -7,6 +7,7 @@ from typing import Any
 
 import numpy as np
 
+from ..claims import Claim
 from ..flutter.aero_tables import shipped_table
 from ..flutter.boundary import flutter_boundaries, flutter_boundary, root_locus
 from ..flutter.calibration import (
@@ -21,7 +22,7 @@ from ..flutter.pk import pk_flutter
 from ..flutter.plant import plant_matrices, rational_fit
 from ..flutter.sensitivity import run_variants
 from ..flutter.wing import DEFAULT_WING, SECTION_FACTOR
-from .build import Claim, ReportContext, Section, html_table
+from .build import ReportContext, Section, html_table
 
 __all__ = ["MODEL", "assumptions", "build"]
 

@@ -14,6 +14,7 @@ from typing import Any
 
 import numpy as np
 
+from ..claims import Claim
 from ..tether import (
     TensionLaw,
     design_map,
@@ -23,7 +24,7 @@ from ..tether import (
     solve_geodesic,
 )
 from . import figures_tether as figs
-from .build import Claim, ReportContext, Section, html_table
+from .build import ReportContext, Section, html_table
 
 __all__ = ["ASSUMPTIONS", "MODEL", "NOTE", "build"]
 

@@ -4,16 +4,16 @@
 :func:`gncbench.flutter.controllers.fuzzy.simulate_batch`), the nonlinear closed loop from the
 1 deg pitch disturbance and in Dryden turbulence, and scans the frozen-gain linear closed loops
 over the whole Kfuzz output range. The numbers use the linear evaluation's definitions
-(:mod:`gncbench.flutter.evaluate`: the same initial state, record length and sampling, the
+(:mod:`gncbench.flutter.law`: the same initial state, record length and sampling, the
 same Dryden filter and intensity, the same signals and units), so the controllers compare
 directly. One difference is stated: the linear controllers' turbulence RMS is the exact
 stationary (Lyapunov) value, which does not exist for a nonlinear loop; here it is the RMS of a
-seeded :data:`~gncbench.flutter.evaluate.TURBULENCE_SIM_SECONDS` record after a burn-in of
+seeded :data:`~gncbench.flutter.law.TURBULENCE_SIM_SECONDS` record after a burn-in of
 :data:`TURBULENCE_BURN_IN_S`. As a check, the frozen-gain Lyapunov RMS at the gain the loop
 sits at near the origin (``Kfuzz(0, 0)``) is reported beside it.
 
 :func:`fuzzy_law` wraps the controller as a
-:class:`gncbench.flutter.evaluate.ControllerLaw` (``frozen_at``, ``simulate_initial``,
+:class:`gncbench.flutter.law.ControllerLaw` (``frozen_at``, ``simulate_initial``,
 ``simulate_turbulence``) so that ``gncbench flutter evaluate --controller fuzzy`` and the
 report tables treat it like the linear controllers.
 """
@@ -33,6 +33,16 @@ from numpy.typing import NDArray
 from ..._validate import check_range
 from ...errors import InputError
 from ..conditions import airspeed
+from ..law import (
+    INITIAL_PITCH_DEG,
+    INITIAL_RESPONSE_DT,
+    INITIAL_RESPONSE_SECONDS,
+    TURBULENCE_SEED,
+    TURBULENCE_SIM_DT,
+    TURBULENCE_SIM_SECONDS,
+    BuildOptions,
+    ControllerLaw,
+)
 from ..simulate import DEFAULT_GUST, DrydenGust, InitialResponse
 from .fuzzy import (
     AffineLoop,
@@ -57,7 +67,7 @@ __all__ = [
 
 DECAY_CHECK_SECONDS: float = 10.0
 """Length of the initial-disturbance simulation used to decide "decays" (s); the RMS and peak
-metrics use the first :data:`~gncbench.flutter.evaluate.INITIAL_RESPONSE_SECONDS` of it, as for
+metrics use the first :data:`~gncbench.flutter.law.INITIAL_RESPONSE_SECONDS` of it, as for
 the linear controllers."""
 DECAY_WINDOW_S: float = 1.0
 """Windows compared by the decay test (s): peak pitch over the last window against the first."""
@@ -70,7 +80,7 @@ The fastest closed-loop eigenvalues (the aerodynamic lags, near -790 1/s) give
 ``|h lambda| = 0.8`` at 1 ms; at 2 ms (1.6) RK4 is stable but no longer accurate."""
 TURBULENCE_MAX_STEP_S: float = 1e-3
 """RK4 step of the turbulence simulation (s), half its sampling interval
-(:data:`~gncbench.flutter.evaluate.TURBULENCE_SIM_DT`), for the same reason as
+(:data:`~gncbench.flutter.law.TURBULENCE_SIM_DT`), for the same reason as
 :data:`DECAY_MAX_STEP_S`; the accuracy against DOP853 on the same realisation is measured in
 ``tests/flutter/test_flutter_fuzzy_controller.py``."""
 BOUNDED_RATIO: float = 3.0
@@ -227,8 +237,6 @@ def sweep(
     -------
     FuzzySweep
     """
-    from ..evaluate import INITIAL_RESPONSE_SECONDS
-
     if plant_fn is None:
         from ..plant import plant as plant_fn
     if points is None:
@@ -246,15 +254,6 @@ def sweep(
 
 def _sweep(ctrl: FuzzyController, pts: list[Any], gust: DrydenGust, plant_fn: Any,
            n_frozen: int, decay_seconds: float) -> FuzzySweep:
-    from ..evaluate import (
-        INITIAL_PITCH_DEG,
-        INITIAL_RESPONSE_DT,
-        INITIAL_RESPONSE_SECONDS,
-        TURBULENCE_SEED,
-        TURBULENCE_SIM_DT,
-        TURBULENCE_SIM_SECONDS,
-    )
-
     secs: dict[str, float] = {}
     t0 = time.perf_counter()
     plants = [plant_fn(c, outputs=("accel",), gust=True) for c in pts]
@@ -329,8 +328,9 @@ def _point(c: Any, i: int, ini: Any, tail: Any, tur: Any, frozen: Any, loops_t: 
     )
 
 
-def fuzzy_law(ctrl: FuzzyController, *, n_frozen: int = 41, name: str = "fuzzy") -> Any:
-    """The controller as a :class:`gncbench.flutter.evaluate.ControllerLaw`.
+def fuzzy_law(ctrl: FuzzyController, *, n_frozen: int = 41, name: str = "fuzzy"
+              ) -> ControllerLaw:
+    """The controller as a :class:`gncbench.flutter.law.ControllerLaw`.
 
     ``frozen_at`` gives the frozen-gain controllers over the whole output range;
     ``simulate_initial`` and ``simulate_turbulence`` run the nonlinear loop at one point (the
@@ -345,8 +345,6 @@ def fuzzy_law(ctrl: FuzzyController, *, n_frozen: int = 41, name: str = "fuzzy")
     name : str
         Name of the law in the results.
     """
-    from ..evaluate import TURBULENCE_SEED, TURBULENCE_SIM_DT, TURBULENCE_SIM_SECONDS, ControllerLaw
-
     ks = ctrl.frozen_gains(n_frozen)
     systems = [ctrl.frozen(float(k)) for k in ks]
 
@@ -372,8 +370,8 @@ def fuzzy_law(ctrl: FuzzyController, *, n_frozen: int = 41, name: str = "fuzzy")
                                       "gains": ctrl.gains})
 
 
-def build_fuzzy_law(opt: Any) -> Any:
-    """Builder for :data:`gncbench.flutter.evaluate.CONTROLLER_BUILDERS` (key ``"fuzzy"``).
+def build_fuzzy_law(opt: BuildOptions) -> ControllerLaw:
+    """Builder for :data:`gncbench.flutter.registry.CONTROLLER_BUILDERS` (key ``"fuzzy"``).
 
     The shipped tuning (:data:`~gncbench.flutter.controllers.fuzzy_tuning.TUNED`) with the
     observer designed at ``opt.design_condition`` (default the max-q point); ``opt.fcl`` (a
@@ -383,7 +381,7 @@ def build_fuzzy_law(opt: Any) -> Any:
     Parameters
     ----------
     opt : BuildOptions
-        The :class:`gncbench.flutter.evaluate.BuildOptions`: ``plant_fn``,
+        The :class:`gncbench.flutter.law.BuildOptions`: ``plant_fn``,
         ``design_condition``, ``order`` (``None`` or the full order) and ``fcl``.
     """
     from .fuzzy_tuning import kfuzz_system, tuned_controller

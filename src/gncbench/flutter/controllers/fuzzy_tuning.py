@@ -14,7 +14,7 @@ Nelder-Mead).
 Stage B (membership functions). Parameters: the PS peak and P saturation of ``x2hat`` and
 ``x4hat`` and the smallest output centre ``k_VS`` (centres equally spaced from ``k_VS`` to 1).
 Objective, from the nonlinear simulation of the 1 deg pitch disturbance at the same point over
-:data:`~gncbench.flutter.evaluate.INITIAL_RESPONSE_SECONDS`::
+:data:`~gncbench.flutter.law.INITIAL_RESPONSE_SECONDS`::
 
     J = int (theta / theta0)^2 dt + RHO_U int (u / theta0)^2 dt      (s)
 
@@ -40,6 +40,7 @@ from ..._io import atomic_write
 from ...errors import ConvergenceError, InputError
 from ...fuzzy import FuzzySystem
 from ...fuzzy.table1 import Table1Parameters, table1_system
+from ..law import INITIAL_PITCH_DEG, INITIAL_RESPONSE_DT, INITIAL_RESPONSE_SECONDS
 from .fuzzy import (
     ConstantKfuzz,
     Eq9Gains,
@@ -357,8 +358,6 @@ def objective(gains: Eq9Gains, params: Table1Parameters, design_plant: control.S
     observer : Observer, optional
         The Luenberger observer (default: designed on ``design_plant``).
     """
-    from ..evaluate import INITIAL_PITCH_DEG, INITIAL_RESPONSE_DT, INITIAL_RESPONSE_SECONDS
-
     ctrl = build_fuzzy_controller(gains, params, design_plant, observer)
     loop = affine_closed_loop(ctrl, design_plant)
     worst = float(frozen_gain_scan(loop, ctrl.frozen_gains(21)).max())
