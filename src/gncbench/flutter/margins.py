@@ -11,9 +11,10 @@ crossovers.
 
 The balanced disk margin (skew 0; Seiler, Packard and Gahinet, "An Introduction to Disk
 Margins", IEEE Control Systems Magazine 40(5), 2020) is ``alpha = 1 / max_w |S(jw) - 1/2|``
-with ``S = 1/(1+L)``, from :func:`control.disk_margins` on the logarithmic grid
-:data:`MARGIN_GRID_RAD_S`; the peak is then refined between the neighbours of the grid's worst
-point by a bounded scalar minimisation of :func:`control.disk_margins` at single frequencies.
+with ``S = 1/(1+L)``: the H-infinity norm of ``S - 1/2``, with the frequency of its peak, from
+:func:`control.linfnorm` (SLICOT ``AB13DD``, no frequency grid). :func:`control.disk_margins`
+gives the same number from a grid, evaluated with a structured-singular-value routine at every
+frequency; for a single loop the norm is exact and much cheaper.
 """
 
 from __future__ import annotations
@@ -23,16 +24,14 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
-import scipy.optimize
 
 if TYPE_CHECKING:  # python-control imports matplotlib; imported in the functions
     import control
 
-__all__ = ["MARGIN_GRID_RAD_S", "Margins", "loop_margins"]
+__all__ = ["DISK_MARGIN_RTOL", "Margins", "loop_margins"]
 
-MARGIN_GRID_RAD_S: tuple[float, float, int] = (1e-2, 1e5, 1000)
-"""Frequency grid of the disk-margin search: (lowest, highest, points), rad/s, log spaced (the
-peak found on it is refined locally)."""
+DISK_MARGIN_RTOL: float = 1e-10
+"""Relative accuracy of the H-infinity norm behind the disk margin (SLICOT ``AB13DD``)."""
 
 
 @dataclass(frozen=True)
@@ -83,29 +82,16 @@ class Margins:
         return 20 * math.log10(self.gain_margin_lower) if self.gain_margin_lower > 0 else -math.inf
 
 
-def _disk_margin(loop: control.StateSpace, grid: tuple[float, float, int]
-                 ) -> tuple[float, float]:
-    """``(alpha, w_peak)``: the grid's smallest disk margin, refined around its frequency."""
+def _disk_margin(loop: control.StateSpace) -> tuple[float, float]:
+    """``(alpha, w_peak)``: ``1 / ||S - 1/2||_inf`` and the frequency (rad/s) of the peak."""
     import control  # lazily: python-control imports matplotlib
 
-    w = np.logspace(math.log10(grid[0]), math.log10(grid[1]), int(grid[2]))
-    alphas = control.disk_margins(loop, w, returnall=True)[0]
-    i = int(np.argmin(alphas))
-
-    def alpha_at(log_w: float) -> float:
-        return float(control.disk_margins(loop, np.array([math.exp(log_w)]),
-                                          returnall=True)[0][0])
-
-    lo, hi = math.log(w[max(i - 1, 0)]), math.log(w[min(i + 1, w.size - 1)])
-    opt = scipy.optimize.minimize_scalar(alpha_at, bounds=(lo, hi), method="bounded",
-                                         options={"xatol": 1e-10})
-    if float(opt.fun) <= alphas[i]:
-        return float(opt.fun), math.exp(float(opt.x))
-    return float(alphas[i]), float(w[i])
+    sensitivity = control.feedback(control.ss([], [], [], [[1.0]]), loop)  # 1 / (1 + L)
+    peak, w_peak = control.linfnorm(sensitivity - 0.5, tol=DISK_MARGIN_RTOL)
+    return 1.0 / float(peak), float(w_peak)
 
 
-def loop_margins(plant: control.StateSpace, controller: control.StateSpace,
-                 grid: tuple[float, float, int] = MARGIN_GRID_RAD_S) -> Margins:
+def loop_margins(plant: control.StateSpace, controller: control.StateSpace) -> Margins:
     """Gain, phase and disk margins of ``L = -K P`` broken at the plant input.
 
     Parameters
@@ -114,8 +100,6 @@ def loop_margins(plant: control.StateSpace, controller: control.StateSpace,
         SISO plant ``delta_cmd -> y``.
     controller : control.StateSpace
         ``u = K(s) y``.
-    grid : tuple
-        ``(w_min, w_max, n)`` of the logarithmic disk-margin search grid (rad/s, rad/s, -).
 
     Returns
     -------
@@ -145,7 +129,7 @@ def loop_margins(plant: control.StateSpace, controller: control.StateSpace,
         gm, pm, _sm, w_pc, w_gc, _w_sm = control.stability_margins(loop, returnall=True)
     gains = [float(g) for g in np.atleast_1d(gm)]
     phases = [abs(float(p)) for p in np.atleast_1d(pm)]
-    alpha, w_peak = _disk_margin(loop, grid)
+    alpha, w_peak = _disk_margin(loop)
     if alpha < 2.0:
         dgm = ((1 - alpha / 2) / (1 + alpha / 2), (1 + alpha / 2) / (1 - alpha / 2))
     else:
