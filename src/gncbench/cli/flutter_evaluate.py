@@ -1,6 +1,6 @@
 """Flutter commands owned by the evaluate part of the package: ``gncbench flutter evaluate``.
 
-``--controller`` takes any key of :data:`gncbench.flutter.evaluate.CONTROLLER_BUILDERS`; a new
+``--controller`` takes any key of :data:`gncbench.flutter.registry.CONTROLLER_BUILDERS`; a new
 controller (the fuzzy one) becomes available here by adding its builder there.
 """
 
@@ -14,7 +14,8 @@ from .._blas import BLAS_THREADS
 from .._io import check_output_file
 from ..errors import InputError
 from ..flutter.controllers.export_linear import save_mat
-from ..flutter.evaluate import CONTROLLER_NAMES, build_controller, evaluate_controller
+from ..flutter.evaluate import evaluate_controller
+from ..flutter.registry import CONTROLLER_NAMES, build_controller
 from .output import emit
 
 
