@@ -20,19 +20,21 @@ imported only when a scheduler address is given. See ``docs/sweeps.md``.
 from __future__ import annotations
 
 from .._blas import BLAS_THREADS
-from .arguments import SweepOptions, add_sweep_arguments, sweep_options
-from .backends import quiet_dask_logs
-from .engine import (
+from .arguments import (
     DEFAULT_CONNECT_TIMEOUT,
     DEFAULT_SEED,
     MAX_CASES,
     MAX_WORKERS,
-    SweepResult,
+    SweepOptions,
+    add_sweep_arguments,
     available_cpus,
-    run_sweep,
+    sweep_options,
 )
+from .backends import quiet_dask_logs
+from .engine import run_sweep
 from .errors import ResultsFileError, SchedulerUnreachableError, SweepError
 from .outcome import CaseOutcome
+from .result import SweepResult
 from .seeding import case_rng, case_seed_sequence
 from .stats import ProportionEstimate, wilson_interval
 from .store import read_results

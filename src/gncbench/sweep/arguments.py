@@ -1,7 +1,10 @@
-"""Standard command-line options of a sweep, for commands built on :func:`run_sweep`.
+"""The arguments of a sweep: their limits and checks, and the standard command-line options.
 
-A command adds the options with :func:`add_sweep_arguments` and turns the parsed namespace
-into checked keyword arguments with :func:`sweep_options`; errors name the option
+:func:`gncbench.sweep.run_sweep` checks its arguments with the functions here
+(:func:`check_cases`, :func:`check_scheduler`, :func:`check_results_path`,
+:func:`check_picklable`, within the limits :data:`MAX_CASES`, :data:`MAX_WORKERS`, ...). A
+command adds the options with :func:`add_sweep_arguments` and turns the parsed namespace into
+checked keyword arguments with :func:`sweep_options`, by the same checks; errors name the option
 (``--samples``, ``--scheduler``, ...) so that the CLI reports them in its one-line form with
 exit status 2::
 
@@ -14,25 +17,187 @@ exit status 2::
 from __future__ import annotations
 
 import argparse
+import numbers
 import os
+import pickle
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 from .._validate import check_int, check_range
 from ..errors import InputError
-from .engine import (
-    DEFAULT_CONNECT_TIMEOUT,
-    DEFAULT_SEED,
-    MAX_CASES,
-    MAX_CONNECT_TIMEOUT,
-    MAX_WORKERS,
-    check_results_path,
-    check_scheduler,
-)
+from .backends import check_dask_address
 from .seeding import check_seed
 
-__all__ = ["SweepOptions", "add_sweep_arguments", "sweep_options"]
+__all__ = [
+    "DEFAULT_CONNECT_TIMEOUT",
+    "DEFAULT_SEED",
+    "MAX_CASES",
+    "MAX_CHUNK",
+    "MAX_CONNECT_TIMEOUT",
+    "MAX_WORKERS",
+    "SweepOptions",
+    "add_sweep_arguments",
+    "available_cpus",
+    "check_cases",
+    "check_picklable",
+    "check_results_path",
+    "check_scheduler",
+    "sweep_options",
+]
+
+#: Seed used when a study does not choose one (documented so that results are reproducible).
+DEFAULT_SEED = 0
+#: Largest number of cases of one sweep: the client holds every outcome in memory and the
+#: results file grows by ~100 bytes a case; a larger study is better split into sweeps.
+MAX_CASES = 10_000_000
+#: Largest number of local worker processes (far above any single machine's useful count).
+MAX_WORKERS = 1024
+#: Largest chunk (cases per task) a caller may ask for.
+MAX_CHUNK = 100_000
+#: Seconds to wait for a Dask scheduler to answer, and then for its first worker (s).
+DEFAULT_CONNECT_TIMEOUT = 10.0
+#: Longest connect timeout accepted (s): beyond that a typo would look like a hang.
+MAX_CONNECT_TIMEOUT = 600.0
+
+_LOCAL_BACKENDS = ("serial", "processes")
+
+
+def available_cpus() -> int:
+    """Number of CPUs this process may run on (the affinity mask where the OS has one)."""
+    if hasattr(os, "sched_getaffinity"):
+        return max(1, len(os.sched_getaffinity(0)))
+    return max(1, os.cpu_count() or 1)
+
+
+def check_cases(cases: Any) -> list[Any]:
+    """Return the cases of a sweep as a list, else raise InputError.
+
+    Parameters
+    ----------
+    cases : sequence or int
+        The cases (a non-empty sequence of at most :data:`MAX_CASES`), or a number ``N`` of
+        cases [count], ``1 <= N <= MAX_CASES``, meaning ``0, 1, ..., N-1``.
+    """
+    if isinstance(cases, numbers.Integral) and not isinstance(cases, bool):
+        n = int(cases)
+        if not 1 <= n <= MAX_CASES:
+            raise InputError("cases", n, f"a number of cases 1 <= N <= {MAX_CASES}")
+        return list(range(n))
+    if isinstance(cases, str | bytes | Mapping) or isinstance(cases, bool):
+        raise InputError("cases", cases, "a non-empty sequence of cases or a number of cases")
+    try:
+        items = list(cases)
+    except TypeError:
+        raise InputError("cases", cases,
+                         "a non-empty sequence of cases or a number of cases") from None
+    if not 1 <= len(items) <= MAX_CASES:
+        raise InputError("cases", f"<{len(items)} cases>", f"1 to {MAX_CASES} cases")
+    return items
+
+
+def check_scheduler(
+    scheduler: Any, workers: int | None, parameter: str = "scheduler"
+) -> tuple[str, str | None]:
+    """Return ``(backend kind, address)`` for a ``scheduler`` value, else raise InputError.
+
+    Parameters
+    ----------
+    scheduler : str or None
+        ``"serial"``, ``"processes"``, a Dask address ``tcp://host:port``, or None (processes
+        when more than one worker is available, else serial).
+    workers : int or None
+        Requested number of workers [count]; None: the CPUs available.
+    parameter : str
+        Parameter name used in the error message.
+    """
+    if scheduler is None:
+        n = available_cpus() if workers is None else workers
+        return ("processes" if n > 1 else "serial"), None
+    if not isinstance(scheduler, str):
+        raise InputError(parameter, scheduler,
+                         "'serial', 'processes' or a Dask scheduler address tcp://HOST:PORT")
+    if scheduler in _LOCAL_BACKENDS:
+        return scheduler, None
+    return "dask", check_dask_address(scheduler, parameter)
+
+
+def check_results_path(
+    results_file: Any, parameter: str = "results_file", *, create_folders: bool = True
+) -> Path | None:
+    """Return ``results_file`` as a Path if it can be read/written or created, else raise.
+
+    Nothing is created here. With ``create_folders`` (the API's default) missing folders are
+    allowed and created when the file is first written: the nearest existing ancestor must be a
+    writable folder. Without it (the command line's ``--results``) the folder of the file must
+    exist and be writable, so a typo in the path is an error rather than new folders.
+
+    Parameters
+    ----------
+    results_file : str, path-like or None
+        The results file (None: no file).
+    parameter : str
+        Parameter name used in the error message.
+    create_folders : bool
+        Allow missing folders (created at the first write).
+    """
+    if results_file is None:
+        return None
+    try:
+        path = Path(os.fspath(results_file))
+    except TypeError:
+        raise InputError(parameter, results_file, "a file path or None") from None
+    if not os.fspath(path).strip():
+        raise InputError(parameter, os.fspath(results_file), "a file path (not empty)")
+    if path.is_dir():
+        raise InputError(parameter, os.fspath(path), "a file path, not a folder")
+    if path.exists():
+        if not os.access(path, os.R_OK | os.W_OK):
+            raise InputError(parameter, os.fspath(path), "a readable and writable file")
+        return path
+    if not create_folders:
+        folder = path.parent
+        if not folder.is_dir():
+            raise InputError(parameter, os.fspath(path), "a file in an existing writable folder",
+                             f"the folder {os.fspath(folder)} does not exist")
+        if not os.access(folder, os.W_OK | os.X_OK):
+            raise InputError(parameter, os.fspath(path), "a file in an existing writable folder",
+                             f"{os.fspath(folder)} is not writable")
+        return path
+    ancestor = path.parent
+    while not ancestor.exists() and ancestor != ancestor.parent:
+        ancestor = ancestor.parent
+    if not ancestor.is_dir() or not os.access(ancestor, os.W_OK | os.X_OK):
+        raise InputError(parameter, os.fspath(path), "a path in a writable folder",
+                         f"{os.fspath(ancestor)} is not writable")
+    return path
+
+
+
+def check_picklable(func: Any, cases: list[Any]) -> None:
+    """Raise InputError unless ``func`` and ``cases`` can be sent to worker processes.
+
+    Parameters
+    ----------
+    func : callable
+        The case function.
+    cases : list
+        The cases.
+    """
+    try:
+        pickle.dumps(func)
+    except Exception as exc:
+        raise InputError("func", func, "a picklable function defined at module level",
+                         f"the processes backend sends it to worker processes: {exc}") from None
+    try:
+        pickle.dumps(cases)
+    except Exception as exc:
+        raise InputError("cases", f"<{len(cases)} cases>", "picklable cases", str(exc)) from None
+
+
+# ---------------------------------------------------------------------------------------------
+# Command-line options
 
 
 @dataclass(frozen=True)

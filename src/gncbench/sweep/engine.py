@@ -25,28 +25,31 @@ import contextlib
 import dataclasses
 import functools
 import math
-import numbers
 import os
-import pickle
 import sys
 import time
-from collections.abc import Callable, Hashable, Iterator, Mapping
-from dataclasses import dataclass
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
 from .._validate import check_int, check_range
 from ..errors import InputError
-from .backends import (
-    Backend,
-    Chunk,
-    check_dask_address,
-    dask_backend,
-    processes_backend,
-    serial_backend,
+from .arguments import (
+    DEFAULT_CONNECT_TIMEOUT,
+    DEFAULT_SEED,
+    MAX_CHUNK,
+    MAX_CONNECT_TIMEOUT,
+    MAX_WORKERS,
+    available_cpus,
+    check_cases,
+    check_picklable,
+    check_results_path,
+    check_scheduler,
 )
+from .backends import Backend, Chunk, dask_backend, processes_backend, serial_backend
 from .errors import ResultsFileError, SweepError
 from .outcome import CaseFunction, CaseOutcome
+from .result import SweepResult
 from .seeding import check_seed
 from .store import (
     ResultsAppender,
@@ -58,196 +61,12 @@ from .store import (
     write_results,
 )
 
-__all__ = [
-    "DEFAULT_CONNECT_TIMEOUT",
-    "DEFAULT_SEED",
-    "MAX_CASES",
-    "MAX_CHUNK",
-    "MAX_CONNECT_TIMEOUT",
-    "MAX_WORKERS",
-    "TARGET_CHUNK_SECONDS",
-    "SweepResult",
-    "available_cpus",
-    "check_results_path",
-    "check_scheduler",
-    "run_sweep",
-]
+__all__ = ["TARGET_CHUNK_SECONDS", "run_sweep"]
 
-#: Seed used when a study does not choose one (documented so that results are reproducible).
-DEFAULT_SEED = 0
-#: Largest number of cases of one sweep: the client holds every outcome in memory and the
-#: results file grows by ~100 bytes a case; a larger study is better split into sweeps.
-MAX_CASES = 10_000_000
-#: Largest number of local worker processes (far above any single machine's useful count).
-MAX_WORKERS = 1024
-#: Largest chunk (cases per task) a caller may ask for.
-MAX_CHUNK = 100_000
-#: Seconds to wait for a Dask scheduler to answer, and then for its first worker (s).
-DEFAULT_CONNECT_TIMEOUT = 10.0
-#: Longest connect timeout accepted (s): beyond that a typo would look like a hang.
-MAX_CONNECT_TIMEOUT = 600.0
 #: Automatic chunking aims at chunks of about this much work (s): long enough to amortise the
 #: per-task cost (~1 ms for a Dask task, ~0.2 ms for an fsync), short enough that a killed
 #: worker or an interrupted run loses little.
 TARGET_CHUNK_SECONDS = 0.25
-
-_LOCAL_BACKENDS = ("serial", "processes")
-
-
-def available_cpus() -> int:
-    """Number of CPUs this process may run on (the affinity mask where the OS has one)."""
-    if hasattr(os, "sched_getaffinity"):
-        return max(1, len(os.sched_getaffinity(0)))
-    return max(1, os.cpu_count() or 1)
-
-
-@dataclass(frozen=True)
-class SweepResult:
-    """Outcomes of a sweep, in case order, with how they were obtained.
-
-    Attributes
-    ----------
-    outcomes : tuple of CaseOutcome
-        One per case; ``outcomes[i].index == i``.
-    cases : tuple
-        The cases, as given (``cases[i]`` produced ``outcomes[i]``).
-    seed : int
-        Seed of the sweep.
-    fingerprint : str
-        SHA-256 identifying (function, seed, cases); stored in the results file header.
-    backend : str
-        ``"serial"``, ``"processes"`` or ``"dask"``.
-    scheduler : str or None
-        Dask scheduler address, for the Dask backend.
-    parallelism : int
-        Cases that could run at once (worker processes or Dask worker threads).
-    results_file : pathlib.Path or None
-        The results file, if one was used.
-    n_resumed : int
-        Cases read back from the results file instead of being run.
-    n_run : int
-        Cases run by this call.
-    torn_lines_ignored : int
-        Incomplete last lines (a crash during an append) found and dropped on resume.
-    duplicates_ignored : int
-        Records ignored on resume because their case was already recorded.
-    wall_seconds : float
-        Wall-clock time of the call (s). Diagnostic only: excluded from equality.
-    """
-
-    outcomes: tuple[CaseOutcome, ...]
-    cases: tuple[Any, ...]
-    seed: int
-    fingerprint: str
-    backend: str
-    scheduler: str | None
-    parallelism: int
-    results_file: Path | None
-    n_resumed: int
-    n_run: int
-    torn_lines_ignored: int = 0
-    duplicates_ignored: int = 0
-    wall_seconds: float = dataclasses.field(default=0.0, compare=False)
-
-    @property
-    def n_cases(self) -> int:
-        """Number of cases."""
-        return len(self.outcomes)
-
-    @property
-    def n_ok(self) -> int:
-        """Number of cases whose function returned."""
-        return sum(o.ok for o in self.outcomes)
-
-    @property
-    def n_failed(self) -> int:
-        """Number of cases whose function raised (recorded with their error)."""
-        return self.n_cases - self.n_ok
-
-    @property
-    def ok(self) -> bool:
-        """True if no case failed."""
-        return self.n_failed == 0
-
-    @property
-    def values(self) -> tuple[Any, ...]:
-        """JSON form of each case's result, in case order (``None`` for a failed case)."""
-        return tuple(o.value for o in self.outcomes)
-
-    @property
-    def failures(self) -> tuple[CaseOutcome, ...]:
-        """The failed cases, in case order."""
-        return tuple(o for o in self.outcomes if not o.ok)
-
-    def group_by(self, key: Callable[[Any], Hashable]) -> dict[Hashable, tuple[CaseOutcome, ...]]:
-        """Group the outcomes by ``key(case)``, groups and members in case order.
-
-        Parameters
-        ----------
-        key : callable
-            ``key(case)`` -> a hashable group label.
-
-        Examples
-        --------
-        >>> res = run_sweep(lambda c, rng: c["x"], [{"p": 0, "x": 1}, {"p": 1, "x": 2},
-        ...                 {"p": 0, "x": 3}], scheduler="serial", progress=False)
-        >>> {k: [o.value for o in v] for k, v in res.group_by(lambda c: c["p"]).items()}
-        {0: [1, 3], 1: [2]}
-        """
-        groups: dict[Hashable, list[CaseOutcome]] = {}
-        for case, outcome in zip(self.cases, self.outcomes, strict=True):
-            groups.setdefault(key(case), []).append(outcome)
-        return {k: tuple(v) for k, v in groups.items()}
-
-    def summary(self) -> dict[str, Any]:
-        """Return counts and provenance as a JSON-serialisable dict (no per-case data)."""
-        return {
-            "n_cases": self.n_cases,
-            "n_ok": self.n_ok,
-            "n_failed": self.n_failed,
-            "n_resumed": self.n_resumed,
-            "n_run": self.n_run,
-            "seed": self.seed,
-            "fingerprint": self.fingerprint,
-            "backend": self.backend,
-            "scheduler": self.scheduler,
-            "parallelism": self.parallelism,
-            "results_file": None if self.results_file is None else os.fspath(self.results_file),
-            "torn_lines_ignored": self.torn_lines_ignored,
-            "duplicates_ignored": self.duplicates_ignored,
-            "wall_seconds": self.wall_seconds,
-            "failure_types": _count_types(self.failures),
-        }
-
-
-def _count_types(failures: tuple[CaseOutcome, ...]) -> dict[str, int]:
-    counts: dict[str, int] = {}
-    for o in failures:
-        key = o.error_type or "unknown"
-        counts[key] = counts.get(key, 0) + 1
-    return dict(sorted(counts.items()))
-
-
-# ---------------------------------------------------------------------------------------------
-# Input checks
-
-
-def _check_cases(cases: Any) -> list[Any]:
-    if isinstance(cases, numbers.Integral) and not isinstance(cases, bool):
-        n = int(cases)
-        if not 1 <= n <= MAX_CASES:
-            raise InputError("cases", n, f"a number of cases 1 <= N <= {MAX_CASES}")
-        return list(range(n))
-    if isinstance(cases, str | bytes | Mapping) or isinstance(cases, bool):
-        raise InputError("cases", cases, "a non-empty sequence of cases or a number of cases")
-    try:
-        items = list(cases)
-    except TypeError:
-        raise InputError("cases", cases,
-                         "a non-empty sequence of cases or a number of cases") from None
-    if not 1 <= len(items) <= MAX_CASES:
-        raise InputError("cases", f"<{len(items)} cases>", f"1 to {MAX_CASES} cases")
-    return items
 
 
 def _function_name(func: Any) -> tuple[str, bool]:
@@ -276,95 +95,6 @@ def _function_name(func: Any) -> tuple[str, bool]:
         return base, False
     stable = "<lambda>" not in qualname and "<locals>" not in qualname
     return f"{getattr(func, '__module__', None)}.{qualname}", stable
-
-
-def check_scheduler(
-    scheduler: Any, workers: int | None, parameter: str = "scheduler"
-) -> tuple[str, str | None]:
-    """Return ``(backend kind, address)`` for a ``scheduler`` value, else raise InputError.
-
-    Parameters
-    ----------
-    scheduler : str or None
-        ``"serial"``, ``"processes"``, a Dask address ``tcp://host:port``, or None (processes
-        when more than one worker is available, else serial).
-    workers : int or None
-        Requested number of workers [count]; None: the CPUs available.
-    parameter : str
-        Parameter name used in the error message.
-    """
-    if scheduler is None:
-        n = available_cpus() if workers is None else workers
-        return ("processes" if n > 1 else "serial"), None
-    if not isinstance(scheduler, str):
-        raise InputError(parameter, scheduler,
-                         "'serial', 'processes' or a Dask scheduler address tcp://HOST:PORT")
-    if scheduler in _LOCAL_BACKENDS:
-        return scheduler, None
-    return "dask", check_dask_address(scheduler, parameter)
-
-
-def check_results_path(
-    results_file: Any, parameter: str = "results_file", *, create_folders: bool = True
-) -> Path | None:
-    """Return ``results_file`` as a Path if it can be read/written or created, else raise.
-
-    Nothing is created here. With ``create_folders`` (the API's default) missing folders are
-    allowed and created when the file is first written: the nearest existing ancestor must be a
-    writable folder. Without it (the command line's ``--results``) the folder of the file must
-    exist and be writable, so a typo in the path is an error rather than new folders.
-
-    Parameters
-    ----------
-    results_file : str, path-like or None
-        The results file (None: no file).
-    parameter : str
-        Parameter name used in the error message.
-    create_folders : bool
-        Allow missing folders (created at the first write).
-    """
-    if results_file is None:
-        return None
-    try:
-        path = Path(os.fspath(results_file))
-    except TypeError:
-        raise InputError(parameter, results_file, "a file path or None") from None
-    if not os.fspath(path).strip():
-        raise InputError(parameter, os.fspath(results_file), "a file path (not empty)")
-    if path.is_dir():
-        raise InputError(parameter, os.fspath(path), "a file path, not a folder")
-    if path.exists():
-        if not os.access(path, os.R_OK | os.W_OK):
-            raise InputError(parameter, os.fspath(path), "a readable and writable file")
-        return path
-    if not create_folders:
-        folder = path.parent
-        if not folder.is_dir():
-            raise InputError(parameter, os.fspath(path), "a file in an existing writable folder",
-                             f"the folder {os.fspath(folder)} does not exist")
-        if not os.access(folder, os.W_OK | os.X_OK):
-            raise InputError(parameter, os.fspath(path), "a file in an existing writable folder",
-                             f"{os.fspath(folder)} is not writable")
-        return path
-    ancestor = path.parent
-    while not ancestor.exists() and ancestor != ancestor.parent:
-        ancestor = ancestor.parent
-    if not ancestor.is_dir() or not os.access(ancestor, os.W_OK | os.X_OK):
-        raise InputError(parameter, os.fspath(path), "a path in a writable folder",
-                         f"{os.fspath(ancestor)} is not writable")
-    return path
-
-
-def _check_picklable(func: Any, cases: list[Any]) -> None:
-    try:
-        pickle.dumps(func)
-    except Exception as exc:
-        raise InputError("func", func, "a picklable function defined at module level",
-                         f"the processes backend sends it to worker processes: {exc}") from None
-    try:
-        pickle.dumps(cases)
-    except Exception as exc:
-        raise InputError("cases", f"<{len(cases)} cases>", "picklable cases", str(exc)) from None
 
 
 # ---------------------------------------------------------------------------------------------
@@ -549,7 +279,7 @@ def run_sweep(
     t_start = time.perf_counter()
     if not callable(func):
         raise InputError("func", func, "a callable func(case, rng)")
-    case_list = _check_cases(cases)
+    case_list = check_cases(cases)
     seed = check_seed(seed)
     if workers is not None:
         workers = check_int("workers", workers, 1, MAX_WORKERS)
@@ -580,7 +310,7 @@ def run_sweep(
                          "cases with a JSON form (numbers, strings, lists, dicts, dataclasses)",
                          str(exc)) from None
     if kind == "processes":
-        _check_picklable(func, case_list)
+        check_picklable(func, case_list)
     identity = SweepIdentity(fn_name, seed, len(case_list), digest)
 
     stored = None if path is None else _load_previous(path, identity, resume)
@@ -661,3 +391,4 @@ def _execute(backend: Backend, func: CaseFunction, seed: int, remaining: list[tu
     missing = n_cases - len(done)
     if missing:  # a backend bug, never silently accepted
         raise SweepError(f"sweep finished with {missing} cases without an outcome")
+
