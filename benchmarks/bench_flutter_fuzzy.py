@@ -45,8 +45,10 @@ import numpy as np
 from numba import njit
 
 from gncbench.flutter.conditions import DESIGN_POINTS
-from gncbench.flutter.controllers.fuzzy import ConstantKfuzz, affine_closed_loop, simulate_batch
+from gncbench.flutter.controllers.fuzzy import ConstantKfuzz
 from gncbench.flutter.controllers.fuzzy_evaluate import sweep
+from gncbench.flutter.controllers.fuzzy_loop import affine_closed_loop
+from gncbench.flutter.controllers.fuzzy_simulate import simulate_batch
 from gncbench.flutter.controllers.fuzzy_tuning import tuned_controller
 from gncbench.flutter.plant import plant
 from gncbench.fuzzy import _kernel
@@ -58,7 +60,8 @@ _FIRST_CALL = """
 import time, numpy as np
 t0 = time.perf_counter()
 from gncbench.flutter.conditions import DESIGN_POINTS
-from gncbench.flutter.controllers.fuzzy import affine_closed_loop, simulate_batch
+from gncbench.flutter.controllers.fuzzy_loop import affine_closed_loop
+from gncbench.flutter.controllers.fuzzy_simulate import simulate_batch
 from gncbench.flutter.controllers.fuzzy_tuning import tuned_controller
 from gncbench.flutter.plant import plant
 ctrl = tuned_controller(plant(DESIGN_POINTS.max_q_point))

@@ -17,16 +17,21 @@ from gncbench.errors import InputError
 from gncbench.flutter.conditions import DESIGN_POINTS
 from gncbench.flutter.controllers.fuzzy import (
     NOTE_GAINS,
-    RK4_MAX_STEP_S,
     ConstantKfuzz,
     Eq9Gains,
     FuzzyController,
     KfuzzSurface,
-    affine_closed_loop,
     frozen_controller,
+)
+from gncbench.flutter.controllers.fuzzy_loop import (
+    affine_closed_loop,
     frozen_gain_scan,
-    gust_noise,
     nonlinear_rhs,
+)
+from gncbench.flutter.controllers.fuzzy_rules import table1_system
+from gncbench.flutter.controllers.fuzzy_simulate import (
+    RK4_MAX_STEP_S,
+    gust_noise,
     rk4_substeps,
     simulate_batch,
 )
@@ -39,7 +44,7 @@ from gncbench.flutter.controllers.fuzzy_tuning import (
 )
 from gncbench.flutter.plant import plant
 from gncbench.flutter.simulate import DEFAULT_GUST, closed_loop
-from gncbench.fuzzy import parse_fcl, read_fcl, table1_system
+from gncbench.fuzzy import parse_fcl, read_fcl
 
 
 @pytest.fixture(scope="module")
@@ -474,8 +479,8 @@ def test_rk4_substeps() -> None:
 
 
 def test_source_block_round_trips() -> None:
+    from gncbench.flutter.controllers.fuzzy_rules import Table1Parameters
     from gncbench.flutter.controllers.fuzzy_tuning import source_block
-    from gncbench.fuzzy.table1 import Table1Parameters
 
     ns: dict = {"Eq9Gains": Eq9Gains, "Table1Parameters": Table1Parameters}
     exec(source_block(TUNED), ns)

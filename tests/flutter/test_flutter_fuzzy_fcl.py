@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from gncbench.errors import InputError
+from gncbench.flutter.controllers.fuzzy_rules import table1_system
 from gncbench.flutter.controllers.fuzzy_tuning import (
     KFUZZ_INPUTS,
     TUNED,
@@ -17,7 +18,7 @@ from gncbench.flutter.controllers.fuzzy_tuning import (
     tuned_controller,
 )
 from gncbench.flutter.evaluate import build_controller
-from gncbench.fuzzy import table1_system, to_fcl, write_fcl
+from gncbench.fuzzy import to_fcl, write_fcl
 
 ROOT = Path(__file__).resolve().parents[2]
 EXAMPLE = ROOT / "src" / "gncbench" / "data" / "fuzzy_example.fcl"  # inputs e, de; output gain

@@ -11,8 +11,8 @@ import pytest
 
 from gncbench.errors import InputError
 from gncbench.flutter.conditions import DESIGN_POINTS
-from gncbench.flutter.controllers.fuzzy import affine_closed_loop
 from gncbench.flutter.controllers.fuzzy_evaluate import fuzzy_law, sweep
+from gncbench.flutter.controllers.fuzzy_loop import affine_closed_loop
 from gncbench.flutter.controllers.fuzzy_tuning import TUNED, tuned_controller
 from gncbench.flutter.evaluate import (
     CONTROLLER_NAMES,

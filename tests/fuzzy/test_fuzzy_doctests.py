@@ -7,7 +7,7 @@ import importlib
 
 import pytest
 
-MODULES = ["membership", "model", "system", "table1", "fcl", "fis"]
+MODULES = ["membership", "model", "system", "fcl", "fis"]
 
 
 @pytest.mark.parametrize("name", MODULES)

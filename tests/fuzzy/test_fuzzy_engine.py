@@ -14,6 +14,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from gncbench.errors import InputError
+from gncbench.flutter.controllers.fuzzy_rules import Table1Parameters, table1_system
 from gncbench.fuzzy import (
     HAVE_NUMBA,
     FuzzySystem,
@@ -21,10 +22,8 @@ from gncbench.fuzzy import (
     InputVariable,
     OutputVariable,
     Rule,
-    Table1Parameters,
     Trapezoidal,
     Triangular,
-    table1_system,
 )
 from gncbench.fuzzy import _kernel as kernel
 
@@ -90,7 +89,7 @@ def test_kernel_pure_python_equals_compiled(subprocess_env):
 
     code = (
         "import json, numpy as np\n"
-        "from gncbench.fuzzy import table1_compiled, HAVE_NUMBA\n"
+        "from gncbench.flutter.controllers.fuzzy_rules import table1_compiled\n"
         "x = np.random.default_rng(3).uniform(-1, 1, (20, 2)) * [0.04, 0.8]\n"
         "print(json.dumps(table1_compiled().batch(x)[:, 0].tolist()))\n"
     )
@@ -243,14 +242,6 @@ def test_output_inside_output_range(seed, u):
     assert lo - 1e-12 <= y <= hi + 1e-12
 
 
-@given(a=st.floats(-0.05, 0.05), b=st.floats(-0.6, 0.6))
-def test_table1_reflection_symmetry(a, b):
-    """Table 1 is symmetric under x2 -> -x2 and x4 -> -x4, so is its output."""
-    fis = table1_system()
-    y = fis.evaluate({"x2hat": np.array([a, -a, a, -a]), "x4hat": np.array([b, b, -b, -b])})
-    np.testing.assert_allclose(y["kfuzz"], y["kfuzz"][0], rtol=0, atol=1e-12)
-
-
 @given(seed=st.integers(0, 2**31 - 1), a=st.floats(-1, 1), b=st.floats(-1, 1))
 def test_swap_symmetric_rule_base_gives_symmetric_output(seed, a, b):
     """Identical input variables and rules R(s, t) = R(t, s): f(a, b) = f(b, a)."""
@@ -395,10 +386,6 @@ def test_construction_errors():
         fis.evaluate({})
     with pytest.raises(InputError, match="input variables"):
         fis.evaluate({"x": 0.5, "q": 1.0})
-    with pytest.raises(InputError):
-        Table1Parameters(x2_small=0.2, x2_large=0.1)
-    with pytest.raises(InputError):
-        Table1Parameters(k_centres=(0, 0.5, 0.4, 0.8, 1))
 
 
 def test_batch_shapes_broadcast():

@@ -11,6 +11,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from gncbench.errors import InputError
+from gncbench.flutter.controllers.fuzzy_rules import table1_system
 from gncbench.fuzzy import (
     FCLError,
     FuzzySystem,
@@ -21,7 +22,6 @@ from gncbench.fuzzy import (
     Triangular,
     parse_fcl,
     read_fcl,
-    table1_system,
     to_fcl,
     to_fis,
     write_fcl,

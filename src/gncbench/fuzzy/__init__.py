@@ -11,9 +11,10 @@ See ``docs/fuzzy.md``. The public API:
   :func:`eval_batch`, :func:`make_workspace` (Numba-compiled when Numba is installed,
   :data:`HAVE_NUMBA`);
 * interchange: :func:`parse_fcl`, :func:`read_fcl`, :func:`to_fcl`, :func:`write_fcl`
-  (IEC 61131-7 FCL), :func:`to_fis`, :func:`write_fis` (MATLAB);
-* the flutter note's rule base: :func:`table1_system`, :func:`table1_compiled`,
-  :class:`Table1Parameters`, :data:`TABLE1`.
+  (IEC 61131-7 FCL), :func:`to_fis`, :func:`write_fis` (MATLAB).
+
+The flutter note's Table 1 rule base is built on it in
+:mod:`gncbench.flutter.controllers.fuzzy_rules`.
 """
 
 from ._kernel import (
@@ -42,7 +43,6 @@ from .model import (
     Rule,
 )
 from .system import FuzzySystem
-from .table1 import TABLE1, Table1Parameters, table1_compiled, table1_system
 
 __all__ = [
     "ACCUMULATIONS",
@@ -51,7 +51,6 @@ __all__ = [
     "DEFUZZIFIERS",
     "HAVE_NUMBA",
     "OR_OPS",
-    "TABLE1",
     "Clause",
     "CompiledSystem",
     "Connective",
@@ -63,7 +62,6 @@ __all__ = [
     "OutputVariable",
     "PiecewiseLinear",
     "Rule",
-    "Table1Parameters",
     "Trapezoidal",
     "Triangular",
     "compile_system",
@@ -75,8 +73,6 @@ __all__ = [
     "make_workspace",
     "parse_fcl",
     "read_fcl",
-    "table1_compiled",
-    "table1_system",
     "to_fcl",
     "to_fis",
     "write_fcl",

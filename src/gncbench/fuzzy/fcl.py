@@ -1,5 +1,7 @@
 """Read and write IEC 61131-7 Fuzzy Control Language (FCL) function blocks.
 
+One module for one format: the reader and the writer share its keyword tables.
+
 Supported (IEC 61131-7 part 7, with the common jFuzzyLogic/fuzzylite extensions marked *)::
 
     FUNCTION_BLOCK name
@@ -575,9 +577,12 @@ def to_fcl(fis: FuzzySystem) -> str:
 
     Examples
     --------
-    >>> from gncbench.fuzzy import table1_system
-    >>> text = to_fcl(table1_system())
-    >>> parse_fcl(text).rules == table1_system().rules
+    >>> from gncbench.fuzzy import InputVariable, OutputVariable, Rule, Triangular
+    >>> e = InputVariable("e", -1, 1, (("N", Triangular(-2, -1, 1)), ("P", Triangular(-1, 1, 2))))
+    >>> u = OutputVariable("u", 0, 1, (("L", Triangular(-1, 0, 1)), ("H", Triangular(0, 1, 2))))
+    >>> fis = FuzzySystem((e,), (u,), (Rule.conjunction({"e": "N"}, {"u": "L"}),
+    ...                                Rule.conjunction({"e": "P"}, {"u": "H"})))
+    >>> parse_fcl(to_fcl(fis)).rules == fis.rules
     True
     """
     if not isinstance(fis, FuzzySystem):

@@ -100,8 +100,13 @@ def to_fis(fis: FuzzySystem) -> str:
 
     Examples
     --------
-    >>> from gncbench.fuzzy import table1_system
-    >>> "AggMethod='sum'" in to_fis(table1_system())
+    >>> from gncbench.fuzzy import InputVariable, OutputVariable, Rule, Triangular
+    >>> e = InputVariable("e", -1, 1, (("N", Triangular(-2, -1, 1)), ("P", Triangular(-1, 1, 2))))
+    >>> u = OutputVariable("u", 0, 1, (("L", Triangular(-1, 0, 1)), ("H", Triangular(0, 1, 2))))
+    >>> fis = FuzzySystem((e,), (u,), (Rule.conjunction({"e": "N"}, {"u": "L"}),
+    ...                                Rule.conjunction({"e": "P"}, {"u": "H"})),
+    ...                   accumulation="bsum")
+    >>> "AggMethod='sum'" in to_fis(fis)
     True
     """
     if fis.and_op not in _AND:

@@ -51,8 +51,9 @@ def build(ctx: ReportContext) -> Section:
         Output folder, ``quick`` setting and progress hook.
     """
     from ..flutter.conditions import DESIGN_POINTS
-    from ..flutter.controllers.fuzzy import NOTE_GAINS, affine_closed_loop, frozen_gain_scan
+    from ..flutter.controllers.fuzzy import NOTE_GAINS
     from ..flutter.controllers.fuzzy_evaluate import sweep
+    from ..flutter.controllers.fuzzy_loop import affine_closed_loop, frozen_gain_scan
     from ..flutter.controllers.fuzzy_tuning import RHO_U, STABILITY_MARGIN, TUNED, tuned_controller
     from ..flutter.evaluate import build_controller, evaluate_controller
     from ..flutter.plant import plant

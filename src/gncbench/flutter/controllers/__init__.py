@@ -1,4 +1,20 @@
-"""Flutter-suppression controllers: full-order LQG, reduced order, fuzzy gain scheduling."""
+"""Flutter-suppression controllers: full-order LQG, reduced order, fuzzy gain scheduling.
+
+The linear controllers: :mod:`.lqg` (full-order LQG designs), :mod:`.reduced` (balanced
+reduction), :mod:`.export_linear` (``.mat`` interchange); their names are re-exported here.
+
+The fuzzy gain-scheduled controller of Eq. (9), one module per concern (imported from the
+modules, so that this package does not load Numba for the linear controllers):
+
+* :mod:`.observer` -- the Luenberger observer of pitch and pitch rate;
+* :mod:`.fuzzy_rules` -- the Table 1 rule base of ``Kfuzz``;
+* :mod:`.fuzzy` -- the law of Eq. (9): its constants, the ``Kfuzz`` surfaces, the frozen-gain
+  linear controller;
+* :mod:`.fuzzy_loop` -- its closed loop with a plant, affine in the scheduled coefficients;
+* :mod:`.fuzzy_simulate` -- the compiled RK4 simulation of the nonlinear closed loop;
+* :mod:`.fuzzy_tuning` -- the reproducible tuning and the shipped values;
+* :mod:`.fuzzy_evaluate` -- the sweep over the design points and the evaluation hooks.
+"""
 
 from .export_linear import load_mat, save_mat, to_statespace
 from .lqg import (

@@ -7,7 +7,8 @@ Control law (Eq. 9 of the flutter note, ``docs/flutter_fuzzy.md``)::
 
 with ``x2hat`` (pitch, rad) and ``x4hat`` (pitch rate, rad/s) from a full-order Luenberger
 observer on the accelerometer (:mod:`.observer`), and ``Kfuzz = Kfuzz(x2hat, x4hat)`` from the
-Table 1 Mamdani system of :mod:`gncbench.fuzzy.table1`.
+Table 1 Mamdani system of :mod:`.fuzzy_rules`, evaluated by the exact compiled engine
+(:class:`KfuzzSurface`) or frozen (:class:`ConstantKfuzz`).
 
 Unit interpretation (stated once): states in SI (rad, rad/s), ``u`` the commanded
 control-surface deflection in rad, ``Kfuzz`` dimensionless. Then ``K2`` is in 1/s^2, ``K1`` in
@@ -19,68 +20,40 @@ control-surface deflection in rad, ``Kfuzz`` dimensionless. Then ``K2`` is in 1/
 for the evidence); the shipped values are retuned
 (:data:`gncbench.flutter.controllers.fuzzy_tuning.TUNED`).
 
-For a frozen ``Kfuzz = k`` the controller is linear (10 states: observer 8, ``x9``, ``x10``)
-and the closed loop with a plant is ``A(k) = A0 + K2 k M2 + K1 k**K4 M4``: affine in the two
-coefficients, built once from three linear interconnections
-(:func:`gncbench.flutter.simulate.closed_loop`, the same as the linear controllers use).
-
-Nonlinear simulation (:func:`simulate_batch`): the classical fourth-order Runge-Kutta method
-at a fixed step of at most :data:`RK4_MAX_STEP_S`, compiled with Numba (:mod:`.fuzzy_loop`),
-batched over the loops, with ``Kfuzz`` from the exact compiled Mamdani kernel (the closed-form
-centroid of :mod:`gncbench.fuzzy`) at every stage (:class:`KfuzzSurface`). It is checked in
-the tests against :func:`scipy.integrate.solve_ivp` (DOP853) on :func:`nonlinear_rhs` calling
-the Python engine, and at a frozen gain (:class:`ConstantKfuzz`) against the exact matrix
-exponential. Hand-written because the 24-point sweep must take well under 3 s: a generic ODE
-solver calling the Mamdani engine from Python at every stage takes minutes.
+For a frozen ``Kfuzz = k`` the controller is linear (10 states: observer 8, ``x9``, ``x10``;
+:func:`frozen_controller`). Its closed loop with a plant is in :mod:`.fuzzy_loop`, the
+nonlinear simulation of that loop in :mod:`.fuzzy_simulate`.
 """
 
 from __future__ import annotations
 
 import math
-import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import scipy.linalg
 from numpy.typing import ArrayLike, NDArray
 
 from ..._validate import check_finite, check_int, check_positive
 from ...errors import InputError
 from ...fuzzy import CompiledSystem, FuzzySystem
-from ..simulate import DrydenGust, closed_loop
 from .observer import Observer
 
 if TYPE_CHECKING:  # python-control imports matplotlib; imported lazily in the functions
     import control
 
 __all__ = [
+    "FROZEN_GRID",
     "NOTE_GAINS",
-    "RK4_MAX_STEP_S",
-    "AffineLoop",
     "ConstantKfuzz",
     "Eq9Gains",
     "FuzzyController",
     "KfuzzSurface",
-    "SimulationBatch",
-    "affine_closed_loop",
+    "controller_matrices",
     "frozen_controller",
-    "frozen_gain_scan",
-    "gust_noise",
-    "nonlinear_rhs",
-    "rk4_substeps",
-    "simulate_batch",
 ]
 
-RK4_MAX_STEP_S: float = 1e-3
-"""Largest step of the classical RK4 integrator (s). The fastest closed-loop eigenvalues are
-those of the aerodynamic lag states, near -790 1/s at max q, so ``|h lambda| <= 0.8``, inside
-RK4's stability interval (2.78 on the real axis). Where ``Kfuzz`` switches across its range
-faster than one step (the shipped tuning saturates its ``x2hat`` sets at 2e-5 rad, so each zero
-crossing of the pitch estimate switches it within about 0.1 ms), the fixed step does not
-resolve the switching and the error is set by it, not by the fourth order: the accuracy
-against a tight-tolerance ODE solution is measured in the tests."""
 FROZEN_GRID: int = 41
 """Number of frozen gains, uniform over the whole Kfuzz output range, for stability checks."""
 
@@ -256,8 +229,27 @@ class ConstantKfuzz:
 # --------------------------------------------------------------------------- controller
 
 
-def _controller_matrices(obs: Observer, k3: float, a2: float, a4: float
-                         ) -> tuple[NDArray[np.float64], ...]:
+def controller_matrices(obs: Observer, k3: float, a2: float, a4: float
+                        ) -> tuple[NDArray[np.float64], ...]:
+    """State-space matrices ``(Ak, Bk, Ck, Dk)`` of Eq. (9) at given scheduled coefficients.
+
+    Parameters
+    ----------
+    obs : Observer
+        The Luenberger observer (its 8 states come first).
+    k3 : float
+        Output gain ``K3`` (s^2).
+    a2 : float
+        Position coefficient ``K2 Kfuzz`` (1/s^2).
+    a4 : float
+        Rate coefficient ``K1 Kfuzz**K4`` (1/s).
+
+    Returns
+    -------
+    tuple of ndarray
+        ``Ak`` (10, 10) in 1/s, ``Bk`` (10, 1) from the accelerometer (m/s^2), ``Ck`` (1, 10)
+        to the command ``u`` (rad), ``Dk`` (1, 1) zero.
+    """
     n = obs.n
     r = np.zeros(n + 2)
     r[1], r[3], r[n], r[n + 1] = a2, a4, -a2, -a4
@@ -295,7 +287,7 @@ def frozen_controller(obs: Observer, gains: Eq9Gains, k: float) -> control.State
     if not (math.isfinite(k) and k >= 0.0):
         raise InputError("k", k, ">= 0 and finite")
     a2, a4 = gains.coefficients(k)
-    m = _controller_matrices(obs, gains.k3, float(a2), float(a4))
+    m = controller_matrices(obs, gains.k3, float(a2), float(a4))
     names = [f"xhat{i + 1}" for i in range(obs.n)] + ["x9", "x10"]
     return control.ss(*m, states=names, inputs=["accel"], outputs=["u"])
 
@@ -354,386 +346,3 @@ class FuzzyController:
             Number of gains (-), >= 2.
         """
         return np.linspace(self.k_range[0], self.k_range[1], check_int("n", n, 2))
-
-
-# --------------------------------------------------------------------------- closed loop
-
-
-@dataclass(frozen=True)
-class AffineLoop:
-    """Closed loop of a plant and the Eq. (9) controller, ``A(k) = a0 + a2(k) m2 + a4(k) m4``.
-
-    States: plant 8, controller 10 (observer 8, x9, x10), gust filter 2 (if any).
-
-    Attributes
-    ----------
-    a0, m2, m4 : ndarray, shape (n, n)
-        Closed-loop matrix at ``a2 = a4 = 0`` and its derivatives (1/s).
-    b_noise : ndarray, shape (n, 1)
-        White-noise input of the gust filter.
-    c_out : tuple of three ndarray, each shape (5, n)
-        Outputs ``h, theta, delta, deltadot`` (SI) and ``u`` (rad) at unit ``(a2, a4)``
-        offsets: ``c0 + a2 c2 + a4 c4`` (rows stacked as ``c_out[0]``, ``[1]``, ``[2]``).
-    gains : Eq9Gains
-    n_plant, n_controller, n_gust : int
-    """
-
-    a0: NDArray[np.float64]
-    m2: NDArray[np.float64]
-    m4: NDArray[np.float64]
-    b_noise: NDArray[np.float64]
-    c_out: tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]
-    gains: Eq9Gains
-    n_plant: int
-    n_controller: int
-    n_gust: int
-
-    @property
-    def index_x2hat(self) -> int:
-        """State index of ``x2hat``."""
-        return self.n_plant + 1
-
-    @property
-    def index_x4hat(self) -> int:
-        """State index of ``x4hat``."""
-        return self.n_plant + 3
-
-    def a(self, k: float) -> NDArray[np.float64]:
-        """Closed-loop matrix at frozen ``Kfuzz = k`` (1/s).
-
-        Parameters
-        ----------
-        k : float
-            Frozen ``Kfuzz`` (-).
-        """
-        a2, a4 = self.gains.coefficients(k)
-        return self.a0 + float(a2) * self.m2 + float(a4) * self.m4
-
-    def c(self, k: float) -> NDArray[np.float64]:
-        """Output matrix at frozen ``Kfuzz = k``.
-
-        Parameters
-        ----------
-        k : float
-            Frozen ``Kfuzz`` (-).
-        """
-        a2, a4 = self.gains.coefficients(k)
-        return self.c_out[0] + float(a2) * self.c_out[1] + float(a4) * self.c_out[2]
-
-    def eigenvalues(self, k: float) -> NDArray[np.complex128]:
-        """Eigenvalues of plant + controller at frozen ``k`` (1/s), gust filter excluded.
-
-        Parameters
-        ----------
-        k : float
-            Frozen ``Kfuzz`` (-).
-        """
-        n = self.n_plant + self.n_controller
-        return np.linalg.eigvals(self.a(k)[:n, :n])
-
-
-def affine_closed_loop(
-    ctrl: FuzzyController,
-    plant: control.StateSpace,
-    *,
-    gust: DrydenGust | None = None,
-    airspeed_mps: float | None = None,
-) -> AffineLoop:
-    """Build :class:`AffineLoop` of ``plant`` with ``ctrl`` (and the Dryden gust filter).
-
-    Parameters
-    ----------
-    ctrl : FuzzyController
-    plant : control.StateSpace
-        Input 0 ``delta_cmd`` (rad) [, input 1 ``w_gust`` (m/s)], output 0 the accelerometer.
-    gust : DrydenGust, optional
-        Turbulence (needs a plant with the gust input and ``airspeed_mps``).
-    airspeed_mps : float, optional
-        True airspeed (m/s) for the gust filter.
-
-    Returns
-    -------
-    AffineLoop
-    """
-    import control  # lazily: python-control imports matplotlib
-
-    obs, g = ctrl.observer, ctrl.gains
-    pl = plant if gust is not None else control.ss(
-        plant.A, np.asarray(plant.B)[:, :1], np.asarray(plant.C)[:1, :],
-        np.asarray(plant.D)[:1, :1], states=list(plant.state_labels))
-
-    def cl(a2: float, a4: float) -> Any:
-        k = control.ss(*_controller_matrices(obs, g.k3, a2, a4))
-        return closed_loop(pl, k, gust=gust, airspeed_mps=airspeed_mps)
-
-    c00, c10, c01 = cl(0.0, 0.0), cl(1.0, 0.0), cl(0.0, 1.0)
-    return AffineLoop(
-        a0=c00.a, m2=c10.a - c00.a, m4=c01.a - c00.a, b_noise=c00.b_noise,
-        c_out=(c00.c_out, c10.c_out - c00.c_out, c01.c_out - c00.c_out), gains=g,
-        n_plant=c00.n_plant, n_controller=c00.n_controller, n_gust=c00.n_gust,
-    )
-
-
-def frozen_gain_scan(loop: AffineLoop, gains_k: ArrayLike) -> NDArray[np.float64]:
-    """Largest real part (1/s) of the frozen-gain closed loop at each ``k`` in ``gains_k``.
-
-    Parameters
-    ----------
-    loop : AffineLoop
-        The closed loop.
-    gains_k : array_like
-        Frozen ``Kfuzz`` values (-), flattened.
-    """
-    return np.array([float(loop.eigenvalues(float(k)).real.max()) for k in np.ravel(gains_k)])
-
-
-def nonlinear_rhs(loop: AffineLoop, kfuzz: Callable[..., Any]
-                  ) -> Callable[[float, NDArray[np.float64]], NDArray[np.float64]]:
-    """Right-hand side ``z' = A(Kfuzz(z)) z`` of the nonlinear closed loop (no gust noise).
-
-    Parameters
-    ----------
-    loop : AffineLoop
-    kfuzz : callable
-        ``kfuzz(x2hat, x4hat)`` (vectorised or scalar).
-
-    Returns
-    -------
-    callable
-        ``f(t, z)`` for :func:`scipy.integrate.solve_ivp`; ``z`` may also be (n, m) (vectorised).
-    """
-    a0, m2, m4, g = loop.a0, loop.m2, loop.m4, loop.gains
-    i2, i4 = loop.index_x2hat, loop.index_x4hat
-
-    def f(t: float, z: NDArray[np.float64]) -> NDArray[np.float64]:
-        del t
-        k = np.asarray(kfuzz(z[i2], z[i4]), float)
-        a2, a4 = g.coefficients(k)
-        return a0 @ z + a2 * (m2 @ z) + a4 * (m4 @ z)
-
-    return f
-
-
-# --------------------------------------------------------------------------- simulation
-
-
-@dataclass(frozen=True)
-class SimulationBatch:
-    """Nonlinear responses of a batch of closed loops, sampled every ``dt``.
-
-    Attributes
-    ----------
-    t : ndarray, shape (nt,)
-        Time (s).
-    y : ndarray, shape (batch, 5, nt)
-        ``h`` (m), ``theta`` (rad), ``delta`` (rad), ``deltadot`` (rad/s), ``u`` (rad).
-    kfuzz : ndarray, shape (batch, nt)
-        ``Kfuzz`` at the samples (-).
-    z_final : ndarray, shape (batch, n)
-        Final states.
-    z : ndarray, shape (batch, nt, n), optional
-        The states at the samples (only with ``record_states=True``).
-    diagnostics : dict
-        ``method``, ``step_s`` (the RK4 step), ``substeps`` (per sample interval),
-        ``kfuzz_evaluations`` (kernel calls, all loops), ``loop_seconds`` (compiled loop).
-    """
-
-    t: NDArray[np.float64]
-    y: NDArray[np.float64]
-    kfuzz: NDArray[np.float64]
-    z_final: NDArray[np.float64]
-    z: NDArray[np.float64] | None = None
-    diagnostics: dict[str, Any] = field(default_factory=dict)
-
-
-def rk4_substeps(dt_s: float, max_step_s: float = RK4_MAX_STEP_S) -> int:
-    """RK4 steps per sample interval ``dt_s``: the fewest with a step <= ``max_step_s``.
-
-    Parameters
-    ----------
-    dt_s : float
-        Sample interval (s), > 0.
-    max_step_s : float
-        Largest RK4 step (s), > 0.
-    """
-    dt = check_positive("dt_s", dt_s)
-    hmax = check_positive("max_step_s", max_step_s)
-    return max(1, math.ceil(dt / hmax * (1.0 - 1e-12)))
-
-
-def gust_noise(
-    loops: Sequence[AffineLoop], noise_seed: Sequence[Any], dt_s: float, n_steps: int
-) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """Seeded gust-filter realisation: stationary initial states and per-interval increments.
-
-    For each loop, with the filter ``xf' = Af xf + bf w`` (unit white noise ``w``), its
-    stationary covariance ``X`` (Lyapunov) and ``Phi = expm(Af dt)``: the initial filter state
-    is ``chol(X) n0`` and the increment added after interval ``j`` is ``chol(Q_d) n_j`` with
-    ``Q_d = X - Phi X Phi'`` (the exact discretisation of the filter over ``dt``), all normals
-    from ``numpy.random.default_rng(noise_seed[b])`` in that order.
-
-    Parameters
-    ----------
-    loops : sequence of AffineLoop
-        The closed loops (batch), each with the same number ``ng`` of gust-filter states,
-        the last ``ng`` of its state.
-    noise_seed : sequence
-        One seed for :func:`numpy.random.default_rng` per loop.
-    dt_s : float
-        Sample interval (s), > 0.
-    n_steps : int
-        Number of sample intervals (-).
-
-    Returns
-    -------
-    x0 : ndarray, shape (batch, ng)
-        Initial filter states.
-    increments : ndarray, shape (batch, n_steps, ng)
-        Increments (filter-state units).
-    """
-    dt = check_positive("dt_s", dt_s)
-    if len(noise_seed) != len(loops):
-        raise InputError("noise_seed", len(noise_seed), f"one seed per loop ({len(loops)})")
-    ng = loops[0].n_gust
-    x0 = np.zeros((len(loops), ng))
-    inc = np.empty((len(loops), n_steps, ng))
-    for b, lp in enumerate(loops):
-        n = lp.a0.shape[0]
-        af = lp.a0[n - ng:, n - ng:]
-        bf = lp.b_noise[n - ng:]
-        xf = scipy.linalg.solve_continuous_lyapunov(af, -bf @ bf.T)
-        pf = scipy.linalg.expm(af * dt)
-        qd = xf - pf @ xf @ pf.T
-        rng = np.random.default_rng(noise_seed[b])
-        x0[b] = np.linalg.cholesky(0.5 * (xf + xf.T)) @ rng.standard_normal(ng)
-        inc[b] = rng.standard_normal((n_steps, ng)) @ np.linalg.cholesky(0.5 * (qd + qd.T)).T
-    return x0, inc
-
-
-def _column_form(loops: Sequence[AffineLoop]
-                 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.int64],
-                            NDArray[np.float64], NDArray[np.int64]]:
-    """``A0`` and the nonzero columns of ``M2``, ``M4`` (union over the loops), as rows."""
-    a0 = np.ascontiguousarray(np.array([lp.a0 for lp in loops]))
-
-    def cols(name: str) -> tuple[NDArray[np.float64], NDArray[np.int64]]:
-        ms = [getattr(lp, name) for lp in loops]
-        idx = np.nonzero(np.any([np.any(m != 0, axis=0) for m in ms], axis=0))[0]
-        return (np.ascontiguousarray(np.array([m[:, idx].T for m in ms])),
-                idx.astype(np.int64))
-
-    m2t, c2 = cols("m2")
-    m4t, c4 = cols("m4")
-    return a0, m2t, c2, m4t, c4
-
-
-_DUMMY_IDATA = np.zeros(64, dtype=np.int64)
-_DUMMY_FDATA = np.zeros(1)
-
-
-def _kfuzz_mode(kfuzz: Any) -> tuple[int, float, NDArray[np.int64], NDArray[np.float64]]:
-    from .fuzzy_loop import KFUZZ_CONSTANT, KFUZZ_KERNEL
-
-    if isinstance(kfuzz, KfuzzSurface):
-        return KFUZZ_KERNEL, 0.0, kfuzz.idata, kfuzz.fdata
-    if isinstance(kfuzz, ConstantKfuzz):
-        return KFUZZ_CONSTANT, kfuzz.value, _DUMMY_IDATA, _DUMMY_FDATA
-    raise InputError("ctrl.kfuzz", type(kfuzz).__name__,
-                     "a KfuzzSurface or a ConstantKfuzz",
-                     "the compiled simulation evaluates only the packed Mamdani kernel")
-
-
-def simulate_batch(
-    loops: Sequence[AffineLoop],
-    ctrl: FuzzyController,
-    z0: ArrayLike,
-    *,
-    dt_s: float,
-    n_steps: int,
-    noise_seed: Sequence[Any] | None = None,
-    record_from: int = 0,
-    max_step_s: float = RK4_MAX_STEP_S,
-    record_states: bool = False,
-) -> SimulationBatch:
-    """Simulate the nonlinear closed loops (compiled classical RK4, exact Kfuzz per stage).
-
-    ``z' = A(Kfuzz(z)) z`` is integrated with the classical Runge-Kutta method at the step
-    ``dt_s / rk4_substeps(dt_s, max_step_s)``; ``Kfuzz`` comes from the compiled Mamdani
-    kernel at every stage (:mod:`.fuzzy_loop`). With ``noise_seed`` (one seed per loop, so a
-    loop's realisation does not depend on the batch), loops with a gust filter start from the
-    filter's stationary distribution and get the increments of :func:`gust_noise` added to
-    the filter states after each interval ``dt_s``.
-
-    Parameters
-    ----------
-    loops : sequence of AffineLoop
-        Closed loops of equal state dimension.
-    ctrl : FuzzyController
-        Its ``kfuzz`` must be a :class:`KfuzzSurface` or a :class:`ConstantKfuzz`.
-    z0 : array_like, shape (n,) or (batch, n)
-        Initial states.
-    dt_s : float
-        Sampling interval (s) (and the interval of the gust increments).
-    n_steps : int
-        Number of intervals (the record has ``n_steps + 1 - record_from`` samples).
-    noise_seed : sequence, optional
-        Per loop, a seed of :func:`numpy.random.default_rng` for the gust noise.
-    record_from : int
-        First interval recorded (a burn-in before it is discarded).
-    max_step_s : float
-        Largest RK4 step (s); default :data:`RK4_MAX_STEP_S`.
-    record_states : bool
-        Also return the states at the samples.
-
-    Returns
-    -------
-    SimulationBatch
-    """
-    from .fuzzy_loop import simulate_compiled
-
-    dt = check_positive("dt_s", dt_s)
-    n_steps = check_int("n_steps", n_steps, 1)
-    record_from = check_int("record_from", record_from, 0, n_steps)
-    substeps = rk4_substeps(dt, max_step_s)
-    if not loops:
-        raise InputError("loops", 0, "at least one AffineLoop")
-    n = loops[0].a0.shape[0]
-    if any(lp.a0.shape[0] != n or lp.n_gust != loops[0].n_gust for lp in loops):
-        raise InputError("loops", "mixed state dimensions", "loops of equal dimension")
-    mode, k_const, idata, fdata = _kfuzz_mode(ctrl.kfuzz)
-    nb = len(loops)
-    try:
-        z = np.array(np.broadcast_to(np.asarray(z0, float), (nb, n)))
-    except ValueError:
-        raise InputError("z0", np.shape(z0), f"shape ({n},) or ({nb}, {n})") from None
-    if any(lp.gains != ctrl.gains for lp in loops):
-        raise InputError("loops", "built with other gains",
-                         "loops built by affine_closed_loop with this controller's gains")
-    ng = loops[0].n_gust
-    if noise_seed is not None and ng == 0:
-        raise InputError("noise_seed", noise_seed,
-                         "None for loops without a gust filter (affine_closed_loop(gust=...))")
-    noise = np.zeros((nb, 0, max(ng, 1)))
-    if noise_seed is not None and ng > 0:
-        xg, noise = gust_noise(loops, noise_seed, dt, n_steps)
-        z[:, n - ng:] = xg
-    a0, m2t, c2, m4t, c4 = _column_form(loops)
-    c_all = np.ascontiguousarray(np.array([np.stack(lp.c_out) for lp in loops]))
-    nrec = n_steps + 1 - record_from
-    ys = np.empty((nb, c_all.shape[2], nrec))
-    ks = np.empty((nb, nrec))
-    zs = np.empty((nb, nrec if record_states else 0, n))
-    g = ctrl.gains
-    t0 = time.perf_counter()
-    n_eval = simulate_compiled(
-        a0, m2t, c2, m4t, c4, c_all, z, loops[0].index_x2hat, loops[0].index_x4hat,
-        g.k1, g.k2, g.k4, mode, k_const, idata, fdata, dt / substeps, substeps, n_steps,
-        record_from, noise, n - ng, ys, ks, zs)
-    secs = time.perf_counter() - t0
-    t = (np.arange(nrec) + record_from) * dt
-    return SimulationBatch(
-        t=t, y=ys, kfuzz=ks, z_final=z, z=zs if record_states else None,
-        diagnostics={"method": "classical RK4, exact compiled Mamdani kernel per stage",
-                     "step_s": dt / substeps, "substeps": substeps,
-                     "kfuzz_evaluations": int(n_eval) if mode == 0 else 0,
-                     "rhs_evaluations": int(n_eval), "loop_seconds": secs})

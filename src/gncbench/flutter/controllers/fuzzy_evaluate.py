@@ -1,9 +1,9 @@
 """The fuzzy controller at the 24 design points: nonlinear sweep and the evaluation hooks.
 
 :func:`sweep` simulates, for every point at once (lockstep batches of
-:func:`gncbench.flutter.controllers.fuzzy.simulate_batch`), the nonlinear closed loop from the
-1 deg pitch disturbance and in Dryden turbulence, and scans the frozen-gain linear closed loops
-over the whole Kfuzz output range. The numbers use the linear evaluation's definitions
+:func:`gncbench.flutter.controllers.fuzzy_simulate.simulate_batch`), the nonlinear closed loop
+from the 1 deg pitch disturbance and in Dryden turbulence, and scans the frozen-gain linear
+closed loops over the whole Kfuzz output range. The numbers use the linear evaluation's definitions
 (:mod:`gncbench.flutter.evaluate`: the same initial state, record length and sampling, the
 same Dryden filter and intensity, the same signals and units), so the controllers compare
 directly. One difference is stated: the linear controllers' turbulence RMS is the exact
@@ -34,13 +34,9 @@ from ..._validate import check_range
 from ...errors import InputError
 from ..conditions import airspeed
 from ..simulate import DEFAULT_GUST, DrydenGust, InitialResponse
-from .fuzzy import (
-    AffineLoop,
-    FuzzyController,
-    affine_closed_loop,
-    frozen_gain_scan,
-    simulate_batch,
-)
+from .fuzzy import FuzzyController
+from .fuzzy_loop import AffineLoop, affine_closed_loop, frozen_gain_scan
+from .fuzzy_simulate import simulate_batch
 
 if TYPE_CHECKING:  # python-control imports matplotlib; imported lazily in the functions
     import control

@@ -1,10 +1,10 @@
 """The rule base of Table 1 of the flutter note, with parametrised membership functions.
 
-The flutter note (controller 3) schedules the gain ``Kfuzz`` of
-Eq. (9) with a two-input Mamdani system: inputs ``x2hat`` (pitch estimate, rad) and ``x4hat``
-(pitch-rate estimate, rad/s) with terms N, NS, Z, PS, P; output ``kfuzz`` (dimensionless) with
-terms VS, S, M, L, XL; 25 rules; min AND, min implication, bounded-sum aggregation and
-centre-of-area defuzzification.
+The flutter note (controller 3) schedules the gain ``Kfuzz`` of Eq. (9) (:mod:`.fuzzy`) with a
+two-input Mamdani system, built here on the generic engine :mod:`gncbench.fuzzy`: inputs
+``x2hat`` (pitch estimate, rad) and ``x4hat`` (pitch-rate estimate, rad/s) with terms N, NS, Z,
+PS, P; output ``kfuzz`` (dimensionless) with terms VS, S, M, L, XL; 25 rules; min AND, min
+implication, bounded-sum aggregation and centre-of-area defuzzification.
 
 Assumptions, each named once here:
 
@@ -33,11 +33,16 @@ from dataclasses import dataclass, fields
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ..errors import InputError
-from .compiled import CompiledSystem
-from .membership import PiecewiseLinear, Triangular
-from .model import InputVariable, OutputVariable, Rule
-from .system import FuzzySystem
+from ...errors import InputError
+from ...fuzzy import (
+    CompiledSystem,
+    FuzzySystem,
+    InputVariable,
+    OutputVariable,
+    PiecewiseLinear,
+    Rule,
+    Triangular,
+)
 
 __all__ = [
     "CENTRE_OF_AREA_IS_CENTROID",

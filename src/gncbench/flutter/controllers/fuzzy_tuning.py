@@ -39,16 +39,10 @@ from numpy.typing import NDArray
 from ..._io import atomic_write
 from ...errors import ConvergenceError, InputError
 from ...fuzzy import FuzzySystem
-from ...fuzzy.table1 import Table1Parameters, table1_system
-from .fuzzy import (
-    ConstantKfuzz,
-    Eq9Gains,
-    FuzzyController,
-    KfuzzSurface,
-    affine_closed_loop,
-    frozen_gain_scan,
-    simulate_batch,
-)
+from .fuzzy import ConstantKfuzz, Eq9Gains, FuzzyController, KfuzzSurface
+from .fuzzy_loop import affine_closed_loop, frozen_gain_scan
+from .fuzzy_rules import Table1Parameters, table1_system
+from .fuzzy_simulate import simulate_batch
 from .observer import Observer, design_observer
 
 if TYPE_CHECKING:  # python-control imports matplotlib; imported lazily in the functions
@@ -150,7 +144,7 @@ def kfuzz_system(fcl: FclSource, *, parameter: str = "fcl") -> FuzzySystem:
     Parameters
     ----------
     fcl : FuzzySystem or path
-        A parsed system (:func:`gncbench.fuzzy.read_fcl`, :func:`gncbench.fuzzy.table1_system`)
+        A parsed system (:func:`gncbench.fuzzy.read_fcl`, :func:`.fuzzy_rules.table1_system`)
         or an IEC 61131-7 FCL file.
     parameter : str
         Name used in error messages (the CLI passes ``"--fcl"``).
@@ -174,7 +168,7 @@ def kfuzz_system(fcl: FclSource, *, parameter: str = "fcl") -> FuzzySystem:
 
     Examples
     --------
-    >>> from gncbench.fuzzy import table1_system
+    >>> from gncbench.flutter.controllers.fuzzy_rules import table1_system
     >>> kfuzz_system(table1_system(TUNED.params)).outputs[0].name
     'kfuzz'
     """
