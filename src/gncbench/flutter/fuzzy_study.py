@@ -18,8 +18,9 @@ import numpy as np
 
 from ..claims import Claim
 from .conditions import DESIGN_POINTS
-from .controllers.fuzzy import NOTE_GAINS, FuzzyController, affine_closed_loop, frozen_gain_scan
+from .controllers.fuzzy import NOTE_GAINS, FuzzyController
 from .controllers.fuzzy_evaluate import FuzzySweep, sweep
+from .controllers.fuzzy_loop import affine_closed_loop, frozen_gain_scan
 from .controllers.fuzzy_tuning import STABILITY_MARGIN, tuned_controller
 from .evaluate import Evaluation, evaluate_controller
 from .law import ControllerLaw
