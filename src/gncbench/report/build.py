@@ -21,11 +21,15 @@ import sys
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
+from importlib.metadata import version
 from pathlib import Path
 from typing import Any
 
+from tqdm import tqdm
+
 from .._io import atomic_path, check_output_dir, dumps_json, ensure_writable_dir, to_jsonable
 from ..claims import Claim
+from ..errors import InputError
 from . import _publish
 
 __all__ = [
@@ -235,8 +239,6 @@ def _versions() -> dict[str, str]:
     out = {"python": platform.python_version(), "platform": platform.platform()}
     for mod in ("gncbench", "numpy", "scipy", "control", "slycot", "matplotlib"):
         try:
-            from importlib.metadata import version
-
             out[mod] = version(mod)
         except Exception:
             out[mod] = "not installed"
@@ -343,16 +345,12 @@ def reproduce(
     import matplotlib
 
     matplotlib.use("Agg")
-    from tqdm import tqdm
-
     # Checked before any work: "" (it would be the current folder), a file in place of the
     # folder, a folder in place of one of the report's files, a file in place of figures/.
     out = check_output_dir(out_dir, ("report.html", "results.json", "assumptions.md"))
     for name, bad, what in (("figures", Path.is_file, "a file"),
                             (_publish.CURRENT, lambda p: not p.is_symlink(), "not a link")):
         if (out / name).exists() and bad(out / name):
-            from ..errors import InputError
-
             raise InputError("--out", str(out_dir), f"a folder where {name} can be written",
                              f"{out / name} is {what}")
     out = ensure_writable_dir(out)

@@ -12,6 +12,12 @@ from typing import Any
 
 import numpy as np
 
+from ..flutter.conditions import DESIGN_POINTS
+from ..flutter.controllers.fuzzy_tuning import RHO_U, STABILITY_MARGIN, TUNED
+from ..flutter.fuzzy_study import check_claims, run_fuzzy_study
+from ..flutter.plant import plant
+from ..flutter.simulate import closed_loop, initial_response
+from . import figures_flutter_fuzzy as ff
 from .build import ReportContext, Section, html_table
 
 __all__ = ["build"]
@@ -40,13 +46,6 @@ def build(ctx: ReportContext) -> Section:
     ctx : ReportContext
         Output folder, ``quick`` setting and progress hook.
     """
-    from ..flutter.conditions import DESIGN_POINTS
-    from ..flutter.controllers.fuzzy_tuning import RHO_U, STABILITY_MARGIN, TUNED
-    from ..flutter.fuzzy_study import check_claims, run_fuzzy_study
-    from ..flutter.plant import plant
-    from ..flutter.simulate import closed_loop, initial_response
-    from . import figures_flutter_fuzzy as ff
-
     study = run_fuzzy_study(ctx.progress)
     ctrl, sw, red, red_law = study.controller, study.sweep, study.reduced, study.reduced_law
     mq = DESIGN_POINTS.max_q_point

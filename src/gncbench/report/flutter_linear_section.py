@@ -8,6 +8,7 @@ from __future__ import annotations
 import math
 from typing import Any
 
+from ..flutter.conditions import DESIGN_POINTS
 from ..flutter.evaluate import Evaluation
 from ..flutter.law import (
     INITIAL_PITCH_DEG,
@@ -120,8 +121,6 @@ def build(ctx: ReportContext) -> Section:
     figures = []
     ctx.progress("linear figures")
     pf = default_plant_fn()
-    from ..flutter.conditions import DESIGN_POINTS
-
     ctrls = {"open-loop": None, "lqg": study.lqg.controller.system,
              "reduced": study.reduced.controller.system}
     responses = {}

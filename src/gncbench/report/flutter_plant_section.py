@@ -23,6 +23,12 @@ from ..flutter.plant import plant_matrices, rational_fit
 from ..flutter.sensitivity import run_variants
 from ..flutter.wing import DEFAULT_WING, SECTION_FACTOR
 from .build import ReportContext, Section, html_table
+from .figures_flutter_plant import (
+    boundary_figure,
+    derivatives_figure,
+    residue_figure,
+    root_locus_figure,
+)
 
 __all__ = ["MODEL", "assumptions", "build"]
 
@@ -70,13 +76,6 @@ def build(ctx: ReportContext) -> Section:
     ctx : ReportContext
         Output folder, ``quick`` setting and progress hook.
     """
-    from .figures_flutter_plant import (
-        boundary_figure,
-        derivatives_figure,
-        residue_figure,
-        root_locus_figure,
-    )
-
     ctx.progress("flutter plant: boundary vs data")
     measured = load_flutter_data()
     comp = compare_with_data()

@@ -117,7 +117,7 @@ class SweepIdentity:
 
     def header(self) -> dict[str, Any]:
         """Return the header record of a results file for this sweep."""
-        from .. import __version__
+        from .. import __version__  # read from the package metadata on first use
 
         return {
             "format": FORMAT,

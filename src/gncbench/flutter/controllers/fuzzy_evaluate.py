@@ -32,7 +32,7 @@ from numpy.typing import NDArray
 
 from ..._validate import check_range
 from ...errors import InputError
-from ..conditions import airspeed
+from ..conditions import DESIGN_POINTS, airspeed
 from ..law import (
     INITIAL_PITCH_DEG,
     INITIAL_RESPONSE_DT,
@@ -43,10 +43,12 @@ from ..law import (
     BuildOptions,
     ControllerLaw,
 )
+from ..plant import plant
 from ..simulate import DEFAULT_GUST, DrydenGust, InitialResponse
 from .fuzzy import FuzzyController
 from .fuzzy_loop import AffineLoop, affine_closed_loop, frozen_gain_scan
 from .fuzzy_simulate import simulate_batch
+from .fuzzy_tuning import kfuzz_system, tuned_controller
 
 if TYPE_CHECKING:  # python-control imports matplotlib; imported lazily in the functions
     import control
@@ -234,10 +236,8 @@ def sweep(
     FuzzySweep
     """
     if plant_fn is None:
-        from ..plant import plant as plant_fn
+        plant_fn = plant
     if points is None:
-        from ..conditions import DESIGN_POINTS
-
         points = DESIGN_POINTS
     pts = list(points)
     if not pts:
@@ -380,8 +380,6 @@ def build_fuzzy_law(opt: BuildOptions) -> ControllerLaw:
         The :class:`gncbench.flutter.law.BuildOptions`: ``plant_fn``,
         ``design_condition``, ``order`` (``None`` or the full order) and ``fcl``.
     """
-    from .fuzzy_tuning import kfuzz_system, tuned_controller
-
     fcl = getattr(opt, "fcl", None)
     fis = None if fcl is None else kfuzz_system(fcl)  # checked before the plant is built
     ctrl = tuned_controller(opt.plant_fn(opt.design_condition), fcl=fis)

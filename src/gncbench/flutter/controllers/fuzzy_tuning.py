@@ -26,9 +26,11 @@ are an evaluation, never a tuning target.
 
 from __future__ import annotations
 
+import argparse
 import dataclasses
 import math
 import os
+import sys
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
@@ -38,8 +40,10 @@ from numpy.typing import NDArray
 
 from ..._io import atomic_write
 from ...errors import ConvergenceError, InputError
-from ...fuzzy import FuzzySystem
+from ...fuzzy import FuzzySystem, read_fcl, to_fcl
+from ..conditions import DESIGN_POINTS
 from ..law import INITIAL_PITCH_DEG, INITIAL_RESPONSE_DT, INITIAL_RESPONSE_SECONDS
+from ..plant import plant
 from .fuzzy import ConstantKfuzz, Eq9Gains, FuzzyController, KfuzzSurface
 from .fuzzy_loop import affine_closed_loop, frozen_gain_scan
 from .fuzzy_rules import Table1Parameters, table1_system
@@ -177,8 +181,6 @@ def kfuzz_system(fcl: FclSource, *, parameter: str = "fcl") -> FuzzySystem:
         fis = fcl
         shown: Any = f"<FuzzySystem {fis.name}>"
     elif isinstance(fcl, str | os.PathLike):
-        from ...fuzzy import read_fcl
-
         shown = os.fspath(fcl)
         try:
             fis = read_fcl(fcl)
@@ -242,8 +244,6 @@ def tuned_controller(design_plant: control.StateSpace | None = None, *,
 
 def tuned_fcl() -> str:
     """The shipped Kfuzz system as IEC 61131-7 FCL, with K1-K4 in a leading comment."""
-    from ...fuzzy import to_fcl
-
     g = TUNED.gains
     head = (
         "(* gncbench: Kfuzz of the fuzzy flutter controller, Eq. (9) of the flutter note.\n"
@@ -310,9 +310,6 @@ def build_fuzzy_controller(
 
 
 def _design_plant() -> control.StateSpace:
-    from ..conditions import DESIGN_POINTS
-    from ..plant import plant
-
     return plant(DESIGN_POINTS.max_q_point)
 
 
@@ -462,9 +459,6 @@ def source_block(r: TunedFuzzy) -> str:
 
 
 def _main(argv: list[str] | None = None) -> None:  # pragma: no cover - rerun by a slow test
-    import argparse
-    import sys
-
     ap = argparse.ArgumentParser(description="Rerun the documented tuning of the fuzzy "
                                  "flutter controller; print the values as Python source.")
     ap.add_argument("--seed", type=int, default=TUNING_SEED)
