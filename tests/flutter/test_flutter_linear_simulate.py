@@ -16,6 +16,7 @@ from gncbench.flutter.controllers import design_lqg
 from gncbench.flutter.simulate import (
     DrydenGust,
     closed_loop,
+    closed_loop_matrices,
     dryden_filter,
     dryden_psd,
     initial_response,
@@ -63,6 +64,27 @@ def test_closed_loop_matches_control_feedback():
     ref = control.feedback(p, k, sign=+1)  # u = K y: positive feedback
     got = np.sort_complex(closed_loop(p, k).eigenvalues)
     np.testing.assert_allclose(got, np.sort_complex(np.linalg.eigvals(ref.A)), rtol=1e-9)
+
+
+def test_closed_loop_matrices_batch_is_closed_loop_per_controller():
+    """The stacked interconnection equals ``closed_loop`` controller by controller, exactly."""
+    rng = np.random.default_rng(5)
+    p = synth_plant(MAX_Q)
+    ks = [control.ss(np.diag([-5.0, -20.0, -40.0]) + 0.1 * rng.standard_normal((3, 3)),
+                     rng.standard_normal((3, 1)), rng.standard_normal((1, 3)), [[d]])
+          for d in (0.0, 0.01, -0.02)]
+    stack = [np.stack([np.asarray(getattr(k, m), float) for k in ks]) for m in "ABCD"]
+    ap, bp, cp, dp = (np.asarray(m, float) for m in (p.A, p.B, p.C, p.D))
+    a, c_u = closed_loop_matrices(ap, bp[:, :1], cp[:1, :], float(dp[0, 0]), *stack)
+    assert a.shape == (3, 11, 11) and c_u.shape == (3, 1, 11)
+    for i, k in enumerate(ks):
+        cl = closed_loop(p, k)
+        np.testing.assert_array_equal(a[i], cl.a)
+        np.testing.assert_array_equal(c_u[i, 0], cl.c_out[-1])
+    bad = [s.copy() for s in stack]
+    bad[3][1] = 1.0 / dp[0, 0]
+    with pytest.raises(InputError, match="ill-posed"):
+        closed_loop_matrices(ap, bp[:, :1], cp[:1, :], float(dp[0, 0]), *bad)
 
 
 def test_initial_response_matches_python_control(ctrl):

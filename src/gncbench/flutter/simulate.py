@@ -26,6 +26,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 import scipy.linalg
+from numpy.typing import NDArray
 
 from .._validate import check_positive
 from ..errors import InputError
@@ -42,6 +43,7 @@ __all__ = [
     "InitialResponse",
     "TurbulenceSimulation",
     "closed_loop",
+    "closed_loop_matrices",
     "dryden_filter",
     "dryden_psd",
     "initial_response",
@@ -189,6 +191,73 @@ def _state_index(plant: control.StateSpace) -> dict[str, int]:
                      "(gncbench.flutter.plant)")
 
 
+def closed_loop_matrices(
+    ap: NDArray[np.float64],
+    bu: NDArray[np.float64],
+    cy: NDArray[np.float64],
+    dyu: float,
+    ak: NDArray[np.float64],
+    bk: NDArray[np.float64],
+    ck: NDArray[np.float64],
+    dk: NDArray[np.float64],
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """State matrices of one plant in the loop ``u = K(s) y`` with each of ``k`` controllers.
+
+    The interconnection of the study: the measurement ``y = Cy x + Dyu u`` (accelerometer,
+    with feed-through of the command), the controller ``xk' = Ak xk + Bk y``,
+    ``u = Ck xk + Dk y``, and the algebraic loop through the two feed-throughs solved as
+    ``u = (1 - Dk Dyu)^-1 (Ck xk + Dk Cy x)``. Batched over a stack of SISO controllers of one
+    order (the frozen-gain systems of a gain-scheduled law; a stack of one for a linear law);
+    the closed-loop state is ``[x, xk]``.
+
+    Parameters
+    ----------
+    ap : ndarray, shape (n, n)
+        Plant dynamics (1/s), SI states.
+    bu : ndarray, shape (n, 1)
+        Plant input column of the command ``u`` = ``delta_cmd`` (state units per rad and s).
+    cy : ndarray, shape (1, n)
+        Measurement row (m/s^2 per state unit).
+    dyu : float
+        Feed-through of the command to the measurement (m/s^2 per rad).
+    ak : ndarray, shape (k, nk, nk)
+        Controller dynamics (1/s); ``nk`` may be 0.
+    bk : ndarray, shape (k, nk, 1)
+        Controller input columns (controller-state units per m/s^2 and s).
+    ck : ndarray, shape (k, 1, nk)
+        Controller output rows (rad per controller-state unit).
+    dk : ndarray, shape (k, 1, 1)
+        Controller feed-throughs (rad per m/s^2).
+
+    Returns
+    -------
+    a : ndarray, shape (k, n + nk, n + nk)
+        Closed-loop state matrices (1/s), states ``[x, xk]``.
+    c_u : ndarray, shape (k, 1, n + nk)
+        The command ``u`` (rad) as a function of the closed-loop state.
+
+    Raises
+    ------
+    InputError
+        An ill-posed loop, ``|1 - Dk Dyu| < 1e-12``, for any controller of the stack.
+    """
+    loop = 1.0 - dk * dyu  # (k, 1, 1)
+    if np.any(np.abs(loop) < 1e-12):
+        raise InputError("controller", "an ill-posed loop", "1 - Dk Dp != 0")
+    m_inv = 1.0 / loop
+    u_x = m_inv * dk * cy[None]  # (k, 1, n)
+    u_k = m_inv * ck  # (k, 1, nk)
+    y_x = cy[None] + dyu * u_x
+    y_k = dyu * u_k
+    n, nk, ns = ap.shape[0], ak.shape[1], ak.shape[0]
+    a = np.empty((ns, n + nk, n + nk))
+    a[:, :n, :n] = ap[None] + bu[None] @ u_x
+    a[:, :n, n:] = bu[None] @ u_k
+    a[:, n:, :n] = bk @ y_x
+    a[:, n:, n:] = ak + bk @ y_k
+    return a, np.concatenate([u_x, u_k], axis=2)
+
+
 def closed_loop(
     plant: control.StateSpace,
     controller: control.StateSpace | None,
@@ -197,6 +266,10 @@ def closed_loop(
     airspeed_mps: float | None = None,
 ) -> ClosedLoop:
     """Interconnect ``plant`` with ``u = K(s) y`` (and the gust filter).
+
+    The loop is :func:`closed_loop_matrices` closed around the plant, extended by the gust
+    filter when there is one (the filter's output drives the plant's ``w_gust`` input and the
+    measurement's gust feed-through); the states are then ordered plant, controller, filter.
 
     Parameters
     ----------
@@ -227,7 +300,7 @@ def closed_loop(
             raise InputError("controller", f"{controller.ninputs}x{controller.noutputs}",
                              "a SISO controller from the measurement to delta_cmd")
     nk = ak.shape[0]
-    bu, cy, dyu = bp[:, :1], cp[:1, :], dp[:1, :1]
+    bu, cy, dyu = bp[:, :1], cp[:1, :], float(dp[0, 0])
     if gust is not None:
         if bp.shape[1] < 2:
             raise InputError("plant", "no w_gust input", "a plant built with gust=True")
@@ -235,34 +308,27 @@ def closed_loop(
             raise InputError("airspeed_mps", None, "> 0 when gust is given")
         filt = dryden_filter(gust, airspeed_mps)
         af, bf, cf = (np.asarray(m, float) for m in (filt.A, filt.B, filt.C))
-        bw, dyw = bp[:, 1:2], dp[:1, 1:2]
+        ng = af.shape[0]
+        # The plant seen by the controller: plant states, then the filter's, which drive the
+        # gust input and the measurement's gust feed-through.
+        ap_ext = np.zeros((n + ng, n + ng))
+        ap_ext[:n, :n], ap_ext[:n, n:], ap_ext[n:, n:] = ap, bp[:, 1:2] @ cf, af
+        bu = np.vstack([bu, np.zeros((ng, 1))])
+        cy = np.hstack([cy, dp[:1, 1:2] @ cf])
+        ap = ap_ext
     else:
-        af, bf, cf = np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((1, 0))
-        bw, dyw = np.zeros((n, 1)), np.zeros((1, 1))
-    ng = af.shape[0]
-    # u = M (Ck xk + Dk Cy x + Dk Dyw w): the algebraic loop through D of plant and controller.
-    loop = np.eye(1) - dk @ dyu
-    if abs(np.linalg.det(loop)) < 1e-12:
-        raise InputError("controller", "an ill-posed loop", "1 - Dk Dp != 0")
-    m_inv = np.linalg.inv(loop)
-    w_of_z = cf  # gust velocity from the filter states
-    u_x, u_k, u_g = m_inv @ dk @ cy, m_inv @ ck, m_inv @ dk @ dyw @ w_of_z
-    y_x, y_k, y_g = cy + dyu @ u_x, dyu @ u_k, dyw @ w_of_z + dyu @ u_g
+        bf, ng = np.zeros((0, 1)), 0
+    a_ext, c_u = closed_loop_matrices(ap, bu, cy, dyu, ak[None], bk[None], ck[None], dk[None])
+    # [plant, filter, controller] -> [plant, controller, filter]
+    order = np.r_[0:n, n + ng:n + ng + nk, n:n + ng]
+    a = a_ext[0][np.ix_(order, order)]
     ntot = n + nk + ng
-    a = np.zeros((ntot, ntot))
-    a[:n, :n] = ap + bu @ u_x
-    a[:n, n:n + nk] = bu @ u_k
-    a[:n, n + nk:] = bu @ u_g + bw @ w_of_z
-    a[n:n + nk, :n] = bk @ y_x
-    a[n:n + nk, n:n + nk] = ak + bk @ y_k
-    a[n:n + nk, n + nk:] = bk @ y_g
-    a[n + nk:, n + nk:] = af
     b_noise = np.zeros((ntot, 1))
     b_noise[n + nk:, :] = bf
     c_out = np.zeros((len(RESPONSE_SIGNALS), ntot))
     for i, name in enumerate(RESPONSE_SIGNALS[:-1]):
         c_out[i, idx[name]] = 1.0
-    c_out[-1, :n], c_out[-1, n:n + nk], c_out[-1, n + nk:] = u_x[0], u_k[0], u_g[0]
+    c_out[-1] = c_u[0, 0, order]
     return ClosedLoop(a=a, b_noise=b_noise, c_out=c_out,
                       d_out_noise=np.zeros((len(RESPONSE_SIGNALS), 1)),
                       n_plant=n, n_controller=nk, n_gust=ng)
