@@ -32,8 +32,6 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
-from tqdm import tqdm
-
 from .._validate import check_int, check_range
 from ..errors import InputError
 from .arguments import (
@@ -363,6 +361,8 @@ def _open_backend(kind: str, address: str | None, workers: int | None,
 def _execute(backend: Backend, func: CaseFunction, seed: int, remaining: list[tuple[int, Any]],
              chunk_size: int | None, path: Path | None, done: dict[int, CaseOutcome],
              n_resumed: int, n_cases: int, progress: bool, resuming: bool) -> None:
+    from tqdm import tqdm  # here: importing gncbench.sweep loads no progress-bar library
+
     if progress and resuming and path is not None:
         print(f"sweep: resuming {os.fspath(path)}: {n_resumed} of {n_cases} cases already done",
               file=sys.stderr)
