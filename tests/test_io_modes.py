@@ -1,4 +1,4 @@
-"""Files written by gncbench honour the umask (issue 10 item 5)."""
+"""Files written by gncbench honour the umask."""
 
 from __future__ import annotations
 

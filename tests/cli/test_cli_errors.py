@@ -1,4 +1,4 @@
-"""Command-line errors: one line on standard error, exit status 2, no traceback (issue 10)."""
+"""Command-line errors: one line on standard error, exit status 2, no traceback."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Physical ranges of the flutter command-line inputs (issue 10 items 6 and 7)."""
+"""Physical ranges of the flutter command-line inputs."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""``flutter evaluate --export-mat`` targets (issue 10 item 6): checked before the controller
+"""``flutter evaluate --export-mat`` targets: checked before the controller
 is designed, one line and exit 2 for a folder, an empty path or an unwritable place."""
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""``flutter robustness`` output paths (issue 10 items 3 and 4): refused before any work."""
+"""``flutter robustness`` output paths: refused before any work."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Input files of ``gncbench fuzzy eval`` (issue 10 items 6 and 8): empty rows, byte-order
+"""Input files of ``gncbench fuzzy eval``: empty rows, byte-order
 marks, deeply nested conditions."""
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""Publishing ``gncbench reproduce`` atomically (issue 10 items 1, 2, 11).
+"""Publishing ``gncbench reproduce`` atomically.
 
 A reader of the output folder must see the old report or the new one, whole, whatever is
 killed when; what killed runs leave behind is removed by the next run, but not the folders of

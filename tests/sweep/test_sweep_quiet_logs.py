@@ -1,5 +1,4 @@
-"""Dask's own tracebacks on a lost scheduler are quieted in command-line runs only
-(issue 10 item 10)."""
+"""Dask's own tracebacks on a lost scheduler are quieted in command-line runs only."""
 
 from __future__ import annotations
 
@@ -37,6 +36,8 @@ def dask_logger():
 
 
 def test_quiet_inside_restored_after(dask_logger):
+    import distributed  # noqa: F401 - its import sets its loggers' levels; the block imports it first
+
     lg, h = dask_logger
     before = _levels()
     child = logging.getLogger("distributed.core.made_during_the_run")

@@ -1,4 +1,4 @@
-"""Tether command-line inputs and outputs (issue 10 items 6, 7): physical ranges shared by
+"""Tether command-line inputs and outputs: physical ranges shared by
 ``solve`` and ``law``, output targets checked before any work, one line and exit 2."""
 
 from __future__ import annotations
