@@ -31,6 +31,12 @@ def _records(path: Path) -> list[dict]:
     return [json.loads(line) for line in path.read_text().splitlines()[1:]]
 
 
+def _complete_records(path: Path) -> int:
+    """Records fully written so far, for polling a file another process is appending to (its
+    last line may be half written at the moment it is read)."""
+    return max(path.read_bytes().count(b"\n") - 1, 0)
+
+
 @pytest.fixture
 def reference():
     """The uninterrupted, file-less serial run every resumed run must reproduce."""
@@ -79,7 +85,7 @@ def test_resume_with_another_backend_after_a_hard_kill(tmp_path, reference, subp
     try:
         deadline = time.monotonic() + 60
         while time.monotonic() < deadline:
-            if path.exists() and len(_records(path)) >= 3:
+            if path.exists() and _complete_records(path) >= 3:
                 break
             time.sleep(0.005)
         child.send_signal(signal.SIGKILL)
