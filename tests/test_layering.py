@@ -20,8 +20,8 @@ SRC = Path(gncbench.__file__).resolve().parent
 PYPROJECT = SRC.parents[1] / "pyproject.toml"
 
 
-def _module_name(path: Path) -> str:
-    parts = path.relative_to(SRC.parent).with_suffix("").parts
+def _module_name(path: Path, src: Path) -> str:
+    parts = path.relative_to(src.parent).with_suffix("").parts
     return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
 
 
@@ -34,17 +34,17 @@ def _resolve(importer: str, is_package: bool, node: ast.ImportFrom) -> str:
     return ".".join([*base, node.module] if node.module else base)
 
 
-def _is_module(name: str) -> bool:
+def _is_module(name: str, src: Path) -> bool:
     rel = Path(*name.split("."))
-    return (SRC.parent / rel).with_suffix(".py").exists() or (SRC.parent / rel).is_dir()
+    return (src.parent / rel).with_suffix(".py").exists() or (src.parent / rel).is_dir()
 
 
-def private_name_imports() -> list[str]:
+def private_name_imports(src: Path = SRC) -> list[str]:
     """``from X import _name`` across modules of the package (a module, not a name, is fine:
     the private-module contract decides those)."""
     found = []
-    for path in sorted(SRC.rglob("*.py")):
-        importer = _module_name(path)
+    for path in sorted(src.rglob("*.py")):
+        importer = _module_name(path, src)
         tree = ast.parse(path.read_text(encoding="utf-8"))
         for node in ast.walk(tree):
             if not isinstance(node, ast.ImportFrom):
@@ -55,7 +55,7 @@ def private_name_imports() -> list[str]:
             for alias in node.names:
                 name = alias.name
                 if (name.startswith("_") and not name.startswith("__")
-                        and not _is_module(f"{source}.{name}")):
+                        and not _is_module(f"{source}.{name}", src)):
                     found.append(f"{importer}:{node.lineno} imports {source}.{name}")
     return found
 
@@ -64,14 +64,13 @@ def test_no_private_name_is_imported_across_modules():
     assert private_name_imports() == []
 
 
-def test_the_private_name_check_can_fail(tmp_path, monkeypatch):
+def test_the_private_name_check_can_fail(tmp_path):
     pkg = tmp_path / "gncbench"
     pkg.mkdir()
     (pkg / "__init__.py").write_text("")
     (pkg / "a.py").write_text("_hidden = 1\n")
     (pkg / "b.py").write_text("from .a import _hidden\nfrom . import a\n")
-    monkeypatch.setattr(__import__(__name__), "SRC", pkg)
-    assert private_name_imports() == ["gncbench.b:1 imports gncbench.a._hidden"]
+    assert private_name_imports(pkg) == ["gncbench.b:1 imports gncbench.a._hidden"]
 
 
 def test_import_contracts_are_kept():
