@@ -90,12 +90,19 @@ def _build_fuzzy(opt: BuildOptions) -> ControllerLaw:
     return build_fuzzy_law(opt)
 
 
+def _build_fuzzy_envelope(opt: BuildOptions) -> ControllerLaw:
+    from .controllers.fuzzy_evaluate import build_fuzzy_law
+
+    return build_fuzzy_law(opt, design="envelope")
+
+
 CONTROLLER_BUILDERS: Mapping[str, Callable[[BuildOptions], ControllerLaw]] = MappingProxyType({
     "open-loop": _build_open_loop,
     "lqg": _build_lqg,
     "lqg-scheduled": _build_lqg_scheduled,
     "reduced": _build_reduced,
     "fuzzy": _build_fuzzy,
+    "fuzzy-envelope": _build_fuzzy_envelope,
 })
 """Controller name -> builder. The CLI's ``--controller`` choices are these keys."""
 
@@ -142,8 +149,8 @@ def build_controller(
     """
     if name not in CONTROLLER_BUILDERS:
         raise InputError("controller", name, "one of " + ", ".join(CONTROLLER_NAMES))
-    if fcl is not None and name != "fuzzy":
-        raise InputError("fcl", str(fcl), "only with controller 'fuzzy'")
+    if fcl is not None and name not in ("fuzzy", "fuzzy-envelope"):
+        raise InputError("fcl", str(fcl), "only with controller 'fuzzy' or 'fuzzy-envelope'")
     if order is not None:
         order = check_int("order", order, 1 if name != "open-loop" else 0)
     pf = default_plant_fn() if plant_fn is None else plant_fn

@@ -50,8 +50,12 @@ __all__ = [
     "Eq9Gains",
     "FuzzyController",
     "KfuzzSurface",
+    "compensator_abscissa",
+    "compensator_gain",
     "controller_matrices",
+    "flutter_frequency",
     "frozen_controller",
+    "kfuzz_influence",
 ]
 
 FROZEN_GRID: int = 41
@@ -346,3 +350,96 @@ class FuzzyController:
             Number of gains (-), >= 2.
         """
         return np.linspace(self.k_range[0], self.k_range[1], check_int("n", n, 2))
+
+
+# --------------------------------------------------------------------------- design measures
+
+
+def flutter_frequency(plant: control.StateSpace) -> float:
+    """Frequency of the least-damped open-loop mode of ``plant`` (rad/s).
+
+    At a point above the open-loop flutter boundary this is the unstable flutter mode (at the
+    max-q point, Mach 0.77, 225 psf: 23.45 rad/s); it is where the compensator's gain matters.
+
+    Parameters
+    ----------
+    plant : control.StateSpace
+        The plant (any inputs and outputs; only ``A`` is used).
+
+    Returns
+    -------
+    float
+        ``|Im lambda|`` of the eigenvalue of ``A`` with the largest real part among those with
+        a non-zero imaginary part (rad/s).
+    """
+    lam = np.linalg.eigvals(np.asarray(plant.A, float))
+    osc = lam[np.abs(lam.imag) > 1e-9]
+    if osc.size == 0:
+        raise InputError("plant", "no oscillatory mode", "a plant with a flutter mode")
+    return float(abs(osc[np.argmax(osc.real)].imag))
+
+
+def compensator_gain(ctrl: FuzzyController, k: float, omega: float) -> float:
+    """``|K(j omega)|`` of the frozen-gain controller at ``Kfuzz = k``.
+
+    Parameters
+    ----------
+    ctrl : FuzzyController
+    k : float
+        Frozen ``Kfuzz`` (-), >= 0.
+    omega : float
+        Frequency (rad/s), > 0.
+
+    Returns
+    -------
+    float
+        Gain from the accelerometer to the command (rad per m/s^2).
+    """
+    check_positive("omega", omega)
+    a2, a4 = ctrl.gains.coefficients(float(k))
+    ak, bk, ck, dk = controller_matrices(ctrl.observer, ctrl.gains.k3, float(a2), float(a4))
+    n = ak.shape[0]
+    h = ck @ np.linalg.solve(1j * omega * np.eye(n) - ak, bk) + dk
+    return float(abs(h[0, 0]))
+
+
+def kfuzz_influence(ctrl: FuzzyController, omega: float) -> float:
+    """Influence ``R`` of Kfuzz: the ratio of ``|K(j omega)|`` between the ends of its range.
+
+    ``R = max(g_lo, g_hi) / min(g_lo, g_hi) >= 1`` with ``g = |K(j omega)|`` at
+    ``Kfuzz = k_min`` and ``k_max``; ``R = 1`` means the schedule does no work at ``omega``.
+
+    Parameters
+    ----------
+    ctrl : FuzzyController
+    omega : float
+        Frequency (rad/s), > 0 (usually :func:`flutter_frequency` of the design plant).
+
+    Returns
+    -------
+    float
+        ``R`` (-); ``inf`` if the gain vanishes at one end.
+    """
+    g = [compensator_gain(ctrl, k, omega) for k in ctrl.k_range]
+    lo, hi = min(g), max(g)
+    return math.inf if lo == 0.0 else hi / lo
+
+
+def compensator_abscissa(ctrl: FuzzyController, k: float) -> float:
+    """Largest real part of the frozen-gain compensator's own eigenvalues (1/s).
+
+    A value >= 0 means the controller alone is unstable at ``Kfuzz = k``: a degenerate design.
+
+    Parameters
+    ----------
+    ctrl : FuzzyController
+    k : float
+        Frozen ``Kfuzz`` (-), >= 0.
+
+    Returns
+    -------
+    float
+    """
+    a2, a4 = ctrl.gains.coefficients(float(k))
+    ak = controller_matrices(ctrl.observer, ctrl.gains.k3, float(a2), float(a4))[0]
+    return float(np.linalg.eigvals(ak).real.max())

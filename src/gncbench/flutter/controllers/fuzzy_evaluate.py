@@ -366,7 +366,7 @@ def fuzzy_law(ctrl: FuzzyController, *, n_frozen: int = 41, name: str = "fuzzy"
                                       "gains": ctrl.gains})
 
 
-def build_fuzzy_law(opt: BuildOptions) -> ControllerLaw:
+def build_fuzzy_law(opt: BuildOptions, design: str = "max-q") -> ControllerLaw:
     """Builder for :data:`gncbench.flutter.registry.CONTROLLER_BUILDERS` (key ``"fuzzy"``).
 
     The shipped tuning (:data:`~gncbench.flutter.controllers.fuzzy_tuning.TUNED`) with the
@@ -379,11 +379,14 @@ def build_fuzzy_law(opt: BuildOptions) -> ControllerLaw:
     opt : BuildOptions
         The :class:`gncbench.flutter.law.BuildOptions`: ``plant_fn``,
         ``design_condition``, ``order`` (``None`` or the full order) and ``fcl``.
+    design : {"max-q", "envelope"}
+        Which shipped design (:data:`~gncbench.flutter.controllers.fuzzy_tuning.DESIGNS`).
     """
     fcl = getattr(opt, "fcl", None)
     fis = None if fcl is None else kfuzz_system(fcl)  # checked before the plant is built
-    ctrl = tuned_controller(opt.plant_fn(opt.design_condition), fcl=fis)
+    ctrl = tuned_controller(opt.plant_fn(opt.design_condition), fcl=fis, design=design)
+    name = "fuzzy" if design == "max-q" else f"fuzzy-{design}"
     if opt.order is not None and opt.order != ctrl.order:
-        raise InputError("order", opt.order, f"{ctrl.order} for controller 'fuzzy'",
+        raise InputError("order", opt.order, f"{ctrl.order} for controller {name!r}",
                          "only the reduced controller takes an order")
-    return fuzzy_law(ctrl)
+    return fuzzy_law(ctrl, name=name)

@@ -59,12 +59,14 @@ __all__ = [
     "RHO_U",
     "STABILITY_MARGIN",
     "TUNED",
+    "DESIGNS",
     "TUNING_SEED",
     "TunedFuzzy",
     "build_fuzzy_controller",
     "kfuzz_surface",
     "kfuzz_system",
     "objective",
+    "shipped_design",
     "source_block",
     "tune",
     "tuned_controller",
@@ -219,9 +221,31 @@ def kfuzz_system(fcl: FclSource, *, parameter: str = "fcl") -> FuzzySystem:
     return fis
 
 
+DESIGNS: tuple[str, ...] = ("max-q", "envelope")
+"""Names of the shipped fuzzy designs: the note's max-q design and the envelope design."""
+
+
+def shipped_design(design: str = "max-q") -> TunedFuzzy:
+    """The shipped tuned parameters of one fuzzy design.
+
+    Parameters
+    ----------
+    design : {"max-q", "envelope"}
+        ``"max-q"``: the note's design, tuned at Mach 0.77, 225 psf; ``"envelope"``: the same
+        structure tuned for frozen-gain stability at all 24 design points.
+
+    Returns
+    -------
+    TunedFuzzy
+    """
+    if design not in DESIGNS:
+        raise InputError("design", design, "one of " + ", ".join(DESIGNS))
+    return TUNED
+
+
 def tuned_controller(design_plant: control.StateSpace | None = None, *,
-                     fcl: FclSource | None = None) -> FuzzyController:
-    """The shipped fuzzy controller (:data:`TUNED`), observer at the max-q design plant.
+                     fcl: FclSource | None = None, design: str = "max-q") -> FuzzyController:
+    """The shipped fuzzy controller (:func:`shipped_design`), observer at the max-q plant.
 
     Parameters
     ----------
@@ -232,13 +256,16 @@ def tuned_controller(design_plant: control.StateSpace | None = None, *,
         system; K1-K4 stay the shipped :data:`TUNED` gains (an FCL file does not carry them)
         and the frozen-gain analysis covers the whole output universe of ``fcl``. The shipped
         system written to FCL gives the shipped controller exactly.
+    design : {"max-q", "envelope"}
+        Which shipped design (:data:`DESIGNS`).
     """
+    tuned = shipped_design(design)
     dp = _design_plant() if design_plant is None else design_plant
     if fcl is None:
-        return build_fuzzy_controller(TUNED.gains, TUNED.params, dp)
+        return build_fuzzy_controller(tuned.gains, tuned.params, dp)
     fis = kfuzz_system(fcl)
     surface = KfuzzSurface.from_system(fis)
-    return FuzzyController(observer=design_observer(dp), gains=TUNED.gains, kfuzz=surface,
+    return FuzzyController(observer=design_observer(dp), gains=tuned.gains, kfuzz=surface,
                            k_range=surface.k_range, diagnostics={"fis": fis})
 
 
