@@ -30,7 +30,7 @@ import numpy as np
 import scipy.linalg
 from numpy.typing import NDArray
 
-from ..._validate import check_range
+from ..._validate import check_positive, check_range
 from ...errors import InputError
 from ..conditions import DESIGN_POINTS, airspeed
 from ..law import (
@@ -47,7 +47,7 @@ from ..plant import plant
 from ..simulate import DEFAULT_GUST, DrydenGust, InitialResponse
 from .fuzzy import FuzzyController
 from .fuzzy_loop import AffineLoop, affine_closed_loop, frozen_gain_scan
-from .fuzzy_simulate import simulate_batch
+from .fuzzy_simulate import RK4_MAX_STEP_S, SimulationBatch, simulate_batch
 from .fuzzy_tuning import kfuzz_system, tuned_controller
 
 if TYPE_CHECKING:  # python-control imports matplotlib; imported lazily in the functions
@@ -59,8 +59,11 @@ __all__ = [
     "FuzzyPoint",
     "FuzzySweep",
     "build_fuzzy_law",
+    "disturbance_response",
     "fuzzy_law",
     "sweep",
+    "turbulence_response",
+    "turbulence_seed",
 ]
 
 DECAY_CHECK_SECONDS: float = 10.0
@@ -170,30 +173,102 @@ class FuzzySweep:
         return all(p.frozen_stable and p.decays and p.turbulence_bounded for p in self.points)
 
 
-def _seed_for(seed: int, condition: Any) -> list[int]:
+def turbulence_seed(condition: Any, seed: int = TURBULENCE_SEED) -> list[int]:
+    """Seed of the turbulence realisation at one point (the same in every evaluation).
+
+    Parameters
+    ----------
+    condition : FlightCondition
+        The point (Mach number, dynamic pressure in psf).
+    seed : int
+        Base seed (default :data:`~gncbench.flutter.law.TURBULENCE_SEED`).
+
+    Returns
+    -------
+    list of int
+        ``[seed, round(1000 mach), round(10 q_psf)]`` for :func:`numpy.random.default_rng`.
+    """
     return [int(seed), round(float(condition.mach) * 1000), round(float(condition.q_psf) * 10)]
 
 
-def _initial(ctrl: FuzzyController, loops: Sequence[AffineLoop], theta0: float,
-             t_final: float, dt: float) -> Any:
+def disturbance_response(ctrl: FuzzyController, loops: Sequence[AffineLoop], *,
+                         theta0_rad: float = math.radians(INITIAL_PITCH_DEG),
+                         t_final_s: float = INITIAL_RESPONSE_SECONDS,
+                         dt_s: float = INITIAL_RESPONSE_DT,
+                         max_step_s: float = RK4_MAX_STEP_S,
+                         record_states: bool = False) -> SimulationBatch:
+    """The nonlinear response to the initial pitch disturbance (wing at ``theta0``, all else
+    at rest, the observer included), batched over ``loops``.
+
+    Parameters
+    ----------
+    ctrl : FuzzyController
+        The controller (its Kfuzz surface is evaluated at every RK4 stage).
+    loops : sequence of AffineLoop
+        Closed loops without gust filter (:func:`.fuzzy_loop.affine_closed_loop`).
+    theta0_rad : float
+        Initial pitch (rad).
+    t_final_s : float
+        Record length (s).
+    dt_s : float
+        Sampling interval (s).
+    max_step_s : float
+        Largest RK4 step (s).
+    record_states : bool
+        Also record the states (:attr:`SimulationBatch.z`).
+
+    Returns
+    -------
+    SimulationBatch
+    """
     z0 = np.zeros(loops[0].a0.shape[0])
-    z0[1] = theta0
-    return simulate_batch(loops, ctrl, z0, dt_s=dt, n_steps=round(t_final / dt))
+    z0[1] = theta0_rad
+    return simulate_batch(loops, ctrl, z0, dt_s=dt_s, n_steps=round(t_final_s / dt_s),
+                          max_step_s=max_step_s, record_states=record_states)
 
 
 def _decay_tail(ctrl: FuzzyController, loops: Sequence[AffineLoop], z0: NDArray[np.float64],
-                seconds: float) -> Any:
+                seconds: float, max_step_s: float) -> Any:
     return simulate_batch(loops, ctrl, z0, dt_s=DECAY_DT_S, n_steps=round(seconds / DECAY_DT_S),
-                          max_step_s=DECAY_MAX_STEP_S)
+                          max_step_s=max_step_s)
 
 
-def _turbulence(ctrl: FuzzyController, loops: Sequence[AffineLoop], seeds: list[list[int]],
-                t_record: float, dt: float) -> Any:
-    burn = round(TURBULENCE_BURN_IN_S / dt)
-    n = burn + round(t_record / dt)
+def turbulence_response(ctrl: FuzzyController, loops: Sequence[AffineLoop],
+                        seeds: Sequence[Any], *, t_record_s: float = TURBULENCE_SIM_SECONDS,
+                        dt_s: float = TURBULENCE_SIM_DT,
+                        max_step_s: float = TURBULENCE_MAX_STEP_S,
+                        record_states: bool = False) -> SimulationBatch:
+    """The nonlinear response in seeded Dryden turbulence, batched over ``loops``.
+
+    The loops start at rest with the gust filter stationary; the first
+    :data:`TURBULENCE_BURN_IN_S` are discarded.
+
+    Parameters
+    ----------
+    ctrl : FuzzyController
+        The controller.
+    loops : sequence of AffineLoop
+        Closed loops with the gust filter (``affine_closed_loop(..., gust=...)``).
+    seeds : sequence
+        One seed per loop (:func:`turbulence_seed`).
+    t_record_s : float
+        Record length after the burn-in (s).
+    dt_s : float
+        Sampling interval, also the interval of the gust increments (s).
+    max_step_s : float
+        Largest RK4 step (s); halving it keeps the realisation.
+    record_states : bool
+        Also record the states.
+
+    Returns
+    -------
+    SimulationBatch
+    """
+    burn = round(TURBULENCE_BURN_IN_S / dt_s)
+    n = burn + round(t_record_s / dt_s)
     z0 = np.zeros(loops[0].a0.shape[0])
-    return simulate_batch(loops, ctrl, z0, dt_s=dt, n_steps=n, noise_seed=seeds,
-                          record_from=burn, max_step_s=TURBULENCE_MAX_STEP_S)
+    return simulate_batch(loops, ctrl, z0, dt_s=dt_s, n_steps=n, noise_seed=list(seeds),
+                          record_from=burn, max_step_s=max_step_s, record_states=record_states)
 
 
 def _lyapunov_rms(loop: AffineLoop, k: float) -> tuple[float, ...]:
@@ -213,6 +288,7 @@ def sweep(
     plant_fn: Any = None,
     n_frozen: int = 41,
     decay_seconds: float = DECAY_CHECK_SECONDS,
+    max_step_s: float = RK4_MAX_STEP_S,
 ) -> FuzzySweep:
     """Evaluate ``ctrl`` at every point: frozen gains, disturbance, turbulence.
 
@@ -230,6 +306,11 @@ def sweep(
     decay_seconds : float
         Length of the disturbance simulation (s), at least the metrics' window
         (``INITIAL_RESPONSE_SECONDS``) plus the decay check's window (:data:`DECAY_WINDOW_S`).
+    max_step_s : float
+        Largest RK4 step of every simulation (s), > 0; default
+        :data:`~gncbench.flutter.controllers.fuzzy_simulate.RK4_MAX_STEP_S` (the value of
+        :data:`DECAY_MAX_STEP_S` and :data:`TURBULENCE_MAX_STEP_S` too). The sampling and the
+        turbulence realisation do not depend on it: a smaller step is a convergence check.
 
     Returns
     -------
@@ -245,11 +326,12 @@ def sweep(
     decay_seconds = check_range(
         "decay_seconds", decay_seconds, INITIAL_RESPONSE_SECONDS + DECAY_WINDOW_S,
         reason="the metrics' window plus the decay check's window (s)")
-    return _sweep(ctrl, pts, gust, plant_fn, n_frozen, decay_seconds)
+    max_step_s = check_positive("max_step_s", max_step_s)
+    return _sweep(ctrl, pts, gust, plant_fn, n_frozen, decay_seconds, max_step_s)
 
 
 def _sweep(ctrl: FuzzyController, pts: list[Any], gust: DrydenGust, plant_fn: Any,
-           n_frozen: int, decay_seconds: float) -> FuzzySweep:
+           n_frozen: int, decay_seconds: float, max_step_s: float) -> FuzzySweep:
     secs: dict[str, float] = {}
     t0 = time.perf_counter()
     plants = [plant_fn(c, outputs=("accel",), gust=True) for c in pts]
@@ -262,12 +344,13 @@ def _sweep(ctrl: FuzzyController, pts: list[Any], gust: DrydenGust, plant_fn: An
 
     t1 = time.perf_counter()
     theta0 = math.radians(INITIAL_PITCH_DEG)
-    ini = _initial(ctrl, loops_i, theta0, INITIAL_RESPONSE_SECONDS, INITIAL_RESPONSE_DT)
-    tail = _decay_tail(ctrl, loops_i, ini.z_final, decay_seconds - INITIAL_RESPONSE_SECONDS)
+    ini = disturbance_response(ctrl, loops_i, theta0_rad=theta0, max_step_s=max_step_s)
+    tail = _decay_tail(ctrl, loops_i, ini.z_final, decay_seconds - INITIAL_RESPONSE_SECONDS,
+                       max_step_s)
     secs["initial"] = time.perf_counter() - t1
     t2 = time.perf_counter()
-    seeds = [_seed_for(TURBULENCE_SEED, c) for c in pts]
-    tur = _turbulence(ctrl, loops_t, seeds, TURBULENCE_SIM_SECONDS, TURBULENCE_SIM_DT)
+    seeds = [turbulence_seed(c) for c in pts]
+    tur = turbulence_response(ctrl, loops_t, seeds, max_step_s=max_step_s)
     secs["turbulence"] = time.perf_counter() - t2
 
     k00 = float(np.clip(ctrl.kfuzz(np.zeros(1), np.zeros(1))[0], *ctrl.k_range))
@@ -324,8 +407,8 @@ def _point(c: Any, i: int, ini: Any, tail: Any, tur: Any, frozen: Any, loops_t: 
     )
 
 
-def fuzzy_law(ctrl: FuzzyController, *, n_frozen: int = 41, name: str = "fuzzy"
-              ) -> ControllerLaw:
+def fuzzy_law(ctrl: FuzzyController, *, n_frozen: int = 41, name: str = "fuzzy",
+              design: str | None = None) -> ControllerLaw:
     """The controller as a :class:`gncbench.flutter.law.ControllerLaw`.
 
     ``frozen_at`` gives the frozen-gain controllers over the whole output range;
@@ -340,6 +423,10 @@ def fuzzy_law(ctrl: FuzzyController, *, n_frozen: int = 41, name: str = "fuzzy"
         Number of frozen gains over the output range (-), >= 2.
     name : str
         Name of the law in the results.
+    design : str, optional
+        Name of the shipped design it is (``"max-q"``, ``"envelope"``), kept with the
+        controller itself in the law's ``diagnostics`` (``"design"``, ``"fuzzy_controller"``)
+        for the design checks of :mod:`gncbench.flutter.fuzzy_diagnostics` and the export.
     """
     ks = ctrl.frozen_gains(n_frozen)
     systems = [ctrl.frozen(float(k)) for k in ks]
@@ -349,21 +436,22 @@ def fuzzy_law(ctrl: FuzzyController, *, n_frozen: int = 41, name: str = "fuzzy"
 
     def sim_initial(cond: Any, plant_gust: control.StateSpace, theta0: float, t_final: float,
                     dt: float) -> InitialResponse:
-        res = _initial(ctrl, [affine_closed_loop(ctrl, plant_gust)], theta0, t_final, dt)
+        res = disturbance_response(ctrl, [affine_closed_loop(ctrl, plant_gust)],
+                                   theta0_rad=theta0, t_final_s=t_final, dt_s=dt)
         return InitialResponse(t=res.t, y=res.y[0])
 
     def sim_turb(cond: Any, plant_gust: control.StateSpace, gust: DrydenGust
                  ) -> tuple[list[float], list[float]]:
         lp = affine_closed_loop(ctrl, plant_gust, gust=gust, airspeed_mps=airspeed(cond))
-        res = _turbulence(ctrl, [lp], [_seed_for(TURBULENCE_SEED, cond)],
-                          TURBULENCE_SIM_SECONDS, TURBULENCE_SIM_DT)
+        res = turbulence_response(ctrl, [lp], [turbulence_seed(cond)])
         y = res.y[0]
         return (list(np.sqrt(np.mean(y**2, axis=1))), list(np.max(np.abs(y), axis=1)))
 
     return ControllerLaw(name=name, order=ctrl.order, frozen_at=frozen_at,
                          simulate_initial=sim_initial, simulate_turbulence=sim_turb,
                          diagnostics={"k_range": ctrl.k_range, "n_frozen": n_frozen,
-                                      "gains": ctrl.gains})
+                                      "gains": ctrl.gains, "fuzzy_controller": ctrl,
+                                      "design": design})
 
 
 def build_fuzzy_law(opt: BuildOptions, design: str = "max-q") -> ControllerLaw:
@@ -389,4 +477,4 @@ def build_fuzzy_law(opt: BuildOptions, design: str = "max-q") -> ControllerLaw:
     if opt.order is not None and opt.order != ctrl.order:
         raise InputError("order", opt.order, f"{ctrl.order} for controller {name!r}",
                          "only the reduced controller takes an order")
-    return fuzzy_law(ctrl, name=name)
+    return fuzzy_law(ctrl, name=name, design=design)
