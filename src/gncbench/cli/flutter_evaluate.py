@@ -8,13 +8,25 @@ from __future__ import annotations
 
 import argparse
 import math
+import sys
 from pathlib import Path
+from typing import Any
 
 from .._blas import BLAS_THREADS
 from .._io import check_output_file
 from ..errors import InputError
+from ..flutter.conditions import DESIGN_POINTS
+from ..flutter.controllers.export_fuzzy import fcl_path_for, save_fuzzy_mat
 from ..flutter.controllers.export_linear import save_mat
 from ..flutter.evaluate import evaluate_controller
+from ..flutter.fuzzy_diagnostics import (
+    DesignCheck,
+    FuzzyDiagnostics,
+    Mode,
+    RecordDiagnostics,
+    diagnose,
+)
+from ..flutter.law import ControllerLaw, condition_key
 from ..flutter.registry import CONTROLLER_NAMES, build_controller
 from .output import emit
 
@@ -43,20 +55,34 @@ def add_commands(cmds: argparse._SubParsersAction) -> None:
                    "inputs x2hat in rad and x4hat in rad/s, output kfuzz) in place of the "
                    "shipped one")
     p.add_argument("--export-mat", metavar="FILE", default=None,
-                   help="also write the controller to a MATLAB .mat file")
+                   help="also write the controller to a MATLAB .mat file (a fuzzy controller: "
+                   "gains, Kfuzz range, observer matrices, and its rule base as FILE with the "
+                   "suffix .fcl beside it)")
+    p.add_argument("--frozen-kfuzz", metavar="K", type=float, default=None,
+                   help="with --export-mat and a fuzzy controller: also export the frozen-gain "
+                   "linear controller at Kfuzz = K (within the controller's Kfuzz range) as "
+                   "the A, B, C, D struct of the linear controllers")
     p.add_argument("--json", action="store_true", help="print one JSON document")
     p.set_defaults(func=_evaluate, blas_threads=BLAS_THREADS)
 
 
 def _evaluate(args: argparse.Namespace) -> int:
+    fuzzy = args.controller.startswith("fuzzy")
     if args.export_mat is not None:  # before the controller is designed
         check_output_file(args.export_mat, "--export-mat")
+        if fuzzy:
+            _check_fcl_beside(args.export_mat)
+    if args.frozen_kfuzz is not None and (args.export_mat is None or not fuzzy):
+        raise InputError("--frozen-kfuzz", args.frozen_kfuzz,
+                         "only with --export-mat and a fuzzy controller")
     try:
         law = build_controller(args.controller, order=args.order, fcl=args.fcl)
     except InputError as exc:
         if exc.parameter in ("controller", "order", "fcl"):
             raise InputError(f"--{exc.parameter}", exc.value, exc.allowed, exc.reason) from None
         raise
+    if "fuzzy_controller" in law.diagnostics:
+        return _evaluate_fuzzy(args, law)
     if args.export_mat is not None:
         if law.controller is None:
             raise InputError("--export-mat", args.export_mat,
@@ -110,3 +136,119 @@ def _text(doc: dict) -> str:
     lines.append(f"stable at {n_stable} of {len(doc['points'])} points; "
                  f"{doc['units']['rms_*']}; {doc['units']['peak_*']}")
     return "\n".join(lines)
+
+
+# --------------------------------------------------------------------------- fuzzy controllers
+
+
+def _check_fcl_beside(path: str) -> Path:
+    try:
+        fcl = fcl_path_for(path)
+    except InputError as exc:
+        raise InputError("--export-mat", path, exc.allowed, exc.reason) from None
+    return check_output_file(fcl, "--export-mat")
+
+
+def _evaluate_fuzzy(args: argparse.Namespace, law: ControllerLaw) -> int:
+    """``evaluate`` of a fuzzy controller: the design checks first, the export, the table."""
+    ctrl = law.diagnostics["fuzzy_controller"]
+    design = law.diagnostics.get("design") or "custom"
+    if args.frozen_kfuzz is not None:  # before the evaluation
+        lo, hi = ctrl.k_range
+        k = args.frozen_kfuzz
+        if not (math.isfinite(k) and lo <= k <= hi):
+            raise InputError("--frozen-kfuzz", k,
+                             f"a Kfuzz in the controller's range [{lo:.6g}, {hi:.6g}]")
+    written: list[str] = []
+    files: dict[str, Any] = {}
+    if args.export_mat is not None:
+        try:
+            mat, fcl = save_fuzzy_mat(ctrl, Path(args.export_mat), design=design,
+                                      name=law.name, frozen_kfuzz=args.frozen_kfuzz,
+                                      design_point=condition_key(DESIGN_POINTS.max_q_point))
+        except OSError as exc:
+            raise InputError("--export-mat", args.export_mat, "a writable file",
+                             exc.strerror or str(exc)) from None
+        frozen = ("" if args.frozen_kfuzz is None else
+                  f", and the frozen-gain controller at Kfuzz = {args.frozen_kfuzz:g} "
+                  f"(struct {law.name.replace('-', '_')}_frozen: A, B, C, D)")
+        written.append(f"wrote {mat} (K1-K4, Kfuzz range, observer A, B, C, D, L{frozen}) "
+                       f"and its rule base {fcl} (FCL)")
+        files = {"exported_mat": str(mat), "exported_fcl": str(fcl)}
+        if args.frozen_kfuzz is not None:
+            files["exported_frozen_kfuzz"] = args.frozen_kfuzz
+    ev = evaluate_controller(law)
+    diag = diagnose(ctrl, design=design)
+    doc = ev.to_cli_json()
+    for p, d in zip(doc["points"], diag.points, strict=True):
+        p["disk_margin"] = d.disk_margin_min  # the frozen-gain loops' smallest
+    doc["units"]["disk_margin"] = ("fuzzy: smallest balanced disk margin of the frozen-gain "
+                                   "loops over the Kfuzz range (0 if one is unstable)")
+    doc["design"] = design
+    doc["diagnostics"] = diag.to_json()
+    doc.update(files)
+    if args.fcl is not None:
+        doc["fcl"] = str(args.fcl)
+    if args.json:
+        for line in written:
+            sys.stderr.write(f"gncbench: {line}\n")
+        emit(args, doc, "")
+    else:
+        emit(args, doc, "\n".join([_checks_text(diag), "", _text(doc), "",
+                                    _diagnostics_text(diag), *written]))
+    return 0
+
+
+def _value(c: DesignCheck) -> tuple[str, str]:
+    unit = "" if c.unit == "-" else f" {c.unit}"
+    return f"{_fmt(c.value, '9.4g').strip()}{unit}", f"{c.relation} {c.limit:g}{unit}"
+
+
+def _checks_text(diag: FuzzyDiagnostics) -> str:
+    n_pass = sum(c.passed for c in diag.checks)
+    lines = [f"design checks of the {diag.design} design: {n_pass} of {len(diag.checks)} pass"
+             + ("" if diag.all_pass else " (FAIL: " + ", ".join(diag.failed) + ")")]
+    for c in diag.checks:
+        value, limit = _value(c)
+        lines.append(f"  {c.verdict:4s}  {c.key:29s} {value:>13s}  {limit:<12s} {c.label}")
+    return "\n".join(lines)
+
+
+def _mode(m: Mode) -> str:
+    return f"{m.real:.4g} +- {m.imag:.4g}j 1/s (damping ratio {m.damping:.3g})"
+
+
+def _record_text(what: str, r: RecordDiagnostics) -> str:
+    return (f"  {what} ({r.seconds:g} s sampled every {r.dt_s * 1e3:g} ms): on the flat part "
+            f"x2hat {r.saturation_x2hat:.3f}, x4hat {r.saturation_x4hat:.3f} of the time; "
+            f"RMS error / RMS state x2hat {r.tracking_x2hat:.3f}, x4hat {r.tracking_x4hat:.3f}; "
+            f"peak command {r.peak_command_deg:.2f} deg; Kfuzz {r.kfuzz_range[0]:.3f}-"
+            f"{r.kfuzz_range[1]:.3f}")
+
+
+def _diagnostics_text(d: FuzzyDiagnostics) -> str:
+    lo, hi = d.k_range
+    worst = min(d.points, key=lambda p: p.disk_margin_min)
+    mach, q, kf = d.fastest_at
+    return "\n".join([
+        f"diagnostics ({d.n_frozen} frozen gains over Kfuzz in [{lo:.4g}, {hi:.4g}]; at the "
+        "max-q point unless stated):",
+        f"  |K(j w_f)| at the flutter frequency w_f = {d.flutter_frequency_rad_s:.2f} rad/s: "
+        f"{d.gain_at_k_min:.4g} at k_min, {d.gain_at_k_max:.4g} at k_max (rad per "
+        f"accelerometer unit): influence R = {d.influence:.3f}",
+        f"  least-damped closed-loop mode: {_mode(d.least_damped_k_min)} at k_min, "
+        f"{_mode(d.least_damped_k_max)} at k_max",
+        f"  compensator alone: largest real part {d.compensator_max_real:.4g} 1/s "
+        f"(at Kfuzz = {d.compensator_max_real_k:.4g})",
+        f"  frozen-gain disk margin: smallest {d.disk_margin_max_q:.4f} (at Kfuzz = "
+        f"{d.disk_margin_max_q_k:.4g}); {d.disk_margin_max_q_ends[0]:.4f} at k_min, "
+        f"{d.disk_margin_max_q_ends[1]:.4f} at k_max; over the 24 points smallest "
+        f"{worst.disk_margin_min:.4f} (Mach {worst.mach:.2f}, {worst.q_psf:.0f} psf)",
+        f"  surface flat beyond x2hat in [{d.flat_x2hat[0]:.4g}, {d.flat_x2hat[1]:.4g}] rad, "
+        f"x4hat in [{d.flat_x4hat[0]:.4g}, {d.flat_x4hat[1]:.4g}] rad/s",
+        _record_text("1 deg pitch disturbance", d.disturbance),
+        _record_text("turbulence", d.turbulence),
+        f"  fastest closed-loop eigenvalue {d.fastest_rad_s:.1f} 1/s (Mach {mach:.2f}, "
+        f"{q:.0f} psf, Kfuzz = {kf:.3g}); |lambda| h = {d.fastest_rad_s * d.rk4_step_s:.3f} "
+        f"at the RK4 step h = {d.rk4_step_s * 1e3:g} ms (real-axis bound 2.785)",
+    ])

@@ -35,7 +35,7 @@ whole Kfuzz output range ``[k_min, k_max]``, 41 of them by default):
 * **Integration step.** The fastest closed-loop eigenvalue over the 24 points and the frozen
   gains times the RK4 step, against RK4's real-axis stability bound 2.785
   (:data:`RK4_REAL_AXIS_BOUND`); the check also requires every stable ``h lambda`` inside the
-  RK4 stability region (amplification ``|R(h lambda)| < 1``, :func:`rk4_amplification`),
+  RK4 stability region (amplification ``|R(h lambda)| <= 1``, :func:`rk4_amplification`),
   because that region does not contain the whole half-disc of radius 2.785.
 
 The simulations are those of :mod:`.controllers.fuzzy_evaluate` (the same initial state,
