@@ -4,7 +4,8 @@
 
 * ``FILE.fcl``: the Kfuzz system (IEC 61131-7 FCL, :func:`gncbench.fuzzy.to_fcl`; inputs
   ``x2hat`` in rad and ``x4hat`` in rad/s, output ``kfuzz``), K1-K4 and the design name in a
-  leading comment. Written first; ``FILE`` must not itself end in ``.fcl``.
+  leading comment; ``FILE`` must not itself end in ``.fcl``. It is published once the
+  ``.mat`` file is complete and just before it, so a failed write leaves neither new file.
 * ``FILE`` (``.mat``): one struct named after the controller (``fuzzy``, ``fuzzy_envelope``)
   with fields ``K1, K2, K3, K4`` (1/s, 1/s^2, s^2, -), ``kfuzz_range`` ``[k_min, k_max]``,
   ``observer`` (a struct ``A, B, C, D, L``: the design plant's matrices for the command input
@@ -196,9 +197,9 @@ def save_fuzzy_mat(ctrl: FuzzyController, path: str | os.PathLike[str], *, desig
         lin = LinearController(name=f"{name}_frozen", system=ctrl.frozen(k),
                                design_point=design_point)
         data[f"{field}_frozen"] = {**controller_struct(lin), "kfuzz": k}
-    atomic_write(fcl, text)
-    with atomic_path(target) as tmp:
+    with atomic_path(target) as tmp:  # the .mat is complete before the FCL is published
         scipy.io.savemat(tmp, data, appendmat=False, oned_as="column")
+        atomic_write(fcl, text)
     return target, fcl
 
 
