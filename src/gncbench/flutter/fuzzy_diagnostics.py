@@ -882,8 +882,8 @@ def diagnose(
                           "real part over the Kfuzz range", max_q_real, "<", 0.0, "1/s"),
         DesignCheck.judge("compensator_stable", "compensator alone: largest real part over "
                           "the Kfuzz range", float(comp[i_c]), "<", 0.0, "1/s"),
-        DesignCheck.judge("kfuzz_influence", f"Kfuzz influence R on |K(j w_f)|, w_f = "
-                          f"{wf:.2f} rad/s", influence, ">=", INFLUENCE_MIN),
+        DesignCheck.judge("kfuzz_influence", "Kfuzz influence R on |K(j w_f)| at the "
+                          "open-loop flutter frequency", influence, ">=", INFLUENCE_MIN),
         DesignCheck.judge("disk_margin_max_q", f"frozen-gain disk margin at {where}: "
                           "smallest over the Kfuzz range", float(dm_dc[i_dm]), ">=",
                           DISK_MARGIN_MIN),
@@ -903,10 +903,9 @@ def diagnose(
                 "record", getattr(rec, f"tracking_{name}"), "<=", TRACKING_MAX))
     inside = amp <= 1.0
     checks.append(DesignCheck(
-        "rk4_step", f"fastest closed-loop |lambda| x RK4 step ({fastest:.1f} 1/s x "
-        f"{h * 1e3:g} ms); every stable h lambda inside the RK4 stability region: "
-        f"{'yes' if inside else 'no'}", fastest * h, RK4_REAL_AXIS_BOUND, "<=", "-",
-        bool(fastest * h <= RK4_REAL_AXIS_BOUND and inside)))
+        "rk4_step", "fastest closed-loop |lambda| (all points and frozen gains) x RK4 step; "
+        "every stable h lambda also inside the RK4 stability region", fastest * h,
+        RK4_REAL_AXIS_BOUND, "<=", "-", bool(fastest * h <= RK4_REAL_AXIS_BOUND and inside)))
     return FuzzyDiagnostics(
         design=design, k_range=(k_lo, k_hi), n_frozen=n_frozen, flutter_frequency_rad_s=wf,
         gain_at_k_min=compensator_gain(ctrl, k_lo, wf),
