@@ -109,7 +109,7 @@ def test_export_bad_inputs_and_atomicity(ctrl, tmp_path, monkeypatch):
         save_fuzzy_mat(ctrl, tmp_path / "k.mat", design="max-q", frozen_kfuzz=1.5)
     with pytest.raises(InputError, match="frozen_kfuzz"):
         save_fuzzy_mat(ctrl, tmp_path / "k.mat", design="max-q", frozen_kfuzz=float("nan"))
-    with pytest.raises(InputError, match=".fcl"):
+    with pytest.raises(InputError, match=r"\.fcl"):
         save_fuzzy_mat(ctrl, tmp_path / "k.fcl", design="max-q")
     with pytest.raises(InputError, match="existing folder"):
         save_fuzzy_mat(ctrl, tmp_path / "no" / "k.mat", design="max-q")

@@ -161,21 +161,18 @@ def test_report_section(tmp_path) -> None:
     r = sec.results
     assert len(r["points"]) == 24
     assert r["n_stable"] == sum(p["stable"] for p in r["points"])
-    # the verdicts follow the numbers, whichever way they fall
-    assert sec.claims[0].verdict == ("holds" if r["n_stable"] == 24 else "fails")
-    assert sec.claims[2].verdict == ("holds" if r["note_gains_best_frozen_max_real"] < -0.05
-                                     else "fails")
+    assert set(r["designs"]) == {"max-q", "envelope"}
     json.dumps(r)
     # The verdicts are checked against computations that do not trust the sweep: frozen-gain
-    # and linear closed-loop eigenvalues from python-control's own interconnection. (On the
-    # 8-state plant the numbers were pinned: stable at 10 of 24, the reduced controller at 15,
-    # worst frozen real part +2.653 1/s, RMS-pitch ratios 0.548-1.855, peak-command ratios
-    # 4.410-4.841, note gains -5.53e-5 1/s. On the 16-state plant the fuzzy controller is
-    # stable at the max-q design point only.)
+    # and linear closed-loop eigenvalues from python-control's own interconnection. The
+    # shipped designs are being retuned: the expectations are computed from those numbers,
+    # never branched on a verdict (the pinned degenerate case is in
+    # test_flutter_fuzzy_diagnostics.py).
     import dataclasses
 
-    from gncbench.flutter.controllers.fuzzy import NOTE_GAINS
+    from gncbench.flutter.controllers.fuzzy import NOTE_GAINS, flutter_frequency
     from gncbench.flutter.controllers.fuzzy_tuning import STABILITY_MARGIN
+    from gncbench.flutter.fuzzy_diagnostics import CHECK_KEYS, INFLUENCE_MIN, TRACKING_MAX
     from gncbench.flutter.fuzzy_study import RESEMBLANCE_FACTOR
 
     ctrl = tuned_controller(plant(DESIGN_POINTS.max_q_point))
@@ -194,39 +191,67 @@ def test_report_section(tmp_path) -> None:
     for key, p in by_key.items():
         assert p["frozen_max_real"] == pytest.approx(frozen_max[key], abs=1e-8), key
         assert p["reduced_max_real_eig"] == pytest.approx(red_max[key], abs=1e-8), key
-    # claim 1: stable = frozen-stable (and decaying, bounded: at max q checked above)
+    # claim 1, judged on the max-q design: stable = frozen-stable (and decaying, bounded)
     stable = {k for k, p in by_key.items() if p["stable"]}
     frozen_stable = {k for k, v in frozen_max.items() if v < 0}
-    assert stable == frozen_stable
-    assert len(stable) == r["n_stable"] == 1 and (0.77, 225.0) in stable
+    assert stable <= frozen_stable and len(stable) == r["n_stable"]
+    assert {k for k in frozen_stable if by_key[k]["decay_ratio"] < 1
+            and by_key[k]["turbulence_bounded"]} == stable
     assert r["worst_frozen_max_real"] == pytest.approx(max(frozen_max.values()), abs=1e-8)
+    assert sec.claims[0].verdict == ("holds" if len(frozen_stable & stable) == 24 else "fails")
+    assert f"the max-q design stabilises {len(stable)} of 24" in sec.claims[0].evidence
     red_stable = {k for k, v in red_max.items() if v < 0}
     assert {k for k, p in by_key.items() if p["reduced_stable"]} == red_stable
     assert r["n_reduced_stable"] == len(red_stable)
-    both = sorted(stable & red_stable, key=list(by_key).index)
-    assert r["n_both_stable"] == len(both)
-    # claim 2: the ratios are those of the per-point values at the points where both are
-    # stable, and the verdict follows them
-    np.testing.assert_allclose(
-        r["ratio_rms_pitch"],
-        [by_key[k]["rms_pitch_deg"] / by_key[k]["reduced_rms_pitch_deg"] for k in both],
-        rtol=1e-12)
-    np.testing.assert_allclose(
-        r["ratio_peak_u"],
-        [by_key[k]["peak_u_deg"] / by_key[k]["reduced_peak_u_deg"] for k in both], rtol=1e-12)
-    within = [1 / RESEMBLANCE_FACTOR <= a <= RESEMBLANCE_FACTOR
-              and 1 / RESEMBLANCE_FACTOR <= b <= RESEMBLANCE_FACTOR
-              for a, b in zip(r["ratio_rms_pitch"], r["ratio_peak_u"], strict=True)]
-    want2 = ("not checked" if not both else "holds" if all(within) and len(both) == 24
-             else "partly" if any(within) else "fails")
+    # claim 2, on both designs: the ratios are those of the per-point values at the points
+    # where both are stable, and the verdict follows them
+    per = []
+    for name, d in r["designs"].items():
+        pts = {(p["mach"], p["q_psf"]): p for p in d["points"]}
+        both = [k for k in pts if pts[k]["stable"] and k in red_stable]
+        assert d["n_both_stable"] == len(both)
+        np.testing.assert_allclose(
+            d["ratio_rms_pitch"],
+            [pts[k]["rms_pitch_deg"] / pts[k]["reduced_rms_pitch_deg"] for k in both],
+            rtol=1e-12)
+        np.testing.assert_allclose(
+            d["ratio_peak_u"],
+            [pts[k]["peak_u_deg"] / pts[k]["reduced_peak_u_deg"] for k in both], rtol=1e-12)
+        f = RESEMBLANCE_FACTOR
+        within = [1 / f <= a <= f and 1 / f <= b <= f
+                  for a, b in zip(d["ratio_rms_pitch"], d["ratio_peak_u"], strict=True)]
+        per.append("not checked" if not both else "holds" if all(within) and len(both) == 24
+                   else "partly" if any(within) else "fails")
+        assert sec.claims[1].numbers["by_design"][name]["verdict"] == per[-1]
+    checked = [v for v in per if v != "not checked"]
+    want2 = ("not checked" if not checked else "holds" if all(v == "holds" for v in checked)
+             else "fails" if all(v == "fails" for v in checked) else "partly")
     assert sec.claims[1].verdict == want2
+    assert np.allclose(r["ratio_rms_pitch"], r["designs"]["max-q"]["ratio_rms_pitch"])
     # claim 3: the note's K1-K4 at max q, frozen Kfuzz over [1e-9, 1], python-control's loop
     note = dataclasses.replace(ctrl, gains=NOTE_GAINS)
     note_best = min(_frozen_max_real_by_feedback(note, plant(DESIGN_POINTS.max_q_point), [k])
                     for k in np.logspace(-9, 0, 91))
     assert r["note_gains_best_frozen_max_real"] == pytest.approx(note_best, abs=1e-8)
     assert sec.claims[2].verdict == ("holds" if note_best < -STABILITY_MARGIN else "fails")
-    assert sec.claims[0].verdict == "fails"  # 1 of 24, from the eigenvalues above
+    # claim 4 (model check): the envelope design's influence from python-control's frequency
+    # response, its stable count from the section's per-point table
+    env = tuned_controller(plant(DESIGN_POINTS.max_q_point), design="envelope")
+    wf = flutter_frequency(plant(DESIGN_POINTS.max_q_point))
+    g = [abs(control.evalfr(env.frozen(k), 1j * wf)) for k in env.k_range]
+    n_env = sum(p["stable"] for p in r["designs"]["envelope"]["points"])
+    want4 = "holds" if n_env == 24 and max(g) / min(g) >= INFLUENCE_MIN else "fails"
+    assert sec.claims[3].verdict == want4
+    assert sec.claims[3].evidence.startswith("found" if want4 == "holds" else "not found")
+    # claim 5 (model check): the tracking checks of each design against TRACKING_MAX
+    tracks = [all(c["value"] <= TRACKING_MAX for c in d["diagnostics"]["checks"]
+                  if c["key"].startswith("tracking_")) for d in r["designs"].values()]
+    assert sec.claims[4].verdict == ("holds" if all(tracks) else "partly" if any(tracks)
+                                     else "fails")
+    # the design checks are in the section, both designs, in their order
+    for d in r["designs"].values():
+        assert [c["key"] for c in d["diagnostics"]["checks"]] == list(CHECK_KEYS)
+    assert "Design checks" in sec.html and "envelope design" in sec.html
     # Kfuzz in the simulations is the exact engine, not an approximation of it
     assert r["kfuzz_kernel_vs_engine_max_error"] < 1e-12
 
@@ -243,3 +268,63 @@ def test_fuzzy_core_does_not_load_matplotlib(subprocess_env) -> None:
     out = subprocess.run([sys.executable, "-c", code], env=subprocess_env, capture_output=True,
                          text=True, check=True)
     assert out.stdout.strip() == "False"
+
+
+@pytest.mark.slow
+def test_claims_read_what_was_found_on_each_design() -> None:
+    """check_claims on a two-point study of both designs, then on copies with its numbers
+    changed: every verdict follows its stated criterion, whichever way it falls."""
+    import dataclasses
+
+    from gncbench.flutter.fuzzy_diagnostics import INFLUENCE_MIN
+    from gncbench.flutter.fuzzy_study import check_claims, run_fuzzy_study
+
+    rep = dataclasses.replace
+    st = run_fuzzy_study(points=[DESIGN_POINTS.lookup(0.77, 200.0), DESIGN_POINTS.max_q_point])
+    mq, env = st.designs
+    assert (mq.design, env.design) == ("max-q", "envelope")
+    c = check_claims(st)
+    assert [x.note for x in c] == [
+        "Flutter note, Sec. IV", "Flutter note, Sec. V (Conclusions)",
+        "Flutter note, Sec. IV, Eq. (9)", "Model check: fuzzy envelope design (beyond the note)",
+        "Model check: the observer estimates of both fuzzy designs"]
+    assert c[0].verdict == ("holds" if mq.n_stable == 2 else "fails")
+    assert f"the max-q design stabilises {mq.n_stable} of 2" in c[0].evidence
+    assert f"The envelope design (beyond the note) stabilises {env.n_stable} of 2" in c[0].evidence
+    # claim 1 is the max-q design's, not the envelope's
+    assert check_claims(rep(st, designs=(rep(mq, stable=(True, True)), env)))[0].verdict == "holds"
+    assert check_claims(rep(st, designs=(rep(mq, stable=(True, False)),
+                                         rep(env, stable=(True, True)))))[0].verdict == "fails"
+
+    # claim 4: found only with every point stable and R >= INFLUENCE_MIN
+    def with_env(stable, influence):
+        e = rep(env, stable=stable, diagnostics=rep(env.diagnostics, influence=influence))
+        return check_claims(rep(st, designs=(mq, e)))[3]
+
+    found = with_env((True, True), INFLUENCE_MIN)
+    assert found.verdict == "holds" and found.evidence.startswith("found: ")
+    for stable, infl in (((True, True), 0.99 * INFLUENCE_MIN), ((False, True), 10.0)):
+        c4 = with_env(stable, infl)
+        assert c4.verdict == "fails" and c4.evidence.startswith("not found: ")
+
+    # claim 5: the estimates track on every design / some / none
+    def tracking(d, ok):
+        checks = tuple(rep(x, value=0.1 if ok else 0.9, passed=ok)
+                       if x.key.startswith("tracking_") else x for x in d.diagnostics.checks)
+        return rep(d, diagnostics=rep(d.diagnostics, checks=checks))
+
+    for a, b, want in ((True, True, "holds"), (True, False, "partly"), (False, True, "partly"),
+                       (False, False, "fails")):
+        c5 = check_claims(rep(st, designs=(tracking(mq, a), tracking(env, b))))[4]
+        assert c5.verdict == want, (a, b)
+        assert ("max-q design's estimates track" in c5.evidence) == a
+
+    # claim 2 on both designs: within the factor at every point on both, on one, on none
+    def ratios(d, rp, ru):
+        return rep(d, ratio_rms_pitch=rp, ratio_peak_u=ru)
+
+    ok, bad = ((1.0, 1.9), (0.6, 1.2)), ((1.0, 1.0), (5.0, 5.0))
+    for dm, de, want in ((ok, ok, "holds"), (ok, bad, "partly"), (bad, bad, "fails"),
+                         (((), ()), ((), ()), "not checked"), (ok, ((), ()), "holds")):
+        c2 = check_claims(rep(st, designs=(ratios(mq, *dm), ratios(env, *de))))[1]
+        assert c2.verdict == want, (dm, de)
