@@ -194,7 +194,7 @@ def _evaluate_fuzzy(args: argparse.Namespace, law: ControllerLaw) -> int:
             sys.stderr.write(f"gncbench: {line}\n")
         emit(args, doc, "")
     else:
-        emit(args, doc, "\n".join([_checks_text(diag), "", _text(doc), "",
+        emit(args, doc, "\n".join([_checks_text(diag, doc.get("fcl")), "", _text(doc), "",
                                     _diagnostics_text(diag), *written]))
     return 0
 
@@ -204,9 +204,11 @@ def _value(c: DesignCheck) -> tuple[str, str]:
     return f"{_fmt(c.value, '9.4g').strip()}{unit}", f"{c.relation} {c.limit:g}{unit}"
 
 
-def _checks_text(diag: FuzzyDiagnostics) -> str:
+def _checks_text(diag: FuzzyDiagnostics, fcl: str | None = None) -> str:
     n_pass = sum(c.passed for c in diag.checks)
-    lines = [f"design checks of the {diag.design} design: {n_pass} of {len(diag.checks)} pass"
+    own = "" if fcl is None else f" (its K1-K4 with the Kfuzz system {fcl})"
+    lines = [f"design checks of the {diag.design} design{own}: {n_pass} of "
+             f"{len(diag.checks)} pass"
              + ("" if diag.all_pass else " (FAIL: " + ", ".join(diag.failed) + ")")]
     for c in diag.checks:
         value, limit = _value(c)
