@@ -14,7 +14,9 @@ from .._blas import BLAS_THREADS
 from .._io import check_output_file
 from ..errors import InputError
 from ..flutter.controllers.export_linear import save_mat
-from ..flutter.evaluate import evaluate_controller
+from ..flutter.controllers.note_units import NOTE_UNITS, NOTE_UNITS_SOURCE
+from ..flutter.evaluate import Evaluation, evaluate_controller
+from ..flutter.linear_study import margin_verdict, thinnest_margin
 from ..flutter.registry import CONTROLLER_NAMES, build_controller
 from .output import emit
 
@@ -68,12 +70,29 @@ def _evaluate(args: argparse.Namespace) -> int:
                              exc.strerror or str(exc)) from None
     ev = evaluate_controller(law)
     doc = ev.to_cli_json()
+    if args.controller in _LQG_BASED:
+        doc.update(_linear_summary(ev))
     if args.export_mat is not None:
         doc["exported_mat"] = str(args.export_mat)
     if args.fcl is not None:
         doc["fcl"] = str(args.fcl)
     emit(args, doc, _text(doc))
     return 0
+
+
+_LQG_BASED = ("lqg", "lqg-scheduled", "reduced")
+"""Controllers designed with the note's Eq. (8) weights (the linear output path)."""
+
+
+def _linear_summary(ev: Evaluation) -> dict:
+    """The units of the Eq. (8) weights and the thinnest disk margin, beside the verdict."""
+    t = thinnest_margin(ev)
+    return {"weights_units": NOTE_UNITS.label, "weights_units_source": NOTE_UNITS_SOURCE,
+            "thinnest_disk_margin": None if t is None else {
+                "mach": t.mach, "q_psf": t.q_psf, "disk_margin": t.disk_margin,
+                "gain_margin_lower": t.gain_margin_lower,
+                "gain_margin_upper": t.gain_margin_upper},
+            "verdict": margin_verdict(ev, digits=3)}
 
 
 def _fmt(x: float | None, spec: str) -> str:
@@ -109,4 +128,9 @@ def _text(doc: dict) -> str:
     n_stable = sum(p["stable"] for p in doc["points"])
     lines.append(f"stable at {n_stable} of {len(doc['points'])} points; "
                  f"{doc['units']['rms_*']}; {doc['units']['peak_*']}")
+    if "verdict" in doc:  # the LQG-based controllers
+        lines.append(f"{doc['controller']} {doc['verdict']}; disk: balanced disk margin "
+                     f"alpha at each stable point")
+        lines.append(f"Eq. (8) weights read on {doc['weights_units']} "
+                     f"({doc['weights_units_source']})")
     return "\n".join(lines)

@@ -19,7 +19,9 @@ from typing import Any
 from ..claims import Claim
 from .closed_loop_boundary import BoundaryPoint, closed_loop_boundary
 from .conditions import DESIGN_POINTS
-from .controllers.lqg import LqgDesign, design_lqg, note_weights, weights_in_si
+from .controllers.lqg import LqgDesign, design_lqg, nominal_note_weights
+from .controllers.note_units import NOTE_UNITS, NOTE_UNITS_SOURCE, UNIT_SYSTEMS, UnitSystem
+from .controllers.note_units import unit_scales as note_unit_scales
 from .controllers.reduced import (
     ReducedController,
     balanced_reduction,
@@ -35,28 +37,27 @@ __all__ = [
     "LINEAR_CONTROLLERS",
     "UNIT_VARIANTS",
     "LinearStudy",
+    "ThinnestMargin",
     "check_claims",
+    "margin_verdict",
     "run_linear_study",
+    "thinnest_margin",
     "unit_scales",
 ]
 
 LINEAR_CONTROLLERS: tuple[str, ...] = ("open-loop", "lqg", "lqg-scheduled", "reduced")
 """Controllers of the linear study, in report order."""
 
-_DEG, _FT, _IN = 180.0 / math.pi, 1.0 / 0.3048, 1.0 / 0.0254
 UNIT_VARIANTS: dict[str, tuple[float, float]] = {
-    "SI (m, rad)": (1.0, 1.0),
-    "ft, rad; y in ft/s^2": (_FT, 1.0),
-    "ft, deg; y in ft/s^2": (_FT, _DEG),
-    "in, deg; y in in/s^2": (_IN, _DEG),
-}
-"""Eq. 8 read on other units: (length scale, angle scale) from SI, applied by
-:func:`unit_scales`; used to show how much the verdicts depend on the unit choice (the note's
-is not published). The SI row is the package's design."""
+    label: (u.length_per_m, u.angle_per_rad) for label, u in UNIT_SYSTEMS.items()}
+"""Eq. 8 read on each unit system of
+:data:`~gncbench.flutter.controllers.note_units.UNIT_SYSTEMS`: (length scale, angle scale)
+from SI, applied by :func:`unit_scales`. The first, ft and rad, is the nominal reading (the
+package's design); the others show how much the verdicts depend on the unit choice."""
 
 
-def unit_scales(state_names: Sequence[str], length: float, angle: float
-                ) -> tuple[list[float], float, float]:
+def unit_scales(state_names: Sequence[str], length: float, angle: float, *,
+                output: str = "accel") -> tuple[list[float], float, float]:
     """State, command and measurement scales of a unit system (``x' = S x``).
 
     Parameters
@@ -64,11 +65,13 @@ def unit_scales(state_names: Sequence[str], length: float, angle: float
     state_names : sequence of str
         The plant's states (:func:`gncbench.flutter.plant.state_names`): lengths and their
         rates scale by ``length``, angles and theirs by ``angle``, the dimensionless lag
-        states not at all.
+        states not at all (:func:`~gncbench.flutter.controllers.note_units.variable_scale`).
     length : float
         Length unit per metre (e.g. ``1 / 0.3048`` for feet).
     angle : float
         Angle unit per radian (e.g. ``180 / pi`` for degrees).
+    output : str
+        The measured output (default the accelerometer, a length per s^2).
 
     Returns
     -------
@@ -77,17 +80,105 @@ def unit_scales(state_names: Sequence[str], length: float, angle: float
     command_scale : float
         Scale of the command (an angle).
     measurement_scale : float
-        Scale of the accelerometer (a length per s^2).
+        Scale of the measurement.
     """
-    per = {"h": length, "hdot": length, "theta": angle, "thetadot": angle,
-           "delta": angle, "deltadot": angle}
-    return [per.get(n, 1.0) for n in state_names], angle, length
+    sx, su, sy = note_unit_scales(state_names, UnitSystem("", length, angle),
+                                  output_names=(output,))
+    return sx, su[0], sy[0]
+
 
 EFFORT_SIGNIFICANT_RATIO: float = 1.2
 """Criterion for "significantly more control effort": the full-order controller's control
 effort (RMS command in turbulence and peak command after the 1 deg pitch disturbance, median
 over the points where both controllers are stable) at least 20 % above the reduced one's. The
 note gives no number; 20 % is fixed here before looking at the results and not tuned."""
+
+
+@dataclass(frozen=True)
+class ThinnestMargin:
+    """The stable design point with the smallest disk margin of one controller.
+
+    Attributes
+    ----------
+    mach, q_psf : float
+        The point (q in psf).
+    disk_margin : float
+        Its balanced disk margin alpha (-), :func:`gncbench.flutter.margins.loop_margins`.
+    gain_margin_lower, gain_margin_upper : float
+        Its destabilising loop-gain factors below and above 1 (0 and inf if none).
+    n_stable, n_points : int
+        Stable points and points evaluated.
+    """
+
+    mach: float
+    q_psf: float
+    disk_margin: float
+    gain_margin_lower: float
+    gain_margin_upper: float
+    n_stable: int
+    n_points: int
+
+    @property
+    def gain_loss_to_instability(self) -> float:
+        """Fraction of loop gain whose loss destabilises the point (1 - lower margin)."""
+        return 1.0 - self.gain_margin_lower
+
+
+def thinnest_margin(evaluation: Evaluation) -> ThinnestMargin | None:
+    """The stable point of ``evaluation`` with the smallest disk margin.
+
+    Parameters
+    ----------
+    evaluation : Evaluation
+        A linear controller evaluated with margins (:func:`evaluate_controller`).
+
+    Returns
+    -------
+    ThinnestMargin or None
+        None if no point has margins (open loop, a nonlinear law, or nothing stable).
+    """
+    with_m = [p for p in evaluation.points if p.margins is not None]
+    if not with_m:
+        return None
+    p = min(with_m, key=lambda r: r.margins.disk_margin)  # type: ignore[union-attr]
+    m = p.margins
+    assert m is not None
+    return ThinnestMargin(mach=p.mach, q_psf=p.q_psf, disk_margin=m.disk_margin,
+                          gain_margin_lower=m.gain_margin_lower,
+                          gain_margin_upper=m.gain_margin_upper,
+                          n_stable=sum(r.stable for r in evaluation.points),
+                          n_points=len(evaluation.points))
+
+
+def margin_verdict(evaluation: Evaluation, *, digits: int = 2) -> str:
+    """"stabilises N of 24, thinnest disk margin a at Mach M, q psf (...)": the linear verdict.
+
+    Parameters
+    ----------
+    evaluation : Evaluation
+        A linear controller evaluated with margins.
+    digits : int
+        Decimals of the disk margin.
+
+    Returns
+    -------
+    str
+        The count of stable points, the thinnest disk margin, where, and the loss (or gain
+        increase) of loop gain that destabilises that point.
+    """
+    n = sum(p.stable for p in evaluation.points)
+    head = f"stabilises {n} of {len(evaluation.points)}"
+    t = thinnest_margin(evaluation)
+    if t is None:
+        return head
+    if t.gain_margin_lower > 0.0:
+        why = f"a {100 * t.gain_loss_to_instability:.0f} % loss of loop gain destabilises it"
+    elif math.isfinite(t.gain_margin_upper):
+        why = f"a loop gain {t.gain_margin_upper:.3g} times larger destabilises it"
+    else:
+        why = "no loop-gain change alone destabilises it"
+    return (f"{head}, thinnest disk margin {t.disk_margin:.{digits}f} at Mach {t.mach:g}, "
+            f"{t.q_psf:g} psf ({why})")
 
 
 @dataclass(frozen=True)
@@ -117,7 +208,7 @@ class LinearStudy:
     unit_variants : dict
         Units label -> ``{"full_unstable": [...], "reduced_unstable": [...]}``: the points the
         max-q full-order and sixth-order controllers leave unstable when Eq. 8 is read on
-        those units (:data:`UNIT_VARIANTS`).
+        those units (:data:`UNIT_VARIANTS`; the first, ft and rad, is the nominal design).
     seconds : float
         Wall time (s).
     """
@@ -196,10 +287,8 @@ def run_linear_study(
                       if not stable(rb.controller, p)]
     units: dict[str, dict[str, list[tuple[float, float]]]] = {}
     design_plant = siso(pf(dc))
-    for label, (length, angle) in UNIT_VARIANTS.items():
-        sx, su, sy = unit_scales(design_plant.state_labels, length, angle)
-        w = weights_in_si(note_weights(design_plant.nstates), sx, su, sy)
-        full_u = design_lqg(design_plant, w).controller
+    for label, u in UNIT_SYSTEMS.items():
+        full_u = design_lqg(design_plant, nominal_note_weights(design_plant, u)).controller
         red_u = balanced_reduction(full_u, order).controller
         units[label] = {
             "full_unstable": [(float(p.mach), float(p.q_psf)) for p in pts
@@ -236,7 +325,7 @@ def _mirror_evidence(study: LinearStudy) -> str:
     reg = min(study.lqg.regulator_poles, key=lambda e: abs(e - mirror))
     return (f" At the design point the open-loop flutter pole {lam.real:+.3f}{lam.imag:+.2f}j "
             f"1/s is moved by the regulator to {reg.real:+.3f}{reg.imag:+.2f}j, nearly its "
-            "mirror image: with Eq. 8 on these units the LQR is close to the minimum-energy "
+            "mirror image: with Eq. 8 on the nominal units the LQR is close to the minimum-energy "
             "stabiliser, which leaves little stability margin away from the design point.")
 
 
@@ -330,28 +419,38 @@ def check_claims(study: LinearStudy) -> list[Claim]:
     bad = [(p.mach, p.q_psf, p.max_real_eig) for p in red.points if not p.stable]
     full_bad = [(p.mach, p.q_psf) for p in ev["lqg"].points if not p.stable]
     n = len(red.points)
+    units = (f"Eq. (8) read on {NOTE_UNITS.label} (the nominal reading; "
+             f"{NOTE_UNITS_SOURCE}); on the other units the order-{red.order} controller leaves "
+             + "; ".join(f"{k}: {len(v['reduced_unstable'])} of {n} unstable"
+                         for k, v in study.unit_variants.items() if k != NOTE_UNITS.label)
+             + ".")
+    verdicts = (f"The order-{red.order} controller {margin_verdict(red)}; the full-order max-q "
+                f"LQG it comes from {margin_verdict(ev['lqg'])}.")
     if not bad:
-        ev2 = (f"All {n} closed loops stable with the order-{red.order} controller; largest "
-               f"real part {max(p.max_real_eig for p in red.points):.4f} 1/s.")
+        ev2 = (f"{verdicts} Largest closed-loop real part "
+               f"{max(p.max_real_eig for p in red.points):.4f} 1/s. {units}")
         v2 = "holds"
     else:
-        ev2 = (f"The order-{red.order} controller leaves {len(bad)} of {n} points unstable: "
+        ev2 = (f"{verdicts} Unstable: "
                + ", ".join(f"M{m:g}/{q:g} psf (max Re {re:+.3f} 1/s)" for m, q, re in bad)
                + f". Why: the full-order max-q LQG it comes from already fails at "
                f"{len(full_bad)} points ({_fmt_points(full_bad)}), so truncation is not the "
                f"cause.{_mirror_evidence(study)} Smallest order stabilising all points: "
                f"{study.smallest_order_all if study.smallest_order_all else 'none up to 8'}; "
                "smallest order stabilising every point the full-order one stabilises: "
-               f"{study.smallest_order_matching_full}. Eq. 8 read on other units: "
-               + "; ".join(f"{k}: {len(v['reduced_unstable'])} unstable"
-                           for k, v in study.unit_variants.items()) + ".")
+               f"{study.smallest_order_matching_full}. {units}")
         v2 = "fails"
+    thin = thinnest_margin(red)
     out.append(Claim(
         note="Flutter note, Sec. III (reduced-order controller)",
         claim="A single sixth-order controller designed at the maximum dynamic pressure point "
               "stabilises all 24 points of the full-order model.",
         verdict=v2, evidence=ev2,
         numbers={"unstable_points": [(m, q) for m, q, _ in bad],
-                 "max_real_eig": [float(p.max_real_eig) for p in red.points]}))
+                 "max_real_eig": [float(p.max_real_eig) for p in red.points],
+                 "thinnest_disk_margin": None if thin is None else vars(thin),
+                 "thinnest_disk_margin_full_order": (
+                     None if (tf := thinnest_margin(ev["lqg"])) is None else vars(tf)),
+                 "weights_units": NOTE_UNITS.label}))
     return out
 

@@ -3,7 +3,8 @@
 For each variant of the plant or of the design (the units the note's Eq. (8) weights act on,
 the feedback sensor, the lag count, the control-surface span and position, the structural
 damping), the full-order LQG is designed at the maximum dynamic pressure point with the note's
-weights and reduced to six states as ``gncbench flutter evaluate --controller reduced`` does
+weights (read on the nominal ft and rad unless the variant says otherwise,
+:data:`~gncbench.flutter.controllers.note_units.NOTE_UNITS`) and reduced to six states as ``gncbench flutter evaluate --controller reduced`` does
 (balanced truncation of its stable part), and both are evaluated on the variant's
 own plant at the 24 design points (closed-loop eigenvalues). Nothing is tuned: the table shows
 which verdicts are properties of the controllers and which are properties of a modelling
@@ -20,9 +21,9 @@ from dataclasses import dataclass
 from .._validate import check_choice
 from .aero_tables import SHIPPED_VARIANTS
 from .conditions import DESIGN_POINTS
-from .controllers.lqg import design_lqg, note_weights, weights_in_si
+from .controllers.lqg import design_lqg, nominal_note_weights
+from .controllers.note_units import NOTE_UNITS, UNIT_SYSTEMS
 from .controllers.reduced import balanced_reduction
-from .linear_study import UNIT_VARIANTS, unit_scales
 from .plant import OUTPUT_NAMES, plant
 from .simulate import closed_loop
 from .wing import DEFAULT_WING, Wing
@@ -44,16 +45,17 @@ class Variant:
         Feedback output (:data:`gncbench.flutter.plant.OUTPUT_NAMES`).
     units : str
         Unit system of the Eq. (8) weights, a key of
-        :data:`gncbench.flutter.linear_study.UNIT_VARIANTS`.
+        :data:`gncbench.flutter.controllers.note_units.UNIT_SYSTEMS` (default the nominal
+        ft and rad; a sensor's output is scaled by its own unit, e.g. rad for ``theta``).
     """
 
     name: str
     wing: Wing = DEFAULT_WING
     sensor: str = "accel"
-    units: str = "SI (m, rad)"
+    units: str = NOTE_UNITS.label
 
     def __post_init__(self) -> None:
-        check_choice("units", self.units, UNIT_VARIANTS)
+        check_choice("units", self.units, tuple(UNIT_SYSTEMS))
         check_choice("sensor", self.sensor, OUTPUT_NAMES)
 
 
@@ -83,8 +85,9 @@ def default_variants() -> tuple[Variant, ...]:
     """The variants of the report's sensitivity table (the first is the nominal model)."""
     w = DEFAULT_WING
     return (
-        Variant("nominal (SI weights, trailing-edge accelerometer, 5 lags)"),
-        *(Variant(f"Eq. (8) weights on {u}", units=u) for u in list(UNIT_VARIANTS)[1:]),
+        Variant(f"nominal (Eq. (8) weights on {NOTE_UNITS.label}; trailing-edge "
+                "accelerometer; 5 lags)"),
+        *(Variant(f"Eq. (8) weights on {u}", units=u) for u in list(UNIT_SYSTEMS)[1:]),
         Variant("sensor: leading-edge accelerometer", sensor="accel_le"),
         Variant("sensor: three-quarter-chord accelerometer", sensor="accel_3c4"),
         Variant("sensor: pitch angle", sensor="theta"),
@@ -119,9 +122,7 @@ def run_variants(variants: tuple[Variant, ...] | None = None) -> tuple[VariantRe
     out = []
     for v in variants or default_variants():
         p_mq = plant(DESIGN_POINTS.max_q_point, wing=v.wing, outputs=(v.sensor,))
-        sx, su, sy = unit_scales(p_mq.state_labels, *UNIT_VARIANTS[v.units])
-        w = weights_in_si(note_weights(p_mq.nstates), sx, su, sy)
-        design = design_lqg(p_mq, w)
+        design = design_lqg(p_mq, nominal_note_weights(p_mq, UNIT_SYSTEMS[v.units]))
         red = balanced_reduction(design.controller, 6).controller
         counts = [0, 0]
         for fc in DESIGN_POINTS:

@@ -28,9 +28,11 @@ from .lqg import (
     design_lqg_schedule,
     kalman_gain,
     lqr_gain,
+    nominal_note_weights,
     note_weights,
     weights_in_si,
 )
+from .note_units import NOTE_UNITS, UNIT_SYSTEMS, UnitSystem
 from .reduced import (
     ReducedController,
     StableUnstableSplit,
@@ -40,12 +42,15 @@ from .reduced import (
 )
 
 __all__ = [
+    "NOTE_UNITS",
     "NOTE_WEIGHTS_SCALARS",
+    "UNIT_SYSTEMS",
     "LinearController",
     "LqgDesign",
     "LqgWeights",
     "ReducedController",
     "StableUnstableSplit",
+    "UnitSystem",
     "assemble_lqg_controller",
     "balanced_reduction",
     "check_weights",
@@ -54,6 +59,7 @@ __all__ = [
     "kalman_gain",
     "load_mat",
     "lqr_gain",
+    "nominal_note_weights",
     "note_weights",
     "save_mat",
     "smallest_stabilising_order",

@@ -17,14 +17,18 @@ compensator builder that handles the accelerometer's direct feed-through ``D``.
 
 Units on which the weights act
 ------------------------------
-The weights act on the plant's SI states, ``x = [h (m), theta (rad), hdot (m/s),
-thetadot (rad/s), lag1, lag2, delta (rad), deltadot (rad/s)]``, on the command ``u`` in rad
+The design works on the plant's SI states, ``x = [h (m), theta (rad), hdot (m/s),
+thetadot (rad/s), lag states (-), delta (rad), deltadot (rad/s)]``, on the command ``u`` in rad
 and on the accelerometer output in m/s^2. The note's weights (``Q = 100 I, R = 1, Xi = I,
-Theta = 1``) were set on the note's own (unpublished) model units, so the same numbers on other
-units are a different design: if ``x' = S x`` are the states in other units (``S`` diagonal,
-e.g. ``180/pi`` for angles in degrees, ``1/0.3048`` for feet), a weight ``Q'`` on ``x'`` equals
-``S' Q' S`` on the SI states, i.e. ``Q = 100 I`` in degrees weighs the angles
-``(180/pi)^2 = 3283`` times more than in radians. :func:`weights_in_si` does this conversion.
+Theta = 1``) are read on its own units, which the package takes to be English units with angles
+in radians (:data:`~gncbench.flutter.controllers.note_units.NOTE_UNITS`: ft, rad, accelerometer
+in ft/s^2; the source is in :mod:`~gncbench.flutter.controllers.note_units`). If ``x' = S x``
+are the states in other units (``S`` diagonal, e.g. ``1/0.3048`` for feet, ``180/pi`` for
+angles in degrees), a weight ``Q'`` on ``x'`` equals ``S' Q' S`` on the SI states:
+:func:`weights_in_si` does this conversion, and :func:`nominal_note_weights` gives the note's
+weights on the nominal units converted to a plant's SI variables, the default of
+:func:`design_lqg`. :func:`note_weights` are the bare matrices (on whatever units the plant
+given to :func:`design_lqg` is in).
 """
 
 from __future__ import annotations
@@ -36,6 +40,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ...errors import ConvergenceError, InputError
+from .note_units import NOTE_UNITS, UnitSystem, unit_scales
 
 if TYPE_CHECKING:  # python-control imports matplotlib; imported in the functions
     import control
@@ -52,6 +57,7 @@ __all__ = [
     "design_lqg_schedule",
     "kalman_gain",
     "lqr_gain",
+    "nominal_note_weights",
     "note_weights",
     "weights_in_si",
 ]
@@ -149,6 +155,47 @@ def weights_in_si(
         q=s @ weights.q @ s, r=su @ weights.r @ su, xi=si @ weights.xi @ si,
         theta=syi @ weights.theta @ syi,
     )
+
+
+def nominal_note_weights(plant: control.StateSpace, units: UnitSystem = NOTE_UNITS
+                         ) -> LqgWeights:
+    """The note's Eq. (8) read on ``units`` (default the nominal ft, rad), on the plant's SI.
+
+    Parameters
+    ----------
+    plant : control.StateSpace
+        A plant of :mod:`gncbench.flutter.plant` (its state, input and output names give
+        each variable's unit, :func:`~gncbench.flutter.controllers.note_units.variable_scale`);
+        only the design input ``delta_cmd`` and the measured outputs are used.
+    units : UnitSystem
+        Unit system the weights ``Q = 100 I, R = 1, Xi = I, Theta = 1`` are read on.
+
+    Returns
+    -------
+    LqgWeights
+        :func:`note_weights` converted by :func:`weights_in_si`.
+
+    Raises
+    ------
+    InputError
+        If a state or output name has no known unit (a plant not built by the package: give
+        the weights explicitly).
+
+    Examples
+    --------
+    On ft and rad a plunge weight of 100 per ft^2 is ``100 / 0.3048^2`` per m^2:
+
+    >>> from gncbench.flutter.plant import plant
+    >>> from gncbench.flutter.conditions import DESIGN_POINTS
+    >>> w = nominal_note_weights(plant(DESIGN_POINTS.max_q_point))
+    >>> round(float(w.q[0, 0]), 3), float(w.q[1, 1]), round(float(w.theta[0, 0]), 8)
+    (1076.391, 100.0, 0.09290304)
+    """
+    states = [str(n) for n in plant.state_labels]
+    inputs = [str(n) for n in plant.input_labels][:1]
+    outputs = [str(n) for n in plant.output_labels]
+    sx, su, sy = unit_scales(states, units, input_names=inputs, output_names=outputs)
+    return weights_in_si(note_weights(len(sx), len(su), len(sy)), sx, su, sy)
 
 
 @dataclass(frozen=True)
@@ -392,7 +439,9 @@ def design_lqg(plant: control.StateSpace, weights: LqgWeights | None = None, *,
         SISO plant from ``delta_cmd`` (rad) to the measurement (accelerometer, m/s^2), on the
         states the weights act on (the package's SI states).
     weights : LqgWeights, optional
-        Defaults to the note's Eq. (8), :func:`note_weights`.
+        Defaults to the note's Eq. (8) on its nominal units (ft, rad, accelerometer in
+        ft/s^2), :func:`nominal_note_weights`; the plant's variables must then be named as
+        the package's. :func:`note_weights` gives the bare matrices on the plant's own units.
     name : str
         Name given to the controller.
     design_point : tuple of float, optional
@@ -419,7 +468,7 @@ def design_lqg(plant: control.StateSpace, weights: LqgWeights | None = None, *,
     """
     a, b, c, d = _plant_matrices(plant)
     n = a.shape[0]
-    w = check_weights(note_weights(n, 1, 1) if weights is None else weights, n, 1, 1)
+    w = check_weights(nominal_note_weights(plant) if weights is None else weights, n, 1, 1)
     k, x, reg_poles = lqr_gain(a, b, w.q, w.r)
     l_gain, p, est_poles = kalman_gain(a, c, w.xi, w.theta)
     ctrl = assemble_lqg_controller(a, b, c, d, k, l_gain)
@@ -449,7 +498,7 @@ def design_lqg_schedule(
     plant_fn : callable
         ``plant_fn(condition) -> StateSpace`` from ``delta_cmd`` to the measurement.
     weights : LqgWeights, optional
-        Defaults to the note's Eq. (8).
+        Defaults to the note's Eq. (8) on its nominal units (:func:`nominal_note_weights`).
 
     Returns
     -------
