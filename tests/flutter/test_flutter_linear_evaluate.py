@@ -15,6 +15,7 @@ from gncbench.flutter.controllers import (
     balanced_reduction,
     design_lqg,
     load_mat,
+    note_weights,
     save_mat,
     to_statespace,
 )
@@ -27,7 +28,7 @@ W = np.logspace(-2, 5, 20000)
 
 @pytest.fixture(scope="module")
 def ctrl():
-    return design_lqg(synth_plant(MAX_Q)).controller
+    return design_lqg(synth_plant(MAX_Q), note_weights()).controller
 
 
 def test_gain_margins_are_where_eigenvalues_cross(ctrl):

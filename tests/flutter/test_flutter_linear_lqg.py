@@ -23,7 +23,7 @@ from gncbench.flutter.simulate import closed_loop
 
 @pytest.fixture(scope="module")
 def design():
-    return design_lqg(synth_plant(MAX_Q))
+    return design_lqg(synth_plant(MAX_Q), note_weights())
 
 
 def test_note_weights_are_eq8():

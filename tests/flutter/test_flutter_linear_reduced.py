@@ -14,6 +14,7 @@ from gncbench.errors import InputError
 from gncbench.flutter.controllers import (
     balanced_reduction,
     design_lqg,
+    note_weights,
     stable_unstable_split,
 )
 
@@ -26,7 +27,7 @@ def _fr(sys, w=W):
 
 @pytest.fixture(scope="module")
 def lqg():
-    return design_lqg(synth_plant(MAX_Q)).controller
+    return design_lqg(synth_plant(MAX_Q), note_weights()).controller
 
 
 def _hsv_independent(sys):
@@ -118,7 +119,7 @@ def test_order_out_of_range(lqg, order):
 def test_lqg_balancing_diagonalises_both_riccati_solutions():
     from gncbench.flutter.controllers.reduced import lqg_balanced_reduction
 
-    d = design_lqg(synth_plant(MAX_Q))
+    d = design_lqg(synth_plant(MAX_Q), note_weights())
     full = lqg_balanced_reduction(d, 8)
     mu = full.characteristic_values
     # mu^2 are the eigenvalues of P X (independent: a plain eigenvalue solve)

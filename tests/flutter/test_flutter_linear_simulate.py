@@ -12,7 +12,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from gncbench.errors import InputError
-from gncbench.flutter.controllers import design_lqg
+from gncbench.flutter.controllers import design_lqg, note_weights
 from gncbench.flutter.simulate import (
     DrydenGust,
     closed_loop,
@@ -29,7 +29,7 @@ V = 0.77 * 1100 * 0.3048
 
 @pytest.fixture(scope="module")
 def ctrl():
-    return design_lqg(synth_plant(MAX_Q)).controller.system
+    return design_lqg(synth_plant(MAX_Q), note_weights()).controller.system
 
 
 @given(st.floats(1.0, 2000.0), st.floats(0.01, 10.0), st.floats(5.0, 400.0))

@@ -4,8 +4,9 @@ For each variant of the plant or of the design (the units the note's Eq. (8) wei
 the feedback sensor, the lag count, the control-surface span and position, the structural
 damping), the full-order LQG is designed at the maximum dynamic pressure point with the note's
 weights (read on the nominal ft and rad unless the variant says otherwise,
-:data:`~gncbench.flutter.controllers.note_units.NOTE_UNITS`) and reduced to six states as ``gncbench flutter evaluate --controller reduced`` does
-(balanced truncation of its stable part), and both are evaluated on the variant's
+:data:`~gncbench.flutter.controllers.note_units.NOTE_UNITS`) and reduced to six states as
+``gncbench flutter evaluate --controller reduced`` does (balanced truncation of its stable
+part), and both are evaluated on the variant's
 own plant at the 24 design points (closed-loop eigenvalues). Nothing is tuned: the table shows
 which verdicts are properties of the controllers and which are properties of a modelling
 choice.

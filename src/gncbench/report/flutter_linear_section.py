@@ -9,6 +9,7 @@ import math
 from typing import Any
 
 from ..flutter.conditions import DESIGN_POINTS
+from ..flutter.controllers.note_units import NOTE_UNITS, NOTE_UNITS_SOURCE
 from ..flutter.evaluate import Evaluation
 from ..flutter.law import (
     INITIAL_PITCH_DEG,
@@ -21,6 +22,7 @@ from ..flutter.linear_study import (
     EFFORT_SIGNIFICANT_RATIO,
     LINEAR_CONTROLLERS,
     check_claims,
+    margin_verdict,
     run_linear_study,
 )
 from ..flutter.simulate import DEFAULT_GUST, closed_loop, initial_response
@@ -39,11 +41,14 @@ __all__ = ["ASSUMPTIONS", "build"]
 NOTE = "Flutter note"
 
 ASSUMPTIONS: tuple[str, ...] = (
-    "LQG weights of the note's Eq. (8) (Q = 100 I, R = 1, Xi = I, Theta = 1) applied to the "
-    "package's SI states (m, rad, m/s, rad/s, dimensionless aerodynamic lag states, "
-    "deflection in rad), the "
-    "command in rad and the accelerometer in m/s^2; the note's own units are not published, "
-    "so the same numbers on other units are a different design.",
+    "LQG weights of the note's Eq. (8) (Q = 100 I, R = 1, Xi = I, Theta = 1) read on English "
+    "units with angles in radians: h in ft, theta in rad, their rates in ft/s and rad/s, the "
+    "aerodynamic lag states dimensionless (parts of the generalised forces over q c s and "
+    "q c^2 s, the same in any consistent units), delta in rad and deltadot in rad/s, the "
+    "command in rad and the accelerometer in ft/s^2, converted to the package's SI states "
+    f"(note_units.NOTE_UNITS; source: {NOTE_UNITS_SOURCE}); the note does not state its "
+    "units, and the readings on SI, ft and deg, and in and deg are rows of the sensitivity "
+    "table.",
     "Process noise enters every state (G = I); measurement: the trailing-edge accelerometer.",
     "Reduced controller: balanced truncation (SLICOT AB09AD via python-control) of the stable "
     "part of the max-q LQG controller after an ordered-Schur stable/unstable split.",
@@ -81,6 +86,7 @@ def _eval_results(ev: Evaluation) -> dict[str, Any]:
         })
     return {"controller": ev.controller, "order": ev.order, "all_stable": ev.all_stable,
             "n_stable": sum(p.stable for p in ev.points), "points": pts,
+            "verdict": margin_verdict(ev) if ev.controller != "open-loop" else None,
             "seconds": ev.seconds}
 
 
@@ -114,6 +120,7 @@ def build(ctx: ReportContext) -> Section:
         "lqg_characteristic_values": list(study.lqg_characteristic_values),
         "boundaries": {k: [vars(b) for b in v] for k, v in study.boundaries.items()},
         "unit_variants": study.unit_variants,
+        "weights_units": NOTE_UNITS.label,
         "claims": [{"claim": c.claim, "verdict": c.verdict, "evidence": c.evidence,
                     "numbers": c.numbers, "source": c.note} for c in claims],
         "study_seconds": study.seconds,
@@ -162,18 +169,23 @@ def _html(res: dict[str, Any]) -> str:
         "<p>Designs on the package's plant, each judged on the full-order plant at the 24 "
         "design points. <code>lqg</code>: one full-order design at Mach 0.77 / 225 psf; "
         "<code>lqg-scheduled</code>: a design at every point; <code>reduced</code>: order "
-        f"{res['reduced']['order']} from the max-q design. RMS values per Dryden gust of unit "
-        "intensity (1 ft/s); peak command after the 1 deg pitch disturbance.</p>"]
+        f"{res['reduced']['order']} from the max-q design. Eq. (8) weights read on "
+        f"{res['weights_units']} ({NOTE_UNITS_SOURCE}). RMS values per Dryden gust of unit "
+        "intensity (1 ft/s); peak command after the 1 deg pitch disturbance; disk: the "
+        "balanced disk margin alpha at the plant input of each stable point.</p>",
+        "<ul>" + "".join(f"<li><code>{n}</code> {ev[n]['verdict']}.</li>"
+                         for n in LINEAR_CONTROLLERS[1:]) + "</ul>"]
     head = ["Mach", "q psf", "open-loop max Re"]
     for n in LINEAR_CONTROLLERS[1:]:
-        head += [f"{n} stable", f"{n} max Re", f"{n} RMS u deg", f"{n} peak u deg",
-                 f"{n} RMS pitch deg"]
+        head += [f"{n} stable", f"{n} disk alpha", f"{n} max Re", f"{n} RMS u deg",
+                 f"{n} peak u deg", f"{n} RMS pitch deg"]
     rows = []
     for i, p0 in enumerate(ev["open-loop"]["points"]):
         row = [f"{p0['mach']:.2f}", f"{p0['q_psf']:.0f}", _num(p0["max_real_eig"])]
         for n in LINEAR_CONTROLLERS[1:]:
             p = ev[n]["points"][i]
-            row += ["yes" if p["stable"] else "NO", _num(p["max_real_eig"]),
+            disk = None if p["margins"] is None else p["margins"]["disk_margin"]
+            row += ["yes" if p["stable"] else "NO", _num(disk), _num(p["max_real_eig"]),
                     _num(p["turbulence"]["rms_u_deg"]), _num(p["initial"]["peak_u_deg"], ".2f"),
                     _num(p["turbulence"]["rms_pitch_deg"])]
         rows.append(row)
@@ -212,8 +224,9 @@ def _html(res: dict[str, Any]) -> str:
     rows = [[k, len(v["full_unstable"]), len(v["reduced_unstable"]),
              ", ".join(f"M{m:g}/{q:g}" for m, q in v["reduced_unstable"]) or "none"]
             for k, v in res["unit_variants"].items()]
-    parts.append("<h3>Eq. 8 read on other units</h3><p>The same weights applied to scaled "
-                 "variables (x' = S x), converted to SI and redesigned at max q.</p>"
+    parts.append("<h3>Eq. 8 read on each unit system</h3><p>The same weights applied to "
+                 "scaled variables (x' = S x), converted to SI and redesigned at max q; the "
+                 f"first row ({res['weights_units']}) is the nominal design.</p>"
                  + html_table(["units of Eq. 8", "full-order unstable points",
                                "order-6 unstable points", "order-6 unstable at"], rows))
     if res["boundaries"]:

@@ -454,7 +454,8 @@ def design_lqg(plant: control.StateSpace, weights: LqgWeights | None = None, *,
     Raises
     ------
     InputError
-        If the plant is not SISO or the weights have the wrong shape or definiteness.
+        If the plant is not SISO, the weights have the wrong shape or definiteness, or they
+        are omitted for a plant whose variables have no known unit (parameter ``weights``).
     ConvergenceError
         If a Riccati equation has no stabilising solution.
 
@@ -468,7 +469,13 @@ def design_lqg(plant: control.StateSpace, weights: LqgWeights | None = None, *,
     """
     a, b, c, d = _plant_matrices(plant)
     n = a.shape[0]
-    w = check_weights(nominal_note_weights(plant) if weights is None else weights, n, 1, 1)
+    if weights is None:
+        try:
+            weights = nominal_note_weights(plant)
+        except InputError as exc:
+            raise InputError("weights", None, "explicit LqgWeights for a plant whose variables "
+                             "are not named as the package's", str(exc)) from None
+    w = check_weights(weights, n, 1, 1)
     k, x, reg_poles = lqr_gain(a, b, w.q, w.r)
     l_gain, p, est_poles = kalman_gain(a, c, w.xi, w.theta)
     ctrl = assemble_lqg_controller(a, b, c, d, k, l_gain)

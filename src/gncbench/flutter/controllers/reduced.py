@@ -186,9 +186,11 @@ def balanced_reduction(
     ns_keep = order - nu
     gs = split.stable
     # Real parts: the Gramian product of a nearly non-minimal part has eigenvalues of round-off
-    # size and either sign, whose square roots come back complex or NaN (they are 0).
-    hsv = (np.sort(np.nan_to_num(np.real(control.hankel_singular_values(gs))))[::-1]
-           if gs.nstates else np.zeros(0))
+    # size and either sign, whose square roots come back complex or NaN (they are 0; NumPy's
+    # "invalid value in sqrt" warning for them is silenced here, locally).
+    with np.errstate(invalid="ignore"):
+        hsv = (np.sort(np.nan_to_num(np.real(control.hankel_singular_values(gs))))[::-1]
+               if gs.nstates else np.zeros(0))
     if ns_keep == gs.nstates:
         gs_r = gs
     elif ns_keep == 0:
