@@ -25,6 +25,17 @@ def test_section_builds_with_claims_and_figures(tmp_path):
     assert all(p.stat().st_size > 10_000 for p in res.figures)
     html = res.report.read_text()
     assert "Hankel singular value" in html and "flutter boundary" in html
+    # the nominal units and the disk margin beside every linear verdict
+    assert sec["weights_units"] == "ft, rad; y in ft/s^2"
+    assert [c["verdict"] for c in sec["claims"]] == ["partly", "holds"]
+    for n in ("lqg", "lqg-scheduled", "reduced"):
+        assert sec["evaluations"][n]["verdict"].startswith("stabilises 24 of 24, thinnest disk "
+                                                           "margin ")
+        assert f"<code>{n}</code> {sec['evaluations'][n]['verdict']}" in html
+        assert f"{n} disk alpha" in html
+    assert ("<code>reduced</code> stabilises 24 of 24, thinnest disk margin 0.22 at Mach 0.5, "
+            "200 psf") in html
+    assert any("NASA/TP-1998-206270" in a for a in doc["assumptions"])
 
 
 def test_core_modules_do_not_import_matplotlib():
