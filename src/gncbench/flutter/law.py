@@ -136,7 +136,8 @@ class BuildOptions:
     order : int or None
         Requested order (reduced controller only).
     weights : LqgWeights or None
-        LQG weights (default the note's Eq. 8).
+        LQG weights (default the note's Eq. 8 read on ft and rad,
+        :func:`~gncbench.flutter.controllers.lqg.nominal_note_weights`).
     fcl : FuzzySystem, path or None
         Kfuzz system of the fuzzy controller (default the shipped one).
     """

@@ -131,7 +131,8 @@ def build_controller(
     design_condition : object, optional
         Design point of the fixed controllers (default Mach 0.77, 225 psf).
     weights : LqgWeights, optional
-        LQG weights (default the note's Eq. 8).
+        LQG weights (default the note's Eq. 8 read on ft and rad,
+        :func:`~gncbench.flutter.controllers.lqg.nominal_note_weights`).
     fcl : FuzzySystem or path, optional
         Controller ``"fuzzy"`` only: your own Kfuzz system (a parsed system or an FCL file)
         in place of the shipped one, checked against Eq. (9) by
