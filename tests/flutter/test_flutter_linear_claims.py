@@ -358,3 +358,26 @@ def test_cli_export_mat(run_cli, tmp_path):
     assert status == 0, err
     k = load_mat(target)["reduced"]
     assert k.nstates == 5
+
+
+@pytest.mark.slow
+def test_sensitivity_unit_rows_pinned():
+    """The sensitivity table keeps the other readings of Eq. (8) as rows: (lqg, order 6)
+    stable points of 24 on ft and rad (nominal, first row), SI, ft and deg, in and deg."""
+    from gncbench.flutter.sensitivity import default_variants, run_variants
+
+    rows = default_variants()[:4]
+    assert [v.units for v in rows] == list(UNIT_SYSTEMS)
+    assert rows[0].name.startswith("nominal (Eq. (8) weights on ft, rad")
+    got = [(r.lqg_stable, r.reduced_stable) for r in run_variants(rows)]
+    assert got == [(24, 24), (21, 21), (20, 20), (22, 20)]
+
+
+def test_pitch_sensor_is_weighted_in_radians():
+    """A pitch-angle measurement is an angle: Theta = 1 rad^2 s on ft and rad (not ft^2)."""
+    p = plant(DESIGN_POINTS.max_q_point, outputs=("theta",))
+    assert nominal_note_weights(p).theta[0, 0] == 1.0
+    deg = UNIT_SYSTEMS["ft, deg; y in ft/s^2"]
+    assert nominal_note_weights(p, deg).theta[0, 0] == pytest.approx((np.pi / 180) ** 2)
+    assert nominal_note_weights(plant(DESIGN_POINTS.max_q_point)).theta[0, 0] == pytest.approx(
+        0.3048**2, rel=1e-14)
