@@ -317,8 +317,8 @@ def test_cli_evaluate_json(run_cli):
     assert (thin["mach"], thin["q_psf"]) == (0.5, 200.0)
     assert thin["disk_margin"] == pytest.approx(0.221, abs=2e-3)
     assert doc["weights_units"] == NOTE_UNITS.label
-    assert doc["verdict"].startswith("stabilises 24 of 24, thinnest disk margin 0.221 at Mach "
-                                     "0.5, 200 psf")
+    assert doc["margin_verdict"].startswith("stabilises 24 of 24, thinnest disk margin 0.221 at "
+                                            "Mach 0.5, 200 psf")
 
 
 def test_cli_lqg_text_prints_margin_verdict_and_units(run_cli):

@@ -92,7 +92,7 @@ def _linear_summary(ev: Evaluation) -> dict:
                 "mach": t.mach, "q_psf": t.q_psf, "disk_margin": t.disk_margin,
                 "gain_margin_lower": t.gain_margin_lower,
                 "gain_margin_upper": t.gain_margin_upper},
-            "verdict": margin_verdict(ev, digits=3)}
+            "margin_verdict": margin_verdict(ev, digits=3)}
 
 
 def _fmt(x: float | None, spec: str) -> str:
@@ -128,9 +128,9 @@ def _text(doc: dict) -> str:
     n_stable = sum(p["stable"] for p in doc["points"])
     lines.append(f"stable at {n_stable} of {len(doc['points'])} points; "
                  f"{doc['units']['rms_*']}; {doc['units']['peak_*']}")
-    if "verdict" in doc:  # the LQG-based controllers
-        lines.append(f"{doc['controller']} {doc['verdict']}; disk: balanced disk margin "
-                     f"alpha at each stable point")
+    if "margin_verdict" in doc:  # the LQG-based controllers
+        lines.append(f"{doc['controller']} {doc['margin_verdict']}; disk: balanced disk "
+                     "margin alpha at each stable point")
         lines.append(f"Eq. (8) weights read on {doc['weights_units']} "
                      f"({doc['weights_units_source']})")
     return "\n".join(lines)

@@ -151,7 +151,7 @@ def thinnest_margin(evaluation: Evaluation) -> ThinnestMargin | None:
 
 
 def margin_verdict(evaluation: Evaluation, *, digits: int = 2) -> str:
-    """"stabilises N of 24, thinnest disk margin a at Mach M, q psf (...)": the linear verdict.
+    """The linear verdict: "stabilises N of 24, thinnest disk margin a at Mach M, q psf (...)".
 
     Parameters
     ----------
