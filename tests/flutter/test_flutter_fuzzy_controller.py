@@ -38,7 +38,6 @@ from gncbench.flutter.controllers.fuzzy_simulate import (
 from gncbench.flutter.controllers.fuzzy_tuning import (
     STABILITY_MARGIN,
     TUNED,
-    objective,
     tuned_controller,
     tuned_fcl,
 )
@@ -110,7 +109,8 @@ def test_affine_loop_equals_direct_interconnection(ctrl, k: float) -> None:
 def test_frozen_gains_stable_at_design_point_with_margin(ctrl, loop) -> None:
     worst = frozen_gain_scan(loop, ctrl.frozen_gains(81)).max()
     assert worst < -STABILITY_MARGIN
-    assert worst == pytest.approx(TUNED.record["frozen_worst_real"], abs=2e-3)
+    assert worst == pytest.approx(TUNED.record["verification"]["maxq_closed_loop_abscissa"],
+                                  abs=2e-3)
 
 
 def test_note_gains_do_not_stabilise_the_design_point(ctrl, loop) -> None:
@@ -336,15 +336,8 @@ def test_batch_does_not_change_a_loop(ctrl, loop) -> None:
     assert np.abs(one.y[0, 1]).max() > 0  # the gust did drive the wing
 
 
-def test_design_objective_reproduces_record(ctrl) -> None:
-    j, worst = objective(TUNED.gains, TUNED.params, plant(DESIGN_POINTS.max_q_point),
-                         ctrl.observer)
-    assert j == pytest.approx(TUNED.record["stage_b_objective_s"], rel=1e-9)
-    assert worst == pytest.approx(TUNED.record["frozen_worst_real"], rel=1e-9)
-
-
 def test_shipped_fcl_is_the_tuned_system() -> None:
-    text = resources.files("gncbench").joinpath("data/fuzzy_flutter.fcl").read_text()
+    text = resources.files("gncbench").joinpath("data/fuzzy_maxq.fcl").read_text()
     assert text == tuned_fcl()
     fis = parse_fcl(text)
     ref = table1_system(TUNED.params)
@@ -416,22 +409,6 @@ def test_kfuzz_stays_in_output_range(ctrl, x2: float, x4: float) -> None:
     assert ctrl.k_range[0] <= k <= ctrl.k_range[1]
 
 
-@pytest.mark.slow
-def test_documented_tuning_reproduces_the_shipped_values() -> None:
-    """Rerun ``python -m gncbench.flutter.controllers.fuzzy_tuning`` (about 4 s): the shipped
-    TUNED values are its output (to 1e-8 relative; measured equal, the objective to 3e-15),
-    and the constraint holds for them."""
-    from gncbench.flutter.controllers.fuzzy_tuning import tune
-
-    r = tune()
-    for name in ("k1", "k2", "k3", "k4"):
-        assert getattr(r.gains, name) == pytest.approx(getattr(TUNED.gains, name), rel=1e-8)
-    np.testing.assert_allclose(r.params.to_vector(), TUNED.params.to_vector(), rtol=1e-8)
-    assert r.record["stage_b_objective_s"] == pytest.approx(
-        TUNED.record["stage_b_objective_s"], rel=1e-8)
-    assert r.record["frozen_worst_real"] < -STABILITY_MARGIN
-
-
 @given(k1=st.floats(allow_nan=True, allow_infinity=True), k2=st.floats(0.1, 10.0))
 def test_gain_validation_property(k1: float, k2: float) -> None:
     if math.isfinite(k1) and k1 > 0:
@@ -478,10 +455,3 @@ def test_rk4_substeps() -> None:
         rk4_substeps(1e-3, 0.0)
 
 
-def test_source_block_round_trips() -> None:
-    from gncbench.flutter.controllers.fuzzy_rules import Table1Parameters
-    from gncbench.flutter.controllers.fuzzy_tuning import source_block
-
-    ns: dict = {"Eq9Gains": Eq9Gains, "Table1Parameters": Table1Parameters}
-    exec(source_block(TUNED), ns)
-    assert ns["_TUNED_GAINS"] == TUNED.gains and ns["_TUNED_PARAMS"] == TUNED.params

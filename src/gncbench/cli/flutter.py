@@ -2,14 +2,14 @@
 
 The commands are added by the modules that own them: :mod:`.flutter_plant` (``boundary``,
 ``plant``, ``diagnostics``, ``build-aero``), :mod:`.flutter_evaluate` (``evaluate``) and
-:mod:`.flutter_robustness` (``robustness``).
+:mod:`.flutter_robustness` (``robustness``) and :mod:`.flutter_tune` (``tune-fuzzy``).
 """
 
 from __future__ import annotations
 
 import argparse
 
-from . import flutter_evaluate, flutter_plant, flutter_robustness
+from . import flutter_evaluate, flutter_plant, flutter_robustness, flutter_tune
 
 __all__ = ["configure"]
 
@@ -27,3 +27,4 @@ def configure(grp: argparse.ArgumentParser) -> None:
     flutter_plant.add_commands(cmds)
     flutter_evaluate.add_commands(cmds)
     flutter_robustness.add_commands(cmds)
+    flutter_tune.add_commands(cmds)

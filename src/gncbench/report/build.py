@@ -51,6 +51,7 @@ SECTION_BUILDERS: tuple[str, ...] = (
     "gncbench.report.flutter_plant_section",
     "gncbench.report.flutter_linear_section",
     "gncbench.report.flutter_fuzzy_section",
+    "gncbench.report.flutter_fuzzy_design_section",
     "gncbench.report.flutter_robustness_section",
 )
 
