@@ -110,14 +110,15 @@ def test_frozen_max_real_independent_of_interconnection(ctrl, sw, two_points) ->
 
 
 def test_unstable_point_is_reported_not_hidden(ctrl) -> None:
-    """At Mach 0.77, 100 psf the controller designed at 225 psf destabilises the (open-loop
-    stable) wing: the sweep must say so."""
-    cond = DESIGN_POINTS.lookup(0.77, 100.0)
-    assert np.linalg.eigvals(plant(cond).A).real.max() < 0  # open-loop stable
+    """At Mach 0.50, 225 psf (above the open-loop flutter boundary) some frozen gain of the
+    max-q design leaves the loop unstable (+0.33 1/s, the record of
+    ``gncbench/data/fuzzy_maxq.json``): the sweep must say so, and not call the point stable."""
+    cond = DESIGN_POINTS.lookup(0.5, 225.0)
+    assert np.linalg.eigvals(plant(cond).A).real.max() > 0  # open-loop unstable
     s = sweep(ctrl, [cond], decay_seconds=4.0)
     p = s.points[0]
-    assert not p.frozen_stable and p.frozen_max_real > 1.0
-    assert not p.decays
+    assert not p.frozen_stable and p.frozen_max_real > 0.1
+    assert not s.all_stable
 
 
 def test_sweep_bad_inputs(ctrl) -> None:
@@ -170,8 +171,8 @@ def test_report_section(tmp_path) -> None:
     # and linear closed-loop eigenvalues from python-control's own interconnection. (On the
     # 8-state plant the numbers were pinned: stable at 10 of 24, the reduced controller at 15,
     # worst frozen real part +2.653 1/s, RMS-pitch ratios 0.548-1.855, peak-command ratios
-    # 4.410-4.841, note gains -5.53e-5 1/s. On the 16-state plant the fuzzy controller is
-    # stable at the max-q design point only.)
+    # 4.410-4.841, note gains -5.53e-5 1/s. On the 16-state plant the max-q design of
+    # gncbench/data/fuzzy_maxq.json is frozen-gain stable at 19 of 24 points.)
     import dataclasses
 
     from gncbench.flutter.controllers.fuzzy import NOTE_GAINS
@@ -198,7 +199,7 @@ def test_report_section(tmp_path) -> None:
     stable = {k for k, p in by_key.items() if p["stable"]}
     frozen_stable = {k for k, v in frozen_max.items() if v < 0}
     assert stable == frozen_stable
-    assert len(stable) == r["n_stable"] == 1 and (0.77, 225.0) in stable
+    assert len(stable) == r["n_stable"] == 19 and (0.77, 225.0) in stable
     assert r["worst_frozen_max_real"] == pytest.approx(max(frozen_max.values()), abs=1e-8)
     red_stable = {k for k, v in red_max.items() if v < 0}
     assert {k for k, p in by_key.items() if p["reduced_stable"]} == red_stable

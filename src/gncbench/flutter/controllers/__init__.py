@@ -12,7 +12,8 @@ modules, so that this package does not load Numba for the linear controllers):
   linear controller;
 * :mod:`.fuzzy_loop` -- its closed loop with a plant, affine in the scheduled coefficients;
 * :mod:`.fuzzy_simulate` -- the compiled RK4 simulation of the nonlinear closed loop;
-* :mod:`.fuzzy_tuning` -- the reproducible tuning and the shipped values;
+* :mod:`.fuzzy_design` -- the max-q and envelope designs: objectives, constraints, searches;
+* :mod:`.fuzzy_tuning` -- the shipped designs (package data) and the Kfuzz system checks;
 * :mod:`.fuzzy_evaluate` -- the sweep over the design points and the evaluation hooks.
 """
 
