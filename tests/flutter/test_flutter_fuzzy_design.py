@@ -302,3 +302,20 @@ def test_observer_speed_2_gives_an_unstable_compensator(maxq_plant) -> None:
     ks = np.linspace(*ctrl.k_range, 9)
     assert max(compensator_abscissa(fast, float(k)) for k in ks) > 1.0
     assert max(compensator_abscissa(ctrl, float(k)) for k in ks) < 0.0
+
+
+def test_report_section_prints_the_shipped_files(tmp_path) -> None:
+    from gncbench.report.build import SECTION_BUILDERS, ReportContext
+    from gncbench.report.flutter_fuzzy_design_section import build
+
+    assert "gncbench.report.flutter_fuzzy_design_section" in SECTION_BUILDERS
+    sec = build(ReportContext(out_dir=tmp_path))
+    assert sec.key == "flutter_fuzzy_design" and len(sec.figures) == 1
+    assert (tmp_path / sec.figures[0].relpath).stat().st_size > 5000
+    ver = sec.results["max_q"]["verification"]
+    assert f"{ver['disk_margin_min_41_gains']:.3f}" in sec.html
+    assert f"{ver['stable_points']}/24" in sec.html
+    front = sec.results["frontier"]
+    for row in front["rows"]:
+        assert f"{row['worst_real_dense']:+.4f}" in sec.html
+    json.dumps(sec.results)
