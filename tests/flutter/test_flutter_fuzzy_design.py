@@ -161,6 +161,11 @@ def test_frontier_file_names_the_shipped_envelope() -> None:
     doc = json.loads(resources.files("gncbench").joinpath("data/fuzzy_frontier.json")
                      .read_text())
     assert [row["r_min"] for row in doc["rows"]] == list(fd.FRONTIER_INFLUENCES)
+    assert doc["search_gains"] == fd.ENVELOPE_SEARCH_GAINS
+    assert doc["dense_gains"] == fd.DENSE_GAINS
+    assert doc["budget"] == {"popsize": fd.ENVELOPE_BUDGET.popsize,
+                             "maxiter": fd.ENVELOPE_BUDGET.maxiter,
+                             "nm_maxiter": fd.ENVELOPE_BUDGET.nm_maxiter}
     env = shipped_design("envelope")
     assert doc["shipped"] == {"r_min": env.record["r_min"], "seed": env.record["seed"]}
     row = next(r for r in doc["rows"] if r["r_min"] == env.record["r_min"])

@@ -114,6 +114,7 @@ __all__ = [
     "envelope_measures",
     "frontier_text",
     "gains_from_vector",
+    "loop_parts",
     "maxq_measures",
     "run_frontier",
     "scale_memberships",
@@ -187,8 +188,27 @@ def gains_from_vector(v: Sequence[float]) -> tuple[Eq9Gains, float]:
                     k4=K4_NOTE), min(kmin, 0.999)
 
 
-def _loop_parts(obs: Observer, p: control.StateSpace) -> dict[str, NDArray[np.float64]]:
-    """``A0`` and the parts of ``M2``, ``M4`` and the output rows affine in ``K3``."""
+def loop_parts(obs: Observer, p: control.StateSpace) -> dict[str, NDArray[np.float64]]:
+    """``A0`` and the parts of ``M2``, ``M4`` and the output rows affine in ``K3``.
+
+    The closed loop of :func:`.fuzzy_loop.affine_closed_loop` does not depend on K1, K2, K4
+    except through the scheduled coefficients, and its ``M2``, ``M4`` and output rows are
+    affine in ``K3``: built once per plant from two interconnections (``K3`` = 1 and 2), the
+    loop of any design is then a sum (checked against the interconnection in the tests).
+
+    Parameters
+    ----------
+    obs : Observer
+        The observer.
+    p : control.StateSpace
+        The plant (input 0 ``delta_cmd`` in rad, output 0 the accelerometer).
+
+    Returns
+    -------
+    dict
+        ``a0`` (1/s) and ``<name>a``, ``<name>b`` with ``X = Xa + K3 Xb`` for ``m2``, ``m4``,
+        ``c0``, ``c2``, ``c4``; ``n_plant``, ``n_controller``.
+    """
     def build(k3: float) -> AffineLoop:
         c = FuzzyController(obs, Eq9Gains(1.0, 1.0, k3, 1.0), ConstantKfuzz(1.0), (0.0, 1.0))
         return affine_closed_loop(c, p)
@@ -254,7 +274,7 @@ def design_problem(envelope: bool) -> DesignProblem:
     dp = plant(DESIGN_POINTS.max_q_point)
     obs = design_observer(dp, speed_factor=OBSERVER_SPEED, min_damping=OBSERVER_DAMPING)
     pts = list(DESIGN_POINTS) if envelope else [DESIGN_POINTS.max_q_point]
-    parts = tuple(_loop_parts(obs, dp if c == DESIGN_POINTS.max_q_point else plant(c))
+    parts = tuple(loop_parts(obs, dp if c == DESIGN_POINTS.max_q_point else plant(c))
                   for c in pts)
     return DesignProblem(obs, dp, flutter_frequency(dp), parts, _plant_modal(dp))
 
@@ -882,7 +902,7 @@ def run_frontier(influences: Sequence[float] = FRONTIER_INFLUENCES,
     return {"rows": rows, "seeds": [int(s) for s in seeds],
             "budget": {"popsize": budget.popsize, "maxiter": budget.maxiter,
                        "nm_maxiter": budget.nm_maxiter},
-            "search_gains": SEARCH_GAINS, "dense_gains": DENSE_GAINS,
+            "search_gains": ENVELOPE_SEARCH_GAINS, "dense_gains": DENSE_GAINS,
             "envelope_margin": ENVELOPE_MARGIN,
             "shipped": None if pick is None else {"r_min": pick["r_min"],
                                                   "seed": pick["best_seed"]}}
