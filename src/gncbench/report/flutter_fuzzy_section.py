@@ -183,18 +183,23 @@ def build(ctx: ReportContext) -> Section:
         "flutter_fuzzy_kfuzz_time", "Kfuzz against time after the disturbance (dotted: the "
         "max-q design's output range)."))
 
-    g = shipped_design("max-q").gains
-    rec = shipped_design("max-q").record
+    tuned = shipped_design("max-q")
+    g = tuned.gains
     diags = [d.diagnostics for d in study.designs]
     body = (
         "<p>Eq. (9) with Kfuzz from the Table 1 rule base (min AND and implication, bounded "
         "sum, centroid) on the engine of <code>gncbench.fuzzy</code>; x2hat and x4hat from a "
         "full-order Luenberger observer on the accelerometer, designed on the maximum "
-        "dynamic pressure plant. The note's K1-K4 do not suppress "
+        "dynamic pressure plant (its lightly damped and unstable poles moved to "
+        f"{tuned.observer_rule[0]:g} times their magnitude with damping ratio "
+        f"{tuned.observer_rule[1]:g}, the others kept). The note's K1-K4 do not suppress "
         f"flutter on this plant (best frozen-gain largest real part {note_best:.2e} 1/s), so "
-        f"the max-q design retunes them at Mach 0.77, 225 psf only: K1 = {g.k1:.4g} 1/s, "
-        f"K2 = {g.k2:.4g} 1/s^2, K3 = {g.k3:.4g} s^2, K4 = {g.k4:g} (seed "
-        f"{rec.get('seed', '-')}). The envelope design, beyond the note, has the same "
+        f"the max-q design retunes them at Mach 0.77, 225 psf only (section "
+        f"flutter_fuzzy_design): K1 = {g.k1:.4g} 1/s, K2 = {g.k2:.4g} 1/s^2, "
+        f"K3 = {g.k3:.4g} s^2, K4 = {g.k4:g}; largest smallest disk margin at max q "
+        f"({tuned.record['verification']['disk_margin_min_41_gains']:.3f}) subject to "
+        f"frozen-gain and compensator decay rates above {STABILITY_MARGIN:g} 1/s (seed "
+        f"{tuned.record['seed']}). The envelope design, beyond the note, has the same "
         "structure and observer, tuned for frozen-gain stability at all 24 points.</p>"
         "<h3>Design checks</h3>"
         "<p>Each design is judged as an engineer would judge it: the closed loop and the "
