@@ -4,9 +4,18 @@ For a frozen ``Kfuzz = k`` the controller (:func:`.fuzzy.frozen_controller`) is 
 closed loop with a plant is ``A(k) = A0 + K2 k M2 + K1 k**K4 M4``: affine in the two
 coefficients. :func:`affine_closed_loop` builds it once from three linear interconnections
 (:func:`gncbench.flutter.simulate.closed_loop`, the same as the linear controllers use). The
-frozen-gain stability scan (:func:`frozen_gain_scan`) and the nonlinear right-hand side
-``z' = A(Kfuzz(z)) z`` for a reference ODE solver (:func:`nonlinear_rhs`) are read off it;
-:mod:`.fuzzy_simulate` integrates it.
+frozen-gain stability scan on a gain grid (:func:`frozen_gain_scan`) and the nonlinear
+right-hand side ``z' = A(Kfuzz(z)) z`` for a reference ODE solver (:func:`nonlinear_rhs`) are
+read off it; :mod:`.fuzzy_simulate` integrates it.
+
+The frozen-gain loop without the gust filter is also rank one in the gain
+(:func:`rank_one_family`): ``A(k) = A0 + c r(k)^T`` with ``r(k) = k**K4 r1 + k r2``, because
+``a2 = K2 k`` and ``a4 = K1 k**K4`` enter Eq. (9) only through the row vector
+``r . x_k = a2 (x2hat - x9) + a4 (x4hat - x10)`` and the command ``u = -K3 r . x_k`` reaches the
+plant (``Bu``), the observer (``B - L D``, and ``L`` through the accelerometer's feed-through
+``Dyu``) and ``x10`` (``x10dot = r . x_k``) through one column ``c``. It is derived here from the
+observer and the gains, not fitted; :func:`gncbench.flutter.frozen_gain.stable_set` decides
+stability on it over the continuous Kfuzz interval.
 """
 
 from __future__ import annotations
@@ -18,13 +27,15 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from ..frozen_gain import FrozenGainFamily, RankOneController
 from ..simulate import DrydenGust, closed_loop
 from .fuzzy import Eq9Gains, FuzzyController, controller_matrices
 
 if TYPE_CHECKING:  # python-control imports matplotlib; imported lazily in the functions
     import control
 
-__all__ = ["AffineLoop", "affine_closed_loop", "frozen_gain_scan", "nonlinear_rhs"]
+__all__ = ["AffineLoop", "affine_closed_loop", "frozen_gain_scan", "nonlinear_rhs",
+           "rank_one_controller", "rank_one_family"]
 
 
 @dataclass(frozen=True)
@@ -153,6 +164,68 @@ def frozen_gain_scan(loop: AffineLoop, gains_k: ArrayLike) -> NDArray[np.float64
         Frozen ``Kfuzz`` values (-), flattened.
     """
     return np.array([float(loop.eigenvalues(float(k)).real.max()) for k in np.ravel(gains_k)])
+
+
+def rank_one_controller(ctrl: FuzzyController) -> RankOneController:
+    """Eq. (9) with a frozen ``Kfuzz`` as a :class:`~gncbench.flutter.frozen_gain.
+    RankOneController` (derived from the observer and the gains, not fitted).
+
+    With the observer ``(A, B, C, D, L)`` of ``n`` states and ``rho = r(k) . x_k``
+    (:func:`.fuzzy.controller_matrices`): ``ak0`` is the controller at ``a2 = a4 = 0``,
+    ``bk = [L; 0; 0]``, ``e = [-K3 (B - L D); 0; 1]``, ``d = -K3``,
+    ``r1 = K1 (e(x4hat) - e(x10))`` and ``r2 = K2 (e(x2hat) - e(x9))``.
+
+    Parameters
+    ----------
+    ctrl : FuzzyController
+
+    Returns
+    -------
+    RankOneController
+    """
+    obs, g = ctrl.observer, ctrl.gains
+    n = obs.n
+    ak0, bk = controller_matrices(obs, g.k3, 0.0, 0.0)[:2]
+    gk = (np.asarray(obs.B, float) - obs.L @ np.asarray(obs.D, float)).reshape(-1)
+    e = np.zeros(n + 2)
+    e[:n] = -g.k3 * gk
+    e[n + 1] = 1.0
+    r1 = np.zeros(n + 2)
+    r2 = np.zeros(n + 2)
+    r1[3], r1[n + 1] = g.k1, -g.k1
+    r2[1], r2[n] = g.k2, -g.k2
+    return RankOneController(ak0=ak0, bk=bk.reshape(-1), e=e, d=-g.k3, r1=r1, r2=r2,
+                             k4=g.k4, k_range=ctrl.k_range)
+
+
+def rank_one_family(ctrl: FuzzyController, ap: ArrayLike, bu: ArrayLike, cy: ArrayLike,
+                    dyu: float) -> FrozenGainFamily:
+    """The frozen-gain loop ``A(k) = A0 + c (k**K4 r1 + k r2)^T`` of a plant and ``ctrl``.
+
+    The loop of :func:`gncbench.flutter.simulate.closed_loop_matrices` with the frozen
+    controller of :func:`.fuzzy.controller_matrices` (states: plant, then observer, ``x9``,
+    ``x10``; no gust filter), over the whole output range ``ctrl.k_range``:
+    ``A0 = [[Ap, 0], [Bk Cy, Ak(0, 0)]]``, ``c = [-K3 Bu; -K3 (B - L D + Dyu L); 0; 1]``,
+    ``r1 = K1 (e(x4hat) - e(x10))``, ``r2 = K2 (e(x2hat) - e(x9))``
+    (:func:`rank_one_controller`).
+
+    Parameters
+    ----------
+    ctrl : FuzzyController
+    ap : array_like, shape (n, n)
+        Plant dynamics (1/s).
+    bu : array_like, shape (n,) or (n, 1)
+        Plant input column of ``delta_cmd`` (state units per rad and s).
+    cy : array_like, shape (n,) or (1, n)
+        Accelerometer row (m/s^2 per state unit).
+    dyu : float
+        Feed-through of ``delta_cmd`` to the accelerometer (m/s^2 per rad).
+
+    Returns
+    -------
+    FrozenGainFamily
+    """
+    return rank_one_controller(ctrl).family(ap, bu, cy, dyu)
 
 
 def nonlinear_rhs(loop: AffineLoop, kfuzz: Callable[..., Any]

@@ -13,12 +13,18 @@ samples on :func:`gncbench.sweep.run_sweep` and reduces them with
 
 Stability criterion. A linear controller: every eigenvalue of the closed loop of perturbed
 plant and nominal controller has a negative real part (as in
-:func:`gncbench.flutter.evaluate.evaluate_point`). The fuzzy gain-scheduled controller: every
-one of its frozen-gain linear controllers (``ControllerLaw.frozen_at``, a grid over the whole
-``Kfuzz`` output range) gives a stable closed loop, i.e. the largest real part over all of
-them is negative. Frozen-gain stability is *necessary* for the nonlinear loop to be stable
-near every operating gain, not sufficient (a slowly varying gain between stable frozen
-systems can still destabilise); the study does not run the nonlinear simulation per sample.
+:func:`gncbench.flutter.evaluate.evaluate_point`). The fuzzy gain-scheduled controller: the
+frozen-gain closed loop is Hurwitz at *every* ``Kfuzz`` of the continuous output interval,
+decided exactly (no gain grid) by :func:`gncbench.flutter.frozen_gain.stable_everywhere` on
+the loop's rank-one form ``A(k) = A0 + c r(k)^T``
+(:func:`gncbench.flutter.controllers.fuzzy_loop.rank_one_controller`). The value recorded for
+it is the largest real part over the interval from a coarse gain grid refined at its maximum
+(:func:`gncbench.flutter.frozen_gain.worst_real_part`): a lower bound of the true maximum
+whose sign agrees with the exact verdict. A frozen-gain law that is not an Eq. (9) controller
+keeps the grid of its ``frozen_at`` systems. Frozen-gain stability is *necessary* for the
+nonlinear loop to be stable near every operating gain, not sufficient (a slowly varying gain
+between stable frozen systems can still destabilise); the study does not run the nonlinear
+simulation per sample.
 
 Serial, local processes or a Dask cluster give the same numbers bit for bit for the same seed,
 with a resumable results file and one case per sample.
@@ -43,7 +49,11 @@ from ..._validate import check_int
 from ...errors import ConvergenceError, InputError
 from ...sweep import MAX_CASES, run_sweep
 from ..conditions import DESIGN_POINTS, FlightCondition
-from ..law import siso
+from ..controllers.fuzzy import FuzzyController, controller_matrices
+from ..controllers.fuzzy_loop import rank_one_controller
+from ..controllers.fuzzy_tuning import tuned_controller
+from ..frozen_gain import RankOneController, stable_everywhere, worst_real_part
+from ..law import ControllerLaw, siso
 from ..plant import plant
 from ..registry import CONTROLLER_NAMES, build_controller
 from ..simulate import closed_loop_matrices
@@ -72,7 +82,7 @@ __all__ = [
     "run_robustness",
 ]
 
-STUDY_VERSION: str = "3"
+STUDY_VERSION: str = "4"
 """Version of the case function's computation; part of the results-file fingerprint, so a
 results file of an older computation is never resumed by a newer one."""
 
@@ -100,12 +110,16 @@ class ControllerSystems:
         stability (1 for a linear law, the frozen-gain grid for the fuzzy law).
     frozen : bool
         The law is judged on frozen-gain systems.
+    rank_one : RankOneController or None
+        For an Eq. (9) law: its rank-one form, judged by the exact frozen-gain test over the
+        continuous gain interval instead of ``systems``.
     """
 
     name: str
     order: int
     systems: tuple[tuple[NDArray[np.float64], ...] | None, ...]
     frozen: bool
+    rank_one: RankOneController | None = None
 
 
 @dataclass(frozen=True)
@@ -196,6 +210,40 @@ def _dedupe(stack: tuple[NDArray[np.float64], ...] | None,
     return shared.setdefault(key, stack)
 
 
+_FUZZY_DESIGNS: dict[str, str] = {"fuzzy": "max-q", "fuzzy-envelope": "envelope"}
+"""Registered Eq. (9) laws and their shipped design (:func:`tuned_controller`)."""
+
+
+def _eq9_form(name: str, law: ControllerLaw, plant_fn: Any, stacks: Sequence[Any]
+              ) -> RankOneController | None:
+    """The rank-one form of an Eq. (9) law, checked bit for bit against its frozen systems.
+
+    The controller is ``law.diagnostics["controller"]`` when the law carries one, else the
+    shipped design of that name rebuilt at the max-q point as the registry builds it. Its
+    frozen controllers at the law's grid must equal the law's own ``frozen_at`` systems
+    exactly, or the law is not this controller (an error).
+    """
+    ctrl = law.diagnostics.get("controller")
+    if not isinstance(ctrl, FuzzyController):
+        design = _FUZZY_DESIGNS.get(name)
+        if design is None or law.frozen_at is None:
+            return None
+        ctrl = tuned_controller(plant_fn(DESIGN_POINTS.max_q_point), design=design)
+    ks = ctrl.frozen_gains(int(law.diagnostics.get("n_frozen", stacks[0][0].shape[0])))
+    ak, bk, ck, dk = stacks[0]
+    same = ak.shape[0] == ks.size
+    for i, k in enumerate(ks if same else ()):
+        a2, a4 = ctrl.gains.coefficients(float(k))
+        m = controller_matrices(ctrl.observer, ctrl.gains.k3, float(a2), float(a4))
+        same = same and all(np.array_equal(x, y[i]) for x, y in zip(m, (ak, bk, ck, dk),
+                                                                      strict=True))
+    if not same:
+        raise InputError("controllers", name, "a fuzzy law whose frozen systems are the "
+                         "shipped Eq. (9) controller's (or that carries it as "
+                         "diagnostics['controller'])")
+    return rank_one_controller(ctrl)
+
+
 def _digest(obj: Any) -> str:
     return hashlib.sha256(dumps_json(obj, indent=None).encode("utf-8")).hexdigest()
 
@@ -259,8 +307,10 @@ def prepare_study(
         law = build_controller(n, plant_fn=plant_fn)
         stacks = tuple(_dedupe(_stack(law.systems_at(p, g)), shared)
                        for p, g in zip(pts, nominal, strict=True))
+        frozen = law.frozen_at is not None
+        form = _eq9_form(n, law, plant_fn, stacks) if frozen else None
         sets.append(ControllerSystems(name=n, order=int(law.order), systems=stacks,
-                                      frozen=law.frozen_at is not None))
+                                      frozen=frozen, rank_one=form))
     return RobustnessSetup(model=mdl, points=pts, controllers=tuple(sets), wing=wing,
                            data_filter=data_filter)
 
@@ -304,6 +354,21 @@ def perturbed_closed_loops(setup: RobustnessSetup, p: Perturbation
     return out
 
 
+def _perturbed_plants(setup: RobustnessSetup, p: Perturbation
+                      ) -> list[tuple[NDArray[np.float64], ...]]:
+    """``(Ap, Bu, Cy, Dyu)`` of the perturbed plant at every point (one call per Mach)."""
+    out: list[Any] = [None] * len(setup.points)
+    groups: dict[tuple[float, float], list[int]] = {}
+    for i, pt in enumerate(setup.points):
+        groups.setdefault((pt.mach, pt.speed_of_sound), []).append(i)
+    for (mach, a_sound), idx in groups.items():
+        q = np.array([setup.points[i].q_pa for i in idx])
+        pm = perturbed_plant_matrices(mach, q, a_sound, p, setup.wing)
+        for j, i in enumerate(idx):
+            out[i] = (pm.A[j], pm.B[j][:, :1], pm.C[j][:1, :], float(pm.D[j][0, 0]))
+    return out
+
+
 def evaluate_perturbation(setup: RobustnessSetup, p: Perturbation) -> dict[str, list[float]]:
     """Largest closed-loop real eigenvalue (1/s) per controller at every point, for ``p``.
 
@@ -318,11 +383,27 @@ def evaluate_perturbation(setup: RobustnessSetup, p: Perturbation) -> dict[str, 
     -------
     dict
         Controller name -> list over ``setup.points`` of the largest real part of the
-        eigenvalues of :func:`perturbed_closed_loops` (for a frozen-gain law: the largest over
-        its systems); the loop is stable when it is negative.
+        eigenvalues of :func:`perturbed_closed_loops` (for a grid-judged frozen-gain law: the
+        largest over its systems); for an Eq. (9) law, the largest real part over its
+        continuous gain interval from a coarse grid refined at its maximum, with its sign set
+        by the exact test (:func:`gncbench.flutter.frozen_gain.worst_real_part`); the loop is
+        stable when it is negative.
     """
-    return {name: [float(np.linalg.eigvals(a).real.max()) for a in stacks]
-            for name, stacks in perturbed_closed_loops(setup, p).items()}
+    plants = _perturbed_plants(setup, p)
+    out: dict[str, list[float]] = {}
+    for c in setup.controllers:
+        vals = []
+        for i, (ap, bu, cy, dyu) in enumerate(plants):
+            if c.rank_one is not None:
+                fam = c.rank_one.family(ap, bu, cy, dyu)
+                ok, top = stable_everywhere(fam)
+                vals.append(float(worst_real_part(fam, stable=ok, top=top)[0]))
+                continue
+            k = c.systems[i]
+            a = ap[None] if k is None else closed_loop_matrices(ap, bu, cy, dyu, *k)[0]
+            vals.append(float(np.linalg.eigvals(a).real.max()))
+        out[c.name] = vals
+    return out
 
 
 def evaluate_sample(setup: RobustnessSetup, case: Any, rng: np.random.Generator
