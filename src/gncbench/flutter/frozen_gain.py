@@ -84,8 +84,13 @@ CELL_RTOL: float = 1e-7
 """Relative size (of ``v`` and of the ``k`` range) at which a surviving cell is a crossing (-)."""
 RESIDUE_RTOL: float = 1e-7
 """Accepted relative error of the residue form of ``g_i(jw)`` against a direct solve (-)."""
-COARSE_GAINS: int = 9
+COARSE_GAINS: int = 5
 """Gains of the coarse grid of :func:`worst_real_part` (-), ends included."""
+REFINE_EVALUATIONS: int = 6
+"""Most eigenvalue solves of the bounded scalar search that refines the coarse maximum."""
+REFINE_STEP: float = 1e-3
+"""Resolution of the refinement, relative to the gain interval (-): a maximum at an end of the
+interval is refined only if the abscissa this far inside is larger."""
 MAX_CELLS: int = 2_000_000
 """Most cells the subdivision may examine before it is declared non-converged."""
 _NEWTON_STEPS: int = 30
@@ -715,16 +720,25 @@ def worst_real_part(family: FrozenGainFamily, *, stable: bool | None = None,
         stable, top = stable_everywhere(family)
     lo, hi = family.k_range
     grid = np.linspace(lo, hi, max(2, int(n_coarse)))
-    vals = [family.abscissa(float(k)) for k in grid[:-1]]
+    stack = family.a0[None] + np.einsum("i,kj->kij", family.c,
+                                        np.stack([family.r(float(k)) for k in grid[:-1]]))
+    vals = list(np.linalg.eigvals(stack).real.max(axis=1))
     vals.append(family.abscissa(hi) if top is None else float(top))
     i = int(np.argmax(vals))
-    a, b = grid[max(i - 1, 0)], grid[min(i + 1, grid.size - 1)]
     best_k, best = float(grid[i]), float(vals[i])
-    opt = scipy.optimize.minimize_scalar(lambda k: -family.abscissa(float(k)), bounds=(a, b),
-                                         method="bounded",
-                                         options={"xatol": 1e-3 * (hi - lo), "maxiter": 20})
-    if -float(opt.fun) > best:
-        best, best_k = -float(opt.fun), float(opt.x)
+    refine = True
+    if i in (0, grid.size - 1):  # at an end: refine only if the abscissa rises inwards
+        step = REFINE_STEP * (hi - lo)
+        inner = family.abscissa(best_k + step if i == 0 else best_k - step)
+        refine = inner > best
+    if refine:
+        a, b = grid[max(i - 1, 0)], grid[min(i + 1, grid.size - 1)]
+        opt = scipy.optimize.minimize_scalar(lambda k: -family.abscissa(float(k)),
+                                             bounds=(a, b), method="bounded",
+                                             options={"xatol": REFINE_STEP * (hi - lo),
+                                                      "maxiter": REFINE_EVALUATIONS})
+        if -float(opt.fun) > best:
+            best, best_k = -float(opt.fun), float(opt.x)
     if stable and best >= 0.0:
         raise ConvergenceError("the exact frozen-gain test and the sampled gains disagree",
                                {"k": best_k, "max_real": best})
