@@ -20,7 +20,9 @@ Rows, all in one run:
   verdicts agree (the grid can only miss instability, never invent it);
 * ``study``: ``run_robustness(--samples, scheduler="processes", workers=--workers)``, the
   whole study as ``gncbench flutter robustness --samples N`` runs it, with the load average
-  (``/proc/loadavg``) read before and after: the machine may be shared.
+  (``/proc/loadavg``) read before and after (the machine may be shared) and the CPU seconds
+  of this process and its workers: CPU / workers is what the wall time would be on idle
+  cores.
 """
 
 from __future__ import annotations
@@ -28,14 +30,19 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import resource
 import sys
 import time
 
 import numpy as np
 
 from gncbench.flutter.frozen_gain import stable_everywhere, worst_real_part
-from gncbench.flutter.robustness import prepare_study, run_robustness, sample_perturbation
-from gncbench.flutter.robustness.study import _perturbed_plants  # noqa: PLC2701
+from gncbench.flutter.robustness import (
+    perturbed_plants,
+    prepare_study,
+    run_robustness,
+    sample_perturbation,
+)
 from gncbench.flutter.simulate import closed_loop_matrices
 from gncbench.sweep import case_rng
 
@@ -50,13 +57,20 @@ def _load() -> str:
         return "n/a"
 
 
+def _cpu() -> float:
+    """CPU seconds of this process and its finished children (user + system)."""
+    me = resource.getrusage(resource.RUSAGE_SELF)
+    ch = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return me.ru_utime + me.ru_stime + ch.ru_utime + ch.ru_stime
+
+
 def compare(setup, samples: int) -> dict[str, float]:
     """Exact test against the 41-gain grid for the fuzzy controller, same plants."""
     fz = next(c for c in setup.controllers if c.rank_one is not None)
     t_exact = t_grid = 0.0
     n = agree = exact_unstable_grid_stable = 0
     for s in range(samples):
-        plants = _perturbed_plants(setup, sample_perturbation(setup.model, case_rng(SEED, s)))
+        plants = perturbed_plants(setup, sample_perturbation(setup.model, case_rng(SEED, s)))
         for i, (ap, bu, cy, dyu) in enumerate(plants):
             t0 = time.perf_counter()
             fam = fz.rank_one.family(ap, bu, cy, dyu)
@@ -93,14 +107,17 @@ def main(argv: list[str] | None = None) -> int:
     design = time.perf_counter() - t0
     cmp_ = compare(setup, args.compare_samples)
     load0 = _load()
+    cpu0 = _cpu()
     t1 = time.perf_counter()
     res = run_robustness(args.samples, seed=SEED, setup=setup, scheduler="processes",
                          workers=args.workers, progress=False)
     study = time.perf_counter() - t1
+    cpu = _cpu() - cpu0
     doc = {"samples": args.samples, "workers": args.workers, "cores": os.cpu_count(),
            "controllers": list(setup.controller_names), "design_seconds": design,
            "compare": cmp_, "study_seconds": study, "study_sweep_seconds": res.seconds["sweep"],
-           "load_before": load0, "load_after": _load(), "n_failed": res.n_failed}
+           "study_cpu_seconds": cpu, "load_before": load0, "load_after": _load(),
+           "n_failed": res.n_failed}
     if args.json:
         print(json.dumps(doc, indent=2))
         return 0
@@ -113,7 +130,8 @@ def main(argv: list[str] | None = None) -> int:
           f"{c['ratio_grid_to_exact']:.1f}; verdicts agree {c['verdicts_agree']}/{c['points']}"
           f" (grid misses instability {c['grid_misses_instability']})")
     print(f"study, {args.samples} samples on {args.workers} processes: {study:.1f} s "
-          f"(sweep {res.seconds['sweep']:.1f} s); load average before {load0}, after "
+          f"(sweep {res.seconds['sweep']:.1f} s), CPU {cpu:.1f} s (/ {args.workers} = "
+          f"{cpu / args.workers:.1f} s); load average before {load0}, after "
           f"{doc['load_after']}; failed samples {res.n_failed}")
     return 0
 

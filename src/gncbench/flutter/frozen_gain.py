@@ -57,6 +57,7 @@ lower bound of the true maximum.
 
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import dataclass
 
@@ -575,7 +576,7 @@ def _real_crossings(res: _Residues, fam: FrozenGainFamily) -> list[tuple[float, 
             if lo < kc < hi:
                 cuts = [lo, kc, hi]
     roots = []
-    for a, b in zip(cuts[:-1], cuts[1:], strict=False):
+    for a, b in itertools.pairwise(cuts):
         fa, fb = f(a), f(b)
         if fa == 0.0:
             roots.append(a)
@@ -671,7 +672,7 @@ def stable_set(family: FrozenGainFamily) -> StableSet:
     ks = sorted({k for k, _ in cr if lo < k < hi})
     edges = [lo, *ks, hi]
     bands = []
-    for i, (a, b) in enumerate(zip(edges[:-1], edges[1:], strict=True)):
+    for i, (a, b) in enumerate(itertools.pairwise(edges)):
         if i == len(edges) - 2:
             ab = res.abscissa  # the last band ends at the reference kmax
             if cr and cr[-1][0] >= hi:  # a crossing at kmax itself: label from the inside

@@ -56,6 +56,7 @@ from .study import (
     evaluate_perturbation,
     evaluate_sample,
     perturbed_closed_loops,
+    perturbed_plants,
     prepare_study,
     run_robustness,
 )
@@ -91,6 +92,7 @@ __all__ = [
     "measured_flutter_points",
     "perturbed_closed_loops",
     "perturbed_plant_matrices",
+    "perturbed_plants",
     "perturbed_wing",
     "prepare_study",
     "run_robustness",

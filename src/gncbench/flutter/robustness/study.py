@@ -78,6 +78,7 @@ __all__ = [
     "evaluate_perturbation",
     "evaluate_sample",
     "perturbed_closed_loops",
+    "perturbed_plants",
     "prepare_study",
     "run_robustness",
 ]
@@ -339,24 +340,31 @@ def perturbed_closed_loops(setup: RobustnessSetup, p: Perturbation
         gain; ``m`` = plant plus controller states.
     """
     out: dict[str, list[Any]] = {c.name: [None] * len(setup.points) for c in setup.controllers}
-    groups: dict[tuple[float, float], list[int]] = {}
-    for i, pt in enumerate(setup.points):
-        groups.setdefault((pt.mach, pt.speed_of_sound), []).append(i)
-    for (mach, a_sound), idx in groups.items():
-        q = np.array([setup.points[i].q_pa for i in idx])
-        pm = perturbed_plant_matrices(mach, q, a_sound, p, setup.wing)
-        for j, i in enumerate(idx):
-            ap, bu, cy, dyu = pm.A[j], pm.B[j][:, :1], pm.C[j][:1, :], float(pm.D[j][0, 0])
-            for c in setup.controllers:
-                k = c.systems[i]
-                out[c.name][i] = (ap[None] if k is None
-                                  else closed_loop_matrices(ap, bu, cy, dyu, *k)[0])
+    for i, (ap, bu, cy, dyu) in enumerate(perturbed_plants(setup, p)):
+        for c in setup.controllers:
+            k = c.systems[i]
+            out[c.name][i] = (ap[None] if k is None
+                              else closed_loop_matrices(ap, bu, cy, dyu, *k)[0])
     return out
 
 
-def _perturbed_plants(setup: RobustnessSetup, p: Perturbation
+def perturbed_plants(setup: RobustnessSetup, p: Perturbation
                       ) -> list[tuple[NDArray[np.float64], ...]]:
-    """``(Ap, Bu, Cy, Dyu)`` of the perturbed plant at every point (one call per Mach)."""
+    """``(Ap, Bu, Cy, Dyu)`` of the perturbed plant at every point (one call per Mach).
+
+    Parameters
+    ----------
+    setup : RobustnessSetup
+        The study (points, nominal wing).
+    p : Perturbation
+        The parameter errors.
+
+    Returns
+    -------
+    list of tuple
+        Per point: ``Ap`` (n, n) in 1/s, ``Bu`` (n, 1) of ``delta_cmd``, ``Cy`` (1, n) of the
+        accelerometer (m/s^2 per state unit), ``Dyu`` (m/s^2 per rad).
+    """
     out: list[Any] = [None] * len(setup.points)
     groups: dict[tuple[float, float], list[int]] = {}
     for i, pt in enumerate(setup.points):
@@ -389,7 +397,7 @@ def evaluate_perturbation(setup: RobustnessSetup, p: Perturbation) -> dict[str, 
         by the exact test (:func:`gncbench.flutter.frozen_gain.worst_real_part`); the loop is
         stable when it is negative.
     """
-    plants = _perturbed_plants(setup, p)
+    plants = perturbed_plants(setup, p)
     out: dict[str, list[float]] = {}
     for c in setup.controllers:
         vals = []
