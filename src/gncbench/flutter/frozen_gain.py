@@ -352,8 +352,8 @@ def _dist(zr, zi, v0, v1):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True, nogil=True)
-def _cells(mu, rho1, rho2, k4, xr, kr, kmin, kmax, vmax, rtol, max_cells, first
-           ):  # type: ignore[no-untyped-def]
+def _cells(mu, rho1, rho2, k4, xr, kr, kmin, kmax, vmax, vfloor, rtol, max_cells,
+           first):  # type: ignore[no-untyped-def]
     """Bisection of ``[0, vmax] x [kmin, kmax]``; returns the surviving leaf cells."""
     n = mu.shape[0]
     zr = np.empty(n)
@@ -440,7 +440,7 @@ def _cells(mu, rho1, rho2, k4, xr, kr, kmin, kmax, vmax, rtol, max_cells, first
             split_v = hv * (xm * s1 + ym * s2) >= dx * abs(p1) + dy * abs(p2)
         else:
             split_v = True
-        small_v = (v1 - v0) <= rtol * max(v1, 1.0)
+        small_v = (v1 - v0) <= rtol * max(v1, vfloor)
         small_k = (k1 - k0) <= dk_min
         if small_v and small_k:
             if nleaf == leaves.shape[0]:
@@ -529,8 +529,11 @@ def _oscillatory_crossings(res: _Residues, fam: FrozenGainFamily, first: bool = 
                            ) -> list[tuple[float, float]]:
     lo, hi = fam.k_range
     wmax = _w_bound(res, fam)
+    # v resolution near v = 0: below the smallest |mu|^2, so that a reference eigenvalue
+    # near 0 (a pole of g near v = 0) is resolved rather than taken for a crossing
+    vfloor = max(min(1.0, float(np.min(np.abs(res.mu)) ** 2)), 1e-300)
     leaves, count = _cells(res.mu, res.rho1, res.rho2, fam.k4, res.xr, res.kr, lo, hi,
-                           wmax * wmax, CELL_RTOL, MAX_CELLS, first)
+                           wmax * wmax, vfloor, CELL_RTOL, MAX_CELLS, first)
     if count > MAX_CELLS:
         raise ConvergenceError("the crossing search did not converge",
                                {"cells": int(count), "limit": MAX_CELLS})
