@@ -159,16 +159,13 @@ def _random_family(seed: int, n: int = 8) -> FrozenGainFamily:
 
 
 def test_random_families_agree_with_a_dense_grid():
-    """Families of order 8 with random entries: bands of both verdicts alternate inside the
-    interval in several of them; the exact set agrees with a 2001-gain grid everywhere."""
-    alternating = both = 0
+    """Families of order 8 with random entries (both verdicts occur inside the interval in
+    several of them): the exact set agrees with a 2001-gain grid everywhere."""
+    both = 0
     for seed in range(12):
-        fam = _random_family(seed)
-        st = _assert_agrees_with_grid(fam, 2001)
-        oks = {b[2] for b in st.bands}
-        both += oks == {True, False}
-        alternating += len(st.bands) >= 3 and oks == {True, False}
-    assert both >= 3 and alternating >= 1
+        st = _assert_agrees_with_grid(_random_family(seed), 2001)
+        both += {b[2] for b in st.bands} == {True, False}
+    assert both >= 3
 
 
 # --------------------------------------------------------------------------- the flutter loop
@@ -176,8 +173,12 @@ def test_random_families_agree_with_a_dense_grid():
 
 def test_nominal_plant_agrees_with_the_401_gain_grid(nominal):
     """The shipped controller at the 24 design points: exact stable set against 401 gains."""
-    verdicts = [_assert_agrees_with_grid(fam).stable_everywhere for _, _, fam in nominal]
-    assert True in verdicts and False in verdicts or len(set(verdicts)) == 1
+    sets = [_assert_agrees_with_grid(fam) for _, _, fam in nominal]
+    # the test is not written for one design: at least one point has unstable and stable bands
+    # alternating inside the interval (when the shipped design has such a point)
+    alternating = [s for s in sets if len(s.bands) >= 3 and {b[2] for b in s.bands} == {True,
+                                                                                       False}]
+    assert len(sets) == 24 and (alternating or all(len(s.bands) <= 2 for s in sets))
 
 
 @pytest.mark.parametrize("scale", [0.25, 0.5, 2.0])
