@@ -342,9 +342,12 @@ def test_cli_unreachable_scheduler_fails_within_the_timeout(run_cli, tmp_path):
     assert not res.exists()
 
 
-def test_fuzzy_nominal_is_the_max_over_its_frozen_gain_loops():
-    """The fuzzy law's verdict: the largest real part over its frozen-gain closed loops, here
-    recomputed one loop at a time with the simulation module's interconnection."""
+def test_fuzzy_nominal_follows_its_frozen_gain_loops():
+    """The fuzzy law's value: the largest real part over its Kfuzz interval (coarse grid
+    refined at its maximum) with the sign of the exact test. Recomputed one frozen-gain loop
+    at a time with the law's own systems and the evaluation's interconnection: its sign is
+    the grid's verdict, and where the grid's maximum sits at an end of the range (these
+    points) it is that maximum."""
     from gncbench.flutter.evaluate import closed_loop_max_real_eig
     from gncbench.flutter.law import siso
     from gncbench.flutter.plant import plant
@@ -354,13 +357,16 @@ def test_fuzzy_nominal_is_the_max_over_its_frozen_gain_loops():
     pts = [DESIGN_POINTS.lookup(0.77, 225), DESIGN_POINTS.lookup(0.6, 150),
            DESIGN_POINTS.lookup(0.5, 100)]
     st1 = prepare_study(["fuzzy"], points=pts)
-    assert st1.controllers[0].frozen and st1.controllers[0].systems[0][0].shape[0] > 1
+    fz = st1.controllers[0]
+    assert fz.frozen and fz.systems[0][0].shape[0] > 1 and fz.rank_one is not None
     nominal = evaluate_perturbation(st1, Perturbation())["fuzzy"]
     law = build_controller("fuzzy")
     for pt, got in zip(pts, nominal, strict=True):
         g = siso(plant(pt))
-        ref = max(closed_loop_max_real_eig(g, k) for k in law.systems_at(pt, g))
-        assert got == pytest.approx(ref, abs=1e-9)
+        vals = [closed_loop_max_real_eig(g, k) for k in law.systems_at(pt, g)]
+        assert (got < 0.0) == (max(vals) < 0.0)
+        if int(np.argmax(vals)) in (0, len(vals) - 1):
+            assert got == pytest.approx(max(vals), abs=1e-9)
 
 
 @pytest.mark.slow

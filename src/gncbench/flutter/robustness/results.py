@@ -41,8 +41,10 @@ DEFAULT_N_WORST: int = 5
 
 STABILITY_CRITERION: str = (
     "linear controllers: every closed-loop eigenvalue of perturbed plant and nominal "
-    "controller has Re < 0; fuzzy: the same for every frozen-gain controller over its Kfuzz "
-    "range (necessary, not sufficient, for the nonlinear loop)"
+    "controller has Re < 0; fuzzy: the same for the frozen-gain controller at every Kfuzz of "
+    "its continuous output range, decided exactly (imaginary-axis crossings of the rank-one "
+    "loop, no gain grid), its largest real part taken on a coarse gain grid refined at its "
+    "maximum (necessary, not sufficient, for the nonlinear loop)"
 )
 """The stability verdict of one controller at one point for one sample."""
 
@@ -141,7 +143,9 @@ class RobustnessResult:
     seconds : dict
         Wall time of the controller design (``setup``), the sweep and the reduction (s).
     diagnostics : dict
-        Controller orders and frozen-system counts, setup digest.
+        Controller orders and frozen-system counts, setup digest, and per frozen-gain law
+        the test it was judged by (``frozen_gain_test``: ``"exact"`` over the continuous
+        interval, or ``"grid"`` over its frozen systems).
     """
 
     samples: int
@@ -289,7 +293,10 @@ def summarise(setup: RobustnessSetup, outcomes: Sequence[Any], *,
             "orders": {c.name: c.order for c in setup.controllers},
             "systems_per_point": {c.name: (0 if c.systems[0] is None
                                            else int(c.systems[0][0].shape[0]))
-                                  for c in setup.controllers}}
+                                  for c in setup.controllers},
+            "frozen_gain_test": {c.name: ("exact" if getattr(c, "rank_one", None) is not None
+                                          else "grid")
+                                 for c in setup.controllers if c.frozen}}
     return RobustnessResult(
         samples=samples, seed=seed, controllers=setup.controller_names,
         points=tuple((p.mach, p.q_psf) for p in setup.points), estimates=est, worst=worst,
