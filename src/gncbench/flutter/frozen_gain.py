@@ -15,8 +15,9 @@ Method.
    ``A(kr) = V diag(mu) V^-1`` and ``A(k) = A(kr) + c (X(k) r1 + Y(k) r2)^T`` with
    ``X = k**K4 - kr**K4`` and ``Y = k - kr``. The transfer functions
    ``g_i(s) = r_i^T (sI - A(kr))^-1 c = sum_j rho_ij / (s - mu_j)`` follow from the residues
-   ``rho_ij = (r_i^T V)_j (V^-1 c)_j``: O(n) per frequency. The residues are checked against a
-   direct solve (:data:`RESIDUE_RTOL`); a failed check is a :class:`ConvergenceError`.
+   ``rho_ij = (r_i^T V)_j (V^-1 c)_j``: O(n) per frequency. The residues are checked against
+   identities that do not use the eigenvectors (:data:`RESIDUE_RTOL`); a failed check is a
+   :class:`ConvergenceError`.
 2. *Crossing equation.* ``s`` not an eigenvalue of ``A(kr)`` is an eigenvalue of ``A(k)`` iff
    ``det(sI - A(k)) = det(sI - A(kr)) (1 - X g1(s) - Y g2(s)) = 0`` (matrix determinant lemma),
    i.e. ``Phi(w, k) = 1 - X(k) g1(jw) - Y(k) g2(jw) = 0`` for an eigenvalue ``jw`` on the
@@ -47,18 +48,24 @@ Method.
 
 The verdict "Hurwitz at every ``k`` in ``[kmin, kmax]``" is therefore exact over the
 continuous interval, not a grid: it holds iff no crossing is found and ``A(kmax)`` is
-Hurwitz. The *worst real part* (:func:`worst_real_part`) is a different number, the largest
-real part of the eigenvalues of ``A(k)`` over the interval: it is taken on a coarse gain grid
-(:data:`COARSE_GAINS`) refined by a bounded scalar search at its maximum, together with the
-midpoint of every unstable band of the exact stable set, so its sign agrees with the exact
-verdict (a value < 0 only when the exact test says stable everywhere), while its magnitude is a
-lower bound of the true maximum.
+Hurwitz. The study needs only that verdict (:func:`stable_everywhere`, which stops at the
+first piece of evidence). The *worst real part* (:func:`worst_real_part`) is a different
+number, the largest real part of the eigenvalues of ``A(k)`` over the interval: it is taken on
+a coarse gain grid (:data:`COARSE_GAINS`) refined by a bounded scalar search at its maximum, so
+it is a lower bound of the true maximum, not exact; its sign is made to agree with the exact
+verdict (if the grid misses a narrow unstable band, the band midpoints of :func:`stable_set`
+are sampled too).
+
+Limits: the reference ``A(kmax)`` must be diagonalisable and nonsingular (checked; a
+:class:`ConvergenceError` otherwise), and a crossing is located to :data:`CELL_RTOL` of the
+ranges (a touching crossing within that of the axis counts as a crossing).
 """
 
 from __future__ import annotations
 
 import itertools
 import math
+import time
 from dataclasses import dataclass
 
 import numpy as np
@@ -84,7 +91,8 @@ __all__ = [
 CELL_RTOL: float = 1e-7
 """Relative size (of ``v`` and of the ``k`` range) at which a surviving cell is a crossing (-)."""
 RESIDUE_RTOL: float = 1e-7
-"""Accepted relative error of the residue form of ``g_i(jw)`` against a direct solve (-)."""
+"""Accepted relative error of the residues against the identities ``sum rho = r^T c``,
+``sum rho mu = r^T A c`` and ``sum rho / mu = r^T A^-1 c`` (-)."""
 COARSE_GAINS: int = 5
 """Gains of the coarse grid of :func:`worst_real_part` (-), ends included."""
 REFINE_EVALUATIONS: int = 6
@@ -333,7 +341,7 @@ def _residues(fam: FrozenGainFamily) -> _Residues:
             err = abs(complex(terms.sum()) - float(direct)) / scale
             if err > RESIDUE_RTOL:
                 raise ConvergenceError(
-                    "the residue form of the rank-one loop does not match a direct solve",
+                    "the residues of the rank-one loop fail their identity checks",
                     {"error": float(err)})
     return _Residues(mu=mu, rho1=rho1, rho2=rho2, kr=kr, xr=kr**fam.k4,
                      abscissa=float(mu.real.max()))
@@ -666,8 +674,6 @@ def stable_set(family: FrozenGainFamily) -> StableSet:
     ConvergenceError
         A defective or singular reference, or a search that did not converge.
     """
-    import time
-
     t0 = time.perf_counter()
     res = _residues(family)
     cr = _crossings(res, family)
