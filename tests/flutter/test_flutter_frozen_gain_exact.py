@@ -263,3 +263,21 @@ def test_linear_controllers_keep_their_closed_loop_eigenvalues():
         got = evaluate_perturbation(setup, p)
         for name, stacks in perturbed_closed_loops(setup, p).items():
             assert got[name] == [float(np.linalg.eigvals(a).real.max()) for a in stacks]
+
+
+def test_a_narrow_unstable_band_between_grid_gains_is_found():
+    """Damping 2.9999 - (6 k**0.5 - 3 k) < 0 only for |k**0.5 - 1| < sqrt(1e-4 / 3): a band
+    of width 0.023 that falls between two gains of a 41-gain grid on [0.05, 2]. The grid calls
+    the family stable everywhere; the exact test does not, and locates the band's ends."""
+    fam = _companion(1.0, 2.9999, (0.0, -3.0), (0.0, 6.0), 0.5, (0.05, 2.0))
+    _, grid = _grid_verdicts(fam, 41)
+    assert (grid < 0.0).all()
+    ok, _ = stable_everywhere(fam)
+    assert not ok
+    st = stable_set(fam)
+    half = np.sqrt(1e-4 / 3.0)
+    ends = [(1.0 - half) ** 2, (1.0 + half) ** 2]
+    assert [k for k, _ in st.crossings] == pytest.approx(ends, rel=1e-9)
+    assert [b[2] for b in st.bands] == [True, False, True]
+    val, k = worst_real_part(fam, stable=ok)
+    assert val > 0.0 and ends[0] < k < ends[1]
