@@ -281,3 +281,35 @@ def test_a_narrow_unstable_band_between_grid_gains_is_found():
     assert [b[2] for b in st.bands] == [True, False, True]
     val, k = worst_real_part(fam, stable=ok)
     assert val > 0.0 and ends[0] < k < ends[1]
+
+
+def test_the_study_checks_the_controller_a_fuzzy_law_carries(monkeypatch):
+    """A law carrying its controller (diagnostics["controller"]) is used as it is when its
+    frozen systems are that controller's, and refused when they are not."""
+    import gncbench.flutter.robustness.study as study
+
+    real = study.build_controller
+    ctrl = tuned_controller()
+    carried = {}
+
+    def patched(name, **kw):
+        law = real(name, **kw)
+        return dataclasses.replace(law, diagnostics={**law.diagnostics,
+                                                     "controller": carried["c"]})
+
+    monkeypatch.setattr(study, "build_controller", patched)
+    pts = [DESIGN_POINTS.max_q_point]
+    carried["c"] = ctrl
+    st_ok = prepare_study(["fuzzy"], points=pts)
+    fam = st_ok.controllers[0].rank_one.family(*perturbed_plants(st_ok, Perturbation())[0])
+    assert np.array_equal(fam.a(0.5), rank_one_family(ctrl, *_plant_mats(pts[0])).a(0.5))
+    carried["c"] = dataclasses.replace(ctrl, gains=dataclasses.replace(ctrl.gains,
+                                                                       k3=2 * ctrl.gains.k3))
+    with pytest.raises(InputError, match="controllers"):
+        prepare_study(["fuzzy"], points=pts)
+
+
+def _plant_mats(pt):
+    p = plant(pt, outputs=("accel",), gust=False)
+    a, b, c, d = (np.asarray(getattr(p, m), float) for m in "ABCD")
+    return a, b[:, :1], c[:1], float(d[0, 0])
