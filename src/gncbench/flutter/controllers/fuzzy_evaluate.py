@@ -33,6 +33,7 @@ from numpy.typing import NDArray
 from ..._validate import check_positive, check_range
 from ...errors import InputError
 from ..conditions import DESIGN_POINTS, airspeed
+from ..frozen_gain import stable_everywhere
 from ..law import (
     INITIAL_PITCH_DEG,
     INITIAL_RESPONSE_DT,
@@ -46,7 +47,7 @@ from ..law import (
 from ..plant import plant
 from ..simulate import DEFAULT_GUST, DrydenGust, InitialResponse
 from .fuzzy import FuzzyController
-from .fuzzy_loop import AffineLoop, affine_closed_loop, frozen_gain_scan
+from .fuzzy_loop import AffineLoop, affine_closed_loop, frozen_gain_scan, rank_one_family
 from .fuzzy_simulate import RK4_MAX_STEP_S, SimulationBatch, simulate_batch
 from .fuzzy_tuning import kfuzz_system, tuned_controller
 
@@ -100,9 +101,11 @@ class FuzzyPoint:
     ----------
     mach, q_psf : float
     frozen_max_real : float
-        Largest real part over the frozen-gain closed loops on the whole Kfuzz range (1/s).
+        Largest real part over the frozen-gain closed loops at ``n_frozen`` gains uniform over
+        the whole Kfuzz range (1/s): the reported value, from a grid.
     frozen_stable : bool
-        ``frozen_max_real < 0``.
+        Every frozen-gain loop over the continuous Kfuzz interval is stable: the exact test of
+        :func:`gncbench.flutter.frozen_gain.stable_everywhere` (and ``frozen_max_real < 0``).
     decay_ratio : float
         Peak pitch over the last :data:`DECAY_WINDOW_S` of the :data:`DECAY_CHECK_SECONDS`
         disturbance response over the peak in the first window (-).
@@ -340,6 +343,10 @@ def _sweep(ctrl: FuzzyController, pts: list[Any], gust: DrydenGust, plant_fn: An
                for p, c in zip(plants, pts, strict=True)]
     ks = ctrl.frozen_gains(n_frozen)
     frozen = [float(frozen_gain_scan(lp, ks).max()) for lp in loops_i]
+    # the verdict is exact over the continuous Kfuzz interval (the grid value is reported)
+    exact = [stable_everywhere(rank_one_family(
+        ctrl, np.asarray(p.A, float), np.asarray(p.B, float)[:, :1],
+        np.asarray(p.C, float)[:1], float(np.asarray(p.D, float)[0, 0])))[0] for p in plants]
     secs["build_and_frozen"] = time.perf_counter() - t0
 
     t1 = time.perf_counter()
@@ -361,7 +368,7 @@ def _sweep(ctrl: FuzzyController, pts: list[Any], gust: DrydenGust, plant_fn: An
     # is what the statistics then say (no warning; the verdicts come from the flags)
     with np.errstate(over="ignore", invalid="ignore"):
         for i, c in enumerate(pts):
-            out.append(_point(c, i, ini, tail, tur, frozen, loops_t, k00, nw0, nw1))
+            out.append(_point(c, i, ini, tail, tur, frozen, exact, loops_t, k00, nw0, nw1))
     secs["total"] = time.perf_counter() - t0
     sims = {"initial": ini, "decay_tail": tail, "turbulence": tur}
     diag = {
@@ -376,8 +383,8 @@ def _sweep(ctrl: FuzzyController, pts: list[Any], gust: DrydenGust, plant_fn: An
                       seconds=secs, diagnostics=diag)
 
 
-def _point(c: Any, i: int, ini: Any, tail: Any, tur: Any, frozen: Any, loops_t: Any,
-           k00: float, nw0: int, nw1: int) -> FuzzyPoint:
+def _point(c: Any, i: int, ini: Any, tail: Any, tur: Any, frozen: Any, exact: Any,
+           loops_t: Any, k00: float, nw0: int, nw1: int) -> FuzzyPoint:
     """The statistics of one design point from the batched simulations."""
     y = ini.y[i]
     th_tail = np.abs(tail.y[i, 1])
@@ -393,7 +400,8 @@ def _point(c: Any, i: int, ini: Any, tail: Any, tur: Any, frozen: Any, loops_t: 
     yw = y
     return FuzzyPoint(
         mach=float(c.mach), q_psf=float(c.q_psf), frozen_max_real=frozen[i],
-        frozen_stable=frozen[i] < 0.0, decay_ratio=ratio, decays=finite and ratio < 1.0,
+        frozen_stable=bool(exact[i]) and frozen[i] < 0.0, decay_ratio=ratio,
+        decays=finite and ratio < 1.0,
         turbulence_bounded=bounded,
         initial_rms_si=tuple(float(v) for v in np.sqrt(np.mean(yw**2, axis=1))),
         initial_peak_si=tuple(float(v) for v in np.max(np.abs(yw), axis=1)),
@@ -451,6 +459,7 @@ def fuzzy_law(ctrl: FuzzyController, *, n_frozen: int = 41, name: str = "fuzzy",
                          simulate_initial=sim_initial, simulate_turbulence=sim_turb,
                          diagnostics={"k_range": ctrl.k_range, "n_frozen": n_frozen,
                                       "gains": ctrl.gains, "fuzzy_controller": ctrl,
+                                      "controller": ctrl,
                                       "design": design})
 
 
