@@ -130,3 +130,52 @@ def test_lqg_balancing_diagonalises_both_riccati_solutions():
     assert lqg_balanced_reduction(d, 5).controller.order == 5
     with pytest.raises(InputError):
         lqg_balanced_reduction(d, 0)
+
+
+def _non_minimal_stable():
+    """A stable 6-state system whose last 2 states are uncontrollable (minimal order 4),
+    in mixed coordinates so no state is visibly decoupled."""
+    rng = np.random.default_rng(11)
+    a = np.diag([-1.0, -2.5, -6.0, -15.0, -4.0, -30.0])
+    b = np.vstack([rng.standard_normal((4, 1)), np.zeros((2, 1))])
+    c = rng.standard_normal((1, 6))
+    t = np.eye(6) + 0.3 * rng.standard_normal((6, 6))
+    ti = np.linalg.inv(t)
+    return control.ss(t @ a @ ti, t @ b, c @ ti, [[0.0]])
+
+
+def test_hsv_of_non_minimal_system_are_finite_and_match_control():
+    import warnings
+
+    from gncbench.flutter.controllers.reduced import hankel_singular_values, minimal_order
+
+    sys = _non_minimal_stable()
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # the test's own filter: any warning fails it
+        hsv = hankel_singular_values(sys)
+    assert np.all(np.isfinite(hsv)) and np.all(hsv >= 0.0)
+    assert np.all(np.diff(hsv) <= 0.0)
+    assert minimal_order(hsv) == 4
+    # the 4 non-zero values agree with python-control's eig(P Q) route (a second method)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # control's sqrt of the round-off eigenvalues
+        ref = np.sort(np.nan_to_num(np.real(control.hankel_singular_values(sys))))[::-1][:4]
+    np.testing.assert_allclose(hsv[:4], ref, rtol=1e-8)
+    assert hsv[4] <= 1e-12 * hsv[0]
+    # and with the independent Lyapunov route of _hsv_independent
+    np.testing.assert_allclose(hsv[:4], _hsv_independent(sys)[:4], rtol=1e-8)
+
+
+@pytest.mark.parametrize("order", [4, 5, 6])
+def test_reduction_of_non_minimal_system_warns_nothing(order):
+    import warnings
+
+    sys = _non_minimal_stable()
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # a SlycotResultWarning or RuntimeWarning fails
+        red = balanced_reduction(sys, order)
+    # a truncation beyond the minimal order gives the minimal realisation, and the order
+    # says so; the full order is the system itself
+    expected = min(order, 4) if order < 6 else 6
+    assert red.controller.order == expected
+    np.testing.assert_allclose(_fr(red.controller.system), _fr(sys), rtol=1e-7, atol=1e-10)

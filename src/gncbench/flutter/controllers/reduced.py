@@ -37,11 +37,14 @@ if TYPE_CHECKING:  # python-control imports matplotlib; imported in the function
     import control
 
 __all__ = [
+    "MINIMAL_ORDER_TOL",
     "LqgBalancedController",
     "ReducedController",
     "StableUnstableSplit",
     "balanced_reduction",
+    "hankel_singular_values",
     "lqg_balanced_reduction",
+    "minimal_order",
     "smallest_stabilising_order",
     "stable_unstable_split",
 ]
@@ -148,6 +151,60 @@ def stable_unstable_split(sys: control.StateSpace) -> StableUnstableSplit:
     return StableUnstableSplit(stable, unstable, d, res)
 
 
+MINIMAL_ORDER_TOL: float = 100.0
+"""A Hankel singular value counts as non-zero above ``MINIMAL_ORDER_TOL * n * eps * sigma_1``:
+SLICOT ``AB09AD``'s own default tolerance (``n eps sigma_1``) times a safety factor for the
+round-off of the Gramians, so an order counted here is one SLICOT also keeps."""
+
+
+def hankel_singular_values(sys: control.StateSpace) -> np.ndarray:
+    """Hankel singular values of a stable continuous-time system, descending.
+
+    Computed by the square-root method from the Cholesky factors of the Gramians,
+    ``Wc = Rc' Rc`` and ``Wo = Ro' Ro`` (Hammarling's method, SLICOT ``SB03OD`` through
+    :func:`control.gram`), as ``sigma = svd(Ro Rc')``: non-negative by construction and
+    accurate to round-off of ``sigma_1`` also for a non-minimal system. The eigenvalues of the
+    Gramian product (what :func:`control.hankel_singular_values` takes the square root of)
+    are of round-off size and either sign there, and come back NaN.
+
+    Parameters
+    ----------
+    sys : control.StateSpace
+        Stable system (all poles in the open left half plane).
+
+    Returns
+    -------
+    ndarray
+        The ``n`` Hankel singular values (units of the system's gain), descending.
+    """
+    import control  # lazily: python-control imports matplotlib
+
+    if int(sys.nstates) == 0:
+        return np.zeros(0)
+    rc = np.asarray(control.gram(sys, "cf"), float)
+    ro = np.asarray(control.gram(sys, "of"), float)
+    return np.linalg.svd(ro @ rc.T, compute_uv=False)
+
+
+def minimal_order(hsv: np.ndarray) -> int:
+    """Number of Hankel singular values above the tolerance of :data:`MINIMAL_ORDER_TOL`.
+
+    Parameters
+    ----------
+    hsv : ndarray
+        Hankel singular values, descending (units of the system's gain).
+
+    Returns
+    -------
+    int
+        The numerical order of a minimal realisation.
+    """
+    if hsv.size == 0:
+        return 0
+    tol = MINIMAL_ORDER_TOL * hsv.size * np.finfo(float).eps * float(hsv[0])
+    return int(np.count_nonzero(hsv > tol))
+
+
 def balanced_reduction(
     controller: LinearController | control.StateSpace, order: int, *, name: str | None = None
 ) -> ReducedController:
@@ -183,12 +240,14 @@ def balanced_reduction(
     if order < nu:
         raise InputError("order", order, f"an integer {max(1, nu)} <= order <= {n}",
                          f"the controller has {nu} unstable modes, kept exactly")
-    ns_keep = order - nu
     gs = split.stable
-    # Real parts: the Gramian product of a nearly non-minimal part has eigenvalues of round-off
-    # size and either sign, whose square roots come back complex or NaN (they are 0).
-    hsv = (np.sort(np.nan_to_num(np.real(control.hankel_singular_values(gs))))[::-1]
-           if gs.nstates else np.zeros(0))
+    hsv = hankel_singular_values(gs)
+    ns_keep = order - nu
+    if ns_keep < gs.nstates:
+        # SLICOT truncates to at most the order of a minimal realisation (Hankel singular
+        # values above n eps sigma_1) and warns when asked for more; ask only for orders that
+        # exist: the states beyond are negligible (a non-minimal part of the compensator).
+        ns_keep = min(ns_keep, minimal_order(hsv))
     if ns_keep == gs.nstates:
         gs_r = gs
     elif ns_keep == 0:
@@ -196,8 +255,8 @@ def balanced_reduction(
                           np.zeros((gs.noutputs, 0)), np.zeros((gs.noutputs, gs.ninputs)))
     else:
         gs_r = control.balred(gs, ns_keep, method="truncate")
-    # SLICOT drops states whose Hankel singular values are negligible (a non-minimal part of
-    # the compensator): the controller then has fewer states than asked for, and says so.
+    # The controller has fewer states than asked for when the stable part is not minimal, and
+    # says so (its name and order).
     order = nu + int(gs_r.nstates)
     ns_keep = int(gs_r.nstates)
     a = scipy.linalg.block_diag(np.asarray(split.unstable.A), np.asarray(gs_r.A))
