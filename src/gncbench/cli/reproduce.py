@@ -5,7 +5,6 @@ from __future__ import annotations
 import argparse
 import contextlib
 import signal
-import sys
 from collections.abc import Iterator
 from types import FrameType
 
@@ -37,8 +36,9 @@ def _terminate_cleanly() -> Iterator[None]:
 def _run(args: argparse.Namespace) -> int:
     with _terminate_cleanly():
         res = reproduce(args.out, quick=args.quick, show_progress=not args.no_progress)
+    # the result on standard output, the progress (the bar, the sections) on standard error
     print(f"report: {res.report}\nresults: {res.results}\nfigures: {len(res.figures)}\n"
-          f"time: {res.seconds:.1f} s", file=sys.stderr)
+          f"time: {res.seconds:.1f} s")
     return 0
 
 

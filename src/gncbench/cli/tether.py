@@ -20,7 +20,7 @@ import numpy as np
 from .._blas import BLAS_THREADS
 from .._io import atomic_write, check_output_dir, ensure_writable_dir, write_json
 from .._validate import check_int, check_range
-from ..errors import InputError
+from ..errors import ConvergenceError, InputError
 from ..tether.design_maps import design_map
 from ..tether.geodesic import solve_geodesic
 from ..tether.laws import TensionLaw, simulate_law
@@ -175,18 +175,26 @@ def _map(args: argparse.Namespace) -> int:
     dm = design_map(np.linspace(r0, r1, n), np.linspace(o0, o1, n), tol=args.tol,
                     progress=lambda d, t: print(f"\rmap {d}/{t}", end="", file=sys.stderr))
     print(file=sys.stderr)
+    n_ok, n_all = int(dm.converged.sum()), int(dm.converged.size)
+    if n_ok == 0:  # a map of NaN is no result: nothing is written
+        raise ConvergenceError(f"design map: none of the {n_all} points converged",
+                               {"ratios": dm.ratios, "orbits": dm.orbits, "tol": dm.tol})
     doc = {"ratios": dm.ratios, "orbits": dm.orbits, "J": dm.J,
            "max_abs_theta_deg": dm.max_abs_theta_deg, "tension_min": dm.tension_min,
            "negative_tension": dm.negative_tension, "converged": dm.converged,
            "impulse_initial": dm.impulse_initial, "impulsive_push": dm.impulsive_push,
-           "tau_f": dm.tau_f, "nodes": dm.nodes, "seconds": dm.seconds, "tol": dm.tol}
+           "tau_f": dm.tau_f, "nodes": dm.nodes, "seconds": dm.seconds, "tol": dm.tol,
+           "n_converged": n_ok, "n_points": n_all}
     if args.out is not None:
         out = ensure_writable_dir(args.out)
         write_json(out / "design_map.json", doc)
         figs = _figures()
         figs.save(figs.design_map_figure(dm), out / "design_map.png")
-    text = (f"design map {n}x{n}: {int(dm.converged.sum())}/{dm.converged.size} converged, "
+    text = (f"design map {n}x{n}: {n_ok}/{n_all} converged, "
             f"{int(dm.negative_tension.sum())} with negative tension, {dm.seconds:.2f} s")
+    if n_ok < n_all:
+        text += (f"\n  PARTIAL: {n_all - n_ok} of {n_all} points did not converge (NaN in the "
+                 "JSON, blank in the figure)")
     emit(args, doc, text)
     return 0
 
@@ -194,8 +202,14 @@ def _map(args: argparse.Namespace) -> int:
 def _law(args: argparse.Namespace) -> int:
     law = _problem_checks(TensionLaw, args.l0, args.lf, args.orbits)
     res = simulate_law(law)
-    doc = {k: getattr(res, k) for k in ("theta_end_deg", "theta_dot_end", "length_error",
-                                        "max_abs_theta_deg", "tension_min", "tension_max", "J")}
-    text = "\n".join(f"{k} = {v:.6g}" for k, v in doc.items())
+    doc: dict[str, Any] = {k: getattr(res, k) for k in (
+        "theta_end_deg", "theta_dot_end", "length_error", "max_abs_theta_deg", "tension_min",
+        "tension_max", "J")}
+    doc["feasible"] = res.feasible
+    text = "\n".join(f"{k} = {v:.6g}" for k, v in doc.items() if k != "feasible")
+    if not res.feasible:  # a result about the law (exit 0), stated in the text and the JSON
+        text += (f"\nINFEASIBLE: the law commands a negative tension (minimum "
+                 f"{res.tension_min:.6g}): a tether cannot push, so this profile cannot be "
+                 "flown with this law")
     emit(args, doc, text)
     return 0

@@ -147,6 +147,11 @@ class LawResult:
     J: float
     seconds: float
 
+    @property
+    def feasible(self) -> bool:
+        """Whether the commanded tension stays non-negative (a tether cannot push)."""
+        return self.tension_min >= 0.0
+
 
 def simulate_law(law: TensionLaw, *, n_out: int = 401) -> LawResult:
     """Simulate the full Eqs. (1) under ``law`` for its duration, from rest on the vertical.

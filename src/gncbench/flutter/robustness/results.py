@@ -20,6 +20,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..._io import to_jsonable
+from ...errors import ConvergenceError
 from ...sweep import wilson_interval
 from ..conditions import FlightCondition
 from .uncertainty import UncertaintyModel
@@ -252,10 +253,20 @@ def summarise(setup: RobustnessSetup, outcomes: Sequence[Any], *,
     Returns
     -------
     RobustnessResult
+
+    Raises
+    ------
+    ConvergenceError
+        When no sample is valid (every evaluation failed): the study has no result.
     """
     ok = [(o.index, o.value) for o in outcomes if o.ok]
     failures = tuple(f"sample {o.index}: {o.error}" for o in outcomes if not o.ok)
     n = len(ok)
+    if n == 0:  # no probability, interval or worst case exists: a failed study, not a result
+        first = f"; first: {failures[0]}" if failures else ""
+        raise ConvergenceError(
+            f"robustness study failed: none of the {len(failures)} samples is valid{first}",
+            {"samples": samples, "n_failed": len(failures), "failures": list(failures[:10])})
     est: dict[str, tuple[PointEstimate, ...]] = {}
     worst: dict[str, tuple[WorstCase, ...]] = {}
     worst_ns: dict[str, tuple[WorstCase, ...]] = {}

@@ -410,6 +410,8 @@ def run_robustness(
     InputError
         ``samples`` or ``n_worst`` out of range, an unknown controller, a bad sweep option, an
         unreachable scheduler (``SchedulerUnreachableError``), an unusable results file.
+    ConvergenceError
+        When no sample is valid (e.g. no draw matches a tight flutter-data filter).
 
     Examples
     --------
