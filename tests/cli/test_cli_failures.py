@@ -99,7 +99,7 @@ def test_map_partial_convergence_is_stated(run_cli, monkeypatch):
 @pytest.mark.slow
 def test_map_with_no_converged_point_real_solver(run_cli, tmp_path):
     """The issue's own case, one point of it (ratio 1000 in 0.05 orbit does not converge)."""
-    status, stdout, err = run_cli("tether", "map", "--ratio-min", "1000", "--ratio-max",
+    status, _stdout, err = run_cli("tether", "map", "--ratio-min", "1000", "--ratio-max",
                                   "1000", "--orbits-min", "0.05", "--orbits-max", "0.05",
                                   "--n", "1", "--out", str(tmp_path / "m"))
     assert status == 3, err
@@ -123,6 +123,6 @@ def test_law_needing_negative_tension_is_infeasible(run_cli):
 
 
 def test_law_with_positive_tension_is_feasible(run_cli):
-    status, stdout, err = run_cli("tether", "law", "--l0", "1", "--lf", "10", "--json")
+    status, stdout, _err = run_cli("tether", "law", "--l0", "1", "--lf", "10", "--json")
     doc = json.loads(stdout)
     assert status == 0 and doc["tension_min"] > 0.0 and doc["feasible"] is True
