@@ -6,6 +6,7 @@ import argparse
 import csv
 import io
 import math
+import re
 import sys
 from pathlib import Path
 
@@ -32,8 +33,10 @@ def configure(grp: argparse.ArgumentParser) -> None:
         description="Evaluate an IEC 61131-7 FCL function block on each row of a CSV file "
         "whose header names the input variables. Prints the inputs and outputs as CSV, or "
         "one JSON document with --json. Inputs outside a variable's RANGE are clipped to it; "
-        "NaN or non-numeric cells and empty rows between data rows are errors (exit 2); "
-        "blank lines at the end of the file and a UTF-8 byte-order mark are ignored.",
+        "NaN or non-numeric cells (numbers in decimal or scientific notation only: '1_0' is "
+        "refused), rows of empty cells (',,') and empty rows between data rows are errors "
+        "(exit 2); blank lines at the end of the file and a UTF-8 byte-order mark are "
+        "ignored.",
     )
     ev.add_argument("file", metavar="FILE.fcl", help="FCL function block")
     ev.add_argument("--csv", required=True, metavar="INPUTS.csv",
@@ -42,8 +45,27 @@ def configure(grp: argparse.ArgumentParser) -> None:
     ev.set_defaults(func=_eval)
 
 
+# A number as a CSV cell: decimal or scientific notation, inf, nan (NaN is then refused by
+# name). Stricter than float(), which also takes '1_0' (10), so a typo is never a value.
+_NUMBER = re.compile(r"[+-]?(?:(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?|inf(?:inity)?|nan)",
+                     re.IGNORECASE | re.ASCII)
+
+
 def _blank(row: list[str]) -> bool:
     return all(not c.strip() for c in row)
+
+
+def _blank_line(row: list[str]) -> bool:
+    """A line with nothing on it (no separator): not a row. A line of separators only
+    (``,,``) is a row of empty cells."""
+    return len(row) <= 1 and _blank(row)
+
+
+def _number(cell: str) -> float:
+    text = cell.strip()
+    if not _NUMBER.fullmatch(text):
+        raise ValueError(cell)
+    return float(text)
 
 
 def _read_csv(path: str, names: list[str]) -> dict[str, np.ndarray]:
@@ -54,7 +76,7 @@ def _read_csv(path: str, names: list[str]) -> dict[str, np.ndarray]:
         raise InputError("--csv", path, "a readable UTF-8 CSV file", str(exc)) from None
     text = text.removeprefix("\ufeff")
     rows = list(csv.reader(io.StringIO(text)))
-    while rows and _blank(rows[-1]):  # blank lines after the last row are not rows
+    while rows and _blank_line(rows[-1]):  # blank lines after the last row are not rows
         rows.pop()
     if not rows:
         raise InputError("--csv", path, "a CSV with a header row naming the inputs",
@@ -69,12 +91,12 @@ def _read_csv(path: str, names: list[str]) -> dict[str, np.ndarray]:
     for lineno, row in enumerate(rows[1:], start=2):
         if _blank(row):
             raise InputError(f"{path}:{lineno}", ",".join(row), "a row of numbers",
-                             "an empty row inside the data (every row gives one result)")
+                             "an empty row (every row gives one result)")
         if len(row) != len(header):
             raise InputError(f"{path}:{lineno}", len(row), f"{len(header)} columns")
         for h, cell in zip(header, row, strict=True):
             try:
-                v = float(cell)
+                v = _number(cell)
             except ValueError:
                 raise InputError(f"{path}:{lineno}: {h}", cell.strip(), "a number") from None
             if math.isnan(v):
