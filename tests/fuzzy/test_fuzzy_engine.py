@@ -357,7 +357,7 @@ def test_no_rule_fires():
     r = (Rule.conjunction({"x": "A"}, {"y": "L"}),)
     with pytest.raises(InputError, match="DEFAULT"):
         FuzzySystem((v,), (out,), r).evaluate({"x": 1.5})
-    with pytest.raises(InputError, match="no rule fires"):
+    with pytest.raises(InputError, match="y has no DEFAULT"):
         FuzzySystem((v,), (out,), r).compile()(1.5)
     out_d = OutputVariable("y", 0, 1, out.terms, default=0.25)
     fis = FuzzySystem((v,), (out_d,), r)

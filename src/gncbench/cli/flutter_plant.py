@@ -6,6 +6,7 @@ from __future__ import annotations
 import argparse
 import contextlib
 import dataclasses
+import re
 import sys
 from collections.abc import Iterator
 from importlib import resources
@@ -60,6 +61,19 @@ def _options() -> Iterator[None]:
         if exc.parameter in _OPTION:
             raise InputError(_OPTION[exc.parameter], exc.value, exc.allowed.replace(
                 exc.parameter, _OPTION[exc.parameter]), exc.reason) from None
+        raise
+
+
+@contextlib.contextmanager
+def _renamed(option: str, fields: dict[str, str]) -> Iterator[None]:
+    """Name ``option`` and its metavar (``--mesh NC``) in errors of the API field checks."""
+    try:
+        yield
+    except InputError as exc:
+        if exc.parameter in fields:
+            meta = fields[exc.parameter]
+            allowed = re.sub(rf"\b{exc.parameter}\b", meta, exc.allowed)
+            raise InputError(f"{option} {meta}", exc.value, allowed, exc.reason) from None
         raise
 
 
@@ -166,7 +180,8 @@ def _plant(args: argparse.Namespace) -> int:
 
 def _diagnostics(args: argparse.Namespace) -> int:
     wing = _wing(args)
-    derivs = control_derivatives(args.mach, wing)
+    with _options():  # the Mach range of every flight condition, named as the option
+        derivs = control_derivatives(args.mach, wing)
     residues = [flutter_mode_residue(fc, args.sensor, wing) for fc in DESIGN_POINTS]
     obj = {
         "control_derivatives": [vars(d) for d in derivs],
@@ -192,11 +207,13 @@ def _build_aero(args: argparse.Namespace) -> int:
     wing = _wing(args)
     if args.flap_span is not None:
         start, end = args.flap_span
-        wing = dataclasses.replace(wing, assumptions=dataclasses.replace(
-            wing.assumptions, flap_span_start=start, flap_span_end=end))
+        with _renamed("--flap-span", {"flap_span_start": "START", "flap_span_end": "END"}):
+            wing = dataclasses.replace(wing, assumptions=dataclasses.replace(
+                wing.assumptions, flap_span_start=start, flap_span_end=end))
     machs = TABLE_MACHS[::4] if args.coarse else TABLE_MACHS
     ks = TABLE_REDUCED_FREQUENCIES[::4] if args.coarse else TABLE_REDUCED_FREQUENCIES
-    mesh = Mesh(*args.mesh)
+    with _renamed("--mesh", {"n_chord": "NC", "n_span": "NS"}):
+        mesh = Mesh(*args.mesh)
     tab = build_table(wing.geometry(), mesh, machs, ks, progress=not args.no_progress)
     if args.out is None:
         out = resources.files("gncbench").joinpath("data", SHIPPED_TABLE)

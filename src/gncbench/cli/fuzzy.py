@@ -68,7 +68,7 @@ def _number(cell: str) -> float:
     return float(text)
 
 
-def _read_csv(path: str, names: list[str]) -> dict[str, np.ndarray]:
+def _read_csv(path: str, names: list[str]) -> tuple[dict[str, np.ndarray], list[int]]:
     try:
         # utf-8-sig: a byte-order mark (Excel writes one) is not part of the first header
         text = sys.stdin.read() if path == "-" else Path(path).read_text(encoding="utf-8-sig")
@@ -88,7 +88,9 @@ def _read_csv(path: str, names: list[str]) -> dict[str, np.ndarray]:
         raise InputError("--csv", path, "a header naming each input once: " + ", ".join(names),
                          f"unknown {unknown}, missing {missing}")
     cols: dict[str, list[float]] = {h: [] for h in header}
+    lines: list[int] = []
     for lineno, row in enumerate(rows[1:], start=2):
+        lines.append(lineno)
         if _blank(row):
             raise InputError(f"{path}:{lineno}", ",".join(row), "a row of numbers",
                              "an empty row (every row gives one result)")
@@ -102,14 +104,26 @@ def _read_csv(path: str, names: list[str]) -> dict[str, np.ndarray]:
             if math.isnan(v):
                 raise InputError(f"{path}:{lineno}: {h}", cell.strip(), "a number, not NaN")
             cols[h].append(v)
-    return {n: np.array(cols[n], dtype=float) for n in names}
+    return {n: np.array(cols[n], dtype=float) for n in names}, lines
 
 
 def _eval(args: argparse.Namespace) -> int:
     fis = read_fcl(args.file)
     names = [v.name for v in fis.inputs]
-    inputs = _read_csv(args.csv, names)
-    outs = fis.evaluate(inputs)
+    inputs, lines = _read_csv(args.csv, names)
+    try:
+        outs = fis.evaluate(inputs)
+    except InputError as exc:  # a row where no rule fires: name its line of the CSV
+        if exc.parameter != "inputs" or not isinstance(exc.value, dict):
+            raise
+        row = next((i for i in range(len(lines))
+                    if all(inputs[k][i] == v for k, v in exc.value.items())), None)
+        if row is None:
+            raise
+        cells = ", ".join(f"{k} = {v!r}" for k, v in exc.value.items())
+        raise InputError(f"{args.csv}:{lines[row]}", cells, exc.allowed,
+                         f"no rule fires; {exc.reason}" if exc.reason else "no rule fires"
+                         ) from None
     out_names = [v.name for v in fis.outputs]
     n = len(inputs[names[0]])
     rows = [{**{k: float(inputs[k][i]) for k in names},

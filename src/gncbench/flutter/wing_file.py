@@ -42,7 +42,8 @@ __all__ = ["load_wing", "wing_from_mapping"]
 _TABLES = {"data": "data", "assumptions": "assumptions", "aero": "aero"}
 
 
-def wing_from_mapping(doc: dict[str, Any], base: Wing = DEFAULT_WING) -> Wing:
+def wing_from_mapping(doc: dict[str, Any], base: Wing = DEFAULT_WING, *,
+                      source: str = "wing file") -> Wing:
     """A :class:`Wing` from a mapping of the TOML layout (module docstring).
 
     Parameters
@@ -51,6 +52,8 @@ def wing_from_mapping(doc: dict[str, Any], base: Wing = DEFAULT_WING) -> Wing:
         Tables ``data``, ``assumptions``, ``aero`` of field names to values (SI).
     base : Wing
         Values of the keys not given.
+    source : str
+        What errors name as the origin (the file's path): ``<source> [table] key``.
 
     Returns
     -------
@@ -63,18 +66,27 @@ def wing_from_mapping(doc: dict[str, Any], base: Wing = DEFAULT_WING) -> Wing:
     """
     unknown = sorted(set(doc) - set(_TABLES))
     if unknown:
-        raise InputError("wing file", unknown[0], "tables " + ", ".join(_TABLES))
+        raise InputError(source, unknown[0], "tables " + ", ".join(_TABLES))
     parts = {}
     for table, attr in _TABLES.items():
         current = getattr(base, attr)
         given = doc.get(table, {})
         if not isinstance(given, dict):
-            raise InputError(f"wing file [{table}]", given, "a table")
-        names = {f.name for f in dataclasses.fields(current)}
-        bad = sorted(set(given) - names)
+            raise InputError(f"{source} [{table}]", given, "a table")
+        fields = {f.name: f for f in dataclasses.fields(current)}
+        bad = sorted(set(given) - set(fields))
         if bad:
-            raise InputError(f"wing file [{table}] key", bad[0], ", ".join(sorted(names)))
-        parts[attr] = dataclasses.replace(current, **given)
+            raise InputError(f"{source} [{table}] key", bad[0], ", ".join(sorted(fields)))
+        for key, value in given.items():  # TOML true/false is a bool, and bool is an int
+            if isinstance(value, bool) or not isinstance(value, int | float):
+                raise InputError(f"{source} [{table}] {key}", value,
+                                 "an integer" if fields[key].type == "int" else "a number")
+        try:
+            parts[attr] = dataclasses.replace(current, **given)
+        except InputError as exc:  # name the key and its file, not only the field
+            key = exc.parameter if exc.parameter in fields else None
+            where = f"{source} [{table}] {key}" if key else f"{source} [{table}]: {exc.parameter}"
+            raise InputError(where, exc.value, exc.allowed, exc.reason) from None
     return Wing(**parts)
 
 
@@ -106,4 +118,4 @@ def load_wing(path: str | os.PathLike[str], base: Wing = DEFAULT_WING) -> Wing:
         doc = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise InputError("--wing", str(path), "a valid TOML file", str(exc)) from exc
-    return wing_from_mapping(doc, base)
+    return wing_from_mapping(doc, base, source=str(path))

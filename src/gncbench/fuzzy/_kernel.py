@@ -66,6 +66,10 @@ KIND_PL, KIND_GAUSS = 0, 1
 # Relative tolerance deciding that a value equals the maximum (mean/left/right of maximum).
 # Plateaus produced by clipping are exactly equal in floating point; this only absorbs the
 # rounding of the linear reconstruction (a few ulps).
+NO_RULE_FIRES = "no rule fires"
+"""The value of the kernel's InputError where no rule fires and the output has no DEFAULT
+(a compile-time constant: :class:`~gncbench.fuzzy.compiled.CompiledSystem` replaces it by the
+system's error, which names the inputs)."""
 MAX_REL_TOL = 1e-12
 
 
@@ -489,7 +493,7 @@ def eval_point_ws(x, idata, fdata, out, fws, iws):  # type: ignore[no-untyped-de
         if math.isnan(v):
             v = fdata[idata[F_OUTDEF] + o]
             if math.isnan(v):
-                raise InputError("x", "no rule fires", "inputs where a rule fires (or a DEFAULT)")
+                raise InputError("x", NO_RULE_FIRES, "inputs where a rule fires (or a DEFAULT)")
         out[o] = v
 
 

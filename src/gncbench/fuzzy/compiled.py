@@ -13,9 +13,11 @@ cost milliseconds per evaluation.
 
 from __future__ import annotations
 
+import contextlib
 import itertools
 import math
 import os
+from collections.abc import Iterator
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
@@ -76,6 +78,19 @@ class CompiledSystem:
     fdata: NDArray[np.float64]
     compiled: bool = _kernel.HAVE_NUMBA
 
+    @contextlib.contextmanager
+    def _named(self, rows: NDArray[np.float64]) -> Iterator[None]:
+        """Turn the kernel's fixed-text error (no rule fires, no DEFAULT) into the system's
+        own, which names the inputs and their values (the NumPy path finds the row)."""
+        try:
+            yield
+        except InputError as exc:
+            if exc.value != _kernel.NO_RULE_FIRES:
+                raise
+            self.system.evaluate({v.name: rows[:, i]
+                                  for i, v in enumerate(self.system.inputs)})
+            raise  # not reached: the NumPy path raises the same case, with the names
+
     def eval2(self, x0: float, x1: float) -> float:
         """First output of a two-input system at ``(x0, x1)`` (scalar fast path).
 
@@ -91,7 +106,8 @@ class CompiledSystem:
         for var, x in zip(self.system.inputs, (a, b), strict=True):
             if math.isnan(x) or (policy == "error" and not var.lo <= x <= var.hi):
                 check_inputs(var, np.array([x]), policy)
-        return float(_kernel.eval_point2(a, b, self.idata, self.fdata))
+        with self._named(np.array([[a, b]])):
+            return float(_kernel.eval_point2(a, b, self.idata, self.fdata))
 
     def __call__(self, *x: float) -> NDArray[np.float64]:
         """Outputs at one input vector (inputs in the system's order).
@@ -107,7 +123,8 @@ class CompiledSystem:
         for var, xi in zip(self.system.inputs, xs, strict=True):
             check_inputs(var, np.array([xi]), self.system.out_of_range)
         out = np.empty(len(self.system.outputs))
-        _kernel.eval_point(xs, self.idata, self.fdata, out)
+        with self._named(xs[None, :]):
+            _kernel.eval_point(xs, self.idata, self.fdata, out)
         return out
 
     def batch(self, x: ArrayLike, *, workers: int | None = None) -> NDArray[np.float64]:
@@ -144,10 +161,11 @@ class CompiledSystem:
             workers = _available_cpus() if n >= PARALLEL_MIN_ROWS else 1
         workers = max(1, min(workers, n))
         if workers == 1:
-            _kernel.eval_batch(xs, self.idata, self.fdata, out)
+            with self._named(xs):
+                _kernel.eval_batch(xs, self.idata, self.fdata, out)
             return out
         bounds = [n * i // workers for i in range(workers + 1)]
-        with ThreadPoolExecutor(max_workers=workers) as pool:
+        with self._named(xs), ThreadPoolExecutor(max_workers=workers) as pool:
             # row slices of C-contiguous arrays are contiguous views: each thread writes its own
             list(pool.map(lambda i: _kernel.eval_batch(
                 xs[bounds[i]:bounds[i + 1]], self.idata, self.fdata,

@@ -35,6 +35,7 @@ __all__ = [
     "ORBIT",
     "ORBITS_RANGE",
     "RATIO_RANGE",
+    "RATIO_RTOL",
     "control_u",
     "full_rhs",
     "libration_rhs",
@@ -64,6 +65,9 @@ span in any unit) covers every tether that was flown or studied (tens of metres 
 RATIO_RANGE: tuple[float, float] = (1.0 / 1000.0, 1000.0)
 """Allowed length ratios lf / l0, shared by the geodesic solve and the tension law (beyond,
 the polynomial degree the geodesic needs exceeds the cap)."""
+RATIO_RTOL: float = 1e-12
+"""Relative tolerance of the ratio bounds: the quotient lf / l0 of two decimal lengths is
+rounded (a few ulps), and a ratio of exactly 1000 or 1/1000 is allowed."""
 ORBITS_RANGE: tuple[float, float] = (0.05, 20.0)
 """Allowed durations [orbits]."""
 
@@ -79,7 +83,10 @@ def check_lengths(l0: float, lf: float, names: tuple[str, str] = ("l0", "lf")) -
     if a == b:
         raise InputError(names[1], lf, f"> 0 and != {names[0]}", "no manoeuvre")
     ratio = b / a
-    if not RATIO_RANGE[0] <= ratio <= RATIO_RANGE[1]:
+    # The bounds are inclusive as the message says: a ratio written as exactly 1000 in decimal
+    # (1e-6 -> 1e-3) is 1000.0000000000001 in binary, so the quotient is compared within
+    # RATIO_RTOL of the bounds.
+    if not RATIO_RANGE[0] * (1.0 - RATIO_RTOL) <= ratio <= RATIO_RANGE[1] * (1.0 + RATIO_RTOL):
         raise InputError(names[1], lf, f"{RATIO_RANGE[0]:g} <= {names[1]}/{names[0]} <= "
                          f"{RATIO_RANGE[1]:g}")
     return a, b
