@@ -134,3 +134,45 @@ def test_ratio_beyond_1000_is_refused_as_the_message_says(run_cli, l0, lf):
     status, _, err = run_cli("tether", "law", "--l0", l0, "--lf", lf)
     msg = _one_line_exit_2(status, err)
     assert "0.001 <= --lf/--l0 <= 1000" in msg
+
+
+# -- robustness --out: the reason (errno text) and the path
+
+
+def test_robustness_out_in_missing_folder_gives_the_reason(run_cli, tmp_path):
+    target = tmp_path / "nowhere" / "r.json"
+    status, _, err = run_cli("flutter", "robustness", "--out", str(target), "--samples", "1")
+    msg = _one_line_exit_2(status, err)
+    assert f"{tmp_path / 'nowhere'}: No such file or directory" in msg
+
+
+def test_robustness_out_under_a_file_gives_the_reason(run_cli, tmp_path):
+    (tmp_path / "f").write_text("x")
+    status, _, err = run_cli("flutter", "robustness", "--out", str(tmp_path / "f" / "r.json"),
+                             "--samples", "1")
+    msg = _one_line_exit_2(status, err)
+    assert f"{tmp_path / 'f'}: Not a directory" in msg
+
+
+@pytest.mark.parametrize(("read_only", "reason"), [(True, "Read-only file system"),
+                                                   (False, "Permission denied")])
+def test_robustness_out_in_read_only_folder_gives_the_reason(run_cli, tmp_path, monkeypatch,
+                                                             read_only, reason):
+    # Root writes into a chmod 555 folder, so the refusal of access(2) is simulated; the
+    # read-only mount is simulated by its statvfs flag.
+    import os
+    from types import SimpleNamespace
+
+    import gncbench.cli.flutter_robustness as cli
+
+    folder = tmp_path / "ro"
+    folder.mkdir()
+    real_access, real_statvfs = os.access, os.statvfs
+    monkeypatch.setattr(cli.os, "access",
+                        lambda p, m: False if str(p) == str(folder) else real_access(p, m))
+    monkeypatch.setattr(cli.os, "statvfs", lambda p: SimpleNamespace(
+        f_flag=os.ST_RDONLY if read_only else 0) if str(p) == str(folder) else real_statvfs(p))
+    status, _, err = run_cli("flutter", "robustness", "--out", str(folder / "r.json"),
+                             "--samples", "1")
+    msg = _one_line_exit_2(status, err)
+    assert f"{folder}: {reason}" in msg and "--out" in msg

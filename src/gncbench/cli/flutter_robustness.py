@@ -10,6 +10,7 @@ written.
 from __future__ import annotations
 
 import argparse
+import errno
 import math
 import os
 from pathlib import Path
@@ -78,10 +79,26 @@ def _check_out(value: str | None) -> Path | None:
     if path.is_dir():
         raise InputError("--out", value, "a file path (it is a folder)")
     if not parent.is_dir() or not os.access(parent, os.W_OK | os.X_OK):
-        raise InputError("--out", value, "a file in an existing writable folder")
+        raise InputError("--out", value, "a file in an existing writable folder",
+                         f"{parent}: {_why_not_writable(parent, folder=True)}")
     if path.exists() and not os.access(path, os.W_OK):
-        raise InputError("--out", value, "a writable file")
+        raise InputError("--out", value, "a writable file",
+                         f"{path}: {_why_not_writable(path, folder=False)}")
     return path
+
+
+def _why_not_writable(path: Path, *, folder: bool) -> str:
+    """The system's reason (errno text) why ``path`` (a folder to write into, or a file to
+    replace) cannot be written."""
+    if not path.exists():
+        return os.strerror(errno.ENOENT)
+    if folder and not path.is_dir():
+        return os.strerror(errno.ENOTDIR)
+    try:
+        read_only = bool(os.statvfs(path).f_flag & os.ST_RDONLY)
+    except OSError:
+        read_only = False
+    return os.strerror(errno.EROFS if read_only else errno.EACCES)
 
 
 def _same_file(a: Path, b: Path) -> bool:
