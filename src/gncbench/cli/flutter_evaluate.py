@@ -8,7 +8,9 @@ from __future__ import annotations
 
 import argparse
 import math
+import sys
 from pathlib import Path
+from typing import Any
 
 from .._blas import BLAS_THREADS
 from .._io import check_output_file
@@ -66,14 +68,25 @@ def _evaluate(args: argparse.Namespace) -> int:
         except OSError as exc:  # e.g. a read-only file system, found only by writing
             raise InputError("--export-mat", args.export_mat, "a writable file",
                              exc.strerror or str(exc)) from None
+        if args.json:  # standard output is the JSON document (it names the file too)
+            print(_exported(args.export_mat, law.controller), file=sys.stderr)
     ev = evaluate_controller(law)
     doc = ev.to_cli_json()
     if args.export_mat is not None:
         doc["exported_mat"] = str(args.export_mat)
     if args.fcl is not None:
         doc["fcl"] = str(args.fcl)
-    emit(args, doc, _text(doc))
+    text = _text(doc)
+    if args.export_mat is not None:
+        text += "\n" + _exported(args.export_mat, law.controller)
+    emit(args, doc, text)
     return 0
+
+
+def _exported(path: str, controller: Any) -> str:
+    """What ``--export-mat`` wrote: the file and the controller it holds."""
+    return (f"exported: {path} (MATLAB .mat: the {controller.order}-state controller "
+            f"{controller.name}, its A, B, C, D)")
 
 
 def _fmt(x: float | None, spec: str) -> str:
