@@ -55,3 +55,18 @@ def test_reproduce_prints_its_summary_on_stdout(run_cli, monkeypatch, tmp_path):
     assert out == (f"report: {res.report}\nresults: {res.results}\nfigures: 2\n"
                    "time: 1.2 s\n")
     assert "report:" not in err and "progress" in err
+
+
+def test_sensitivity_table_has_a_header(capsys):
+    from gncbench.flutter import sensitivity
+    from gncbench.flutter.sensitivity import VariantResult
+
+    sensitivity._print_table((VariantResult("nominal", 24, 24), VariantResult("sensor", 3, 17)))
+    lines = capsys.readouterr().out.splitlines()
+    assert lines[0].startswith("design points stabilised (of 24) by the full-order LQG")
+    assert lines[1].split() == ["lqg", "red", "variant"]
+    assert lines[2].split() == ["24", "24", "nominal"] and lines[3].split() == ["3", "17",
+                                                                                 "sensor"]
+    # the columns line up under their header
+    assert lines[1].index("variant") == lines[2].index("nominal")
+    assert lines[1].index("red") + 3 == lines[3].index("17") + 2
