@@ -239,10 +239,17 @@ def _variant_effects(wing: Wing) -> dict[str, list[float]]:
 
 def _main() -> None:  # the command printed in docs/flutter_plant.md
     res = calibrate_section_factor()
-    print(f"section factor kappa = {res.section_factor:.4f}  "
-          f"(rms q error {100 * res.rms_q_error:.1f} %, max {100 * res.max_abs_q_error:.1f} %)")
+    # The errors of the model as every command runs it: SECTION_FACTOR, the fit rounded to
+    # four digits (what `flutter boundary --compare-data` and the report print: one
+    # computation), not those of the unrounded fit in res.comparison.
+    comp = compare_with_data(DEFAULT_WING)
+    err = np.array([c["q_error"] for c in comp])
+    print(f"section factor kappa = {res.section_factor:.4f} (fit {res.section_factor:.6f}; "
+          f"the model uses SECTION_FACTOR = {DEFAULT_WING.aero.section_factor:g})  "
+          f"(rms q error {100 * float(np.sqrt(np.mean(err**2))):.1f} %, "
+          f"max {100 * float(np.abs(err).max()):.1f} %)")
     print(f"{'mach':>5} {'q_err%':>7} {'kappa=1%':>9} {'loo%':>6} {'f_err%':>7}")
-    for c, u, lo in zip(res.comparison, res.uncalibrated_q_errors, res.leave_one_out_q_errors,
+    for c, u, lo in zip(comp, res.uncalibrated_q_errors, res.leave_one_out_q_errors,
                         strict=True):
         print(f"{c['mach']:5.2f} {100 * c['q_error']:+7.1f} {100 * u:+9.1f} {100 * lo:+6.1f} "
               f"{100 * c['f_error']:+7.1f}")
