@@ -48,7 +48,7 @@ def main() -> None:
         t = best_wall_time(args, opt.repeat)
         base = t if base is None else base
         print(f"{label:42s} {t * 1e3:8.1f} ms  {t / base:5.1f}x the interpreter")
-        if args[-1] == "--help" and len(args) == 3:
+        if args[-1] == "--help":  # every help, not only the top-level one
             verdict = "met" if t < TARGET_HELP_S else "NOT met"
             print(f"{'':42s} target {TARGET_HELP_S * 1e3:.0f} ms: {verdict}")
 

@@ -81,10 +81,21 @@ def cases_digest(cases: Sequence[Any]) -> str:
         If a case has no JSON form (see :func:`gncbench._io.to_jsonable`).
     """
     h = hashlib.sha256()
+    lines: list[str] = []
     for case in cases:
-        h.update(_canonical(case).encode("utf-8"))
-        h.update(b"\n")
+        # a plain int's canonical JSON is its decimal text (the Monte Carlo case 0..N-1):
+        # str() gives the same bytes without json.dumps per case (10 million in seconds)
+        lines.append(str(case) if type(case) is int else _canonical(case))
+        if len(lines) >= _DIGEST_BATCH:
+            h.update(("\n".join(lines) + "\n").encode("utf-8"))
+            lines.clear()
+    if lines:
+        h.update(("\n".join(lines) + "\n").encode("utf-8"))
     return h.hexdigest()
+
+
+_DIGEST_BATCH = 65536
+"""Cases hashed per update of :func:`cases_digest` (the digest does not depend on it)."""
 
 
 @dataclass(frozen=True)

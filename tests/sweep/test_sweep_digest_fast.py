@@ -1,0 +1,32 @@
+"""The cases digest is the same by the fast path for integer cases (issue 16, item 15:
+``--samples 10000000`` must start its progress soon)."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import time
+
+from gncbench._io import to_jsonable
+from gncbench.sweep.store import cases_digest
+
+
+def _reference(cases):
+    h = hashlib.sha256()
+    for c in cases:
+        h.update(json.dumps(to_jsonable(c), sort_keys=True, allow_nan=False,
+                            separators=(",", ":")).encode("utf-8"))
+        h.update(b"\n")
+    return h.hexdigest()
+
+
+def test_digest_unchanged_for_ints_and_mixed_cases():
+    for cases in (list(range(70_000)), [0], [-5, 3, 10**30], [1, 2.5, {"b": 1, "a": [1, 2]},
+                                                               "x", True, None, 7]):
+        assert cases_digest(cases) == _reference(cases), cases[:5]
+
+
+def test_digest_of_a_million_int_cases_is_fast():
+    t0 = time.process_time()
+    cases_digest(range(1_000_000))
+    assert time.process_time() - t0 < 2.0  # CPU time (load-independent); ~0.3 s idle
