@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 
 from .._blas import BLAS_THREADS
+from .._validate import check_range
 from ..errors import InputError
 from ..flutter.aero_tables import (
     SHIPPED_TABLE,
@@ -26,6 +27,8 @@ from ..flutter.boundary import flutter_boundary
 from ..flutter.calibration import compare_with_data
 from ..flutter.conditions import (
     DESIGN_POINTS,
+    MACH_MAX,
+    MACH_MIN,
     MEDIA,
     Q_PSF_MAX,
     SPEED_OF_SOUND_RANGE_FTPS,
@@ -180,8 +183,10 @@ def _plant(args: argparse.Namespace) -> int:
 
 def _diagnostics(args: argparse.Namespace) -> int:
     wing = _wing(args)
-    with _options():  # the Mach range of every flight condition, named as the option
-        derivs = control_derivatives(args.mach, wing)
+    for m in args.mach:  # the Mach range of every flight condition (boundary, plant)
+        check_range("--mach", m, MACH_MIN, MACH_MAX,
+                    reason="the plant model is subsonic (Prandtl-Glauert), not transonic")
+    derivs = control_derivatives(args.mach, wing)
     residues = [flutter_mode_residue(fc, args.sensor, wing) for fc in DESIGN_POINTS]
     obj = {
         "control_derivatives": [vars(d) for d in derivs],

@@ -22,8 +22,8 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 
-from .._validate import check_choice, check_range
-from .conditions import MACH_MAX, MACH_MIN, FlightCondition
+from .._validate import check_choice
+from .conditions import FlightCondition
 from .plant import OUTPUT_NAMES, aero_coefficients, plant_matrices
 from .wing import DEFAULT_WING, Wing
 
@@ -62,26 +62,17 @@ def control_derivatives(machs: Iterable[float], wing: Wing = DEFAULT_WING
     Parameters
     ----------
     machs : iterable of float
-        Mach numbers (-), ``MACH_MIN <= mach <= MACH_MAX`` (the range of every flight
-        condition, :class:`~.conditions.FlightCondition`).
+        Mach numbers (-), within the table's range.
     wing : Wing
         Parameter set (its factors apply).
 
     Returns
     -------
     tuple of ControlDerivatives
-
-    Raises
-    ------
-    InputError
-        A Mach number outside the range (all are checked before any is computed).
     """
     d = wing.data
     cs = d.chord * d.span
     xp = d.pitch_axis_fraction
-    machs = [check_range("mach", m, MACH_MIN, MACH_MAX,
-                         reason="the plant model is subsonic (Prandtl-Glauert), not transonic")
-             for m in machs]
     out = []
     for m in machs:
         a0 = aero_coefficients(float(m), wing)[0]
