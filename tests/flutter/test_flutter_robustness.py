@@ -13,7 +13,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from gncbench.errors import InputError
+from gncbench.errors import ConvergenceError, InputError
 from gncbench.flutter.boundary import flutter_boundary
 from gncbench.flutter.conditions import DESIGN_POINTS, FlightCondition
 from gncbench.flutter.evaluate import evaluate_controller
@@ -435,8 +435,10 @@ def test_flutter_data_filter_keeps_only_draws_that_bracket_the_measured_flutter(
     assert st_f.measured == st2.measured and len(st_f.measured) == 5
     assert st_f.digest != setup.digest
     assert dataclasses.replace(setup).digest == setup.digest
-    # an impossible tolerance makes every sample fail, recorded (not dropped)
+    # an impossible tolerance makes every sample fail: a study with no valid sample has no
+    # result (an error naming the failures, never a table of NaN)
     st3 = dataclasses.replace(st2, data_filter=FlutterDataFilter(1e-4, max_draws=3))
-    bad = run_robustness(2, seed=13, setup=st3, scheduler="serial", progress=False)
-    assert bad.n_failed == 2 and "ConvergenceError" in bad.failures[0]
-    assert all(e.n == 0 for e in bad.estimates["open-loop"])
+    with pytest.raises(ConvergenceError) as exc:
+        run_robustness(2, seed=13, setup=st3, scheduler="serial", progress=False)
+    assert exc.value.diagnostics["n_failed"] == 2
+    assert "ConvergenceError" in exc.value.diagnostics["failures"][0]
