@@ -65,9 +65,9 @@ def _fake_map(converged):
 
 def test_map_with_no_converged_point_fails_and_writes_nothing(run_cli, monkeypatch,
                                                               tmp_path):
-    import gncbench.cli.tether as cli_tether
+    import gncbench.tether.design_maps as maps
 
-    monkeypatch.setattr(cli_tether, "design_map",
+    monkeypatch.setattr(maps, "design_map",
                         lambda *a, **k: _fake_map([[False, False], [False, False]]))
     out = tmp_path / "map"
     status, stdout, err = run_cli("tether", "map", "--ratio-min", "500", "--ratio-max",
@@ -84,9 +84,9 @@ def test_map_with_no_converged_point_fails_and_writes_nothing(run_cli, monkeypat
 
 
 def test_map_partial_convergence_is_stated(run_cli, monkeypatch):
-    import gncbench.cli.tether as cli_tether
+    import gncbench.tether.design_maps as maps
 
-    monkeypatch.setattr(cli_tether, "design_map",
+    monkeypatch.setattr(maps, "design_map",
                         lambda *a, **k: _fake_map([[True, False], [True, True]]))
     status, stdout, err = run_cli("tether", "map", "--n", "2")
     assert status == 0, err
@@ -132,7 +132,7 @@ def test_law_with_positive_tension_is_feasible(run_cli):
 
 
 def test_robustness_says_what_runs_before_the_sweep(run_cli, monkeypatch):
-    import gncbench.cli.flutter_robustness as cli
+    import gncbench.flutter.robustness as cli
 
     def stop(*a, **k):
         raise KeyboardInterrupt

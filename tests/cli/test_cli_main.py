@@ -27,11 +27,18 @@ def test_help_imports_no_command_group(subprocess_env):
     assert _loaded_after(["--help"], subprocess_env) == []
 
 
-def test_a_group_imports_only_its_own_dependencies(subprocess_env):
-    loaded = _loaded_after(["fuzzy", "--help"], subprocess_env)
-    assert "gncbench.fuzzy" in loaded
-    assert not {"gncbench.flutter", "gncbench.tether", "gncbench.report", "matplotlib",
-                "dask"} & set(loaded)
+@pytest.mark.parametrize("argv", [
+    ["fuzzy", "--help"], ["tether", "--help"], ["tether", "map", "--help"],
+    ["flutter", "--help"], ["flutter", "robustness", "--help"], ["flutter", "evaluate", "--help"],
+    ["flutter", "boundary", "--help"], ["reproduce", "--help"],
+])
+def test_a_group_help_imports_no_numerical_library(argv, subprocess_env):
+    """Every ``--help`` builds its parser from light modules only (the commands import the
+    numerical code when they run), so it prints in well under 0.3 s on an idle machine
+    (``benchmarks/bench_cli.py``). The robustness parser takes the sweep options from
+    ``gncbench.sweep.arguments``, whose package loads its NumPy modules on first use."""
+    loaded = set(_loaded_after(argv, subprocess_env))
+    assert not loaded - {"gncbench.sweep"}, loaded
 
 
 def test_help_lists_every_group(run_cli):

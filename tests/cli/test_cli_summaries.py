@@ -11,7 +11,7 @@ import pytest
 @pytest.fixture
 def fake_evaluation(monkeypatch):
     """``flutter evaluate`` without the 24-point evaluation (the export is what is tested)."""
-    import gncbench.cli.flutter_evaluate as cli
+    import gncbench.flutter.evaluate as cli
 
     doc = {"controller": "lqg", "order": 16, "points": [],
            "units": {"rms_*": "rms", "peak_*": "peak"}}
@@ -38,7 +38,7 @@ def test_export_mat_says_what_it_wrote(run_cli, tmp_path, fake_evaluation):
 
 
 def test_reproduce_prints_its_summary_on_stdout(run_cli, monkeypatch, tmp_path):
-    import gncbench.cli.reproduce as cli
+    import gncbench.report.build as cli
 
     res = SimpleNamespace(report=tmp_path / "report.html", results=tmp_path / "results.json",
                           figures=("a.png", "b.png"), seconds=1.25)

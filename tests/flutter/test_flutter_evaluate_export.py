@@ -16,7 +16,7 @@ def _one_line_exit_2(status, err):
 
 @pytest.fixture
 def no_design(monkeypatch):
-    import gncbench.cli.flutter_evaluate as ev  # the name the command calls
+    import gncbench.flutter.registry as ev  # the command imports it when it runs
 
     monkeypatch.setattr(ev, "build_controller",
                         lambda *a, **k: pytest.fail("controller designed before the check"))
@@ -44,7 +44,7 @@ def test_read_only_folder_is_refused_first(run_cli, tmp_path, no_design, monkeyp
 
 def test_write_failure_found_only_by_writing_is_one_line(run_cli, tmp_path, monkeypatch):
     """A read-only file system (or root's view of one) fails only at the write."""
-    import gncbench.cli.flutter_evaluate as ex  # the name the command calls
+    import gncbench.flutter.controllers.export_linear as ex  # imported when it runs
 
     def read_only(*a, **k):
         raise OSError(30, "Read-only file system", str(tmp_path / "k.mat"))

@@ -78,7 +78,7 @@ def test_library_run_sweep_leaves_logging_as_it_found_it(dask_logger):
 
 def test_cli_run_is_one_line_when_the_scheduler_is_lost(dask_logger, run_cli, monkeypatch):
     """The robustness command quiets Dask's loggers while the sweep runs (and only then)."""
-    import gncbench.cli.flutter_robustness as rob  # the names the command calls
+    import gncbench.flutter.robustness as rob  # the command imports them when it runs
 
     lg, h = dask_logger
     seen = {}
@@ -94,7 +94,8 @@ def test_cli_run_is_one_line_when_the_scheduler_is_lost(dask_logger, run_cli, mo
     monkeypatch.setattr(rob, "run_robustness", lost)
     monkeypatch.setattr(rob, "prepare_study", lambda *a, **k: None)
     status, out, err = run_cli("flutter", "robustness", "--samples", "2", "--scheduler",
-                               "tcp://127.0.0.1:8786", "--controllers", "open-loop")
+                               "tcp://127.0.0.1:8786", "--controllers", "open-loop",
+                               "--no-progress")  # no progress line: the error alone
     assert status == 1 and out == ""
     assert err.strip().splitlines() == [
         "gncbench: error: lost the Dask scheduler (OSError); completed cases are kept"]

@@ -53,7 +53,7 @@ def test_solve_and_law_share_the_ranges():
 
 def test_solve_out_with_a_folder_in_place_of_a_file_is_refused_before_the_solve(
         run_cli, tmp_path, monkeypatch):
-    import gncbench.cli.tether as geodesic  # the name the command calls
+    import gncbench.tether.geodesic as geodesic  # the command imports it when it runs
 
     def no_solve(*a, **k):
         raise AssertionError("the solve ran before the output was checked")
@@ -81,7 +81,7 @@ def test_out_under_a_regular_file_is_refused_at_once(run_cli, tmp_path, command)
 
 def test_map_out_read_only_is_refused_before_the_map(run_cli, tmp_path, monkeypatch):
     """Read-only by mocking os.access (root can write into a 0o555 folder)."""
-    import gncbench.cli.tether as design_maps  # the name the command calls
+    import gncbench.tether.design_maps as design_maps  # imported when the command runs
 
     ro = tmp_path / "ro"
     ro.mkdir()

@@ -13,11 +13,8 @@ from pathlib import Path
 from typing import Any
 
 from .._blas import BLAS_THREADS
-from .._io import check_output_file
 from ..errors import InputError
-from ..flutter.controllers.export_linear import save_mat
-from ..flutter.evaluate import evaluate_controller
-from ..flutter.registry import CONTROLLER_NAMES, build_controller
+from ._names import CONTROLLER_NAMES
 from .output import emit
 
 
@@ -51,6 +48,12 @@ def add_commands(cmds: argparse._SubParsersAction) -> None:
 
 
 def _evaluate(args: argparse.Namespace) -> int:
+    # the controllers and the evaluation: imported by the command, not by its parser
+    from .._io import check_output_file
+    from ..flutter.controllers.export_linear import save_mat
+    from ..flutter.evaluate import evaluate_controller
+    from ..flutter.registry import build_controller
+
     if args.export_mat is not None:  # before the controller is designed
         check_output_file(args.export_mat, "--export-mat")
     try:

@@ -1,5 +1,8 @@
 """Flutter commands owned by the plant part of the package: ``boundary``, ``plant``,
-``diagnostics`` and ``build-aero``."""
+``diagnostics`` and ``build-aero``.
+
+The flutter package (NumPy, SciPy, python-control) is imported by the commands, not by their
+parsers, so ``gncbench flutter --help`` loads none of it."""
 
 from __future__ import annotations
 
@@ -9,44 +12,12 @@ import dataclasses
 import re
 import sys
 from collections.abc import Iterator
-from importlib import resources
 from typing import Any
-
-import numpy as np
 
 from .._blas import BLAS_THREADS
 from .._validate import check_range
 from ..errors import InputError
-from ..flutter.aero_tables import (
-    SHIPPED_TABLE,
-    TABLE_MACHS,
-    TABLE_REDUCED_FREQUENCIES,
-    build_table,
-)
-from ..flutter.boundary import flutter_boundary
-from ..flutter.calibration import compare_with_data
-from ..flutter.conditions import (
-    DESIGN_POINTS,
-    MACH_MAX,
-    MACH_MIN,
-    MEDIA,
-    Q_PSF_MAX,
-    SPEED_OF_SOUND_RANGE_FTPS,
-    FlightCondition,
-)
-from ..flutter.diagnostics import control_derivatives, flutter_mode_residue
-from ..flutter.dlm import Mesh
-from ..flutter.plant import (
-    INPUT_NAMES,
-    INPUT_UNITS,
-    OUTPUT_NAMES,
-    OUTPUT_UNITS,
-    plant_matrices,
-    state_names,
-    state_units,
-)
-from ..flutter.wing import DEFAULT_WING
-from ..flutter.wing_file import load_wing
+from ._names import MEDIA_NAMES, Q_PSF_MAX, SPEED_OF_SOUND_RANGE_FTPS
 from .output import emit
 
 __all__ = ["add_commands"]
@@ -81,6 +52,9 @@ def _renamed(option: str, fields: dict[str, str]) -> Iterator[None]:
 
 
 def _wing(args: argparse.Namespace) -> Any:
+    from ..flutter.wing import DEFAULT_WING
+    from ..flutter.wing_file import load_wing
+
     if getattr(args, "wing", None) is None:
         return DEFAULT_WING
 
@@ -88,6 +62,8 @@ def _wing(args: argparse.Namespace) -> Any:
 
 
 def _compare(args: argparse.Namespace) -> int:
+    from ..flutter.calibration import compare_with_data
+
     rows = compare_with_data(_wing(args))
     lines = [f"{'mach':>6} {'a_ftps':>8} {'q_meas':>8} {'q_model':>8} {'q_err%':>7} "
              f"{'f_meas':>7} {'f_model':>7} {'f_err%':>7}"]
@@ -103,6 +79,9 @@ def _compare(args: argparse.Namespace) -> int:
 
 
 def _boundary(args: argparse.Namespace) -> int:
+    from ..flutter.boundary import flutter_boundary
+    from ..flutter.conditions import FlightCondition
+
     if args.compare_data:
         return _compare(args)
     if not args.mach:
@@ -145,6 +124,19 @@ def _labels(names: tuple[str, ...], units: tuple[str, ...]) -> str:
 
 
 def _plant(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from ..flutter.conditions import FlightCondition
+    from ..flutter.plant import (
+        INPUT_NAMES,
+        INPUT_UNITS,
+        OUTPUT_NAMES,
+        OUTPUT_UNITS,
+        plant_matrices,
+        state_names,
+        state_units,
+    )
+
     with _options():
         fc = FlightCondition(args.mach, args.q_psf, args.medium, args.speed_of_sound)
     wing = _wing(args)
@@ -182,6 +174,11 @@ def _plant(args: argparse.Namespace) -> int:
 
 
 def _diagnostics(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from ..flutter.conditions import DESIGN_POINTS, MACH_MAX, MACH_MIN
+    from ..flutter.diagnostics import control_derivatives, flutter_mode_residue
+
     wing = _wing(args)
     for m in args.mach:  # the Mach range of every flight condition (boundary, plant)
         check_range("--mach", m, MACH_MIN, MACH_MAX,
@@ -209,6 +206,16 @@ def _diagnostics(args: argparse.Namespace) -> int:
 
 
 def _build_aero(args: argparse.Namespace) -> int:
+    from importlib import resources
+
+    from ..flutter.aero_tables import (
+        SHIPPED_TABLE,
+        TABLE_MACHS,
+        TABLE_REDUCED_FREQUENCIES,
+        build_table,
+    )
+    from ..flutter.dlm import Mesh
+
     wing = _wing(args)
     if args.flap_span is not None:
         start, end = args.flap_span
@@ -237,7 +244,7 @@ def _add_wing(p: argparse.ArgumentParser) -> None:
 
 
 def _add_medium(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--medium", default="air", choices=sorted(MEDIA),
+    p.add_argument("--medium", default="air", choices=sorted(MEDIA_NAMES),
                    help="test medium (default: %(default)s)")
     p.add_argument("--speed-of-sound", dest="speed_of_sound", type=float, default=None,
                    metavar="FTPS",

@@ -18,17 +18,9 @@ from pathlib import Path
 from typing import Any
 
 from .._blas import BLAS_THREADS
-from .._io import write_json
 from ..errors import InputError
-from ..flutter.robustness import (
-    DEFAULT_N_WORST,
-    MAX_SAMPLES,
-    NOTE_CONTROLLERS,
-    FlutterDataFilter,
-    prepare_study,
-    run_robustness,
-)
-from ..sweep import add_sweep_arguments, quiet_dask_logs, sweep_options
+from ..sweep.arguments import MAX_CASES, add_sweep_arguments, sweep_options
+from ._names import DEFAULT_N_WORST, NOTE_CONTROLLERS
 from .output import emit
 
 __all__ = ["DEFAULT_SAMPLES", "add_commands"]
@@ -54,7 +46,7 @@ def add_commands(cmds: argparse._SubParsersAction) -> None:
         "and the actuator (ranges: docs/flutter_robustness.md), with Wilson 95 % intervals "
         "and the worst cases.",
     )
-    add_sweep_arguments(p, default_samples=DEFAULT_SAMPLES, max_samples=MAX_SAMPLES)
+    add_sweep_arguments(p, default_samples=DEFAULT_SAMPLES, max_samples=MAX_CASES)
     p.add_argument("--controllers", default=None, metavar="A,B,...",
                    help="comma-separated controllers (default: open-loop and the note's "
                    f"{', '.join(NOTE_CONTROLLERS)} where registered; also lqg-scheduled)")
@@ -122,6 +114,11 @@ def _controllers(value: str | None) -> list[str] | None:
 
 
 def _robustness(args: argparse.Namespace) -> int:
+    # the study and the output helpers: imported by the command, not by its parser
+    from .._io import write_json
+    from ..flutter.robustness import FlutterDataFilter, prepare_study, run_robustness
+    from ..sweep import quiet_dask_logs
+
     opts = sweep_options(args)
     out = _check_out(args.out)
     if out is not None and opts.results_file is not None and _same_file(out, opts.results_file):

@@ -9,12 +9,13 @@ import math
 import re
 import sys
 from pathlib import Path
-
-import numpy as np
+from typing import TYPE_CHECKING
 
 from ..errors import InputError
-from ..fuzzy.fcl import read_fcl
 from .output import emit
+
+if TYPE_CHECKING:  # NumPy and the engine are imported by the command, not by its parser
+    import numpy as np
 
 
 def configure(grp: argparse.ArgumentParser) -> None:
@@ -69,6 +70,8 @@ def _number(cell: str) -> float:
 
 
 def _read_csv(path: str, names: list[str]) -> tuple[dict[str, np.ndarray], list[int]]:
+    import numpy as np
+
     try:
         # utf-8-sig: a byte-order mark (Excel writes one) is not part of the first header
         text = sys.stdin.read() if path == "-" else Path(path).read_text(encoding="utf-8-sig")
@@ -108,6 +111,8 @@ def _read_csv(path: str, names: list[str]) -> tuple[dict[str, np.ndarray], list[
 
 
 def _eval(args: argparse.Namespace) -> int:
+    from ..fuzzy.fcl import read_fcl
+
     fis = read_fcl(args.file)
     names = [v.name for v in fis.inputs]
     inputs, lines = _read_csv(args.csv, names)

@@ -6,9 +6,21 @@ import argparse
 import sys
 from typing import Any
 
-from .._io import dumps_json
-
 __all__ = ["dumps_json", "emit"]
+
+
+def dumps_json(obj: Any) -> str:
+    """:func:`gncbench._io.dumps_json`, imported when a command prints (it needs NumPy, which
+    a command's parser and ``--help`` do not load).
+
+    Parameters
+    ----------
+    obj : object
+        The JSON document.
+    """
+    from .._io import dumps_json as dumps
+
+    return dumps(obj)
 
 
 def emit(args: argparse.Namespace, obj: Any, text: str) -> None:

@@ -9,7 +9,6 @@ from collections.abc import Iterator
 from types import FrameType
 
 from .._blas import BLAS_THREADS
-from ..report.build import reproduce
 
 __all__ = ["configure"]
 
@@ -34,6 +33,8 @@ def _terminate_cleanly() -> Iterator[None]:
 
 
 def _run(args: argparse.Namespace) -> int:
+    from ..report.build import reproduce  # the report's modules: not for --help
+
     with _terminate_cleanly():
         res = reproduce(args.out, quick=args.quick, show_progress=not args.no_progress)
     # the result on standard output, the progress (the bar, the sections) on standard error

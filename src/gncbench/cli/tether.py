@@ -15,18 +15,13 @@ from pathlib import Path
 from types import ModuleType
 from typing import Any
 
-import numpy as np
-
 from .._blas import BLAS_THREADS
-from .._io import atomic_write, check_output_dir, ensure_writable_dir, write_json
 from .._validate import check_int, check_range
 from ..errors import ConvergenceError, InputError
-from ..tether.design_maps import design_map
-from ..tether.geodesic import solve_geodesic
-from ..tether.laws import TensionLaw, simulate_law
-from ..tether.problem import GeodesicProblem
-from ..tether.validate import resimulate
 from .output import emit
+
+# The solver, NumPy and the output helpers are imported by the commands that use them, so
+# that the parser (and ``gncbench tether --help``) loads none of them.
 
 __all__ = ["configure"]
 
@@ -99,6 +94,11 @@ def configure(grp: argparse.ArgumentParser) -> None:
 
 
 def _solve(args: argparse.Namespace) -> int:
+    from .._io import check_output_dir, ensure_writable_dir
+    from ..tether.geodesic import solve_geodesic
+    from ..tether.problem import GeodesicProblem
+    from ..tether.validate import resimulate
+
     _problem_checks(GeodesicProblem, args.l0, args.lf, args.orbits)  # before any work
     check_range("--tol", args.tol, 1e-10, 1e-3)
     if args.out is not None:  # the targets are checked before the solve, written after it
@@ -148,6 +148,10 @@ def _figures() -> ModuleType:
 
 
 def _write_solution(out: Path, res: Any, summary: dict[str, Any]) -> None:
+    import numpy as np
+
+    from .._io import atomic_write, write_json
+
     cols = {"tau": res.tau, "t_star": res.t_star, "q_rad": res.q, "q_prime": res.p,
             "l": res.length, "l_dot": res.l_dot, "l_ddot": res.l_ddot, "theta_dot": res.theta_dot,
             "tension": res.tension, "p_q": res.p_q, "p_p": res.p_p, "p_l": res.p_l}
@@ -164,6 +168,11 @@ def _write_solution(out: Path, res: Any, summary: dict[str, Any]) -> None:
 
 
 def _map(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from .._io import check_output_dir, ensure_writable_dir, write_json
+    from ..tether.design_maps import design_map
+
     n = check_int("--n", args.n, 1, 40)
     r0 = check_range("--ratio-min", args.ratio_min, 1.0, 1000.0, lo_open=True)
     r1 = check_range("--ratio-max", args.ratio_max, r0, 1000.0)
@@ -200,6 +209,8 @@ def _map(args: argparse.Namespace) -> int:
 
 
 def _law(args: argparse.Namespace) -> int:
+    from ..tether.laws import TensionLaw, simulate_law
+
     law = _problem_checks(TensionLaw, args.l0, args.lf, args.orbits)
     res = simulate_law(law)
     doc: dict[str, Any] = {k: getattr(res, k) for k in (

@@ -19,6 +19,9 @@ imported only when a scheduler address is given. See ``docs/sweeps.md``.
 
 from __future__ import annotations
 
+import importlib
+from typing import TYPE_CHECKING, Any
+
 from .._blas import BLAS_THREADS
 from .arguments import (
     DEFAULT_CONNECT_TIMEOUT,
@@ -30,14 +33,31 @@ from .arguments import (
     available_cpus,
     sweep_options,
 )
-from .backends import quiet_dask_logs
-from .engine import run_sweep
 from .errors import ResultsFileError, SchedulerUnreachableError, SweepError
-from .outcome import CaseOutcome
-from .result import SweepResult
-from .seeding import case_rng, case_seed_sequence
-from .stats import ProportionEstimate, wilson_interval
-from .store import read_results
+
+if TYPE_CHECKING:
+    from .backends import quiet_dask_logs
+    from .engine import run_sweep
+    from .outcome import CaseOutcome
+    from .result import SweepResult
+    from .seeding import case_rng, case_seed_sequence
+    from .stats import ProportionEstimate, wilson_interval
+    from .store import read_results
+
+# The names whose modules import NumPy are loaded on first use (PEP 562), so that a command's
+# parser can take the standard sweep options (arguments.py) without NumPy: ``--help`` stays fast.
+_LAZY = {
+    "quiet_dask_logs": "backends", "run_sweep": "engine", "CaseOutcome": "outcome",
+    "SweepResult": "result", "case_rng": "seeding", "case_seed_sequence": "seeding",
+    "ProportionEstimate": "stats", "wilson_interval": "stats", "read_results": "store",
+}
+
+
+def __getattr__(name: str) -> Any:
+    if name in _LAZY:
+        return getattr(importlib.import_module(f".{_LAZY[name]}", __name__), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
 
 __all__ = [
     "BLAS_THREADS",

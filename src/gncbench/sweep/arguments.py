@@ -27,8 +27,6 @@ from typing import Any
 
 from .._validate import check_int, check_range
 from ..errors import InputError
-from .backends import check_dask_address
-from .seeding import check_seed
 
 __all__ = [
     "DEFAULT_CONNECT_TIMEOUT",
@@ -120,6 +118,8 @@ def check_scheduler(
                          "'serial', 'processes' or a Dask scheduler address tcp://HOST:PORT")
     if scheduler in _LOCAL_BACKENDS:
         return scheduler, None
+    from .backends import check_dask_address  # here: the parsers need no NumPy
+
     return "dask", check_dask_address(scheduler, parameter)
 
 
@@ -328,6 +328,8 @@ def sweep_options(args: argparse.Namespace) -> SweepOptions:
     if getattr(args, "_sweep_has_samples", False):
         samples = check_int("--samples", args.samples, 1,
                             getattr(args, "_sweep_max_samples", MAX_CASES))
+    from .seeding import check_seed  # here: the parsers need no NumPy
+
     seed = check_seed(args.seed, "--seed")
     workers = None if args.workers is None else check_int("--workers", args.workers, 1,
                                                           MAX_WORKERS)
