@@ -127,22 +127,3 @@ def test_law_with_positive_tension_is_feasible(run_cli):
     doc = json.loads(stdout)
     assert status == 0 and doc["tension_min"] > 0.0 and doc["feasible"] is True
 
-
-# -- item 15: a large study says at once what it is doing (before the design and the sweep)
-
-
-def test_robustness_says_what_runs_before_the_sweep(run_cli, monkeypatch):
-    import gncbench.flutter.robustness as cli
-
-    def stop(*a, **k):
-        raise KeyboardInterrupt
-
-    monkeypatch.setattr(cli, "prepare_study", stop)
-    status, _, err = run_cli("flutter", "robustness", "--samples", "10000000", "--scheduler",
-                             "serial", "--controllers", "open-loop")
-    assert status == 130
-    assert err.splitlines()[0] == ("robustness: 10000000 samples; designing the controllers "
-                                   "on the nominal plant")
-    status, _, err = run_cli("flutter", "robustness", "--samples", "3", "--scheduler",
-                             "serial", "--no-progress")
-    assert "designing" not in err

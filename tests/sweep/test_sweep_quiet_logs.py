@@ -94,8 +94,7 @@ def test_cli_run_is_one_line_when_the_scheduler_is_lost(dask_logger, run_cli, mo
     monkeypatch.setattr(rob, "run_robustness", lost)
     monkeypatch.setattr(rob, "prepare_study", lambda *a, **k: None)
     status, out, err = run_cli("flutter", "robustness", "--samples", "2", "--scheduler",
-                               "tcp://127.0.0.1:8786", "--controllers", "open-loop",
-                               "--no-progress")  # no progress line: the error alone
+                               "tcp://127.0.0.1:8786", "--controllers", "open-loop")
     assert status == 1 and out == ""
     assert err.strip().splitlines() == [
         "gncbench: error: lost the Dask scheduler (OSError); completed cases are kept"]

@@ -13,7 +13,6 @@ import argparse
 import errno
 import math
 import os
-import sys
 from pathlib import Path
 from typing import Any
 
@@ -133,9 +132,6 @@ def _robustness(args: argparse.Namespace) -> int:
         if not (isinstance(tol, float) and math.isfinite(tol) and 0.0 < tol <= 1.0):
             raise InputError("--match-flutter-data", tol, "0 < TOL <= 1")
         data_filter = FlutterDataFilter(tolerance=tol)
-    if opts.progress:  # the design takes seconds: say what runs before the sweep's bar
-        print(f"robustness: {opts.samples} samples; designing the controllers on the nominal "
-              "plant", file=sys.stderr, flush=True)
     try:
         setup = prepare_study(names, data_filter=data_filter)
     except InputError as exc:
