@@ -10,26 +10,21 @@ import argparse
 import math
 import sys
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from .._blas import BLAS_THREADS
-from .._io import check_output_file
 from ..errors import InputError
-from ..flutter.conditions import DESIGN_POINTS
-from ..flutter.controllers.export_fuzzy import fcl_path_for, save_fuzzy_mat
-from ..flutter.controllers.export_linear import save_mat
-from ..flutter.controllers.note_units import NOTE_UNITS, NOTE_UNITS_SOURCE
-from ..flutter.evaluate import Evaluation, evaluate_controller
-from ..flutter.fuzzy_diagnostics import (
-    DesignCheck,
-    FuzzyDiagnostics,
-    Mode,
-    RecordDiagnostics,
-    diagnose,
-)
-from ..flutter.law import ControllerLaw, condition_key
-from ..flutter.linear_study import margin_verdict, thinnest_margin
-from ..flutter.registry import CONTROLLER_NAMES, build_controller
+from ._names import CONTROLLER_NAMES
+
+if TYPE_CHECKING:  # annotations only: the command imports the core when it runs
+    from ..flutter.evaluate import Evaluation
+    from ..flutter.fuzzy_diagnostics import (
+        DesignCheck,
+        FuzzyDiagnostics,
+        Mode,
+        RecordDiagnostics,
+    )
+    from ..flutter.law import ControllerLaw
 from .output import emit
 
 
@@ -69,6 +64,12 @@ def add_commands(cmds: argparse._SubParsersAction) -> None:
 
 
 def _evaluate(args: argparse.Namespace) -> int:
+    # the controllers and the evaluation: imported by the command, not by its parser
+    from .._io import check_output_file
+    from ..flutter.controllers.export_linear import save_mat
+    from ..flutter.evaluate import evaluate_controller
+    from ..flutter.registry import build_controller
+
     fuzzy = args.controller.startswith("fuzzy")
     if args.export_mat is not None:  # before the controller is designed
         check_output_file(args.export_mat, "--export-mat")
@@ -94,6 +95,8 @@ def _evaluate(args: argparse.Namespace) -> int:
         except OSError as exc:  # e.g. a read-only file system, found only by writing
             raise InputError("--export-mat", args.export_mat, "a writable file",
                              exc.strerror or str(exc)) from None
+        if args.json:  # standard output is the JSON document (it names the file too)
+            print(_exported(args.export_mat, law.controller), file=sys.stderr)
     ev = evaluate_controller(law)
     doc = ev.to_cli_json()
     if args.controller in _LQG_BASED:
@@ -102,7 +105,10 @@ def _evaluate(args: argparse.Namespace) -> int:
         doc["exported_mat"] = str(args.export_mat)
     if args.fcl is not None:
         doc["fcl"] = str(args.fcl)
-    emit(args, doc, _text(doc))
+    text = _text(doc)
+    if args.export_mat is not None:
+        text += "\n" + _exported(args.export_mat, law.controller)
+    emit(args, doc, text)
     return 0
 
 
@@ -112,6 +118,9 @@ _LQG_BASED = ("lqg", "lqg-scheduled", "reduced")
 
 def _linear_summary(ev: Evaluation) -> dict:
     """The units of the Eq. (8) weights and the thinnest disk margin, beside the verdict."""
+    from ..flutter.controllers.note_units import NOTE_UNITS, NOTE_UNITS_SOURCE
+    from ..flutter.linear_study import margin_verdict, thinnest_margin
+
     t = thinnest_margin(ev)
     return {"weights_units": NOTE_UNITS.label, "weights_units_source": NOTE_UNITS_SOURCE,
             "thinnest_disk_margin": None if t is None else {
@@ -119,6 +128,12 @@ def _linear_summary(ev: Evaluation) -> dict:
                 "gain_margin_lower": t.gain_margin_lower,
                 "gain_margin_upper": t.gain_margin_upper},
             "margin_verdict": margin_verdict(ev, digits=3)}
+
+
+def _exported(path: str, controller: Any) -> str:
+    """What ``--export-mat`` wrote: the file and the controller it holds."""
+    return (f"exported: {path} (MATLAB .mat: the {controller.order}-state controller "
+            f"{controller.name}, its A, B, C, D)")
 
 
 def _fmt(x: float | None, spec: str) -> str:
@@ -166,6 +181,9 @@ def _text(doc: dict) -> str:
 
 
 def _check_fcl_beside(path: str) -> Path:
+    from .._io import check_output_file
+    from ..flutter.controllers.export_fuzzy import fcl_path_for
+
     try:
         fcl = fcl_path_for(path)
     except InputError as exc:
@@ -175,6 +193,12 @@ def _check_fcl_beside(path: str) -> Path:
 
 def _evaluate_fuzzy(args: argparse.Namespace, law: ControllerLaw) -> int:
     """``evaluate`` of a fuzzy controller: the design checks first, the export, the table."""
+    from ..flutter.conditions import DESIGN_POINTS
+    from ..flutter.controllers.export_fuzzy import save_fuzzy_mat
+    from ..flutter.evaluate import evaluate_controller
+    from ..flutter.fuzzy_diagnostics import diagnose
+    from ..flutter.law import condition_key
+
     ctrl = law.diagnostics["fuzzy_controller"]
     design = law.diagnostics.get("design") or "custom"
     if args.frozen_kfuzz is not None:  # before the evaluation

@@ -1,48 +1,23 @@
 """Flutter commands owned by the plant part of the package: ``boundary``, ``plant``,
-``diagnostics`` and ``build-aero``."""
+``diagnostics`` and ``build-aero``.
+
+The flutter package (NumPy, SciPy, python-control) is imported by the commands, not by their
+parsers, so ``gncbench flutter --help`` loads none of it."""
 
 from __future__ import annotations
 
 import argparse
 import contextlib
 import dataclasses
+import re
 import sys
 from collections.abc import Iterator
-from importlib import resources
 from typing import Any
 
-import numpy as np
-
 from .._blas import BLAS_THREADS
+from .._validate import check_range
 from ..errors import InputError
-from ..flutter.aero_tables import (
-    SHIPPED_TABLE,
-    TABLE_MACHS,
-    TABLE_REDUCED_FREQUENCIES,
-    build_table,
-)
-from ..flutter.boundary import flutter_boundary
-from ..flutter.calibration import compare_with_data
-from ..flutter.conditions import (
-    DESIGN_POINTS,
-    MEDIA,
-    Q_PSF_MAX,
-    SPEED_OF_SOUND_RANGE_FTPS,
-    FlightCondition,
-)
-from ..flutter.diagnostics import control_derivatives, flutter_mode_residue
-from ..flutter.dlm import Mesh
-from ..flutter.plant import (
-    INPUT_NAMES,
-    INPUT_UNITS,
-    OUTPUT_NAMES,
-    OUTPUT_UNITS,
-    plant_matrices,
-    state_names,
-    state_units,
-)
-from ..flutter.wing import DEFAULT_WING
-from ..flutter.wing_file import load_wing
+from ._names import MEDIA_NAMES, Q_PSF_MAX, SPEED_OF_SOUND_RANGE_FTPS
 from .output import emit
 
 __all__ = ["add_commands"]
@@ -63,7 +38,23 @@ def _options() -> Iterator[None]:
         raise
 
 
+@contextlib.contextmanager
+def _renamed(option: str, fields: dict[str, str]) -> Iterator[None]:
+    """Name ``option`` and its metavar (``--mesh NC``) in errors of the API field checks."""
+    try:
+        yield
+    except InputError as exc:
+        if exc.parameter in fields:
+            meta = fields[exc.parameter]
+            allowed = re.sub(rf"\b{exc.parameter}\b", meta, exc.allowed)
+            raise InputError(f"{option} {meta}", exc.value, allowed, exc.reason) from None
+        raise
+
+
 def _wing(args: argparse.Namespace) -> Any:
+    from ..flutter.wing import DEFAULT_WING
+    from ..flutter.wing_file import load_wing
+
     if getattr(args, "wing", None) is None:
         return DEFAULT_WING
 
@@ -71,6 +62,8 @@ def _wing(args: argparse.Namespace) -> Any:
 
 
 def _compare(args: argparse.Namespace) -> int:
+    from ..flutter.calibration import compare_with_data
+
     rows = compare_with_data(_wing(args))
     lines = [f"{'mach':>6} {'a_ftps':>8} {'q_meas':>8} {'q_model':>8} {'q_err%':>7} "
              f"{'f_meas':>7} {'f_model':>7} {'f_err%':>7}"]
@@ -86,6 +79,9 @@ def _compare(args: argparse.Namespace) -> int:
 
 
 def _boundary(args: argparse.Namespace) -> int:
+    from ..flutter.boundary import flutter_boundary
+    from ..flutter.conditions import FlightCondition
+
     if args.compare_data:
         return _compare(args)
     if not args.mach:
@@ -128,6 +124,19 @@ def _labels(names: tuple[str, ...], units: tuple[str, ...]) -> str:
 
 
 def _plant(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from ..flutter.conditions import FlightCondition
+    from ..flutter.plant import (
+        INPUT_NAMES,
+        INPUT_UNITS,
+        OUTPUT_NAMES,
+        OUTPUT_UNITS,
+        plant_matrices,
+        state_names,
+        state_units,
+    )
+
     with _options():
         fc = FlightCondition(args.mach, args.q_psf, args.medium, args.speed_of_sound)
     wing = _wing(args)
@@ -165,7 +174,15 @@ def _plant(args: argparse.Namespace) -> int:
 
 
 def _diagnostics(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from ..flutter.conditions import DESIGN_POINTS, MACH_MAX, MACH_MIN
+    from ..flutter.diagnostics import control_derivatives, flutter_mode_residue
+
     wing = _wing(args)
+    for m in args.mach:  # the Mach range of every flight condition (boundary, plant)
+        check_range("--mach", m, MACH_MIN, MACH_MAX,
+                    reason="the plant model is subsonic (Prandtl-Glauert), not transonic")
     derivs = control_derivatives(args.mach, wing)
     residues = [flutter_mode_residue(fc, args.sensor, wing) for fc in DESIGN_POINTS]
     obj = {
@@ -189,14 +206,26 @@ def _diagnostics(args: argparse.Namespace) -> int:
 
 
 def _build_aero(args: argparse.Namespace) -> int:
+    from importlib import resources
+
+    from ..flutter.aero_tables import (
+        SHIPPED_TABLE,
+        TABLE_MACHS,
+        TABLE_REDUCED_FREQUENCIES,
+        build_table,
+    )
+    from ..flutter.dlm import Mesh
+
     wing = _wing(args)
     if args.flap_span is not None:
         start, end = args.flap_span
-        wing = dataclasses.replace(wing, assumptions=dataclasses.replace(
-            wing.assumptions, flap_span_start=start, flap_span_end=end))
+        with _renamed("--flap-span", {"flap_span_start": "START", "flap_span_end": "END"}):
+            wing = dataclasses.replace(wing, assumptions=dataclasses.replace(
+                wing.assumptions, flap_span_start=start, flap_span_end=end))
     machs = TABLE_MACHS[::4] if args.coarse else TABLE_MACHS
     ks = TABLE_REDUCED_FREQUENCIES[::4] if args.coarse else TABLE_REDUCED_FREQUENCIES
-    mesh = Mesh(*args.mesh)
+    with _renamed("--mesh", {"n_chord": "NC", "n_span": "NS"}):
+        mesh = Mesh(*args.mesh)
     tab = build_table(wing.geometry(), mesh, machs, ks, progress=not args.no_progress)
     if args.out is None:
         out = resources.files("gncbench").joinpath("data", SHIPPED_TABLE)
@@ -215,7 +244,7 @@ def _add_wing(p: argparse.ArgumentParser) -> None:
 
 
 def _add_medium(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--medium", default="air", choices=sorted(MEDIA),
+    p.add_argument("--medium", default="air", choices=sorted(MEDIA_NAMES),
                    help="test medium (default: %(default)s)")
     p.add_argument("--speed-of-sound", dest="speed_of_sound", type=float, default=None,
                    metavar="FTPS",

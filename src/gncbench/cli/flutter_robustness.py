@@ -10,23 +10,16 @@ written.
 from __future__ import annotations
 
 import argparse
+import errno
 import math
 import os
 from pathlib import Path
 from typing import Any
 
 from .._blas import BLAS_THREADS
-from .._io import write_json
 from ..errors import InputError
-from ..flutter.robustness import (
-    DEFAULT_N_WORST,
-    MAX_SAMPLES,
-    NOTE_CONTROLLERS,
-    FlutterDataFilter,
-    prepare_study,
-    run_robustness,
-)
-from ..sweep import add_sweep_arguments, quiet_dask_logs, sweep_options
+from ..sweep.arguments import MAX_CASES, add_sweep_arguments, sweep_options
+from ._names import DEFAULT_N_WORST, NOTE_CONTROLLERS
 from .output import emit
 
 __all__ = ["DEFAULT_SAMPLES", "add_commands"]
@@ -52,7 +45,7 @@ def add_commands(cmds: argparse._SubParsersAction) -> None:
         "and the actuator (ranges: docs/flutter_robustness.md), with Wilson 95 % intervals "
         "and the worst cases.",
     )
-    add_sweep_arguments(p, default_samples=DEFAULT_SAMPLES, max_samples=MAX_SAMPLES)
+    add_sweep_arguments(p, default_samples=DEFAULT_SAMPLES, max_samples=MAX_CASES)
     p.add_argument("--controllers", default=None, metavar="A,B,...",
                    help="comma-separated controllers (default: open-loop and the note's "
                    f"{', '.join(NOTE_CONTROLLERS)} where registered; also lqg-scheduled)")
@@ -78,10 +71,26 @@ def _check_out(value: str | None) -> Path | None:
     if path.is_dir():
         raise InputError("--out", value, "a file path (it is a folder)")
     if not parent.is_dir() or not os.access(parent, os.W_OK | os.X_OK):
-        raise InputError("--out", value, "a file in an existing writable folder")
+        raise InputError("--out", value, "a file in an existing writable folder",
+                         f"{parent}: {_why_not_writable(parent, folder=True)}")
     if path.exists() and not os.access(path, os.W_OK):
-        raise InputError("--out", value, "a writable file")
+        raise InputError("--out", value, "a writable file",
+                         f"{path}: {_why_not_writable(path, folder=False)}")
     return path
+
+
+def _why_not_writable(path: Path, *, folder: bool) -> str:
+    """The system's reason (errno text) why ``path`` (a folder to write into, or a file to
+    replace) cannot be written."""
+    if not path.exists():
+        return os.strerror(errno.ENOENT)
+    if folder and not path.is_dir():
+        return os.strerror(errno.ENOTDIR)
+    try:
+        read_only = bool(os.statvfs(path).f_flag & os.ST_RDONLY)
+    except OSError:
+        read_only = False
+    return os.strerror(errno.EROFS if read_only else errno.EACCES)
 
 
 def _same_file(a: Path, b: Path) -> bool:
@@ -104,6 +113,11 @@ def _controllers(value: str | None) -> list[str] | None:
 
 
 def _robustness(args: argparse.Namespace) -> int:
+    # the study and the output helpers: imported by the command, not by its parser
+    from .._io import write_json
+    from ..flutter.robustness import FlutterDataFilter, prepare_study, run_robustness
+    from ..sweep import quiet_dask_logs
+
     opts = sweep_options(args)
     out = _check_out(args.out)
     if out is not None and opts.results_file is not None and _same_file(out, opts.results_file):

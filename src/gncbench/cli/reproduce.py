@@ -5,12 +5,10 @@ from __future__ import annotations
 import argparse
 import contextlib
 import signal
-import sys
 from collections.abc import Iterator
 from types import FrameType
 
 from .._blas import BLAS_THREADS
-from ..report.build import reproduce
 
 __all__ = ["configure"]
 
@@ -35,10 +33,13 @@ def _terminate_cleanly() -> Iterator[None]:
 
 
 def _run(args: argparse.Namespace) -> int:
+    from ..report.build import reproduce  # the report's modules: not for --help
+
     with _terminate_cleanly():
         res = reproduce(args.out, quick=args.quick, show_progress=not args.no_progress)
+    # the result on standard output, the progress (the bar, the sections) on standard error
     print(f"report: {res.report}\nresults: {res.results}\nfigures: {len(res.figures)}\n"
-          f"time: {res.seconds:.1f} s", file=sys.stderr)
+          f"time: {res.seconds:.1f} s")
     return 0
 
 
