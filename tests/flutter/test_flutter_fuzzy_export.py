@@ -65,8 +65,9 @@ def _rebuild_by_hand(rec, fcl_path):
 def test_round_trip_by_hand(ctrl, tmp_path, design):
     c = tuned_controller(plant(DESIGN_POINTS.max_q_point), design=design)
     name = "fuzzy" if design == "max-q" else "fuzzy-envelope"
+    km = 0.5 * sum(c.k_range)  # inside the design's Kfuzz range
     mat, fcl = save_fuzzy_mat(c, tmp_path / "k.mat", design=design, name=name,
-                              frozen_kfuzz=0.5, design_point=(0.77, 225.0))
+                              frozen_kfuzz=km, design_point=(0.77, 225.0))
     assert (mat, fcl) == (tmp_path / "k.mat", tmp_path / "k.fcl")
     raw = scipy.io.loadmat(mat, squeeze_me=False, struct_as_record=True)
     field = name.replace("-", "_")
@@ -74,18 +75,18 @@ def test_round_trip_by_hand(ctrl, tmp_path, design):
     assert str(rec["design"][0]) == design and str(rec["fcl_file"][0]) == "k.fcl"
     k_of, fis, k_range = _rebuild_by_hand(rec, tmp_path / str(rec["fcl_file"][0]))
     np.testing.assert_array_equal(k_range, c.k_range)
-    for k in (c.k_range[0], 0.5, c.k_range[1]):
+    for k in (c.k_range[0], km, c.k_range[1]):
         np.testing.assert_allclose(_freq(k_of(k), W), _freq(c.frozen(k), W), rtol=1e-12)
     ref = c.kfuzz(X2, X4)
     got = fis.evaluate({"x2hat": X2, "x4hat": X4})["kfuzz"]
     np.testing.assert_allclose(got, ref, rtol=0, atol=1e-13)
     # the frozen struct: the linear controllers' layout, and the same K(jw)
     fr = raw[f"{field}_frozen"][0, 0]
-    lin_fields = set(controller_struct(LinearController("x", c.frozen(0.5))))
+    lin_fields = set(controller_struct(LinearController("x", c.frozen(km))))
     assert lin_fields | {"kfuzz"} == set(fr.dtype.names)
-    assert float(fr["kfuzz"].item()) == 0.5
+    assert float(fr["kfuzz"].item()) == km
     kf = control.ss(fr["A"], fr["B"], fr["C"], fr["D"])
-    np.testing.assert_allclose(_freq(kf, W), _freq(c.frozen(0.5), W), rtol=1e-12)
+    np.testing.assert_allclose(_freq(kf, W), _freq(c.frozen(km), W), rtol=1e-12)
 
 
 def test_loader_rebuilds_the_controller(ctrl, tmp_path):

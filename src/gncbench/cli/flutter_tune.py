@@ -20,7 +20,6 @@ import sys
 from typing import Any
 
 from .._blas import BLAS_THREADS
-from .._io import check_output_file
 from ..errors import InputError
 
 __all__ = ["add_commands"]
@@ -111,6 +110,8 @@ def _check(args: argparse.Namespace) -> None:
         if v is not None and v < lo:
             raise InputError("--" + opt.replace("_", "-"), v, f"an integer >= {lo}")
     if args.out is not None:
+        from .._io import check_output_file  # NumPy: imported by the command, not its parser
+
         check_output_file(args.out, "--out")
 
 
