@@ -14,6 +14,7 @@ from typing import Any
 import numpy as np
 
 from .._blas import BLAS_THREADS
+from .._io import check_output_file
 from ..errors import InputError
 from ..flutter.aero_tables import (
     SHIPPED_TABLE,
@@ -189,6 +190,8 @@ def _diagnostics(args: argparse.Namespace) -> int:
 
 
 def _build_aero(args: argparse.Namespace) -> int:
+    if args.out is not None:  # before the build (minutes), not after it
+        check_output_file(args.out, "--out")
     wing = _wing(args)
     if args.flap_span is not None:
         start, end = args.flap_span

@@ -16,7 +16,7 @@ from pathlib import Path
 from typing import Any
 
 from .._blas import BLAS_THREADS
-from .._io import write_json
+from .._io import check_output_file, write_json
 from ..errors import InputError
 from ..flutter.robustness import (
     DEFAULT_N_WORST,
@@ -73,15 +73,7 @@ def add_commands(cmds: argparse._SubParsersAction) -> None:
 def _check_out(value: str | None) -> Path | None:
     if value is None:
         return None
-    path = Path(value)
-    parent = path.parent if str(path.parent) else Path(".")
-    if path.is_dir():
-        raise InputError("--out", value, "a file path (it is a folder)")
-    if not parent.is_dir() or not os.access(parent, os.W_OK | os.X_OK):
-        raise InputError("--out", value, "a file in an existing writable folder")
-    if path.exists() and not os.access(path, os.W_OK):
-        raise InputError("--out", value, "a writable file")
-    return path
+    return check_output_file(value, "--out")
 
 
 def _same_file(a: Path, b: Path) -> bool:

@@ -7,13 +7,16 @@ import csv
 import io
 import math
 import sys
-from pathlib import Path
 
 import numpy as np
 
+from .._io import read_input_file, read_input_stream
 from ..errors import InputError
 from ..fuzzy.fcl import read_fcl
 from .output import emit
+
+CSV_MAX_BYTES: int = 16 << 20
+"""Largest ``--csv`` file read (16 MiB, about a million rows of two inputs)."""
 
 
 def configure(grp: argparse.ArgumentParser) -> None:
@@ -47,11 +50,14 @@ def _blank(row: list[str]) -> bool:
 
 
 def _read_csv(path: str, names: list[str]) -> dict[str, np.ndarray]:
-    try:
-        # utf-8-sig: a byte-order mark (Excel writes one) is not part of the first header
-        text = sys.stdin.read() if path == "-" else Path(path).read_text(encoding="utf-8-sig")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise InputError("--csv", path, "a readable UTF-8 CSV file", str(exc)) from None
+    # a byte-order mark (Excel writes one) is not part of the first header; FIFOs, devices,
+    # binary content and files over CSV_MAX_BYTES are refused
+    what = "a readable UTF-8 CSV file"
+    if path == "-":
+        text = read_input_stream(getattr(sys.stdin, "buffer", sys.stdin), "--csv",
+                                 CSV_MAX_BYTES, "-", what)
+    else:
+        text = read_input_file(path, "--csv", CSV_MAX_BYTES, what)
     text = text.removeprefix("\ufeff")
     rows = list(csv.reader(io.StringIO(text)))
     while rows and _blank(rows[-1]):  # blank lines after the last row are not rows

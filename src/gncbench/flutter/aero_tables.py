@@ -29,7 +29,7 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
-from .._io import atomic_write
+from .._io import atomic_write, check_output_dir, ensure_writable_dir
 from .._validate import check_range
 from ..errors import InputError
 from .dlm import DEFAULT_MESH, Mesh, PlanformGeometry, generalized_forces
@@ -263,12 +263,16 @@ def table_for(geometry: PlanformGeometry, mesh: Mesh = DEFAULT_MESH, *,
     for ship in (shipped_table(), *_shipped_variants()):
         if ship.geometry == geometry and ship.mesh == mesh:
             return ship
-    path = cache_dir() / f"{_cache_key(geometry, mesh)}.npz"
-    if path.is_file():
+    folder = cache_dir()
+    path = folder / f"{_cache_key(geometry, mesh)}.npz"
+    if path.is_file() and not path.is_symlink():
         tab = load_table(path)
         if tab.geometry == geometry and tab.mesh == mesh:
             return tab
+    # the cache must be writable before the build (a minute of doublet lattice), not after it
+    where = "GNCBENCH_CACHE_DIR" if os.environ.get("GNCBENCH_CACHE_DIR") else "cache folder"
+    check_output_dir(folder, (path.name,), where)
     tab = build_table(geometry, mesh, progress=progress)
-    path.parent.mkdir(parents=True, exist_ok=True)
+    ensure_writable_dir(folder, where)
     tab.save(path)
     return tab

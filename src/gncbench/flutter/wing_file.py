@@ -31,13 +31,16 @@ from __future__ import annotations
 import dataclasses
 import os
 import tomllib
-from pathlib import Path
 from typing import Any
 
+from .._io import read_input_file
 from ..errors import InputError
 from .wing import DEFAULT_WING, Wing
 
-__all__ = ["load_wing", "wing_from_mapping"]
+__all__ = ["WING_FILE_MAX_BYTES", "load_wing", "wing_from_mapping"]
+
+WING_FILE_MAX_BYTES: int = 1 << 20
+"""Largest wing file read (1 MiB; a wing file is a few hundred bytes)."""
 
 _TABLES = {"data": "data", "assumptions": "assumptions", "aero": "aero"}
 
@@ -97,11 +100,7 @@ def load_wing(path: str | os.PathLike[str], base: Wing = DEFAULT_WING) -> Wing:
     InputError
         If the file cannot be read or parsed, or a value is invalid.
     """
-    p = Path(path)
-    try:
-        text = p.read_text(encoding="utf-8-sig")
-    except OSError as exc:
-        raise InputError("--wing", str(path), "a readable TOML file", exc.strerror or "") from exc
+    text = read_input_file(path, "--wing", WING_FILE_MAX_BYTES, "a readable UTF-8 TOML file")
     try:
         doc = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:

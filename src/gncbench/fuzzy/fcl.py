@@ -46,13 +46,17 @@ import re
 from dataclasses import dataclass
 from pathlib import Path
 
-from .._io import atomic_write
+from .._io import atomic_write, read_input_file
 from ..errors import InputError
 from .membership import Gaussian, MembershipFunction, PiecewiseLinear, Trapezoidal, Triangular
-from .model import Antecedent, Clause, Connective, InputVariable, OutputVariable, Rule
+from .model import MAX_RULES, Antecedent, Clause, Connective, InputVariable, OutputVariable, Rule
 from .system import FuzzySystem
 
-__all__ = ["FCLError", "parse_fcl", "read_fcl", "to_fcl", "write_fcl"]
+__all__ = ["FCL_FILE_MAX_BYTES", "FCLError", "parse_fcl", "read_fcl", "to_fcl", "write_fcl"]
+
+FCL_FILE_MAX_BYTES: int = 1 << 20
+"""Largest FCL file read (1 MiB; a rule base of :data:`~gncbench.fuzzy.model.MAX_RULES` rules
+takes well under 100 kB)."""
 
 MAX_NESTING: int = 100
 """Deepest nesting of parentheses accepted in a rule condition (a deeper one is an FCLError,
@@ -396,6 +400,10 @@ class _Parser:
                     raise self.err("expected a rule number", num)
                 if num.text in numbers:
                     raise self.err(f"rule {num.text} defined twice", num)
+                if len(rules) >= MAX_RULES:
+                    raise self.err(f"more than {MAX_RULES} rules in the RULEBLOCK (the "
+                                   "evaluation's memory grows with the square of the rule "
+                                   "count)", num)
                 numbers.add(num.text)
                 self.op(":")
                 rules.append(self.rule(inputs, outputs, fuzz, defuzz))
@@ -543,10 +551,8 @@ def read_fcl(path: str | os.PathLike[str], *, out_of_range: str = "clip") -> Fuz
         Input policy of the system, ``"clip"`` or ``"error"`` (see :class:`FuzzySystem`).
     """
     p = Path(path)
-    try:
-        text = p.read_text(encoding="utf-8-sig")  # a byte-order mark is accepted
-    except (OSError, UnicodeDecodeError) as exc:
-        raise InputError("FILE", str(p), "a readable UTF-8 FCL file", str(exc)) from None
+    # a byte-order mark is accepted; FIFOs, devices, binary and oversized files are refused
+    text = read_input_file(p, "FILE", FCL_FILE_MAX_BYTES, "a readable UTF-8 FCL file")
     return parse_fcl(text, str(p), out_of_range=out_of_range)
 
 

@@ -43,6 +43,7 @@ __all__ = [
     "AND_OPS",
     "DEFAULT_SAMPLES",
     "DEFUZZIFIERS",
+    "MAX_RULES",
     "OR_OPS",
     "OUT_OF_RANGE",
     "Antecedent",
@@ -78,6 +79,11 @@ OUT_OF_RANGE: tuple[str, ...] = ("clip", "error")
 
 # Default number of samples of the output range in the sampled mode (Gaussian output sets).
 DEFAULT_SAMPLES = 2001
+
+MAX_RULES: int = 1000
+"""Largest number of rules of one system. The exact evaluation (NumPy engine and compiled
+kernel) holds every activated set at every breakpoint, so its memory grows with the square of
+the rule count: about 60 MB at 1000 rules (2 inputs, 3 terms each), 2 GB at 8000."""
 
 
 def check_name(parameter: str, name: object) -> str:

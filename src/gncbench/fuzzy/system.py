@@ -21,6 +21,7 @@ from .model import (
     ACTIVATIONS,
     AND_OPS,
     DEFAULT_SAMPLES,
+    MAX_RULES,
     OR_OPS,
     OUT_OF_RANGE,
     InputVariable,
@@ -102,6 +103,9 @@ class FuzzySystem:
             raise InputError("inputs", self.inputs, "InputVariable objects")
         if not all(isinstance(v, OutputVariable) for v in self.outputs):
             raise InputError("outputs", self.outputs, "OutputVariable objects")
+        if len(self.rules) > MAX_RULES:
+            raise InputError("rules", f"<{len(self.rules)} rules>", f"at most {MAX_RULES} rules",
+                             "the evaluation's memory grows with the square of the rule count")
         ins = {v.name: v for v in self.inputs}
         outs = {v.name: v for v in self.outputs}
         for k, rule in enumerate(self.rules):

@@ -20,11 +20,13 @@ import argparse
 import numbers
 import os
 import pickle
+import stat
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from .._io import describe_file
 from .._validate import check_int, check_range
 from ..errors import InputError
 from .backends import check_dask_address
@@ -150,9 +152,15 @@ def check_results_path(
         raise InputError(parameter, results_file, "a file path or None") from None
     if not os.fspath(path).strip():
         raise InputError(parameter, os.fspath(results_file), "a file path (not empty)")
-    if path.is_dir():
+    st = _lstat(path)
+    if st is not None and stat.S_ISDIR(st.st_mode):
         raise InputError(parameter, os.fspath(path), "a file path, not a folder")
-    if path.exists():
+    if st is not None and not stat.S_ISREG(st.st_mode):  # a FIFO would hang the reading
+        raise InputError(parameter, os.fspath(path), "a regular file or a new file name",
+                         f"it is {describe_file(st.st_mode)}"
+                         + (" (gncbench does not write through links: give the real path)"
+                            if stat.S_ISLNK(st.st_mode) else ""))
+    if st is not None:
         if not os.access(path, os.R_OK | os.W_OK):
             raise InputError(parameter, os.fspath(path), "a readable and writable file")
         return path
@@ -173,6 +181,13 @@ def check_results_path(
                          f"{os.fspath(ancestor)} is not writable")
     return path
 
+
+
+def _lstat(path: Path) -> os.stat_result | None:
+    try:
+        return os.lstat(path)
+    except (FileNotFoundError, NotADirectoryError):
+        return None
 
 
 def check_picklable(func: Any, cases: list[Any]) -> None:
