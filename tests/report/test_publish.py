@@ -219,7 +219,7 @@ def test_staging_of_a_killed_run_is_removed_but_not_that_of_a_live_one(tmp_path,
     assert len(dead) == 1 and (dead[0] / "figures" / "fake_line.png").exists()
     live, lock = _publish.new_staging(out)  # a run that is still going: this process
     try:
-        fresh = out / ".reproduce-nolock"  # just created by a run, lock not yet written
+        fresh = out / (_publish.STAGING_PREFIX + "0" * 32)  # just created by a run, no marker yet
         fresh.mkdir()
         reproduce(out, builders=[B], show_progress=False)
         assert not dead[0].exists()

@@ -27,9 +27,15 @@ from typing import Any
 
 from tqdm import tqdm
 
-from .._io import atomic_path, check_output_dir, dumps_json, ensure_writable_dir, to_jsonable
+from .._io import (
+    atomic_path,
+    atomic_write,
+    check_output_dir,
+    dumps_json,
+    ensure_writable_dir,
+    to_jsonable,
+)
 from ..claims import Claim
-from ..errors import InputError
 from . import _publish
 
 __all__ = [
@@ -345,14 +351,11 @@ def reproduce(
     import matplotlib
 
     matplotlib.use("Agg")
-    # Checked before any work: "" (it would be the current folder), a file in place of the
-    # folder, a folder in place of one of the report's files, a file in place of figures/.
-    out = check_output_dir(out_dir, ("report.html", "results.json", "assumptions.md"))
-    for name, bad, what in (("figures", Path.is_file, "a file"),
-                            (_publish.CURRENT, lambda p: not p.is_symlink(), "not a link")):
-        if (out / name).exists() and bad(out / name):
-            raise InputError("--out", str(out_dir), f"a folder where {name} can be written",
-                             f"{out / name} is {what}")
+    # Checked before any work: "" (it would be the current folder), a file or a link in place
+    # of the folder, the wrong kind of file under a report's name, a linked .versions, a file
+    # gncbench did not write in the report (it is refused, never discarded).
+    out = check_output_dir(out_dir)
+    _publish.check_layout(out, "--out")
     out = ensure_writable_dir(out)
     _publish.remove_stale(out)  # what killed runs left behind (not a live run's folders)
     # Everything is built in a staging folder inside ``out`` and published only when every
@@ -387,7 +390,7 @@ def reproduce(
                 "report.html": _render(sections, versions, seconds)}
         json.loads(text["results.json"])  # validate the JSON before anything is published
         for fname, body in text.items():
-            (staging / fname).write_text(body, encoding="utf-8")
+            atomic_write(staging / fname, body)  # a full disk names the file
         (staging / "figures").mkdir(exist_ok=True)  # the stable link needs it, even empty
         _publish.publish(staging, out)
     res_path, rep_path = out / "results.json", out / "report.html"
