@@ -26,6 +26,7 @@ import gncbench
 
 from .._blas import blas_threads
 from ..errors import ConvergenceError, GncbenchError, InputError
+from . import _signals
 
 __all__ = ["EXIT_INPUT", "EXIT_NOT_CONVERGED", "EXIT_OK", "GROUPS", "build_parser", "main"]
 
@@ -122,7 +123,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     threads = getattr(args, "blas_threads", None)
     try:
-        with blas_threads(threads) if threads is not None else contextlib.nullcontext():
+        with (_signals.sigterm_raises(),
+              blas_threads(threads) if threads is not None else contextlib.nullcontext()):
             status = args.func(args)
     except InputError as exc:
         print(f"gncbench: error: {exc}", file=sys.stderr)
@@ -146,6 +148,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"gncbench: error: {exc}", file=sys.stderr)
         return 1
     except KeyboardInterrupt:
+        _signals.end_children()
         print("gncbench: interrupted", file=sys.stderr)
         return 130
+    except _signals.Terminated:  # SIGTERM: cleaned up on the way here (docs/cli.md)
+        _signals.end_children()
+        print("gncbench: terminated", file=sys.stderr)
+        return _signals.EXIT_TERMINATED
     return EXIT_OK if status is None else int(status)

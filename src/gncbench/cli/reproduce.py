@@ -3,11 +3,7 @@
 from __future__ import annotations
 
 import argparse
-import contextlib
-import signal
 import sys
-from collections.abc import Iterator
-from types import FrameType
 
 from .._blas import BLAS_THREADS
 from ..report.build import reproduce
@@ -15,28 +11,9 @@ from ..report.build import reproduce
 __all__ = ["configure"]
 
 
-def _terminate(signum: int, _frame: FrameType | None) -> None:
-    raise SystemExit(128 + signum)
-
-
-@contextlib.contextmanager
-def _terminate_cleanly() -> Iterator[None]:
-    """Turn SIGTERM into SystemExit for the run, so the staging folder is removed on the way
-    out (SIGKILL cannot be caught: the next run removes what it leaves)."""
-    try:
-        old = signal.signal(signal.SIGTERM, _terminate)
-    except ValueError:  # not the main thread: leave signals alone
-        yield
-        return
-    try:
-        yield
-    finally:
-        signal.signal(signal.SIGTERM, old)
-
-
 def _run(args: argparse.Namespace) -> int:
-    with _terminate_cleanly():
-        res = reproduce(args.out, quick=args.quick, show_progress=not args.no_progress)
+    # SIGTERM raises in gncbench.cli.main (the staging folder is removed on the way out)
+    res = reproduce(args.out, quick=args.quick, show_progress=not args.no_progress)
     print(f"report: {res.report}\nresults: {res.results}\nfigures: {len(res.figures)}\n"
           f"time: {res.seconds:.1f} s", file=sys.stderr)
     return 0

@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 
 from .._blas import BLAS_THREADS
-from .._io import atomic_write, check_output_dir, ensure_writable_dir, write_json
+from .._io import atomic_paths, atomic_write, check_output_dir, created_dir, write_json
 from .._validate import check_int, check_range
 from ..errors import InputError
 from ..tether.design_maps import design_map
@@ -114,9 +114,8 @@ def _solve(args: argparse.Namespace) -> int:
         "resim_s_end": sim.s_end,
     })
     if args.out is not None:
-        out = ensure_writable_dir(args.out)
-        _write_solution(out, res, summary)
-        summary["out"] = str(out)
+        summary["out"] = str(Path(args.out))
+        _write_solution(Path(args.out), res, summary)
     text = (
         f"{res.problem.kind} l0={res.problem.l0:g} -> lf={res.problem.lf:g} in "
         f"{res.problem.orbits:g} orbit(s) ({summary['formulation']}): converged\n"
@@ -148,19 +147,23 @@ def _figures() -> ModuleType:
 
 
 def _write_solution(out: Path, res: Any, summary: dict[str, Any]) -> None:
+    """Write the solution files into ``out``, all of them or none (a failed or interrupted
+    write leaves the folder as it was, and no folder it created)."""
     cols = {"tau": res.tau, "t_star": res.t_star, "q_rad": res.q, "q_prime": res.p,
             "l": res.length, "l_dot": res.l_dot, "l_ddot": res.l_ddot, "theta_dot": res.theta_dot,
             "tension": res.tension, "p_q": res.p_q, "p_p": res.p_p, "p_l": res.p_l}
     buf = io.StringIO()
     np.savetxt(buf, np.column_stack(list(cols.values())), delimiter=",", fmt="%.12g",
                header=",".join(cols), comments="")
-    atomic_write(out / "trajectory.csv", buf.getvalue())
-    write_json(out / "trajectory.json", {"summary": summary, "trajectory": cols})
     figs = _figures()
-    for name, fig in (("phase_plane", figs.phase_plane([res])),
-                      ("orbital_plane", figs.orbital_plane([res])),
-                      ("histories", figs.histories([res]))):
-        figs.save(fig, out / f"{name}.png")
+    with created_dir(out) as folder, atomic_paths([folder / n for n in _SOLVE_FILES]) as tmps:
+        tmp = dict(zip(_SOLVE_FILES, tmps, strict=True))
+        atomic_write(tmp["trajectory.csv"], buf.getvalue())
+        write_json(tmp["trajectory.json"], {"summary": summary, "trajectory": cols})
+        for name, fig in (("phase_plane", figs.phase_plane([res])),
+                          ("orbital_plane", figs.orbital_plane([res])),
+                          ("histories", figs.histories([res]))):
+            figs.save(fig, tmp[f"{name}.png"])
 
 
 def _map(args: argparse.Namespace) -> int:
@@ -180,11 +183,12 @@ def _map(args: argparse.Namespace) -> int:
            "negative_tension": dm.negative_tension, "converged": dm.converged,
            "impulse_initial": dm.impulse_initial, "impulsive_push": dm.impulsive_push,
            "tau_f": dm.tau_f, "nodes": dm.nodes, "seconds": dm.seconds, "tol": dm.tol}
-    if args.out is not None:
-        out = ensure_writable_dir(args.out)
-        write_json(out / "design_map.json", doc)
+    if args.out is not None:  # both files or neither (also when interrupted)
         figs = _figures()
-        figs.save(figs.design_map_figure(dm), out / "design_map.png")
+        with (created_dir(args.out) as out,
+              atomic_paths([out / n for n in _MAP_FILES]) as (tmp_json, tmp_png)):
+            write_json(tmp_json, doc)
+            figs.save(figs.design_map_figure(dm), tmp_png)
     text = (f"design map {n}x{n}: {int(dm.converged.sum())}/{dm.converged.size} converged, "
             f"{int(dm.negative_tension.sum())} with negative tension, {dm.seconds:.2f} s")
     emit(args, doc, text)
