@@ -164,12 +164,12 @@ def test_user_figure_in_the_report_is_refused_not_discarded(tmp_path, run_cli, l
             (out / "figures" / f.name).write_bytes(f.read_bytes())
     (out / "figures" / "my_plot.png").write_bytes(b"mine")
     before = sorted(p.name for p in out.iterdir())
-    status, stdout, err = run_cli("reproduce", "--quick", "--out", str(out), "--no-progress")
+    status, _, err = run_cli("reproduce", "--quick", "--out", str(out), "--no-progress")
     _one_line_2(status, err)
     assert f"{out / 'figures' / 'my_plot.png'} was not written by gncbench" in err
     assert (out / "figures" / "my_plot.png").read_bytes() == b"mine"
     assert sorted(p.name for p in out.iterdir()) == before  # nothing created, nothing moved
-    with pytest.raises(InputError, match="my_plot.png"):
+    with pytest.raises(InputError, match=r"my_plot\.png"):
         reproduce(out, builders=[B], show_progress=False)
     assert (out / "figures" / "my_plot.png").read_bytes() == b"mine"
 
