@@ -83,7 +83,7 @@ DEFAULT_SAMPLES = 2001
 MAX_RULES: int = 1000
 """Largest number of rules of one system. The exact evaluation (NumPy engine and compiled
 kernel) holds every activated set at every breakpoint, so its memory grows with the square of
-the rule count: about 60 MB at 1000 rules (2 inputs, 3 terms each), 2 GB at 8000."""
+the rule count (with sum accumulation every rule is its own activated set)."""
 
 
 def check_name(parameter: str, name: object) -> str:
