@@ -216,10 +216,13 @@ def test_cache_dir_that_is_a_file_is_found_before_the_build(tmp_path, monkeypatc
 # -- item 7: input files -----------------------------------------------------------------------
 
 
-def _inputs(tmp_path: Path) -> dict[str, Path]:
+_VALID = {"--wing": b"", "FCL": EXAMPLE_FCL.read_bytes(), "--csv": b"e,de\n0,0\n"}
+
+
+def _inputs(tmp_path: Path, option: str) -> dict[str, Path]:
     big = tmp_path / "big.txt"
-    with open(big, "wb") as fh:  # 16 MiB + 1 byte of comment: beyond every stated limit
-        fh.write(b"#" * ((16 << 20) + 1))
+    with open(big, "wb") as fh:  # valid, then blank lines beyond every stated limit (16 MiB)
+        fh.write(_VALID[option] + b"\n" * ((16 << 20) + 1))
     rnd = tmp_path / "random.bin"
     rnd.write_bytes(bytes((i * 193 + 7) % 256 for i in range(300)))  # 300 bytes, not UTF-8
     latin = tmp_path / "latin1.txt"
@@ -233,7 +236,7 @@ def _inputs(tmp_path: Path) -> dict[str, Path]:
 @pytest.mark.parametrize("which", ["big", "random", "latin", "fifo", "zero"])
 @pytest.mark.parametrize("option", ["--wing", "FCL", "--csv"])
 def test_input_files_are_refused_with_one_line(tmp_path, subprocess_env, which, option):
-    files = _inputs(tmp_path)
+    files = _inputs(tmp_path, option)
     if which == "zero":  # a device like /dev/zero, made inside tmp_path
         p = tmp_path / "zero"
         try:
