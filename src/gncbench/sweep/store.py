@@ -298,6 +298,7 @@ class ResultsAppender:
     """
 
     def __init__(self, path: str | os.PathLike[str]) -> None:
+        self._path = os.fspath(path)
         self._fh = open(path, "ab")
 
     def append(self, outcomes: Iterable[CaseOutcome]) -> None:
@@ -310,9 +311,12 @@ class ResultsAppender:
         """
         data = b"".join(_record_line(o) for o in outcomes)
         if data:
-            self._fh.write(data)
-            self._fh.flush()
-            os.fsync(self._fh.fileno())
+            try:
+                self._fh.write(data)
+                self._fh.flush()
+                os.fsync(self._fh.fileno())
+            except OSError as exc:  # a full disk: name the file
+                raise OSError(exc.errno, exc.strerror or str(exc), self._path) from exc
 
     def close(self) -> None:
         """Close the file."""
