@@ -216,6 +216,10 @@ def _build_aero(args: argparse.Namespace) -> int:
     )
     from ..flutter.dlm import Mesh
 
+    if args.out is not None:  # before the build (minutes), not after it
+        from .._io import check_output_file
+
+        check_output_file(args.out, "--out")
     wing = _wing(args)
     if args.flap_span is not None:
         start, end = args.flap_span

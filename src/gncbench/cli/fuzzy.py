@@ -8,7 +8,6 @@ import io
 import math
 import re
 import sys
-from pathlib import Path
 from typing import TYPE_CHECKING
 
 from ..errors import InputError
@@ -16,6 +15,9 @@ from .output import emit
 
 if TYPE_CHECKING:  # NumPy and the engine are imported by the command, not by its parser
     import numpy as np
+
+CSV_MAX_BYTES: int = 16 << 20
+"""Largest ``--csv`` file read (16 MiB, about a million rows of two inputs)."""
 
 
 def configure(grp: argparse.ArgumentParser) -> None:
@@ -72,11 +74,16 @@ def _number(cell: str) -> float:
 def _read_csv(path: str, names: list[str]) -> tuple[dict[str, np.ndarray], list[int]]:
     import numpy as np
 
-    try:
-        # utf-8-sig: a byte-order mark (Excel writes one) is not part of the first header
-        text = sys.stdin.read() if path == "-" else Path(path).read_text(encoding="utf-8-sig")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise InputError("--csv", path, "a readable UTF-8 CSV file", str(exc)) from None
+    from .._io import read_input_file, read_input_stream
+
+    # a byte-order mark (Excel writes one) is not part of the first header; FIFOs, devices,
+    # binary content and files over CSV_MAX_BYTES are refused
+    what = "a readable UTF-8 CSV file"
+    if path == "-":
+        text = read_input_stream(getattr(sys.stdin, "buffer", sys.stdin), "--csv",
+                                 CSV_MAX_BYTES, "-", what)
+    else:
+        text = read_input_file(path, "--csv", CSV_MAX_BYTES, what)
     text = text.removeprefix("\ufeff")
     rows = list(csv.reader(io.StringIO(text)))
     while rows and _blank_line(rows[-1]):  # blank lines after the last row are not rows
