@@ -103,12 +103,10 @@ def test_check_output_target_refuses_a_linked_folder(tmp_path):
 @pytest.mark.parametrize("kind", ["fifo", "chardev", "symlink"])
 def test_robustness_out_on_a_special_file_is_refused_before_work(tmp_path, run_cli, kind,
                                                                monkeypatch):
-    from gncbench.cli import flutter_robustness
-
     def no_study(*_a, **_k):
         raise AssertionError("the study ran before --out was checked")
 
-    monkeypatch.setattr(flutter_robustness, "prepare_study", no_study)
+    monkeypatch.setattr("gncbench.flutter.robustness.prepare_study", no_study)
     p = _special(tmp_path, kind)
     status, out, err = run_cli("flutter", "robustness", "--samples", "3", "--scheduler",
                                "serial", "--controllers", "open-loop", "--out", str(p))
@@ -119,12 +117,10 @@ def test_robustness_out_on_a_special_file_is_refused_before_work(tmp_path, run_c
 
 @pytest.mark.parametrize("kind", ["fifo", "chardev", "symlink"])
 def test_export_mat_on_a_special_file_is_refused(tmp_path, run_cli, kind, monkeypatch):
-    from gncbench.cli import flutter_evaluate
-
     def no_design(*_a, **_k):
         raise AssertionError("the controller was designed before --export-mat was checked")
 
-    monkeypatch.setattr(flutter_evaluate, "build_controller", no_design)
+    monkeypatch.setattr("gncbench.flutter.registry.build_controller", no_design)
     p = _special(tmp_path, kind)
     status, _, err = run_cli("flutter", "evaluate", "--controller", "lqg", "--export-mat",
                              str(p))
@@ -175,12 +171,10 @@ def test_reproduce_out_as_a_link_is_refused(tmp_path, run_cli):
 
 @pytest.mark.parametrize("target", ["folder", "", "missing-parent", "fifo"])
 def test_build_aero_out_is_checked_before_the_build(tmp_path, run_cli, monkeypatch, target):
-    from gncbench.cli import flutter_plant
-
     def no_build(*_a, **_k):
         raise AssertionError("the table was built before --out was checked")
 
-    monkeypatch.setattr(flutter_plant, "build_table", no_build)
+    monkeypatch.setattr("gncbench.flutter.aero_tables.build_table", no_build)
     value = {"folder": str(tmp_path), "": "", "missing-parent": str(tmp_path / "no" / "t.npz"),
              "fifo": str(_special(tmp_path, "fifo", "t.npz") if target == "fifo" else "")}[target]
     before = sorted(p.name for p in tmp_path.iterdir())

@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import contextlib
 import dataclasses
+import errno
 import json
 import math
 import os
@@ -305,6 +306,22 @@ def _nonempty(path: str | os.PathLike[str], parameter: str, what: str) -> Path:
     return Path(path)
 
 
+def _why_not(path: Path, *, folder: bool) -> str:
+    """``PATH: <the system's reason>`` (errno text) why ``path``, a folder to write into or a
+    file to replace, cannot be written."""
+    if _lstat(path) is None:
+        why = os.strerror(errno.ENOENT)
+    elif folder and not path.is_dir():
+        why = os.strerror(errno.ENOTDIR)
+    else:
+        try:
+            read_only = bool(os.statvfs(path).f_flag & os.ST_RDONLY)
+        except OSError:
+            read_only = False
+        why = os.strerror(errno.EROFS if read_only else errno.EACCES)
+    return f"{os.fspath(path)}: {why}"
+
+
 def _check_creatable(p: Path, parameter: str, what: str) -> None:
     """``p`` does not exist: its nearest existing ancestor must be a writable folder."""
     ancestor = p.parent
@@ -314,7 +331,8 @@ def _check_creatable(p: Path, parameter: str, what: str) -> None:
         raise InputError(parameter, os.fspath(p), what,
                          f"cannot be created: {os.fspath(ancestor)} is not a folder")
     if not os.access(ancestor, os.W_OK | os.X_OK):
-        raise InputError(parameter, os.fspath(p), what, f"{os.fspath(ancestor)} is not writable")
+        raise InputError(parameter, os.fspath(p), what,
+                         f"not writable: {_why_not(ancestor, folder=True)}")
 
 
 def check_output_target(
@@ -362,17 +380,18 @@ def check_output_target(
         if st is None:
             _check_creatable(p, parameter, what)
         elif not os.access(p, os.W_OK | os.X_OK):
-            raise InputError(parameter, text, what, "it is not writable")
+            raise InputError(parameter, text, what, f"not writable: {_why_not(p, folder=True)}")
         return p
     if text.endswith(os.sep):
         raise InputError(parameter, text, what, "it is a folder")
     folder = p.parent
     if not folder.is_dir():
-        raise InputError(parameter, text, what, f"{os.fspath(folder)} is not an existing folder")
+        raise InputError(parameter, text, what,
+                         f"not an existing folder: {_why_not(folder, folder=True)}")
     if not os.access(folder, os.W_OK | os.X_OK):
-        raise InputError(parameter, text, what, f"{os.fspath(folder)} is not writable")
+        raise InputError(parameter, text, what, f"not writable: {_why_not(folder, folder=True)}")
     if st is not None and not os.access(p, os.W_OK):
-        raise InputError(parameter, text, what, "it is not writable")
+        raise InputError(parameter, text, what, f"not writable: {_why_not(p, folder=False)}")
     return p
 
 

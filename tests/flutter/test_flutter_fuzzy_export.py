@@ -135,9 +135,8 @@ def _one_line_exit_2(status, err):
 
 @pytest.fixture
 def no_evaluation(monkeypatch):
-    import gncbench.cli.flutter_evaluate as ev  # the name the command calls
-
-    monkeypatch.setattr(ev, "evaluate_controller",
+    # the command imports it when it runs: patched at its source
+    monkeypatch.setattr("gncbench.flutter.evaluate.evaluate_controller",
                         lambda *a, **k: pytest.fail("evaluated before the check"))
 
 
@@ -157,9 +156,7 @@ def test_cli_frozen_kfuzz_out_of_range_exits_2_before_the_evaluation(run_cli, tm
     ("--controller", "fuzzy", "--export-mat", "{tmp}/k.fcl"),               # would be one file
 ])
 def test_cli_export_usage_errors_exit_2_first(run_cli, tmp_path, monkeypatch, argv):
-    import gncbench.cli.flutter_evaluate as ev
-
-    monkeypatch.setattr(ev, "build_controller",
+    monkeypatch.setattr("gncbench.flutter.registry.build_controller",
                         lambda *a, **k: pytest.fail("controller designed before the check"))
     status, out, err = run_cli("flutter", "evaluate", *(a.format(tmp=tmp_path) for a in argv))
     _one_line_exit_2(status, err)

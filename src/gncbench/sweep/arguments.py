@@ -26,7 +26,6 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from .._io import describe_file
 from .._validate import check_int, check_range
 from ..errors import InputError
 
@@ -156,6 +155,8 @@ def check_results_path(
     if st is not None and stat.S_ISDIR(st.st_mode):
         raise InputError(parameter, os.fspath(path), "a file path, not a folder")
     if st is not None and not stat.S_ISREG(st.st_mode):  # a FIFO would hang the reading
+        from .._io import describe_file  # NumPy: not for a parser
+
         raise InputError(parameter, os.fspath(path), "a regular file or a new file name",
                          f"it is {describe_file(st.st_mode)}"
                          + (" (gncbench does not write through links: give the real path)"
