@@ -186,8 +186,10 @@ def check_claims(study: FuzzyStudy) -> list[Claim]:
                f"{sum(within)} of {both}")
     best = study.note_best_frozen_max_real
     ev3 = (f"best largest real part over frozen Kfuzz in [1e-9, 1]: {best:.2e} 1/s "
-           f"(at Kfuzz = {study.note_best_k:.2g}; a decay time constant of "
-           f"{-1 / best if best < 0 else math.inf:.3g} s, against the "
+           f"(at Kfuzz = {study.note_best_k:.2g}; "
+           + (f"a decay time constant of {-1 / best:.3g} s" if best < 0
+              else "no decay: not stable")
+           + ", against the "
            f"{STABILITY_MARGIN:g} 1/s decay rate required of the tuned design); K1-K3 "
            "retuned at that point only")
     return [

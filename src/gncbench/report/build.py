@@ -17,6 +17,7 @@ import html
 import importlib
 import json
 import platform
+import re
 import sys
 import time
 from collections.abc import Callable, Sequence
@@ -173,7 +174,9 @@ def html_table(headers: Sequence[str], rows: Sequence[Sequence[Any]]) -> str:
     """Render an HTML table; cells are escaped with ``str`` (format numbers beforehand).
 
     The table sits in its own horizontally scrolling box (``<div class='scroll'>``), so a
-    wide table scrolls inside the page instead of widening it.
+    wide table scrolls inside the page instead of widening it. Numbers are right-aligned; a
+    column of text (most of its cells with a word that is not a number, see
+    :func:`_is_text`) is left-aligned (class ``t``), heading included.
 
     Parameters
     ----------
@@ -182,11 +185,34 @@ def html_table(headers: Sequence[str], rows: Sequence[Sequence[Any]]) -> str:
     rows : sequence of sequence
         The rows, one value per column; each cell is shown as ``str(cell)``, escaped.
     """
-    head = "".join(f"<th>{html.escape(str(h))}</th>" for h in headers)
+    ncol = len(headers)
+    text = [_text_column([str(r[j]) for r in rows if j < len(r)]) for j in range(ncol)]
+
+    def cls(j: int) -> str:
+        return " class='t'" if j < ncol and text[j] else ""
+
+    head = "".join(f"<th{cls(j)}>{html.escape(str(h))}</th>" for j, h in enumerate(headers))
     body = "".join(
-        "<tr>" + "".join(f"<td>{html.escape(str(c))}</td>" for c in row) + "</tr>" for row in rows
+        "<tr>" + "".join(f"<td{cls(j)}>{html.escape(str(c))}</td>" for j, c in enumerate(row))
+        + "</tr>" for row in rows
     )
     return _scroll(f"<table><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>")
+
+
+# Words that stand in a numeric column without making it a column of text.
+_NUMERIC_WORDS = frozenset({"yes", "no", "none", "diverged", "nan", "inf"})
+_WORD = re.compile(r"[A-Za-z_]{2,}")
+
+
+def _is_text(cell: str) -> bool:
+    """True if ``cell`` holds a word other than a number, an exponent or a yes/no."""
+    return any(w.lower() not in _NUMERIC_WORDS for w in _WORD.findall(cell))
+
+
+def _text_column(cells: Sequence[str]) -> bool:
+    """A column is text if more than half of its non-empty cells are (:func:`_is_text`)."""
+    filled = [c for c in cells if c.strip() and c.strip() != "-"]
+    return bool(filled) and 2 * sum(_is_text(c) for c in filled) > len(filled)
 
 
 def _scroll(table: str) -> str:
@@ -198,6 +224,7 @@ body{font-family:sans-serif;max-width:1100px;margin:2em auto;padding:0 1em;color
 .scroll{overflow-x:auto;max-width:100%;margin:1em 0}
 table{border-collapse:collapse;font-size:90%}
 td,th{border:1px solid #bbb;padding:3px 7px;text-align:right}
+td.t,th.t{text-align:left}
 th{background:#eee} figure{margin:1.5em 0} img{max-width:100%;height:auto}
 .holds{color:#060;font-weight:bold} .fails{color:#a00;font-weight:bold}
 .partly{color:#a60;font-weight:bold} code{background:#f4f4f4}

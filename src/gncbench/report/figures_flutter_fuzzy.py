@@ -12,6 +12,7 @@ from typing import Any
 
 import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.figure import Figure
 from numpy.typing import NDArray
 
 from ..units import INCH
@@ -56,7 +57,8 @@ def fig_membership(fis: Any) -> Any:
         The Kfuzz system: inputs ``x2hat`` (rad) and ``x4hat`` (rad/s), plotted in deg and
         deg/s, and the output ``Kfuzz`` (-).
     """
-    fig, axes = plt.subplots(1, 3, figsize=(12.0, 3.2))
+    fig = Figure(figsize=(12.0, 4.0), layout="constrained")
+    axes = fig.subplots(1, 3)
     for ax, var, scale, unit in zip(
         axes, (*fis.inputs, fis.outputs[0]), (_DEG, _DEG, 1.0), ("deg", "deg/s", "-"),
         strict=True,
@@ -66,10 +68,11 @@ def fig_membership(fis: Any) -> Any:
             ax.plot(x * scale, mf(x), label=name)
         ax.set_xlabel(f"{var.name} ({unit})")
         ax.set_ylim(-0.05, 1.05)
-        ax.legend(fontsize=7, loc="upper right")
+        # Below the panel: the partitions fill the whole axes, a legend inside hides a line.
+        ax.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=3,
+                  frameon=False)
     axes[0].set_ylabel("membership (-)")
     fig.suptitle("Tuned membership functions")
-    fig.tight_layout()
     return fig
 
 

@@ -6,10 +6,14 @@ import math
 from typing import Any
 
 import numpy as np
+from matplotlib.figure import Figure
 
 from ..flutter.linear_study import LINEAR_CONTROLLERS, LinearStudy
 
 __all__ = [
+    "HATCH",
+    "HSV_FLOOR_DECADES",
+    "POLE_ZOOM_REAL",
     "REPRESENTATIVE_POINTS",
     "fig_boundaries",
     "fig_hsv",
@@ -23,6 +27,10 @@ shows representative responses without naming the point)."""
 
 _STYLE = {"open-loop": ("0.5", ":"), "lqg": ("C0", "-"), "lqg-scheduled": ("C2", "-."),
           "reduced": ("C3", "--")}
+HATCH: dict[str, str] = {"open-loop": "..", "lqg": "//", "lqg-scheduled": "\\\\",
+                         "reduced": "xx"}
+"""Hatch of each controller's bars in the boundary figure: the bands differ by more than
+colour (readable in grey and with colour-vision deficiency)."""
 
 
 def fig_responses(study: LinearStudy, responses: dict[str, Any]) -> Any:
@@ -61,62 +69,105 @@ def fig_responses(study: LinearStudy, responses: dict[str, Any]) -> Any:
     return fig
 
 
+POLE_ZOOM_REAL: tuple[float, float] = (-1.0, 0.5)
+"""Real-part range (1/s) of the pole figure's zoom panels (widened to the right to hold every
+unstable eigenvalue): close enough to the imaginary axis that unstable eigenvalues of +0.03
+to +0.2 1/s stand apart from it."""
+HSV_FLOOR_DECADES: float = 3.0
+"""How far (decades) below the smallest nonzero Hankel singular value a zero one is drawn."""
+
+
 def fig_poles(study: LinearStudy) -> Any:
-    """Closed-loop eigenvalues over the 24 points, one panel per controller.
+    """Closed-loop eigenvalues over the 24 points: per controller, the whole flutter region
+    and a zoom near the imaginary axis (:data:`POLE_ZOOM_REAL`).
+
+    Unstable eigenvalues (real part >= 0) are drawn larger, as red-edged diamonds
+    (``gid="unstable:<controller>"``), in both panels.
 
     Parameters
     ----------
     study : LinearStudy
         The linear study (:func:`gncbench.flutter.linear_study.run_linear_study`).
     """
-    import matplotlib.pyplot as plt
+    from matplotlib.lines import Line2D
 
-    fig, axes = plt.subplots(2, 2, figsize=(10, 7.5), sharex=True, sharey=True)
-    for ax, name in zip(axes.ravel(), LINEAR_CONTROLLERS, strict=True):
+    names = list(LINEAR_CONTROLLERS)
+    fig = Figure(figsize=(11.0, 3.1 * len(names) + 1.0), layout="constrained")
+    axes = fig.subplots(len(names), 2, sharey=True, squeeze=False,
+                        gridspec_kw={"width_ratios": (1.6, 1.0)})
+    allq = [p.q_psf for n in names for p in study.evaluations[n].points]
+    vmin, vmax = min(allq), max(allq)
+    sc = None
+    for row, name in zip(axes, names, strict=True):
         ev = study.evaluations[name]
-        qs = [p.q_psf for p in ev.points]
-        for p in ev.points:
-            e = p.eigenvalues[p.eigenvalues.imag >= 0]
-            sc = ax.scatter(e.real, e.imag / (2 * np.pi), c=np.full(e.size, p.q_psf), s=10,
-                            cmap="viridis", vmin=min(qs), vmax=max(qs),
-                            marker="o" if p.mach < 0.65 else "^")
-        ax.axvline(0.0, color="k", lw=0.8)
+        for ax in row:
+            for p in ev.points:
+                e = p.eigenvalues[p.eigenvalues.imag >= 0]
+                sc = ax.scatter(e.real, e.imag / (2 * np.pi), c=np.full(e.size, p.q_psf), s=22,
+                                cmap="viridis", vmin=vmin, vmax=vmax,
+                                marker="o" if p.mach < 0.65 else "^")
+                u = e[e.real >= 0.0]
+                if u.size:
+                    ax.scatter(u.real, u.imag / (2 * np.pi), s=110, marker="D",
+                               facecolors="none", edgecolors="r", linewidths=1.8, zorder=5,
+                               clip_on=False, gid=f"unstable:{name}")
+            ax.axvline(0.0, color="k", lw=0.8)
+            ax.set_ylim(0, 8)
+            ax.grid(alpha=0.3)
         n_st = sum(p.stable for p in ev.points)
-        ax.set_title(f"{name} (order {ev.order}): stable at {n_st}/24")
-        ax.set_xlim(-12, 2)
-        ax.set_ylim(0, 8)
-        ax.grid(alpha=0.3)
+        row[0].set_title(f"{name} (order {ev.order}): stable at {n_st}/24")
+        row[0].set_xlim(-12, 2)
+        worst = max(p.max_real_eig for p in ev.points)
+        row[1].set_xlim(POLE_ZOOM_REAL[0], max(POLE_ZOOM_REAL[1], 1.25 * worst))
+        row[1].set_title(f"{name}: zoom near the imaginary axis", fontsize=10)
+        row[0].set_ylabel("frequency (Hz)")
     for ax in axes[-1]:
         ax.set_xlabel("real part (1/s)")
-    for ax in axes[:, 0]:
-        ax.set_ylabel("frequency (Hz)")
-    fig.colorbar(sc, ax=axes, label="q (psf); o: Mach <= 0.6, ^: Mach >= 0.7")
+    fig.colorbar(sc, ax=axes, label="q (psf)", shrink=0.6)
+    fig.legend(handles=[
+        Line2D([], [], marker="o", color="0.4", ls="none", label="Mach <= 0.6"),
+        Line2D([], [], marker="^", color="0.4", ls="none", label="Mach >= 0.7"),
+        Line2D([], [], marker="D", mfc="none", mec="r", mew=1.8, ms=9, ls="none",
+               label="unstable eigenvalue (real part >= 0)")],
+        loc="outside lower center", ncol=3, frameon=False)
     return fig
 
 
 def fig_hsv(study: LinearStudy) -> Any:
     """Hankel singular values of the (stable part of the) max-q LQG controller.
 
+    A log axis cannot show a zero: zero values are drawn at a floor
+    :data:`HSV_FLOOR_DECADES` below the smallest nonzero one, as open triangles
+    (``gid="hsv-zero"``), and the legend says so.
+
     Parameters
     ----------
     study : LinearStudy
         The linear study (:func:`gncbench.flutter.linear_study.run_linear_study`).
     """
-    import matplotlib.pyplot as plt
-
-    hsv = study.reduced.hankel_singular_values
+    hsv = np.asarray(study.reduced.hankel_singular_values, dtype=float)
     keep = study.reduced.controller.order - study.reduced.n_unstable
-    fig, ax = plt.subplots(figsize=(6, 3.8))
+    fig = Figure(figsize=(6.5, 4.2), layout="constrained")
+    ax = fig.subplots()
     idx = np.arange(1, hsv.size + 1)
-    ax.bar(idx[:keep], hsv[:keep], color="C0", label="kept (order 6)")
-    ax.bar(idx[keep:], hsv[keep:], color="C3", label="discarded")
+    pos = hsv > 0.0
+    floor = (float(hsv[pos].min()) if np.any(pos) else 1.0) * 10.0 ** -HSV_FLOOR_DECADES
+    kept = np.zeros(hsv.size, bool)
+    kept[:keep] = True
+    ax.bar(idx[kept & pos], hsv[kept & pos], color="C0", label="kept (order 6)")
+    ax.bar(idx[~kept & pos], hsv[~kept & pos], color="C3", label="discarded")
+    zero = ~pos
+    if np.any(zero):
+        ax.plot(idx[zero], np.full(zero.sum(), floor), "v", ms=9, mfc="none", mec="k",
+                mew=1.5, ls="none", clip_on=False, gid="hsv-zero",
+                label=f"zero (numerically; drawn at {floor:.0e})")
+        ax.set_ylim(bottom=floor / 3.0)
     ax.set_yscale("log")
     ax.set_xlabel("index")
     ax.set_ylabel("Hankel singular value (rad per m/s^2)")
     ax.set_title(f"max-q LQG controller ({study.reduced.n_unstable} unstable modes kept)")
-    ax.legend()
+    ax.legend(fontsize=9, loc="upper right")
     ax.grid(alpha=0.3, which="both")
-    fig.tight_layout()
     return fig
 
 
@@ -134,11 +185,12 @@ def fig_boundaries(study: LinearStudy) -> Any:
     study : LinearStudy
         The linear study (:func:`gncbench.flutter.linear_study.run_linear_study`).
     """
-    import matplotlib.pyplot as plt
+    from matplotlib.colors import to_rgb
     from matplotlib.lines import Line2D
     from matplotlib.patches import Patch
 
-    fig, ax = plt.subplots(figsize=(7.5, 5.2))
+    fig = Figure(figsize=(7.5, 5.6), layout="constrained")
+    ax = fig.subplots()
     names = list(study.boundaries)
     machs = sorted({b.mach for pts in study.boundaries.values() for b in pts})
     pitch = min(np.diff(machs)) if len(machs) > 1 else 0.1
@@ -147,17 +199,19 @@ def fig_boundaries(study: LinearStudy) -> Any:
     q_lo, q_hi = math.inf, -math.inf
     for k, name in enumerate(names):
         color, _ls = _STYLE.get(name, ("k", "-"))
+        hatch = HATCH.get(name, "")
         off = (k + 1 - 0.5 * len(names)) * width
         for b in study.boundaries[name]:
             q_lo, q_hi = min(q_lo, b.q_min_psf), max(q_hi, b.q_max_psf)
             x = b.mach + off
             for lo, hi in b.stable_intervals_psf:
-                ax.bar(x, hi - lo, bottom=lo, width=0.9 * width, color=color, alpha=0.45,
-                       edgecolor=color, linewidth=1.0, gid=f"stable:{name}:{b.mach:g}")
+                ax.bar(x, hi - lo, bottom=lo, width=0.9 * width, facecolor=(*to_rgb(color), 0.35),
+                       edgecolor=color, linewidth=1.2, hatch=hatch,
+                       gid=f"stable:{name}:{b.mach:g}")
                 if hi < b.q_max_psf:  # the scan crossed from stable to unstable here
                     ax.plot(x, hi, marker="x", color="k", ms=6, mew=1.5, ls="none",
                             gid=f"onset:{name}:{b.mach:g}")
-        handles.append(Patch(facecolor=color, edgecolor=color, alpha=0.45,
+        handles.append(Patch(facecolor=(*to_rgb(color), 0.35), edgecolor=color, hatch=hatch,
                              label=f"{name}: stable q"))
     ev = study.evaluations.get("open-loop")
     if ev is not None:
@@ -182,5 +236,4 @@ def fig_boundaries(study: LinearStudy) -> Any:
     ax.grid(alpha=0.3, axis="y")
     ax.legend(handles=handles, fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.13),
               ncol=2, frameon=False)
-    fig.tight_layout()
     return fig

@@ -10,6 +10,7 @@ from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
+from matplotlib.figure import Figure
 
 from ..flutter.boundary import FlutterPoint, RootLocus
 
@@ -37,34 +38,36 @@ def boundary_figure(
     -------
     matplotlib.figure.Figure
     """
-    import matplotlib.pyplot as plt
-
-    fig, (ax_q, ax_f) = plt.subplots(2, 1, figsize=(7.0, 7.0), sharex=True)
+    fig = Figure(figsize=(7.0, 8.2), layout="constrained")
+    ax_q, ax_f = fig.subplots(2, 1, sharex=True)
     styles = ["-", "--", "-.", ":"]
     for i, (label, pts) in enumerate(curves.items()):
         m = [p.mach for p in pts]
         ax_q.plot(m, [p.q_psf for p in pts], styles[i % 4], color=f"C{i}", label=label)
-        ax_f.plot(m, [p.freq_hz for p in pts], styles[i % 4], color=f"C{i}", label=label)
+        ax_f.plot(m, [p.freq_hz for p in pts], styles[i % 4], color=f"C{i}")
     mm = [p.mach for p in measured]
     ax_q.plot(mm, [p.q_psf for p in measured], "ks", label="measured (Bennett; Rivera et al.)")
-    ax_f.plot(mm, [p.freq_hz for p in measured], "ks", label="measured")
+    ax_f.plot(mm, [p.freq_hz for p in measured], "ks")
     ax_q.plot(mm, [p.q_psf for p in model_at_measured], "o", mfc="none", color="C0",
-              label="model at the measured a")
+              label="model at each measured point's own a")
     ax_f.plot(mm, [p.freq_hz for p in model_at_measured], "o", mfc="none", color="C0")
     for ax, arr in ((ax_q, [p.q_psf for p in measured]), (ax_f, [p.freq_hz for p in measured])):
         a = np.asarray(arr)
-        ax.fill_between(mm, a * 0.95, a * 1.05, color="0.85", zorder=0, label="measured +-5 %")
+        ax.fill_between(mm, a * 0.95, a * 1.05, color="0.85", zorder=0,
+                        label="measured +-5 %" if ax is ax_q else None)
         ax.grid(True, alpha=0.4)
     ax_q.set_ylabel("flutter dynamic pressure (psf)")
     ax_f.set_ylabel("flutter frequency (Hz)")
     ax_f.set_xlabel("Mach number")
-    ax_q.legend(fontsize=8, loc="best")
+    # One legend for both panels, below them: inside, it would hide a curve.
+    fig.legend(*ax_q.get_legend_handles_labels(), loc="outside lower center", ncol=2,
+               fontsize=8, frameon=False)
     ax_q.set_title("Open-loop flutter boundary, NACA 0012 wing on the PAPA")
-    fig.tight_layout()
     return fig
 
 
-def root_locus_figure(rl: RootLocus, q_flutter_psf: float) -> Any:
+def root_locus_figure(rl: RootLocus, q_flutter_psf: float,
+                      freq_flutter_hz: float | None = None) -> Any:
     """Aeroelastic roots over dynamic pressure (colour) at one Mach number.
 
     Parameters
@@ -72,14 +75,16 @@ def root_locus_figure(rl: RootLocus, q_flutter_psf: float) -> Any:
     rl : RootLocus
     q_flutter_psf : float
         The flutter dynamic pressure, psf, marked on the colour bar.
+    freq_flutter_hz : float, optional
+        The flutter frequency, Hz: the flutter root ``s = j 2 pi f`` (rad/s) is marked on
+        the locus with a star (``gid="flutter-point"``), labelled with ``q_flutter_psf``.
 
     Returns
     -------
     matplotlib.figure.Figure
     """
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=(7.0, 5.0))
+    fig = Figure(figsize=(7.0, 5.0), layout="constrained")
+    ax = fig.subplots()
     ev = rl.eigenvalues
     mask = (np.abs(ev.imag) < 60.0) & (ev.real > -8.0)
     qq = np.broadcast_to(rl.q_psf[:, None], ev.shape)
@@ -87,12 +92,20 @@ def root_locus_figure(rl: RootLocus, q_flutter_psf: float) -> Any:
     ax.axvline(0.0, color="k", lw=0.8)
     cb = fig.colorbar(sc, ax=ax, label="dynamic pressure (psf)")
     cb.ax.axhline(q_flutter_psf, color="r", lw=2)
+    if freq_flutter_hz is not None:
+        w = 2.0 * np.pi * freq_flutter_hz
+        for sign in (1.0, -1.0):
+            if abs(w) < 60.0:
+                ax.plot([0.0], [sign * w], marker="*", ms=16, mfc="r", mec="k", mew=0.8,
+                        ls="none", zorder=5, clip_on=False, gid="flutter-point")
+        ax.annotate(f"flutter: q = {q_flutter_psf:.1f} psf,\nf = {freq_flutter_hz:.2f} Hz",
+                    xy=(0.0, w), xytext=(-70, 18), textcoords="offset points", fontsize=9,
+                    ha="right", arrowprops={"arrowstyle": "->", "color": "r"})
     ax.set_xlabel("real part (1/s)")
     ax.set_ylabel("imaginary part (rad/s)")
     ax.set_title(f"Open-loop root locus over q, Mach {rl.condition_mach:g} "
                  f"(flutter at {q_flutter_psf:.1f} psf, red)")
     ax.grid(True, alpha=0.4)
-    fig.tight_layout()
     return fig
 
 

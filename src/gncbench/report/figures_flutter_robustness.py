@@ -5,8 +5,12 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
+from matplotlib.figure import Figure
 
-__all__ = ["CMAP", "fig_p_stable", "text_colour"]
+__all__ = ["CMAP", "LABEL_PT", "fig_p_stable", "text_colour"]
+
+LABEL_PT: float = 9.0
+"""Font size of the cell labels, points."""
 
 CMAP: str = "cividis"
 """Colour map of P(stable): perceptually uniform and readable with colour-vision deficiency
@@ -53,13 +57,13 @@ def fig_p_stable(doc: dict[str, Any]) -> Any:
         the points with ``mach`` (-), ``q_psf`` (psf), ``p_stable``, ``ci_low``, ``ci_high``
         (-) and ``nominal_stable``).
     """
-    import matplotlib.pyplot as plt
+    from matplotlib.patches import Rectangle
 
     names = list(doc["controllers"])
     ncol = 2 if len(names) > 1 else 1
     nrow = (len(names) + ncol - 1) // ncol
-    fig, axes = plt.subplots(nrow, ncol, figsize=(5.6 * ncol, 3.9 * nrow), squeeze=False,
-                             layout="constrained")
+    fig = Figure(figsize=(6.2 * ncol, 4.6 * nrow), layout="constrained")
+    axes = fig.subplots(nrow, ncol, squeeze=False)
     im = None
     for ax, name in zip(axes.ravel(), names, strict=False):
         pts = doc["controllers"][name]["points"]
@@ -73,11 +77,13 @@ def fig_p_stable(doc: dict[str, Any]) -> Any:
                 cell = im.cmap(im.norm(p[i, j])) if np.isfinite(p[i, j]) else (1, 1, 1, 1)
                 colour = text_colour(cell)
                 if not nom[i, j]:
-                    ax.add_patch(plt.Rectangle((j - 0.5, i - 0.5), 1, 1, fill=False,
-                                               hatch="///", edgecolor=colour, lw=0,
-                                               alpha=0.35))
+                    ax.add_patch(Rectangle((j - 0.5, i - 0.5), 1, 1, fill=False,
+                                           hatch="///", edgecolor=colour, lw=0, alpha=0.5))
+                # The label sits on a plain box of its cell's colour, above the hatching.
                 ax.text(j, i, f"{p[i, j]:.2f}\n[{lo[i, j]:.2f},{hi[i, j]:.2f}]", ha="center",
-                        va="center", fontsize=6.5, color=colour, fontweight="bold")
+                        va="center", fontsize=LABEL_PT, color=colour, linespacing=1.1,
+                        bbox={"boxstyle": "round,pad=0.15", "facecolor": cell,
+                              "edgecolor": "none"}, zorder=4)
         ax.set_xticks(range(len(qs)), [f"{q:g}" for q in qs])
         ax.set_yticks(range(len(machs)), [f"{m:g}" for m in machs])
         ax.set_xlabel("dynamic pressure (psf)")

@@ -50,7 +50,9 @@ def _longest(res: Any) -> float:
 def phase_plane(results: Sequence[Any]) -> Figure:
     """Closed paths in the libration phase plane (q, q'), note's Fig. 2.
 
-    ``q'`` is ``dq/dtau`` with lengths divided by the longest length.
+    ``q'`` is ``dq/dtau`` with lengths divided by the longest length: since
+    ``dtau = dt* / l``, that is ``(l / l_longest) dq/dt*``, in rad per unit of the
+    dimensionless time ``t* = Omega t``.
 
     Parameters
     ----------
@@ -58,14 +60,16 @@ def phase_plane(results: Sequence[Any]) -> Figure:
         The trajectories (:func:`gncbench.tether.solve_geodesic`), lengths in the unit L of
         each problem, time in t* = Omega t (-).
     """
-    fig, ax = plt.subplots(figsize=(5.5, 4.5))
+    fig = Figure(figsize=(5.5, 4.5))
+    ax = fig.subplots()
     for i, r in enumerate(results):
         ax.plot(np.degrees(r.q), r.p / _longest(r), label=_label(r), **_style(r, i))
     ax.plot([0], [0], "ko", ms=4)
     ax.axvline(0.0, color="0.7", lw=0.8)
     ax.axhline(0.0, color="0.7", lw=0.8)
     ax.set_xlabel("libration q [deg]")
-    ax.set_ylabel("q' = dq/dtau  (lengths / longest length)")
+    # dtau = dt* / l, so (dq/dtau) / l_longest = (l / l_longest) dq/dt*: rad per unit t*.
+    ax.set_ylabel("q' / l_longest = (l / l_longest) dq/dt* [rad]")
     ax.set_title("Phase plane of tether rotation (note Fig. 2)")
     # The legend goes below the axes: every path starts and ends at the origin, the point of
     # the figure, and a legend inside the axes would hide it.
@@ -107,19 +111,22 @@ def histories(results: Sequence[Any]) -> Figure:
         The trajectories (:func:`gncbench.tether.solve_geodesic`), lengths in the unit L of
         each problem, time in t* = Omega t (-).
     """
-    fig, axs = plt.subplots(3, 1, figsize=(6.5, 7.0), sharex=True)
+    fig = Figure(figsize=(6.5, 7.6), layout="constrained")
+    axs = fig.subplots(3, 1, sharex=True)
     for i, r in enumerate(results):
         st = _style(r, i)
         axs[0].plot(r.t_star, r.length / _longest(r), label=_label(r), **st)
         axs[1].plot(r.t_star, np.degrees(r.q), **st)
         axs[2].plot(r.t_star, r.tension / _longest(r), **st)
     axs[2].axhline(0.0, color="k", lw=0.8)
-    axs[0].set_ylabel("l / longest")
+    axs[0].set_ylabel("l / longest [-]")
     axs[1].set_ylabel("theta [deg]")
-    axs[2].set_ylabel("T / (m Omega^2 l_longest)")
-    axs[2].set_xlabel("t* = Omega t")
-    axs[0].legend(fontsize=8)
+    axs[2].set_ylabel("T / (m Omega^2 l_longest) [-]")
+    axs[2].set_xlabel("t* = Omega t [-]")
     axs[0].set_title("Length, libration and tension histories")
+    # Below the panels: the curves fill the length panel from corner to corner.
+    fig.legend(*axs[0].get_legend_handles_labels(), loc="outside lower center", ncol=2,
+               fontsize=8, frameon=False)
     return fig
 
 
@@ -157,9 +164,10 @@ def design_map_figure(dm: Any) -> Figure:
         The design map (:func:`gncbench.tether.design_map`): ratio ``lf / l0`` (-), duration
         in orbits, ``J`` in l0^2, libration in deg, tension in ``m Omega^2 l0``.
     """
-    # Constrained layout keeps titles, labels and colour bars apart; the panels share the
-    # duration axis, labelled once, so no y-label sits next to a neighbour's colour bar.
-    fig, axs = plt.subplots(1, 4, figsize=(18.5, 4.6), sharey=True, layout="constrained")
+    # Two by two, so that the figure is shown near its own size in the report's column and
+    # its labels stay legible; constrained layout keeps titles, labels and colour bars apart.
+    fig = Figure(figsize=(11.0, 8.2), layout="constrained")
+    axs = fig.subplots(2, 2, sharex=True, sharey=True).ravel()
     rr, oo = np.meshgrid(dm.ratios, dm.orbits, indexing="ij")
     panels = (
         (np.log10(dm.J), "log10 (J / l0^2)"),
@@ -170,24 +178,28 @@ def design_map_figure(dm: Any) -> Figure:
     for ax, (z, title) in zip(axs, panels, strict=True):
         if rr.shape[0] > 1 and rr.shape[1] > 1:
             cs = ax.contourf(rr, oo, z, levels=12)
-            fig.colorbar(cs, ax=ax)
+            cb = fig.colorbar(cs, ax=ax)
             if np.nanmin(dm.tension_min) < 0.0 < np.nanmax(dm.tension_min):
                 ax.contour(rr, oo, dm.tension_min, levels=[0.0], colors="r", linewidths=2)
         else:
-            sc = ax.scatter(rr.ravel(), oo.ravel(), c=z.ravel())
-            fig.colorbar(sc, ax=ax)
+            sc = ax.scatter(rr.ravel(), oo.ravel(), c=z.ravel(), clip_on=False)
+            cb = fig.colorbar(sc, ax=ax)
+        cb.ax.tick_params(labelsize=11)
+        # Grid points lie on the edges of the contoured area: markers are not clipped there.
         neg = dm.negative_tension
         if np.any(neg):
-            ax.plot(rr[neg], oo[neg], "rx", ms=6, label="negative tension")
-            ax.legend(fontsize=7)
+            ax.plot(rr[neg], oo[neg], "rx", ms=8, mew=2, clip_on=False, zorder=4)
         bad = ~dm.converged
         if np.any(bad):
-            ax.plot(rr[bad], oo[bad], "k+", ms=8)
-        ax.set_xlabel("length ratio lf / l0")
-        ax.set_title(title, fontsize=10)
-    axs[0].set_ylabel("duration [orbits]")
-    fig.suptitle("Design map of geodesic deployments (red: tension < 0, +: not converged; "
-                 "the start impulse is a push wherever it is negative)")
+            ax.plot(rr[bad], oo[bad], "k+", ms=10, mew=2, clip_on=False, zorder=4)
+        ax.tick_params(labelsize=11)
+        ax.set_title(title, fontsize=12)
+    for ax in axs[2:]:
+        ax.set_xlabel("length ratio lf / l0 [-]", fontsize=12)
+    for ax in axs[::2]:
+        ax.set_ylabel("duration [orbits]", fontsize=12)
+    fig.suptitle("Design map of geodesic deployments (red: tension < 0, +: not converged;\n"
+                 "the start impulse is a push wherever it is negative)", fontsize=12)
     return fig
 
 

@@ -18,6 +18,7 @@ from ..flutter.fuzzy_study import check_claims, run_fuzzy_study
 from ..flutter.plant import plant
 from ..flutter.simulate import closed_loop, initial_response
 from . import figures_flutter_fuzzy as ff
+from ._format import num
 from .build import ReportContext, Section, html_table
 
 __all__ = ["build"]
@@ -26,7 +27,7 @@ _DEG = 180.0 / math.pi
 
 
 def _fmt(x: float, spec: str) -> str:
-    return "-" if x is None or not math.isfinite(x) else format(x, spec)
+    return num(x, spec)
 
 
 def _kernel_vs_engine(ctrl: Any, n: int = 400, seed: int = 0) -> float:
@@ -72,10 +73,9 @@ def build(ctx: ReportContext) -> Section:
         })
         rows.append((
             f"{p.mach:.2f}", f"{p.q_psf:.0f}", "yes" if ok else "NO",
-            f"{p.frozen_max_real:.3f}", _fmt(p.decay_ratio, ".3g"),
+            _fmt(p.frozen_max_real, ".3f"), _fmt(p.decay_ratio, ".3g"),
             _fmt(f_rms_th if ok else math.nan, ".4f"), _fmt(f_peak_u, ".2f"),
-            f"{p.kfuzz_range[0]:.3f}-{p.kfuzz_range[1]:.3f}",
-            "yes" if r.stable else "NO", f"{r.max_real_eig:.3f}",
+            "yes" if r.stable else "NO", _fmt(r.max_real_eig, ".3f"),
             _fmt(r.turbulence.rms_pitch_deg, ".4f"), _fmt(r.initial.peak_u_deg, ".2f"),
         ))
     results: dict[str, Any] = {
@@ -140,7 +140,7 @@ def build(ctx: ReportContext) -> Section:
         "stationary values; peaks are from the 2 s disturbance response. Decay ratio: peak "
         "pitch in the last second of a 10 s response over the first second.</p>"
         + html_table(("Mach", "q psf", "fuzzy stable", "frozen max Re 1/s", "decay ratio",
-                      "RMS pitch deg", "peak u deg", "Kfuzz range", "reduced stable",
+                      "RMS pitch deg", "peak u deg", "reduced stable",
                       "reduced max Re", "reduced RMS pitch", "reduced peak u"), rows)
     )
     return Section(

@@ -25,6 +25,7 @@ from ..flutter.linear_study import (
 )
 from ..flutter.simulate import DEFAULT_GUST, closed_loop, initial_response
 from ..units import FT
+from ._format import num as _num
 from .build import ReportContext, Section, html_table
 from .figures_flutter_linear import (
     REPRESENTATIVE_POINTS,
@@ -57,10 +58,13 @@ ASSUMPTIONS: tuple[str, ...] = (
 )
 
 
-def _num(x: Any, spec: str = ".3f") -> str:
-    if x is None or (isinstance(x, float) and not math.isfinite(x)):
-        return "-"
-    return format(x, spec)
+def _highest_stable(b: dict[str, Any]) -> str:
+    """'Highest q stable' of a boundary row: the number, or what the scan says instead."""
+    if b["q_flutter_psf"] is not None:
+        return _num(b["q_flutter_psf"], ".1f")
+    if not b["stable_intervals_psf"]:
+        return "none (unstable over the scan)"
+    return f">= {b['q_max_psf']:g} (scan limit)"
 
 
 def _eval_results(ev: Evaluation) -> dict[str, Any]:
@@ -164,20 +168,34 @@ def _html(res: dict[str, Any]) -> str:
         "<code>lqg-scheduled</code>: a design at every point; <code>reduced</code>: order "
         f"{res['reduced']['order']} from the max-q design. RMS values per Dryden gust of unit "
         "intensity (1 ft/s); peak command after the 1 deg pitch disturbance.</p>"]
-    head = ["Mach", "q psf", "open-loop max Re"]
-    for n in LINEAR_CONTROLLERS[1:]:
-        head += [f"{n} stable", f"{n} max Re", f"{n} RMS u deg", f"{n} peak u deg",
-                 f"{n} RMS pitch deg"]
+    ctrls = LINEAR_CONTROLLERS[1:]
+    # Two tables, each narrow enough for the page: stability, then effort and response.
+    head = ["Mach", "q psf", "open-loop max Re 1/s",
+            *(f"{n} max Re 1/s (stable?)" for n in ctrls)]
     rows = []
     for i, p0 in enumerate(ev["open-loop"]["points"]):
         row = [f"{p0['mach']:.2f}", f"{p0['q_psf']:.0f}", _num(p0["max_real_eig"])]
-        for n in LINEAR_CONTROLLERS[1:]:
+        for n in ctrls:
             p = ev[n]["points"][i]
-            row += ["yes" if p["stable"] else "NO", _num(p["max_real_eig"]),
-                    _num(p["turbulence"]["rms_u_deg"]), _num(p["initial"]["peak_u_deg"], ".2f"),
+            row.append(f"{_num(p['max_real_eig'])} {'yes' if p['stable'] else 'NO'}")
+        rows.append(row)
+    parts.append("<h3>Stability at the 24 points</h3><p>Largest real part of the closed-loop "
+                 "eigenvalues, and whether the closed loop is stable.</p>"
+                 + html_table(head, rows))
+    head = ["Mach", "q psf"]
+    for n in ctrls:
+        head += [f"{n} RMS u deg", f"{n} peak u deg", f"{n} RMS pitch deg"]
+    rows = []
+    for i, p0 in enumerate(ev["open-loop"]["points"]):
+        row = [f"{p0['mach']:.2f}", f"{p0['q_psf']:.0f}"]
+        for n in ctrls:
+            p = ev[n]["points"][i]
+            row += [_num(p["turbulence"]["rms_u_deg"]), _num(p["initial"]["peak_u_deg"], ".2f"),
                     _num(p["turbulence"]["rms_pitch_deg"])]
         rows.append(row)
-    parts.append("<h3>Stability and effort at the 24 points</h3>" + html_table(head, rows))
+    parts.append("<h3>Effort at the 24 points</h3><p>RMS command and pitch per unit gust, peak "
+                 "command after the disturbance (- where the closed loop is unstable and "
+                 "the RMS does not exist).</p>" + html_table(head, rows))
     head = ["Mach", "q psf"]
     for n in ("lqg", "reduced"):
         head += [f"{n} GM- dB", f"{n} GM+ dB", f"{n} PM deg", f"{n} disk alpha"]
@@ -220,8 +238,10 @@ def _html(res: dict[str, Any]) -> str:
         rows = []
         for n, bl in res["boundaries"].items():
             for b in bl:
-                rows.append([n, f"{b['mach']:.2f}", _num(b["q_flutter_psf"], ".1f"),
-                             _num(b["freq_hz"], ".2f"), _num(b["onset_psf"], ".1f"),
+                rows.append([n, f"{b['mach']:.2f}", _highest_stable(b),
+                             _num(b["freq_hz"], ".2f"),
+                             _num(b["onset_psf"], ".1f") if b["onset_psf"] is not None
+                             else f"none up to {b['q_max_psf']:g}",
                              "; ".join(f"{a:.1f}-{c:.1f}" for a, c in
                                        b["stable_intervals_psf"])])
         parts.append("<h3>Closed-loop flutter boundary</h3>" + html_table(

@@ -16,7 +16,7 @@ from ..flutter.calibration import (
     load_flutter_data,
     with_section_factor,
 )
-from ..flutter.conditions import DESIGN_POINTS
+from ..flutter.conditions import AIR, DESIGN_POINTS, R12
 from ..flutter.diagnostics import control_derivatives, flutter_mode_residue
 from ..flutter.pk import pk_flutter
 from ..flutter.plant import plant_matrices, rational_fit
@@ -68,6 +68,43 @@ def assumptions() -> list[str]:
     return out
 
 
+def _media_change(air: Any, r12: Any, a_air: float, a_r12: float) -> dict[str, Any]:
+    """R-12 against air, each at its own speed of sound, at the same Mach numbers.
+
+    Ranges over the Mach numbers of the relative change (R-12 / air - 1) of the flutter
+    dynamic pressure, frequency and airspeed, and of the density at flutter (-).
+    """
+    def rng(v: list[float]) -> dict[str, float]:
+        return {"min": min(v), "max": max(v)}
+
+    dq = [r.q_psf / a.q_psf - 1.0 for r, a in zip(r12, air, strict=True)]
+    df = [r.freq_hz / a.freq_hz - 1.0 for r, a in zip(r12, air, strict=True)]
+    # V = M a and rho = 2 q / V^2 at flutter, at the same Mach number
+    dv = a_r12 / a_air - 1.0
+    drho = [(1.0 + q) / (1.0 + dv) ** 2 - 1.0 for q in dq]
+    return {"mach_min": min(p.mach for p in air), "mach_max": max(p.mach for p in air),
+            "a_air_ftps": a_air, "a_r12_ftps": a_r12, "q_change": rng(dq),
+            "freq_change": rng(df), "speed_change": dv, "density_change": rng(drho)}
+
+
+def _media_html(c: dict[str, Any]) -> str:
+    """The R-12 paragraph (every number from :func:`_media_change`)."""
+    def pct(r: dict[str, float]) -> str:
+        return f"{100 * r['min']:+.1f} % to {100 * r['max']:+.1f} %"
+
+    return (
+        f"<p>R-12 against air, each at its own speed of sound (R-12 {c['a_r12_ftps']:g} ft/s, "
+        f"air {c['a_air_ftps']:g} ft/s), at the same Mach number over Mach "
+        f"{c['mach_min']:.2f}-{c['mach_max']:.2f}: the flutter dynamic pressure changes by "
+        f"{pct(c['q_change'])} and the flutter frequency by {pct(c['freq_change'])}. In this "
+        "model the medium enters only through its speed of sound: at a given Mach number "
+        f"the airspeed is {100 * c['speed_change']:+.0f} % (V = M a), so the same dynamic "
+        "pressure needs a denser gas and the structure meets the air at a higher reduced "
+        "frequency; the density at flutter changes by "
+        f"{pct(c['density_change'])}. No R-12 data are in the package, so the R-12 boundary "
+        "is a prediction whose accuracy is that of the air points at best.</p>")
+
+
 def build(ctx: ReportContext) -> Section:
     """Build the ``flutter_plant`` section (tables, figures, claims).
 
@@ -85,36 +122,37 @@ def build(ctx: ReportContext) -> Section:
     pk = [pk_flutter(p.mach, p.speed_of_sound_ftps) for p in measured]
     n = 12 if ctx.quick else 50
     machs = np.linspace(0.3, 0.85, n)
-    a_mean = float(np.mean([p.speed_of_sound_ftps for p in measured]))
-    curve_air = flutter_boundaries(machs, speed_of_sound_ftps=a_mean)
-    curve_raw = flutter_boundaries(machs, speed_of_sound_ftps=a_mean, wing=raw)
+    a_air, a_r12 = AIR.speed_of_sound_ftps, R12.speed_of_sound_ftps  # one source: MEDIA
+    curve_air = flutter_boundaries(machs, medium="air")
+    curve_raw = flutter_boundaries(machs, medium="air", wing=raw)
     curve_r12 = flutter_boundaries(machs, medium="r12")
-    curve_r12_a = flutter_boundaries(machs, medium="r12", speed_of_sound_ftps=a_mean)
     at_meas = [flutter_boundary(p.mach, speed_of_sound_ftps=p.speed_of_sound_ftps)
                for p in measured]
     figs = [
         ctx.save_figure(
             boundary_figure(
-                {f"model, air (a = {a_mean:.0f} ft/s)": curve_air,
-                 "model without the section factor (kappa = 1)": curve_raw,
-                 "model, R-12 (a = 500 ft/s)": curve_r12},
+                {f"model, air (a = {a_air:g} ft/s)": curve_air,
+                 f"model without the section factor (kappa = 1), air (a = {a_air:g} ft/s)":
+                     curve_raw,
+                 f"model, R-12 (a = {a_r12:g} ft/s)": curve_r12},
                 measured, at_meas),
             "flutter_plant_boundary",
             "Open-loop flutter dynamic pressure and frequency against Mach number: the model "
-            "(air and R-12), the uncalibrated doublet-lattice model, and the measured points "
-            "with a +-5 % band.",
+            f"in air (a = {a_air:g} ft/s) and in R-12 (a = {a_r12:g} ft/s), the uncalibrated "
+            "doublet-lattice model, the model at each measured point's own speed of sound "
+            "(circles) and the measured points with a +-5 % band.",
         )
     ]
     ctx.progress("flutter plant: root locus")
-    qf77 = flutter_boundary(0.77, speed_of_sound_ftps=1100.0)
+    qf77 = flutter_boundary(0.77, medium="air")
     q_rl = (1.0, 250.0)
     rl = root_locus(0.77, np.linspace(*q_rl, 60 if ctx.quick else 250),
-                    speed_of_sound_ftps=1100.0)
+                    medium="air")
     figs.append(ctx.save_figure(
-        root_locus_figure(rl, qf77.q_psf), "flutter_plant_root_locus_M077",
+        root_locus_figure(rl, qf77.q_psf, qf77.freq_hz), "flutter_plant_root_locus_M077",
         f"Open-loop root locus over dynamic pressure {q_rl[0]:g}-{q_rl[1]:g} psf at Mach 0.77 "
-        "(a = 1100 ft/s); "
-        "the pitch-mode pair crosses the imaginary axis at the flutter pressure.",
+        f"(a = {a_air:g} ft/s); "
+        "the pitch-mode pair crosses the imaginary axis at the flutter pressure (red star).",
     ))
 
     ctx.progress("flutter plant: diagnostics")
@@ -133,7 +171,7 @@ def build(ctx: ReportContext) -> Section:
     variants = run_variants()
 
     ctx.progress("flutter plant: design points")
-    qf = {m: flutter_boundary(m, speed_of_sound_ftps=1100.0) for m in DESIGN_POINTS.machs}
+    qf = {m: flutter_boundary(m, medium="air") for m in DESIGN_POINTS.machs}
     design = []
     for fc in DESIGN_POINTS:
         eig = np.linalg.eigvals(plant_matrices(fc.mach, fc.q_pa, fc.speed_of_sound).A)
@@ -146,7 +184,7 @@ def build(ctx: ReportContext) -> Section:
     max_q_err = max(abs(c["q_error"]) for c in comp)
     max_f_err = max(abs(c["f_error"]) for c in comp)
     pk_err = [fp.q_psf / p.q_psf - 1.0 for fp, p in zip(at_meas, pk, strict=True)]
-    r12_vs_air = [r.q_psf / a.q_psf - 1.0 for r, a in zip(curve_r12_a, curve_air, strict=True)]
+    r12_vs_air = _media_change(curve_air, curve_r12, a_air, a_r12)
     top = DESIGN_POINTS.max_q_point
     mq = next(d for d in design if (d["mach"], d["q_psf"]) == (top.mach, top.q_psf))
     fit = rational_fit()
@@ -166,7 +204,8 @@ def build(ctx: ReportContext) -> Section:
         "rfa_lags": fit.n_lags,
         "rfa_fit_error": [{"mach": float(m), "error": float(e)}
                           for m, e in zip(fit.machs, fit.errors, strict=True)],
-        "r12_vs_air_same_a_q_change": {"min": min(r12_vs_air), "max": max(r12_vs_air)},
+        "speed_of_sound_ftps": {"air": a_air, "r12": a_r12},
+        "r12_vs_air_own_conditions": r12_vs_air,
         "boundary_design_machs": [
             {"mach": m, "flutter_q_psf": p.q_psf, "flutter_freq_hz": p.freq_hz}
             for m, p in qf.items()
@@ -206,14 +245,10 @@ def build(ctx: ReportContext) -> Section:
         "table (no rational approximation, kappa = 1); the state-space model with kappa = 1 "
         "agrees with it within "
         f"{100 * max(abs(e) for e in pk_err):.2f} %.</p>",
-        "<h3>Open-loop boundary at the design Mach numbers (a = 1100 ft/s)</h3>",
+        f"<h3>Open-loop boundary at the design Mach numbers (air, a = {a_air:g} ft/s)</h3>",
         html_table(("Mach", "flutter q (psf)", "flutter f (Hz)"),
                    [(f"{m:.2f}", f"{p.q_psf:.1f}", f"{p.freq_hz:.3f}") for m, p in qf.items()]),
-        f"<p>R-12 against air at the same speed of sound ({a_mean:.0f} ft/s): the flutter "
-        f"pressure changes by {100 * min(r12_vs_air):+.1f} % to {100 * max(r12_vs_air):+.1f} % "
-        "over Mach 0.3-0.85 (the denser, slower heavy gas at the same q and Mach). No R-12 "
-        "data are in the package, so the R-12 boundary is a prediction whose accuracy is "
-        "that of the air points at best.</p>",
+        _media_html(r12_vs_air),
         "<h3>Control-surface derivatives and the flutter mode's residue</h3>",
         html_table(("Mach", "CL_alpha (1/rad)", "x_ac / c", "CL_delta (1/rad)",
                     "Cm_delta (1/rad)"),

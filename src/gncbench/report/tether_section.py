@@ -82,7 +82,8 @@ def build(ctx: ReportContext) -> Section:
     dep_opt = fixed_duration_optimum(dep)
     ret_opt = fixed_duration_optimum(ret)
     sims = {k: resimulate(r) for k, r in (("deployment", dep), ("retrieval", ret),
-                                          ("deployment_fixed_duration", dep_opt))}
+                                          ("deployment_fixed_duration", dep_opt),
+                                          ("retrieval_fixed_duration", ret_opt))}
 
     # symmetry about the local vertical (lengths / longest length, retrieval reversed in time)
     xd, yd = _paths(dep)
@@ -115,9 +116,9 @@ def build(ctx: ReportContext) -> Section:
             "tension_min": r.tension_min, "tension_max": r.tension_max,
             "l_dot_initial": float(r.l_dot[0]), "l_dot_final": float(r.l_dot[-1]),
             "impulse_initial": r.impulse_initial, "impulse_final": r.impulse_final,
-            "resim_theta_end_deg": math.degrees(sim.theta_end) if sim else None,
-            "resim_theta_rate_end": sim.theta_dot_end if sim else None,
-            "resim_J": sim.J if sim else None,
+            "resim_theta_end_deg": math.degrees(sim.theta_end),
+            "resim_theta_rate_end": sim.theta_dot_end,
+            "resim_J": sim.J,
             "nodes": r.diagnostics.nodes, "max_rel_residual": r.diagnostics.max_rel_residual,
             "solve_seconds": r.diagnostics.seconds,
         }
@@ -126,7 +127,7 @@ def build(ctx: ReportContext) -> Section:
         "deployment": traj_row(dep, sims["deployment"]),
         "retrieval": traj_row(ret, sims["retrieval"]),
         "deployment_fixed_duration": traj_row(dep_opt, sims["deployment_fixed_duration"]),
-        "retrieval_fixed_duration": traj_row(ret_opt, None),
+        "retrieval_fixed_duration": traj_row(ret_opt, sims["retrieval_fixed_duration"]),
         "symmetry": {"max_dx": sym_x, "max_dy": sym_y, "max_end_state": max(ends),
                      "max_abs_y_over_longest": straight},
         "fixed_duration_J_reduction": 1.0 - dep_opt.J / dep.J,
@@ -190,21 +191,26 @@ def build(ctx: ReportContext) -> Section:
 
 
 def _html(r: dict[str, Any]) -> str:
+    cases = (("deployment", "deployment 1 -> 10 (note)"),
+             ("retrieval", "retrieval 1 -> 0.1 (note)"),
+             ("deployment_fixed_duration", "deployment, fixed-duration optimum"),
+             ("retrieval_fixed_duration", "retrieval, fixed-duration optimum"))
+    # Two tables, each narrow enough for the page: the solution, then its loads.
     rows = []
-    for key, label in (("deployment", "deployment 1 -> 10 (note)"),
-                       ("retrieval", "retrieval 1 -> 0.1 (note)"),
-                       ("deployment_fixed_duration", "deployment, fixed-duration optimum"),
-                       ("retrieval_fixed_duration", "retrieval, fixed-duration optimum")):
+    for key, label in cases:
         d = r[key]
         rows.append((label, _fmt(d["tau_f"], 8), _fmt(d["t_f"], 10), _fmt(d["J"], 8),
-                     _fmt(d["max_abs_theta_deg"], 5), _fmt(d["tension_min"], 5),
+                     _fmt(d["hamiltonian"], 5), f"{d['resim_theta_end_deg']:.2e}", d["nodes"]))
+    t1 = html_table(("case", "tau_f", "t*_f", "J", "H*", "re-sim theta(t_f) [deg]", "nodes"),
+                    rows)
+    rows = []
+    for key, label in cases:
+        d = r[key]
+        rows.append((label, _fmt(d["max_abs_theta_deg"], 5), _fmt(d["tension_min"], 5),
                      _fmt(d["tension_max"], 5), _fmt(d["impulse_initial"], 5),
-                     _fmt(d["impulse_final"], 5), _fmt(d["hamiltonian"], 5),
-                     "-" if d["resim_theta_end_deg"] is None
-                     else f"{d['resim_theta_end_deg']:.2e}", d["nodes"]))
-    t1 = html_table(("case", "tau_f", "t*_f", "J", "peak |theta| [deg]", "T min", "T max",
-                     "impulse at start", "impulse at end", "H*", "re-sim theta(t_f) [deg]",
-                     "nodes"), rows)
+                     _fmt(d["impulse_final"], 5)))
+    t1 += html_table(("case", "peak |theta| [deg]", "T min", "T max", "impulse at start",
+                      "impulse at end"), rows)
     law = r["law"]
     rows2 = []
     for key in ("deployment", "retrieval"):

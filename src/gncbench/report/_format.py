@@ -1,0 +1,53 @@
+"""Number formatting shared by the report's tables (private to the report layer).
+
+One rule for every table: a missing value prints ``-``, and a value that is infinite or larger
+in magnitude than :data:`DIVERGED_ABOVE` prints ``diverged``, never a 23-digit number.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+__all__ = ["DIVERGED", "DIVERGED_ABOVE", "MISSING", "num"]
+
+DIVERGED_ABOVE: float = 1.0e6
+"""Magnitude above which a tabulated response is printed as ``diverged``. The report's
+responses are to a 1 deg pitch disturbance or a 1 ft/s gust, and its ratios compare such
+responses; a million degrees, or a ratio of a million, is far past the small-angle range in
+which the linear aerodynamics hold, so the run has diverged, and its digits mean nothing."""
+DIVERGED: str = "diverged"
+"""Text of a diverged value."""
+MISSING: str = "-"
+"""Text of a value that was not computed (``None`` or NaN)."""
+
+
+def num(x: Any, spec: str = ".3f") -> str:
+    """Format one table value: ``-`` if missing, ``diverged`` if beyond the threshold.
+
+    Parameters
+    ----------
+    x : float or None
+        The value, in the unit of its column.
+    spec : str
+        :func:`format` specification of a finite value (e.g. ``".3f"``, ``".2e"``).
+
+    Returns
+    -------
+    str
+        ``MISSING`` for ``None`` or NaN, ``DIVERGED`` for an infinite value or one with
+        ``abs(x) > DIVERGED_ABOVE``, else ``format(x, spec)``.
+
+    Examples
+    --------
+    >>> num(0.1234), num(None), num(float("nan")), num(1.5e22, ".2f"), num(3.46e96, ".3g")
+    ('0.123', '-', '-', 'diverged', 'diverged')
+    """
+    if x is None:
+        return MISSING
+    v = float(x)
+    if math.isnan(v):
+        return MISSING
+    if math.isinf(v) or abs(v) > DIVERGED_ABOVE:
+        return DIVERGED
+    return format(x, spec)
