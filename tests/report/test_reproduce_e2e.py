@@ -148,3 +148,79 @@ def test_assumptions_page_matches_the_reproduction(quick_report):
     assert len(bullets) >= 30
     docs = Path(__file__).resolve().parents[2] / "docs" / "assumptions.md"
     assert docs.read_text(encoding="utf-8") == written
+
+
+def _table_cells(page: str) -> list[tuple[str, str]]:
+    """``(attributes, text)`` of every ``<td>`` of the page."""
+    return [(a, html_lib.unescape(re.sub(r"<[^>]+>", "", t)))
+            for a, t in re.findall(r"<td([^>]*)>(.*?)</td>", page, flags=re.S)]
+
+
+@pytest.mark.slow
+def test_every_table_fits_an_800_px_window(quick_report: Path):
+    """No table is wider than the page at 800 px (nor, a fortiori, at 1280 px)."""
+    import sys
+
+    sys.path.insert(0, str(Path(__file__).parent))
+    from _table_width import REPORT_COLUMN_800_PX, min_widths
+
+    widths = min_widths((quick_report / "report.html").read_text(encoding="utf-8"))
+    assert len(widths) >= 20
+    wide = [(h, round(w)) for h, w in widths if w > REPORT_COLUMN_800_PX]
+    assert not wide, wide
+
+
+@pytest.mark.slow
+def test_tables_print_diverged_not_digits_and_align_text_left(quick_report: Path):
+    from gncbench.report._format import DIVERGED_ABOVE
+
+    page = (quick_report / "report.html").read_text(encoding="utf-8")
+    cells = _table_cells(page.split("<h2>Versions")[0])
+    huge = [t for _, t in cells for tok in _NUM.findall(t)
+            if abs(float(tok.replace("\u2212", "-"))) > DIVERGED_ABOVE]
+    assert not huge, huge[:5]
+    assert "Kfuzz range" not in page  # the same 0.116-0.920 in every row said nothing
+    prose = [(a, t) for a, t in cells if len(t.split()) >= 4 and re.search("[a-z]{4}", t)]
+    assert prose and all("class='t'" in a for a, _ in prose), [t for a, t in prose
+                                                              if "class='t'" not in a][:3]
+    text = html_lib.unescape(re.sub(r"<[^>]+>", " ", page))
+    assert not re.search(r"\binf s\b", text)  # a time constant of 'inf s' says nothing
+
+
+@pytest.mark.slow
+def test_report_states_the_unknowns_instead_of_dashes(quick_report: Path):
+    res = json.loads((quick_report / "results.json").read_text())
+    page = (quick_report / "report.html").read_text(encoding="utf-8")
+    # the fixed-duration retrieval is re-simulated like the other three trajectories
+    for key in ("deployment", "retrieval", "deployment_fixed_duration",
+                "retrieval_fixed_duration"):
+        assert abs(res["sections"]["tether"][key]["resim_theta_end_deg"]) < 1e-6, key
+    # 'highest q stable' of a controller stable to the end of the scan says so
+    bnd = page.split("<h3>Closed-loop flutter boundary</h3>")[1].split("</table>")[0]
+    rows = [[html_lib.unescape(re.sub(r"<[^>]+>", "", c)) for c in
+             re.findall(r"<td[^>]*>(.*?)</td>", r)] for r in re.findall(r"<tr>(.*?)</tr>", bnd)]
+    rows = [r for r in rows if r]
+    assert rows and all(r[2] != "-" for r in rows)
+    stable_to_end = [b for bl in res["sections"]["flutter_linear"]["boundaries"].values()
+                     for b in bl if b["q_flutter_psf"] is None and b["stable_intervals_psf"]]
+    assert stable_to_end  # lqg-scheduled is stable up to 500 psf
+    assert sum(r[2] == f">= {stable_to_end[0]['q_max_psf']:g} (scan limit)"
+               for r in rows) == len(stable_to_end)
+
+
+@pytest.mark.slow
+def test_r12_and_air_at_their_own_speeds_of_sound_from_one_source(quick_report: Path):
+    from gncbench.flutter.conditions import MEDIA
+
+    res = json.loads((quick_report / "results.json").read_text())["sections"]["flutter_plant"]
+    text = html_lib.unescape(re.sub(r"<[^>]+>", " ",
+                                    (quick_report / "report.html").read_text(encoding="utf-8")))
+    a = {k: MEDIA[k].speed_of_sound_ftps for k in ("air", "r12")}
+    assert res["speed_of_sound_ftps"] == a
+    c = res["r12_vs_air_own_conditions"]
+    assert (c["a_air_ftps"], c["a_r12_ftps"]) == (a["air"], a["r12"])
+    assert max(abs(c["q_change"]["min"]), abs(c["q_change"]["max"])) > 1e-3  # it moves
+    assert "+0.0 % to +0.0 %" not in text
+    assert f"(air, a = {a['air']:g} ft/s)" in text  # the boundary table's heading
+    assert f"in air (a = {a['air']:g} ft/s) and in R-12 (a = {a['r12']:g} ft/s)" in text  # figure
+    assert "1117" not in text  # the mean of the measured points is not the curve's a

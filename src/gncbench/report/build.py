@@ -170,7 +170,8 @@ class ReproduceResult:
     seconds: float
 
 
-def html_table(headers: Sequence[str], rows: Sequence[Sequence[Any]]) -> str:
+def html_table(headers: Sequence[str], rows: Sequence[Sequence[Any]],
+               groups: Sequence[tuple[str, int]] = ()) -> str:
     """Render an HTML table; cells are escaped with ``str`` (format numbers beforehand).
 
     The table sits in its own horizontally scrolling box (``<div class='scroll'>``), so a
@@ -184,14 +185,24 @@ def html_table(headers: Sequence[str], rows: Sequence[Sequence[Any]]) -> str:
         Column headings.
     rows : sequence of sequence
         The rows, one value per column; each cell is shown as ``str(cell)``, escaped.
+    groups : sequence of (str, int)
+        Optional heading row above ``headers``: ``(title, number of columns it spans)``,
+        spans summing to ``len(headers)`` (a blank title leaves its columns ungrouped). A
+        long name said once over its columns keeps them narrow.
     """
     ncol = len(headers)
+    if groups and sum(n for _, n in groups) != ncol:
+        raise ValueError(f"groups span {sum(n for _, n in groups)} columns, not {ncol}")
     text = [_text_column([str(r[j]) for r in rows if j < len(r)]) for j in range(ncol)]
 
     def cls(j: int) -> str:
         return " class='t'" if j < ncol and text[j] else ""
 
     head = "".join(f"<th{cls(j)}>{html.escape(str(h))}</th>" for j, h in enumerate(headers))
+    if groups:
+        top = "".join(f"<th colspan='{n}'>{html.escape(g)}</th>" if n > 1
+                      else f"<th>{html.escape(g)}</th>" for g, n in groups)
+        head = f"{top}</tr><tr>{head}"
     body = "".join(
         "<tr>" + "".join(f"<td{cls(j)}>{html.escape(str(c))}</td>" for j, c in enumerate(row))
         + "</tr>" for row in rows
@@ -224,7 +235,7 @@ body{font-family:sans-serif;max-width:1100px;margin:2em auto;padding:0 1em;color
 .scroll{overflow-x:auto;max-width:100%;margin:1em 0}
 table{border-collapse:collapse;font-size:90%}
 td,th{border:1px solid #bbb;padding:3px 7px;text-align:right}
-td.t,th.t{text-align:left}
+td.t,th.t{text-align:left} th[colspan]{text-align:center}
 th{background:#eee} figure{margin:1.5em 0} img{max-width:100%;height:auto}
 .holds{color:#060;font-weight:bold} .fails{color:#a00;font-weight:bold}
 .partly{color:#a60;font-weight:bold} code{background:#f4f4f4}

@@ -103,8 +103,8 @@ def root_locus_figure(rl: RootLocus, q_flutter_psf: float,
                     ha="right", arrowprops={"arrowstyle": "->", "color": "r"})
     ax.set_xlabel("real part (1/s)")
     ax.set_ylabel("imaginary part (rad/s)")
-    ax.set_title(f"Open-loop root locus over q, Mach {rl.condition_mach:g} "
-                 f"(flutter at {q_flutter_psf:.1f} psf, red)")
+    ax.set_title(f"Open-loop root locus over q, Mach {rl.condition_mach:g}: flutter at "
+                 f"{q_flutter_psf:.1f} psf (red)")
     ax.grid(True, alpha=0.4)
     return fig
 

@@ -79,10 +79,13 @@ def fig_p_stable(doc: dict[str, Any]) -> Any:
                 if not nom[i, j]:
                     ax.add_patch(Rectangle((j - 0.5, i - 0.5), 1, 1, fill=False,
                                            hatch="///", edgecolor=colour, lw=0, alpha=0.5))
-                # The label sits on a plain box of its cell's colour, above the hatching.
+                # The label sits on a plain box above the hatching: the cell's colour moved
+                # half way towards white under black text (towards black under white).
+                ink = 1.0 if colour == "black" else 0.0
+                box = (*(0.5 * (float(c) + ink) for c in cell[:3]), 1.0)
                 ax.text(j, i, f"{p[i, j]:.2f}\n[{lo[i, j]:.2f},{hi[i, j]:.2f}]", ha="center",
                         va="center", fontsize=LABEL_PT, color=colour, linespacing=1.1,
-                        bbox={"boxstyle": "round,pad=0.15", "facecolor": cell,
+                        bbox={"boxstyle": "round,pad=0.15", "facecolor": box,
                               "edgecolor": "none"}, zorder=4)
         ax.set_xticks(range(len(qs)), [f"{q:g}" for q in qs])
         ax.set_yticks(range(len(machs)), [f"{m:g}" for m in machs])

@@ -183,8 +183,8 @@ def _html(res: dict[str, Any]) -> str:
                  "eigenvalues, and whether the closed loop is stable.</p>"
                  + html_table(head, rows))
     head = ["Mach", "q psf"]
-    for n in ctrls:
-        head += [f"{n} RMS u deg", f"{n} peak u deg", f"{n} RMS pitch deg"]
+    for _n in ctrls:
+        head += ["RMS u deg", "peak u deg", "RMS pitch deg"]
     rows = []
     for i, p0 in enumerate(ev["open-loop"]["points"]):
         row = [f"{p0['mach']:.2f}", f"{p0['q_psf']:.0f}"]
@@ -195,7 +195,8 @@ def _html(res: dict[str, Any]) -> str:
         rows.append(row)
     parts.append("<h3>Effort at the 24 points</h3><p>RMS command and pitch per unit gust, peak "
                  "command after the disturbance (- where the closed loop is unstable and "
-                 "the RMS does not exist).</p>" + html_table(head, rows))
+                 "the RMS does not exist).</p>"
+                 + html_table(head, rows, groups=[("", 2), *((n, 3) for n in ctrls)]))
     head = ["Mach", "q psf"]
     for n in ("lqg", "reduced"):
         head += [f"{n} GM- dB", f"{n} GM+ dB", f"{n} PM deg", f"{n} disk alpha"]
