@@ -49,11 +49,15 @@ def _draw(fig):
     return fig.canvas.get_renderer()
 
 
-def _displayed_px(fig, text) -> float:
-    """Font size of ``text`` in px as shown in the report's column (PNG scaled to fit)."""
+def _display_scale(fig) -> float:
+    """Factor by which the report's column scales the saved PNG (1 if it fits)."""
     r = _draw(fig)
     width_px = fig.get_tightbbox(r).width * SAVE_DPI
-    scale = min(1.0, REPORT_COLUMN_PX / width_px)
+    return min(1.0, REPORT_COLUMN_PX / width_px)
+
+
+def _displayed_px(text, scale: float) -> float:
+    """Font size of ``text`` in px as shown in the report's column (PNG scaled by ``scale``)."""
     return text.get_fontsize() * SAVE_DPI / 72.0 * scale
 
 
@@ -184,11 +188,14 @@ def _design_map(n: int = 4):
 
 def test_design_map_text_is_legible_at_the_report_width():
     fig = figs_teth.design_map_figure(_design_map())
-    _draw(fig)
+    scale = _display_scale(fig)
+    n = 0
     for ax in fig.axes:
         for t in (*ax.get_xticklabels(), *ax.get_yticklabels()):
             if t.get_visible() and t.get_text():
-                assert _displayed_px(fig, t) >= MIN_TEXT_PX, (t.get_text(), _displayed_px(fig, t))
+                assert _displayed_px(t, scale) >= MIN_TEXT_PX, (t.get_text(), scale)
+                n += 1
+    assert n > 20
 
 
 def test_design_map_markers_on_the_edges_are_not_clipped():
@@ -345,11 +352,11 @@ def test_robustness_cell_labels_are_large_and_sit_on_a_plain_box():
     from matplotlib.colors import to_rgba
 
     fig = figs_rob.fig_p_stable(_robust_doc())
-    _draw(fig)
+    scale = _display_scale(fig)
     n = 0
     for ax in fig.axes:
         for t in ax.texts:
-            assert _displayed_px(fig, t) >= MIN_TEXT_PX
+            assert _displayed_px(t, scale) >= MIN_TEXT_PX
             box = t.get_bbox_patch()
             assert box is not None and box.get_facecolor()[3] == 1.0  # opaque, over the hatch
             fg, bg = to_rgba(t.get_color()), box.get_facecolor()

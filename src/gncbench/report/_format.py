@@ -22,21 +22,21 @@ MISSING: str = "-"
 """Text of a value that was not computed (``None`` or NaN)."""
 
 
-def num(x: Any, spec: str = ".3f") -> str:
+def num(x: Any, fmt: str = ".3f") -> str:
     """Format one table value: ``-`` if missing, ``diverged`` if beyond the threshold.
 
     Parameters
     ----------
     x : float or None
         The value, in the unit of its column.
-    spec : str
-        :func:`format` specification of a finite value (e.g. ``".3f"``, ``".2e"``).
+    fmt : str
+        :func:`format` code of a finite value (e.g. ``".3f"``, ``".2e"``).
 
     Returns
     -------
     str
         ``MISSING`` for ``None`` or NaN, ``DIVERGED`` for an infinite value or one with
-        ``abs(x) > DIVERGED_ABOVE``, else ``format(x, spec)``.
+        ``abs(x) > DIVERGED_ABOVE``, else ``format(x, fmt)``.
 
     Examples
     --------
@@ -50,4 +50,4 @@ def num(x: Any, spec: str = ".3f") -> str:
         return MISSING
     if math.isinf(v) or abs(v) > DIVERGED_ABOVE:
         return DIVERGED
-    return format(x, spec)
+    return format(x, fmt)

@@ -8,7 +8,6 @@ section's ``results`` (written to ``results.json``).
 from __future__ import annotations
 
 import html
-import math
 from typing import Any
 
 from ..flutter.robustness import (
@@ -17,6 +16,7 @@ from ..flutter.robustness import (
     UncertaintyModel,
     run_robustness,
 )
+from ._format import num as _num
 from .build import ReportContext, Section, html_table
 from .figures_flutter_robustness import fig_p_stable
 
@@ -34,12 +34,6 @@ CONDITIONED_CONTROLLERS: tuple[str, ...] = ("open-loop", "lqg", "reduced", "lqg-
 """Controllers of the conditioned study (the linear ones: it must stay cheap)."""
 REPORT_SEED: int = 20261213
 """Seed of the report's study (fixed: the report is reproducible)."""
-
-
-def _num(x: Any, spec: str = ".3f") -> str:
-    if x is None or (isinstance(x, float) and not math.isfinite(x)):
-        return "-"
-    return format(x, spec)
 
 
 def _assumptions(model: UncertaintyModel) -> list[str]:
