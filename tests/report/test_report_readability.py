@@ -121,6 +121,10 @@ def test_diverged_values_print_as_diverged():
     assert num(-2.5 * DIVERGED_ABOVE) == "diverged"
     assert num(None) == "-" and num(math.nan) == "-"
     assert num(0.12345, ".3f") == "0.123" and num(-1.5e-7, ".2e") == "-1.50e-07"
+    # a gain margin with no phase crossover is infinite by definition, not diverged
+    assert num(-math.inf, ".2f", unbounded=True) == "-\u221e"
+    assert num(math.inf, ".2f", unbounded=True) == "\u221e"
+    assert num(2.5 * DIVERGED_ABOVE, ".2f", unbounded=True) == "diverged"
 
 
 def test_text_columns_are_left_aligned_and_numbers_right():

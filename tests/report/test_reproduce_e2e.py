@@ -180,6 +180,8 @@ def test_tables_print_diverged_not_digits_and_align_text_left(quick_report: Path
             if abs(float(tok.replace("\u2212", "-"))) > DIVERGED_ABOVE]
     assert not huge, huge[:5]
     assert "Kfuzz range" not in page  # the same 0.116-0.920 in every row said nothing
+    margins = page.split("<h3>Margins at the plant input")[1].split("</table>")[0]
+    assert "diverged" not in margins  # an infinite gain margin is no divergence
     prose = [(a, t) for a, t in cells if len(t.split()) >= 4 and re.search("[a-z]{4}", t)]
     assert prose and all("class='t'" in a for a, _ in prose), [t for a, t in prose
                                                               if "class='t'" not in a][:3]

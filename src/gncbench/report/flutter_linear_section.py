@@ -194,8 +194,8 @@ def _html(res: dict[str, Any]) -> str:
                     _num(p["turbulence"]["rms_pitch_deg"])]
         rows.append(row)
     parts.append("<h3>Effort at the 24 points</h3><p>RMS command and pitch per unit gust, peak "
-                 "command after the disturbance (- where the closed loop is unstable and "
-                 "the RMS does not exist).</p>"
+                 "command after the disturbance; diverged: the closed loop is unstable, "
+                 "so the response grows without bound and has no RMS.</p>"
                  + html_table(head, rows, groups=[("", 2), *((n, 3) for n in ctrls)]))
     head = ["Mach", "q psf"]
     for n in ("lqg", "reduced"):
@@ -206,7 +206,8 @@ def _html(res: dict[str, Any]) -> str:
         for n in ("lqg", "reduced"):
             m = ev[n]["points"][i]["margins"]
             row += ["-"] * 4 if m is None else [
-                _num(m["gain_margin_lower_db"], ".2f"), _num(m["gain_margin_upper_db"], ".2f"),
+                _num(m["gain_margin_lower_db"], ".2f", unbounded=True),
+                _num(m["gain_margin_upper_db"], ".2f", unbounded=True),
                 _num(m["phase_margin_deg"], ".1f"), _num(m["disk_margin"])]
         rows.append(row)
     parts.append("<h3>Margins at the plant input (stable points)</h3>" + html_table(head, rows))
