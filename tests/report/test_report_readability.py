@@ -27,7 +27,6 @@ from gncbench.report import figures_flutter_linear as figs_lin
 from gncbench.report import figures_flutter_plant as figs_pla
 from gncbench.report import figures_flutter_robustness as figs_rob
 from gncbench.report import figures_tether as figs_teth
-from gncbench.report._format import DIVERGED_ABOVE, num
 from gncbench.report.build import _CSS, html_table
 
 REPORT_COLUMN_PX: float = 1100.0
@@ -114,6 +113,8 @@ def test_legend_hit_check_can_fail():
 # --- numbers and tables --------------------------------------------------------------------
 
 def test_diverged_values_print_as_diverged():
+    from gncbench.report._format import DIVERGED_ABOVE, num
+
     assert num(15567664236917994553344.0, ".2f") == "diverged"
     assert num(3.46e96, ".3g") == "diverged"
     assert num(-math.inf) == "diverged" and num(math.inf) == "diverged"
@@ -239,11 +240,17 @@ def _fp(mach, q, f):
 
 
 def test_plant_boundary_legend_hides_no_curve():
+    # shaped like the report's curves: q rising with Mach, frequency falling
     m = np.linspace(0.3, 0.85, 12)
-    curves = {"model, air (a = 1100 ft/s)": [_fp(x, 150 - 60 * x, 4.5 + x) for x in m],
-              "model without the section factor": [_fp(x, 140 - 60 * x, 4.4 + x) for x in m],
-              "model, R-12 (a = 500 ft/s)": [_fp(x, 200 - 30 * x, 4.0 + 0.5 * x) for x in m]}
-    meas = [_fp(x, 150 - 60 * x, 4.5 + x) for x in (0.3, 0.5, 0.7, 0.8)]
+    air = [_fp(x, 131 + 21 * math.sin(2.6 * (x - 0.3)), 4.51 - 0.8 * (x - 0.3)) for x in m]
+    raw = [_fp(p.mach, p.q_psf * 1.063, p.freq_hz) for p in air]
+    r12 = [_fp(x, 122.5 + 27 * math.sin(2.6 * (x - 0.3)), 4.57 - 0.85 * (x - 0.3)) for x in m]
+    curves = {"model, air (a = 1100 ft/s)": air,
+              "model without the section factor (kappa = 1), air (a = 1100 ft/s)": raw,
+              "model, R-12 (a = 500 ft/s)": r12}
+    meas = [_fp(x, q, f) for x, q, f in ((0.3, 131.8, 4.56), (0.45, 137.8, 4.47),
+                                         (0.61, 144.6, 4.34), (0.71, 147.0, 4.25),
+                                         (0.82, 160.0, 4.07))]
     fig = figs_pla.boundary_figure(curves, meas, meas)
     assert not _legend_hits(fig)
     texts = [t.get_text() for lg in _legends(fig) for t in lg.get_texts()]
