@@ -158,7 +158,7 @@ def test_r12_is_compared_at_its_own_speed_of_sound():
     a_air, a_r12 = MEDIA["air"].speed_of_sound_ftps, MEDIA["r12"].speed_of_sound_ftps
     c = _media_change(flutter_boundaries(machs, medium="air"),
                       flutter_boundaries(machs, medium="r12"), a_air, a_r12)
-    assert c["speed_change"] == pytest.approx(a_r12 / a_air - 1.0)
+    assert c["speed_ratio"] == pytest.approx(a_r12 / a_air)
     # not the vacuous comparison at one speed of sound: the boundary moves
     assert min(abs(c["q_change"]["min"]), abs(c["q_change"]["max"])) > 0.005
     text = _media_html(c)
@@ -166,7 +166,8 @@ def test_r12_is_compared_at_its_own_speed_of_sound():
     assert "+0.0 % to +0.0 %" not in text
     # density at flutter, rho = 2 q / (M a)^2, checked from its definition
     q_ratio = 1.0 + c["q_change"]["max"]
-    assert 1.0 + c["density_change"]["max"] == pytest.approx(q_ratio * (a_air / a_r12) ** 2)
+    assert c["density_ratio"]["max"] == pytest.approx(q_ratio * (a_air / a_r12) ** 2)
+    assert 4.0 < c["density_ratio"]["min"] < c["density_ratio"]["max"] < (a_air / a_r12) ** 2
 
 
 # --- tether figures ------------------------------------------------------------------------

@@ -80,11 +80,11 @@ def _media_change(air: Any, r12: Any, a_air: float, a_r12: float) -> dict[str, A
     dq = [r.q_psf / a.q_psf - 1.0 for r, a in zip(r12, air, strict=True)]
     df = [r.freq_hz / a.freq_hz - 1.0 for r, a in zip(r12, air, strict=True)]
     # V = M a and rho = 2 q / V^2 at flutter, at the same Mach number
-    dv = a_r12 / a_air - 1.0
-    drho = [(1.0 + q) / (1.0 + dv) ** 2 - 1.0 for q in dq]
+    v_ratio = a_r12 / a_air
+    rho_ratio = [(1.0 + q) / v_ratio**2 for q in dq]
     return {"mach_min": min(p.mach for p in air), "mach_max": max(p.mach for p in air),
             "a_air_ftps": a_air, "a_r12_ftps": a_r12, "q_change": rng(dq),
-            "freq_change": rng(df), "speed_change": dv, "density_change": rng(drho)}
+            "freq_change": rng(df), "speed_ratio": v_ratio, "density_ratio": rng(rho_ratio)}
 
 
 def _media_html(c: dict[str, Any]) -> str:
@@ -92,17 +92,18 @@ def _media_html(c: dict[str, Any]) -> str:
     def pct(r: dict[str, float]) -> str:
         return f"{100 * r['min']:+.1f} % to {100 * r['max']:+.1f} %"
 
+    rho = c["density_ratio"]
     return (
         f"<p>R-12 against air, each at its own speed of sound (R-12 {c['a_r12_ftps']:g} ft/s, "
         f"air {c['a_air_ftps']:g} ft/s), at the same Mach number over Mach "
         f"{c['mach_min']:.2f}-{c['mach_max']:.2f}: the flutter dynamic pressure changes by "
         f"{pct(c['q_change'])} and the flutter frequency by {pct(c['freq_change'])}. In this "
         "model the medium enters only through its speed of sound: at a given Mach number "
-        f"the airspeed is {100 * c['speed_change']:+.0f} % (V = M a), so the same dynamic "
-        "pressure needs a denser gas and the structure meets the air at a higher reduced "
-        "frequency; the density at flutter changes by "
-        f"{pct(c['density_change'])}. No R-12 data are in the package, so the R-12 boundary "
-        "is a prediction whose accuracy is that of the air points at best.</p>")
+        f"the airspeed in R-12 is {c['speed_ratio']:.3f} times that in air (V = M a), so a "
+        f"given dynamic pressure needs a denser gas (at flutter {rho['min']:.2f}-"
+        f"{rho['max']:.2f} times the density of air) and the wing meets the flow at a higher "
+        "reduced frequency (k = omega b / V). No R-12 data are in the package, so the R-12 "
+        "boundary is a prediction whose accuracy is that of the air points at best.</p>")
 
 
 def build(ctx: ReportContext) -> Section:
