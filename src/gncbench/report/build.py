@@ -305,13 +305,14 @@ def _render(sections: list[Section], versions: dict[str, str], seconds: float) -
     claims = [c for s in sections for c in s.claims]
     parts.append("<h2 id='claims'>Claims of the notes, checked</h2>")
     rows = [
-        f"<tr><td>{html.escape(c.note)}</td><td style='text-align:left'>{html.escape(c.claim)}"
+        f"<tr><td class='t'>{html.escape(c.note)}</td><td class='t'>{html.escape(c.claim)}"
         f"</td><td class='{c.verdict.split()[0]}'>{c.verdict}</td>"
-        f"<td style='text-align:left'>{html.escape(c.evidence)}</td></tr>"
+        f"<td class='t'>{html.escape(c.evidence)}</td></tr>"
         for c in claims
     ]
     parts.append(_scroll(
-        "<table><thead><tr><th>source</th><th>claim</th><th>verdict</th><th>evidence</th></tr>"
+        "<table><thead><tr><th class='t'>source</th><th class='t'>claim</th><th>verdict</th>"
+        "<th class='t'>evidence</th></tr>"
         "</thead><tbody>" + "".join(rows) + "</tbody></table>"
     ))
     parts.append("<h2 id='assumptions'>Model assumptions</h2><ul>")
