@@ -176,13 +176,15 @@ def test_tables_print_diverged_not_digits_and_align_text_left(quick_report: Path
 
     page = (quick_report / "report.html").read_text(encoding="utf-8")
     cells = _table_cells(page.split("<h2>Versions")[0])
-    huge = [t for _, t in cells for tok in _NUM.findall(t)
+    # numeric cells only: a text cell may cite a report number (NASA TM-104211)
+    huge = [t for a, t in cells if "class='t'" not in a for tok in _NUM.findall(t)
             if abs(float(tok.replace("\u2212", "-"))) > DIVERGED_ABOVE]
     assert not huge, huge[:5]
-    assert "Kfuzz range" not in page  # the same 0.116-0.920 in every row said nothing
+    heads = re.findall(r"<th(?: [^>]*)?>(.*?)</th>", page)
+    assert heads and "Kfuzz range" not in heads  # 0.116-0.920 in every row said nothing
     margins = page.split("<h3>Margins at the plant input")[1].split("</table>")[0]
     assert "diverged" not in margins  # an infinite gain margin is no divergence
-    prose = [(a, t) for a, t in cells if len(t.split()) >= 4 and re.search("[a-z]{4}", t)]
+    prose = [(a, t) for a, t in cells if len(re.findall("[A-Za-z]{2,}", t)) >= 4]
     assert prose and all("class='t'" in a for a, _ in prose), [t for a, t in prose
                                                               if "class='t'" not in a][:3]
     text = html_lib.unescape(re.sub(r"<[^>]+>", " ", page))
