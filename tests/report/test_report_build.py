@@ -110,7 +110,7 @@ def test_report_explains_how_to_read_it(tmp_path):
     for verdict in ("holds", "partly", "fails"):
         assert f"<dt class='{verdict}'>{verdict}</dt><dd>{VERDICT_MEANINGS[verdict]}</dd>" in head
     assert "Fake section: the numbers of a straight line." in head  # the section's model slot
-    assert "<th>source</th><th>claim</th><th>verdict</th>" in page
+    assert "<th class='t'>source</th><th class='t'>claim</th><th>verdict</th>" in page
 
 
 def test_report_page_loads_offline(tmp_path):
