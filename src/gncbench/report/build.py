@@ -17,6 +17,7 @@ import html
 import importlib
 import json
 import platform
+import re
 import sys
 import time
 from collections.abc import Callable, Sequence
@@ -176,11 +177,14 @@ class ReproduceResult:
     seconds: float
 
 
-def html_table(headers: Sequence[str], rows: Sequence[Sequence[Any]]) -> str:
+def html_table(headers: Sequence[str], rows: Sequence[Sequence[Any]],
+               groups: Sequence[tuple[str, int]] = ()) -> str:
     """Render an HTML table; cells are escaped with ``str`` (format numbers beforehand).
 
     The table sits in its own horizontally scrolling box (``<div class='scroll'>``), so a
-    wide table scrolls inside the page instead of widening it.
+    wide table scrolls inside the page instead of widening it. Numbers are right-aligned; a
+    column of text (most of its cells with a word that is not a number, see
+    :func:`_is_text`) is left-aligned (class ``t``), heading included.
 
     Parameters
     ----------
@@ -188,12 +192,45 @@ def html_table(headers: Sequence[str], rows: Sequence[Sequence[Any]]) -> str:
         Column headings.
     rows : sequence of sequence
         The rows, one value per column; each cell is shown as ``str(cell)``, escaped.
+    groups : sequence of (str, int)
+        Optional heading row above ``headers``: ``(title, number of columns it spans)``,
+        spans summing to ``len(headers)`` (a blank title leaves its columns ungrouped). A
+        long name said once over its columns keeps them narrow.
     """
-    head = "".join(f"<th>{html.escape(str(h))}</th>" for h in headers)
+    ncol = len(headers)
+    if groups and sum(n for _, n in groups) != ncol:
+        raise ValueError(f"groups span {sum(n for _, n in groups)} columns, not {ncol}")
+    text = [_text_column([str(r[j]) for r in rows if j < len(r)]) for j in range(ncol)]
+
+    def cls(j: int) -> str:
+        return " class='t'" if j < ncol and text[j] else ""
+
+    head = "".join(f"<th{cls(j)}>{html.escape(str(h))}</th>" for j, h in enumerate(headers))
+    if groups:
+        top = "".join(f"<th colspan='{n}'>{html.escape(g)}</th>" if n > 1
+                      else f"<th>{html.escape(g)}</th>" for g, n in groups)
+        head = f"{top}</tr><tr>{head}"
     body = "".join(
-        "<tr>" + "".join(f"<td>{html.escape(str(c))}</td>" for c in row) + "</tr>" for row in rows
+        "<tr>" + "".join(f"<td{cls(j)}>{html.escape(str(c))}</td>" for j, c in enumerate(row))
+        + "</tr>" for row in rows
     )
     return _scroll(f"<table><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>")
+
+
+# Words that stand in a numeric column without making it a column of text.
+_NUMERIC_WORDS = frozenset({"yes", "no", "none", "diverged", "nan", "inf"})
+_WORD = re.compile(r"[A-Za-z_]{2,}")
+
+
+def _is_text(cell: str) -> bool:
+    """True if ``cell`` holds a word other than a number, an exponent or a yes/no."""
+    return any(w.lower() not in _NUMERIC_WORDS for w in _WORD.findall(cell))
+
+
+def _text_column(cells: Sequence[str]) -> bool:
+    """A column is text if more than half of its non-empty cells are (:func:`_is_text`)."""
+    filled = [c for c in cells if c.strip() and c.strip() != "-"]
+    return bool(filled) and 2 * sum(_is_text(c) for c in filled) > len(filled)
 
 
 def _scroll(table: str) -> str:
@@ -205,6 +242,7 @@ body{font-family:sans-serif;max-width:1100px;margin:2em auto;padding:0 1em;color
 .scroll{overflow-x:auto;max-width:100%;margin:1em 0}
 table{border-collapse:collapse;font-size:90%}
 td,th{border:1px solid #bbb;padding:3px 7px;text-align:right}
+td.t,th.t{text-align:left} th[colspan]{text-align:center}
 th{background:#eee} figure{margin:1.5em 0} img{max-width:100%;height:auto}
 .holds{color:#060;font-weight:bold} .fails{color:#a00;font-weight:bold}
 .partly{color:#a60;font-weight:bold} code{background:#f4f4f4}
@@ -274,13 +312,14 @@ def _render(sections: list[Section], versions: dict[str, str], seconds: float) -
     claims = [c for s in sections for c in s.claims]
     parts.append("<h2 id='claims'>Claims of the notes, checked</h2>")
     rows = [
-        f"<tr><td>{html.escape(c.note)}</td><td style='text-align:left'>{html.escape(c.claim)}"
+        f"<tr><td class='t'>{html.escape(c.note)}</td><td class='t'>{html.escape(c.claim)}"
         f"</td><td class='{c.verdict.split()[0]}'>{c.verdict}</td>"
-        f"<td style='text-align:left'>{html.escape(c.evidence)}</td></tr>"
+        f"<td class='t'>{html.escape(c.evidence)}</td></tr>"
         for c in claims
     ]
     parts.append(_scroll(
-        "<table><thead><tr><th>source</th><th>claim</th><th>verdict</th><th>evidence</th></tr>"
+        "<table><thead><tr><th class='t'>source</th><th class='t'>claim</th><th>verdict</th>"
+        "<th class='t'>evidence</th></tr>"
         "</thead><tbody>" + "".join(rows) + "</tbody></table>"
     ))
     parts.append("<h2 id='assumptions'>Model assumptions</h2><ul>")

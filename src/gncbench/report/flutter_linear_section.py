@@ -27,6 +27,7 @@ from ..flutter.linear_study import (
 )
 from ..flutter.simulate import DEFAULT_GUST, closed_loop, initial_response
 from ..units import FT
+from ._format import num as _num
 from .build import ReportContext, Section, html_table
 from .figures_flutter_linear import (
     REPRESENTATIVE_POINTS,
@@ -62,10 +63,13 @@ ASSUMPTIONS: tuple[str, ...] = (
 )
 
 
-def _num(x: Any, spec: str = ".3f") -> str:
-    if x is None or (isinstance(x, float) and not math.isfinite(x)):
-        return "-"
-    return format(x, spec)
+def _highest_stable(b: dict[str, Any]) -> str:
+    """'Highest q stable' of a boundary row: the number, or what the scan says instead."""
+    if b["q_flutter_psf"] is not None:
+        return _num(b["q_flutter_psf"], ".1f")
+    if not b["stable_intervals_psf"]:
+        return "none (unstable over the scan)"
+    return f">= {b['q_max_psf']:g} (scan limit)"
 
 
 def _eval_results(ev: Evaluation) -> dict[str, Any]:
@@ -175,21 +179,37 @@ def _html(res: dict[str, Any]) -> str:
         "balanced disk margin alpha at the plant input of each stable point.</p>",
         "<ul>" + "".join(f"<li><code>{n}</code> {ev[n]['verdict']}.</li>"
                          for n in LINEAR_CONTROLLERS[1:]) + "</ul>"]
-    head = ["Mach", "q psf", "open-loop max Re"]
-    for n in LINEAR_CONTROLLERS[1:]:
-        head += [f"{n} stable", f"{n} disk alpha", f"{n} max Re", f"{n} RMS u deg",
-                 f"{n} peak u deg", f"{n} RMS pitch deg"]
+    ctrls = LINEAR_CONTROLLERS[1:]
+    # Two tables, each narrow enough for the page: stability, then effort and response.
+    head = ["Mach", "q psf", "open-loop max Re 1/s"]
+    for n in ctrls:
+        head += [f"{n} max Re 1/s (stable?)", f"{n} disk alpha"]
     rows = []
     for i, p0 in enumerate(ev["open-loop"]["points"]):
         row = [f"{p0['mach']:.2f}", f"{p0['q_psf']:.0f}", _num(p0["max_real_eig"])]
-        for n in LINEAR_CONTROLLERS[1:]:
+        for n in ctrls:
             p = ev[n]["points"][i]
             disk = None if p["margins"] is None else p["margins"]["disk_margin"]
-            row += ["yes" if p["stable"] else "NO", _num(disk), _num(p["max_real_eig"]),
-                    _num(p["turbulence"]["rms_u_deg"]), _num(p["initial"]["peak_u_deg"], ".2f"),
+            row += [f"{_num(p['max_real_eig'])} {'yes' if p['stable'] else 'NO'}", _num(disk)]
+        rows.append(row)
+    parts.append("<h3>Stability at the 24 points</h3><p>Largest real part of the closed-loop "
+                 "eigenvalues, whether the closed loop is stable, and its disk margin.</p>"
+                 + html_table(head, rows))
+    head = ["Mach", "q psf"]
+    for _n in ctrls:
+        head += ["RMS u deg", "peak u deg", "RMS pitch deg"]
+    rows = []
+    for i, p0 in enumerate(ev["open-loop"]["points"]):
+        row = [f"{p0['mach']:.2f}", f"{p0['q_psf']:.0f}"]
+        for n in ctrls:
+            p = ev[n]["points"][i]
+            row += [_num(p["turbulence"]["rms_u_deg"]), _num(p["initial"]["peak_u_deg"], ".2f"),
                     _num(p["turbulence"]["rms_pitch_deg"])]
         rows.append(row)
-    parts.append("<h3>Stability and effort at the 24 points</h3>" + html_table(head, rows))
+    parts.append("<h3>Effort at the 24 points</h3><p>RMS command and pitch per unit gust, peak "
+                 "command after the disturbance; diverged: the closed loop is unstable, "
+                 "so the response grows without bound and has no RMS.</p>"
+                 + html_table(head, rows, groups=[("", 2), *((n, 3) for n in ctrls)]))
     head = ["Mach", "q psf"]
     for n in ("lqg", "reduced"):
         head += [f"{n} GM- dB", f"{n} GM+ dB", f"{n} PM deg", f"{n} disk alpha"]
@@ -199,7 +219,8 @@ def _html(res: dict[str, Any]) -> str:
         for n in ("lqg", "reduced"):
             m = ev[n]["points"][i]["margins"]
             row += ["-"] * 4 if m is None else [
-                _num(m["gain_margin_lower_db"], ".2f"), _num(m["gain_margin_upper_db"], ".2f"),
+                _num(m["gain_margin_lower_db"], ".2f", unbounded=True),
+                _num(m["gain_margin_upper_db"], ".2f", unbounded=True),
                 _num(m["phase_margin_deg"], ".1f"), _num(m["disk_margin"])]
         rows.append(row)
     parts.append("<h3>Margins at the plant input (stable points)</h3>" + html_table(head, rows))
@@ -233,8 +254,10 @@ def _html(res: dict[str, Any]) -> str:
         rows = []
         for n, bl in res["boundaries"].items():
             for b in bl:
-                rows.append([n, f"{b['mach']:.2f}", _num(b["q_flutter_psf"], ".1f"),
-                             _num(b["freq_hz"], ".2f"), _num(b["onset_psf"], ".1f"),
+                rows.append([n, f"{b['mach']:.2f}", _highest_stable(b),
+                             _num(b["freq_hz"], ".2f"),
+                             _num(b["onset_psf"], ".1f") if b["onset_psf"] is not None
+                             else f"none up to {b['q_max_psf']:g}",
                              "; ".join(f"{a:.1f}-{c:.1f}" for a, c in
                                        b["stable_intervals_psf"])])
         parts.append("<h3>Closed-loop flutter boundary</h3>" + html_table(
