@@ -33,8 +33,9 @@ def test_wing_file_overrides_only_the_given_keys(tmp_path):
 @pytest.mark.parametrize(("doc", "param"), [
     ({"structure": {}}, "wing file"),
     ({"data": {"chrod": 1.0}}, "wing file [data] key"),
-    ({"data": {"mass": -1.0}}, "mass"),
-    ({"assumptions": {"flap_span_start": 0.7, "flap_span_end": 0.6}}, "flap_span_end"),
+    ({"data": {"mass": -1.0}}, "wing file [data] mass"),
+    ({"assumptions": {"flap_span_start": 0.7, "flap_span_end": 0.6}},
+     "wing file [assumptions] flap_span_end"),
 ])
 def test_wing_file_bad_input(doc, param):
     with pytest.raises(InputError) as exc:
