@@ -65,6 +65,13 @@ _NOT_RUN = {
 def _quick(line: str) -> str:
     for long, short in _QUICK.items():
         line = line.replace(long, short)
+    if "tune-fuzzy" in line and "--popsize" not in line and "--help" not in line:
+        # a tuning takes minutes and the frontier half an hour: the same search on the
+        # smallest budget (the slow design tests rerun the shipped budgets from their seeds)
+        line = line.replace("--seeds 1,2", "--seeds 1")
+        cmd, sep, comment = line.partition("#")
+        line = cmd.rstrip() + " --popsize 2 --maxiter 1 --nm-maxiter 0" + (
+            "   " + sep + comment if sep else "")
     if line.startswith("gncbench reproduce") and "--quick" not in line:
         # the full reproduction takes minutes; --quick builds the same report on a reduced
         # setting (the full run is timed by the README's benchmark row)

@@ -17,6 +17,8 @@ def fake_evaluation(monkeypatch):
            "units": {"rms_*": "rms", "peak_*": "peak"}}
     monkeypatch.setattr(cli, "evaluate_controller",
                         lambda law: SimpleNamespace(to_cli_json=lambda: dict(doc)))
+    # no points, so no margin summary to add beside the verdict
+    monkeypatch.setattr("gncbench.cli.flutter_evaluate._linear_summary", lambda ev: {})
 
 
 @pytest.mark.slow

@@ -241,7 +241,12 @@ def _perturbed_agreement(samples):
         got = evaluate_perturbation(setup, p)["fuzzy"]
         for i, mats in enumerate(perturbed_plants(setup, p)):
             fam = fz.rank_one.family(*mats)
-            _, grid = _grid_verdicts(fam)
+            # every 10th gain of the 401 first: an unstable one there settles an unstable
+            # verdict; otherwise (and for every stable verdict) all 401 gains are checked
+            ks = np.linspace(*fam.k_range, GRID)
+            coarse = np.linalg.eigvals(np.stack([fam.a0 + np.outer(fam.c, fam.r(k))
+                                                 for k in ks[::10]])).real.max(axis=1)
+            grid = coarse if not (coarse < 0.0).all() else _grid_verdicts(fam)[1]
             assert (got[i] < 0.0) == bool((grid < 0.0).all()), (s, i)
             checked += 1
     return checked

@@ -65,8 +65,12 @@ def test_failing_run_leaves_the_previous_report_as_it_was(tmp_path):
         reproduce(out, builders=["_fake_section", "no_such_section_mod"], show_progress=False)
     assert _visible(out) == before
     assert sorted(p.relative_to(out) for p in out.rglob("*")) == tree
-    # a second successful run replaces the figure folder as a whole (no stale figures)
+    # a file gncbench did not write is never discarded: the next run refuses, naming it
     (out / "figures" / "stale.png").write_bytes(b"x")
+    with pytest.raises(InputError, match=r"stale\.png"):
+        reproduce(out, builders=["_fake_section"], show_progress=False)
+    assert (out / "figures" / "stale.png").read_bytes() == b"x"
+    (out / "figures" / "stale.png").unlink()
     reproduce(out, builders=["_fake_section"], show_progress=False)
     assert sorted(p.name for p in (out / "figures").iterdir()) == ["fake_line.png"]
 

@@ -102,14 +102,19 @@ def build(ctx: ReportContext) -> Section:
         + html_table(["R_min", "worst real part, best seed (1/s, dense)", "stable",
                       "R", "compensator (1/s)", "per seed (search grid)", "evaluations"], rows)
         + ("<p>Shipped envelope design: the largest R_min whose best design is stable at "
-           f"24/24 with a worst real part of at most -{front['envelope_margin']:g} 1/s: "
+           f"24/24 with its worst real part below zero by at least {front['envelope_margin']:g} "
+           "1/s: "
            f"R_min = {sh['r_min']:g}, seed {sh['seed']}.</p>" if sh else
            "<p>No frontier point is stable at 24/24 with the stated margin.</p>")
     )
     return Section(
         key="flutter_fuzzy_design", title="Flutter: the fuzzy controller's two designs",
         html=body, figures=[fig],
-        results={"max_q": maxq, "envelope": env, "frontier": front},
+        results={"max_q": maxq, "envelope": env, "frontier": front,
+                 # the numbers the tables print that the files hold only as parts
+                 "disk_margin_gains": 41,
+                 "frontier_evaluations": [sum(x["evaluations"] for x in r["runs"])
+                                          for r in front["rows"]]},
         assumptions=[
             "Fuzzy designs: observer pole rule with speed factor 1.5 instead of 2, since with "
             "2 the compensator is unstable at every closed-loop-stable sample tried.",

@@ -125,6 +125,10 @@ def build(ctx: ReportContext) -> Section:
         "boundaries": {k: [vars(b) for b in v] for k, v in study.boundaries.items()},
         "unit_variants": study.unit_variants,
         "weights_units": NOTE_UNITS.label,
+        # the figures the cited source gives (NOTE_UNITS_SOURCE, printed beside the verdicts)
+        "weights_units_source": {"text": NOTE_UNITS_SOURCE, "report": "NASA/TP-1998-206270",
+                                 "year": 1998, "number": 206270, "mass_slug": 6.08,
+                                 "pitch_inertia_slug_ft2": 2.80, "flap_limit_deg": 12},
         "claims": [{"claim": c.claim, "verdict": c.verdict, "evidence": c.evidence,
                     "numbers": c.numbers, "source": c.note} for c in claims],
         "study_seconds": study.seconds,
