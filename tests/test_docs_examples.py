@@ -65,9 +65,9 @@ _NOT_RUN = {
 def _quick(line: str) -> str:
     for long, short in _QUICK.items():
         line = line.replace(long, short)
-    if "tune-fuzzy" in line and "--popsize" not in line and "--help" not in line:
-        # a tuning takes minutes and the frontier half an hour: the same search on the
-        # smallest budget (the slow design tests rerun the shipped budgets from their seeds)
+    if "tune-fuzzy --frontier" in line and "--popsize" not in line:
+        # the frontier takes half an hour: the same searches on the smallest budget (a
+        # single design runs as written; the slow design tests rerun the shipped budgets)
         line = line.replace("--seeds 1,2", "--seeds 1")
         cmd, sep, comment = line.partition("#")
         line = cmd.rstrip() + " --popsize 2 --maxiter 1 --nm-maxiter 0" + (
