@@ -17,6 +17,7 @@ import json
 import pkgutil
 import re
 import shlex
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -130,7 +131,9 @@ def test_markdown_cli_examples_run(path, argv, status, stdout_file, tmp_path, su
     the repository's docs/ and src/), in its own process: it exits with the status the docs
     give and prints no warning of any library (issue: what a new user meets)."""
     (tmp_path / "docs").symlink_to(ROOT / "docs")
-    (tmp_path / "src").symlink_to(ROOT / "src")
+    # a copy of the package data the commands name (some write there, e.g. tune-fuzzy --out):
+    # the repository's own files are never touched by a test
+    shutil.copytree(ROOT / "src" / "gncbench" / "data", tmp_path / "src" / "gncbench" / "data")
     module = "gncbench" if argv[0] == "gncbench" else argv[0]
     run = subprocess.run([sys.executable, "-m", module, *argv[1:]], cwd=tmp_path,
                          capture_output=True, text=True, env=subprocess_env, timeout=1800)
