@@ -1,8 +1,16 @@
-"""Every public function documents every parameter (numpydoc ``Parameters`` section).
+"""Every public function documents every parameter (numpydoc ``Parameters`` section) and
+what it returns (``Returns``, or ``Yields`` for a generator), with a unit on each number.
 
 :data:`PACKAGES` lists what is checked: a package means all its modules, private ones
 included; in each module the names of ``__all__`` (or, without it, the public names defined
-there), and for a public class its public methods. Extend the list to cover more.
+there), and for a public class its public methods (``__call__`` included; properties and
+``__init__`` are not methods here). A function returns a value unless its return annotation
+is ``None`` (or ``NoReturn``), or it is a context manager that yields ``None``.
+
+Units are checked on what a function returns: an entry whose type is a number or an array of
+numbers (:data:`_NUMERIC`) states its unit, or that it has none (:func:`states_unit`); an
+entry of another type (a dataclass, a path, a string) may be its type alone.
+Extend the list to cover more.
 """
 
 from __future__ import annotations
@@ -113,3 +121,178 @@ def test_every_parameter_is_documented(name):
     assert (inspect.getdoc(func) or "").strip(), f"{name} has no docstring"
     missing = undocumented(func)
     assert not missing, f"{name}: parameters not in its Parameters section: {missing}"
+
+
+# ----------------------------------------------------------------------------------------
+# Returns
+_NO_VALUE = {"None", "NoReturn", "Never", "typing.NoReturn"}
+_NONE_ITERATOR = re.compile(r"^(Iterator|Generator|ContextManager|AbstractContextManager)"
+                            r"\[None\b")
+_SECTION_AFTER_RETURNS = ("Yields", "Receives", "Other Parameters", "Raises", "Warns",
+                          "Warnings", "See Also", "Notes", "References", "Examples")
+
+
+def returns_value(func: Callable[..., object]) -> bool:
+    """Whether ``func``'s return annotation says it returns a value."""
+    ann = inspect.signature(func).return_annotation
+    text = ann if isinstance(ann, str) else getattr(ann, "__name__", repr(ann))
+    if ann is None or text in _NO_VALUE:
+        return False
+    return not _NONE_ITERATOR.match(text)
+
+
+def section_entries(doc: str, title: str) -> list[tuple[str, str]]:
+    """``(header, description)`` of each entry of the numpydoc section ``title`` of ``doc``.
+
+    The header is the entry's first line (``type`` or ``name : type``), the description the
+    more-indented lines under it, joined with spaces. An empty list if there is no section.
+    """
+    lines = doc.splitlines()
+    try:
+        start = next(i for i, line in enumerate(lines) if line.strip() == title
+                     and i + 1 < len(lines) and set(lines[i + 1].strip()) == {"-"})
+    except StopIteration:
+        return []
+    indent = len(lines[start]) - len(lines[start].lstrip())
+    entries: list[tuple[str, list[str]]] = []
+    for i, line in enumerate(lines[start + 2:], start + 2):
+        if not line.strip():
+            continue
+        if i + 1 < len(lines) and lines[i + 1].strip() and set(lines[i + 1].strip()) == {"-"}:
+            break  # the title of the next section
+        if len(line) - len(line.lstrip()) <= indent:
+            entries.append((line.strip(), []))
+        elif entries:
+            entries[-1][1].append(line.strip())
+    return [(head, " ".join(desc)) for head, desc in entries]
+
+
+def _entry_type(header: str) -> str:
+    return header.split(" : ", 1)[1] if " : " in header else header
+
+
+_NUMERIC = re.compile(r"^(float|complex|ndarray|array|FloatArray|NDArray|numpy\.ndarray|"
+                      r"(tuple|sequence|list) of (float|complex|ndarray|array))\b")
+_UNIT_TOKENS = (r"psf|lbf/ft\^2|ft/s|ft|in|m/s|m|rad/s|rad|deg|1/s|Hz|s|Pa|kg|slug|lbf|"
+                r"slug/ft\^3|L|orbits")
+_STATES_UNIT = re.compile(
+    r"\[[^\]]+\]"  # [unit], [-]
+    r"|\((?:-|" + _UNIT_TOKENS + r")(?:[,;][^)]*)?\)"  # (rad), (-), (psf, each > 0)
+    r"|,\s*(?:" + _UNIT_TOKENS + r")(?=[.,;)]|$)"  # "Dynamic pressure, psf."
+    r"|\b(?:in|per) (?:units?|psf|ft|ft/s|rad|deg|seconds|orbits|L)\b"
+    r"|\b(?:dimensionless|nondimensional|non-dimensional|unitless|no unit|same units?|"
+    r"units? of)\b",
+    re.IGNORECASE)
+
+
+def states_unit(description: str) -> bool:
+    """Whether ``description`` states a unit or that there is none.
+
+    Accepted: a bracketed unit (``[psf]``, ``[-]``), a parenthesised or comma-separated unit
+    token (``(rad)``, ``, ft/s``), ``per unit t*``, ``in psf``, and the words
+    ``dimensionless``, ``nondimensional``, ``unitless``, ``same unit(s)``, ``units of``.
+    Double-backquoted code (``x[i]``) does not count.
+    """
+    return bool(_STATES_UNIT.search(re.sub(r"``.*?``", "", description)))
+
+
+def returns_problems(func: Callable[..., object]) -> list[str]:
+    """What is wrong with the ``Returns`` (or, for a generator, ``Yields``) section of ``func``."""
+    if not returns_value(func):
+        return []
+    title = "Yields" if inspect.isgeneratorfunction(inspect.unwrap(func)) else "Returns"
+    entries = section_entries(inspect.getdoc(func) or "", title)
+    if not entries:
+        return [f"no {title} section"]
+    return [f"{title} entry {head!r} states no unit (write [unit], [-] or 'dimensionless')"
+            for head, desc in entries
+            if _NUMERIC.match(_entry_type(head)) and not states_unit(desc)]
+
+
+@pytest.mark.parametrize("name", sorted(FUNCTIONS))
+def test_every_return_is_documented(name):
+    problems = returns_problems(FUNCTIONS[name])
+    assert not problems, f"{name}: {problems}"
+
+
+def _speed_documented() -> float:
+    """Speed.
+
+    Returns
+    -------
+    float
+        Flutter speed [ft/s].
+    """
+    return 1.0
+
+
+def _speed_without_unit() -> float:
+    """Speed.
+
+    Returns
+    -------
+    float
+        Flutter speed.
+    """
+    return 1.0
+
+
+def _speed_without_returns() -> float:
+    """Speed."""
+    return 1.0
+
+
+def _cases() -> Iterator[int]:
+    """Cases.
+
+    Returns
+    -------
+    int
+        Case number.
+    """
+    yield 1
+
+
+def _nothing() -> None:
+    """Nothing."""
+
+
+def test_returns_check_catches_what_it_should():
+    assert returns_problems(_speed_documented) == []
+    assert returns_problems(_nothing) == []
+    assert returns_problems(_speed_without_returns) == ["no Returns section"]
+    assert returns_problems(_cases) == ["no Yields section"]  # a generator yields
+    (problem,) = returns_problems(_speed_without_unit)
+    assert "states no unit" in problem
+
+
+@pytest.mark.parametrize(("text", "ok"), [
+    ("Dynamic pressure [psf].", True), ("Dynamic pressure, psf.", True),
+    ("Angle (rad).", True), ("Gain [-].", True), ("Ratio (-).", True),
+    ("Membership degree, dimensionless.", True), ("Time derivative, per unit t*.", True),
+    ("Flutter speed.", False), ("The value of ``x[i]``.", False), ("In the plane.", False),
+    ("Lift, in the plane (in the wind axes).", False),
+])
+def test_states_unit(text, ok):
+    assert states_unit(text) is ok
+
+
+def test_section_entries_reads_names_types_and_descriptions():
+    doc = inspect.cleandoc("""Summary.
+
+        Returns
+        -------
+        k : ndarray, shape (m, n)
+            Gain [-],
+            of the regulator.
+        float
+            Cost [J].
+
+        Raises
+        ------
+        ValueError
+            Never.
+        """)
+    assert section_entries(doc, "Returns") == [
+        ("k : ndarray, shape (m, n)", "Gain [-], of the regulator."), ("float", "Cost [J].")]
+    assert section_entries(doc, "Yields") == []
