@@ -92,6 +92,13 @@ def describe_file(mode: int) -> str:
     ----------
     mode : int
         ``st_mode`` of an ``os.lstat`` (or ``os.stat``) result.
+
+    Returns
+    -------
+    str
+        The kind, with its article: ``"a symbolic link"``, ``"a folder"``, ``"a file"``,
+        ``"a FIFO"``, ``"a character device"``, ``"a block device"``, ``"a socket"`` or
+        ``"a special file"``.
     """
     for test, what in ((stat.S_ISLNK, "a symbolic link"), (stat.S_ISDIR, "a folder"),
                        (stat.S_ISREG, "a file"), (stat.S_ISFIFO, "a FIFO"),
@@ -157,6 +164,12 @@ def atomic_paths(targets: Sequence[str | os.PathLike[str]]) -> Iterator[list[Pat
     ----------
     targets : sequence of str or path-like
         Files to create or replace.
+
+    Yields
+    ------
+    list of Path
+        The temporary files to write, one per target in the same order, each in its
+        target's folder.
     """
     paths = [Path(t) for t in targets]
     for target in paths:
@@ -213,6 +226,11 @@ def atomic_path(target: str | os.PathLike[str]) -> Iterator[Path]:
     target : str or path-like
         File to create or replace.
 
+    Yields
+    ------
+    Path
+        The temporary file to write, in the folder of ``target``.
+
     Examples
     --------
     >>> import tempfile, pathlib
@@ -235,6 +253,11 @@ def atomic_write(target: str | os.PathLike[str], data: str | bytes) -> Path:
         File to create or replace.
     data : str or bytes
         Content (text is written as UTF-8).
+
+    Returns
+    -------
+    Path
+        ``target``.
     """
     payload = data.encode("utf-8") if isinstance(data, str) else data
     with atomic_path(target) as tmp:
@@ -251,6 +274,14 @@ def to_jsonable(obj: Any) -> Any:
     ----------
     obj : object
         Value to convert (nested containers are converted recursively).
+
+    Returns
+    -------
+    object
+        ``obj`` made of dicts (string keys), lists, str, int, float, bool and None: numpy
+        arrays become nested lists, dataclasses dicts of their fields, complex numbers
+        ``{"re": ..., "im": ...}``, paths strings, NaN and infinities None; anything else is
+        returned unchanged.
     """
     if dataclasses.is_dataclass(obj) and not isinstance(obj, type):
         return {f.name: to_jsonable(getattr(obj, f.name)) for f in dataclasses.fields(obj)}
@@ -283,6 +314,11 @@ def dumps_json(obj: Any, *, indent: int | None = 2) -> str:
         Value to serialise (through :func:`to_jsonable`).
     indent : int or None
         Indentation [spaces]; None writes one line.
+
+    Returns
+    -------
+    str
+        The JSON text, ending in a newline.
     """
     return json.dumps(to_jsonable(obj), indent=indent, allow_nan=False) + "\n"
 
@@ -296,6 +332,11 @@ def write_json(target: str | os.PathLike[str], obj: Any) -> Path:
         File to create or replace.
     obj : object
         Value to write (through :func:`to_jsonable`).
+
+    Returns
+    -------
+    Path
+        ``target``.
     """
     return atomic_write(target, dumps_json(obj))
 
@@ -412,6 +453,11 @@ def check_output_dir(
         File names that will be written in it.
     parameter : str
         Option name used in the error message.
+
+    Returns
+    -------
+    Path
+        The folder (as given, not resolved).
     """
     p = check_output_target(path, parameter, "dir")
     for name in names:
@@ -434,6 +480,11 @@ def check_output_file(path: str | os.PathLike[str], parameter: str) -> Path:
         The output file.
     parameter : str
         Option name used in the error message.
+
+    Returns
+    -------
+    Path
+        The file (as given, not resolved).
     """
     return check_output_target(path, parameter, "file")
 
@@ -450,6 +501,11 @@ def ensure_writable_dir(path: str | os.PathLike[str], parameter: str = "--out") 
         Folder to create or check.
     parameter : str
         Option name used in the error message.
+
+    Returns
+    -------
+    Path
+        The folder, created if it was missing.
     """
     p = check_output_target(path, parameter, "dir")
     try:
@@ -476,6 +532,11 @@ def created_dir(path: str | os.PathLike[str], parameter: str = "--out") -> Itera
         Folder to create or check.
     parameter : str
         Option name used in the error message.
+
+    Yields
+    ------
+    Path
+        The folder, created and writable.
     """
     p = check_output_target(path, parameter, "dir")
     missing: list[Path] = []
@@ -586,6 +647,11 @@ def read_input_stream(
         Name of the stream in the message.
     what : str
         What the content should be, for the message.
+
+    Returns
+    -------
+    str
+        The decoded text.
     """
     data = stream.read(max_bytes + 1)
     if isinstance(data, str):  # a text stream (tests replace stdin by StringIO)

@@ -34,6 +34,11 @@ def check_finite(name: str, value: Any) -> float:
         Parameter name used in the error message.
     value : object
         Value to check (the parameter's unit).
+
+    Returns
+    -------
+    float
+        ``value`` as a float (same unit as ``value``).
     """
     x = _as_float(name, value)
     if not math.isfinite(x):
@@ -50,6 +55,11 @@ def check_positive(name: str, value: Any) -> float:
         Parameter name used in the error message.
     value : object
         Value to check (the parameter's unit).
+
+    Returns
+    -------
+    float
+        ``value`` as a float (same unit as ``value``).
 
     Examples
     --------
@@ -86,6 +96,11 @@ def check_range(
         Make the corresponding bound exclusive.
     reason : str
         Extra explanation for the error message (e.g. why the range is what it is).
+
+    Returns
+    -------
+    float
+        ``value`` as a float (same unit as ``value``).
     """
     x = check_finite(name, value)
     left = "" if lo is None else f"{lo:g} {'<' if lo_open else '<='} "
@@ -109,6 +124,11 @@ def check_int(name: str, value: Any, lo: int | None = None, hi: int | None = Non
         Value to check [count].
     lo, hi : int, optional
         Inclusive bounds; ``None`` means unbounded on that side.
+
+    Returns
+    -------
+    int
+        ``value`` as an int.
     """
     if isinstance(value, bool) or not float(value if _is_number(value) else math.nan).is_integer():
         raise InputError(name, value, "an integer")
@@ -139,6 +159,11 @@ def check_choice(name: str, value: Any, choices: Iterable[str]) -> str:
         Value to check.
     choices : iterable of str
         The allowed values.
+
+    Returns
+    -------
+    str
+        ``value``.
     """
     options = list(choices)
     if value not in options:

@@ -52,6 +52,11 @@ def psf_to_pa(q_psf: float) -> float:
     q_psf : float
         Pressure [lbf/ft^2].
 
+    Returns
+    -------
+    float
+        The pressure [Pa].
+
     Examples
     --------
     >>> round(psf_to_pa(1.0), 4)
@@ -67,6 +72,11 @@ def pa_to_psf(q_pa: float) -> float:
     ----------
     q_pa : float
         Pressure [Pa].
+
+    Returns
+    -------
+    float
+        The pressure [lbf/ft^2].
     """
     return q_pa / PSF
 
@@ -78,6 +88,11 @@ def ft_to_m(x_ft: float) -> float:
     ----------
     x_ft : float
         Length [ft] or speed [ft/s].
+
+    Returns
+    -------
+    float
+        The length [m] or speed [m/s].
     """
     return x_ft * FT
 
@@ -89,6 +104,11 @@ def m_to_ft(x_m: float) -> float:
     ----------
     x_m : float
         Length [m] or speed [m/s].
+
+    Returns
+    -------
+    float
+        The length [ft] or speed [ft/s].
     """
     return x_m / FT
 
@@ -100,6 +120,11 @@ def deg_to_rad(x_deg: float) -> float:
     ----------
     x_deg : float
         Angle [deg].
+
+    Returns
+    -------
+    float
+        The angle [rad].
     """
     return x_deg * math.pi / 180.0
 
@@ -111,5 +136,10 @@ def rad_to_deg(x_rad: float) -> float:
     ----------
     x_rad : float
         Angle [rad].
+
+    Returns
+    -------
+    float
+        The angle [deg].
     """
     return x_rad * 180.0 / math.pi
