@@ -51,6 +51,11 @@ def chebyshev_nodes(n: int) -> FloatArray:
     ----------
     n : int
         Polynomial degree.
+
+    Returns
+    -------
+    ndarray, shape (n + 1,)
+        The points ``(1 - cos(pi j / n)) / 2``, from 0 to 1 (dimensionless).
     """
     return 0.5 * (1.0 - np.cos(np.pi * np.arange(n + 1) / n))
 
@@ -62,6 +67,12 @@ def lobatto_weights(n: int) -> FloatArray:
     ----------
     n : int
         Polynomial degree.
+
+    Returns
+    -------
+    ndarray, shape (n + 1,)
+        ``(-1)^j``, halved at both ends (dimensionless; barycentric weights are defined up to
+        a common factor).
     """
     w = (-1.0) ** np.arange(n + 1)
     w[0] *= 0.5
@@ -78,6 +89,12 @@ def barycentric_matrix(nodes: FloatArray, weights: FloatArray, x: FloatArray) ->
         Interpolation nodes and their barycentric weights.
     x : ndarray, shape (k,)
         Evaluation points.
+
+    Returns
+    -------
+    ndarray, shape (k, n + 1)
+        Interpolation matrix (dimensionless): row ``i`` holds the barycentric coefficients of
+        ``x[i]``, a unit row where ``x[i]`` is a node.
     """
     diff = x[:, None] - nodes[None, :]
     exact = diff == 0.0
@@ -108,6 +125,11 @@ def differentiation_matrix(n: int) -> FloatArray:
     ----------
     n : int
         Polynomial degree.
+
+    Returns
+    -------
+    ndarray, shape (n + 1, n + 1)
+        ``D`` with ``D @ f(nodes)`` = ``df/ds`` at the nodes [per unit s].
     """
     s = chebyshev_nodes(n)
     w = lobatto_weights(n)
@@ -126,6 +148,11 @@ def read_only(a: FloatArray) -> FloatArray:
     ----------
     a : ndarray
         The array.
+
+    Returns
+    -------
+    ndarray
+        ``a`` itself (not a copy), now not writable (same units as ``a``).
     """
     a.setflags(write=False)
     return a
@@ -138,6 +165,11 @@ def first_kind_nodes(n: int) -> FloatArray:
     ----------
     n : int
         Polynomial degree.
+
+    Returns
+    -------
+    ndarray, shape (n,)
+        The points ``(1 - cos(pi (2 j + 1) / (2 n))) / 2`` in (0, 1) (dimensionless).
     """
     return 0.5 * (1.0 - np.cos(np.pi * (2.0 * np.arange(n) + 1.0) / (2.0 * n)))
 
@@ -216,6 +248,12 @@ class ChebyshevTrajectory:
         ----------
         s : float or ndarray
             Points of [0, 1] (``s = tau / tau_f``, dimensionless).
+
+        Returns
+        -------
+        ndarray, shape (n_state,) or (n_state, k)
+            The polynomial at ``s`` (shape (n_state,) for a scalar ``s``), in the units of
+            :attr:`values`.
         """
         x = np.atleast_1d(np.asarray(s, dtype=float))
         nodes, weights, _ = lobatto_data(self.degree)
@@ -229,6 +267,12 @@ class ChebyshevTrajectory:
         ----------
         s : float or ndarray
             Points of [0, 1] (``s = tau / tau_f``, dimensionless).
+
+        Returns
+        -------
+        ndarray, shape (n_state,) or (n_state, k)
+            d/ds of the polynomial at ``s`` (shape (n_state,) for a scalar ``s``) [units of
+            :attr:`values`, per unit s].
         """
         d = ChebyshevTrajectory(self.values @ lobatto_data(self.degree)[2].T)
         return d(s)
@@ -240,6 +284,12 @@ class ChebyshevTrajectory:
         ----------
         n : int
             New polynomial degree.
+
+        Returns
+        -------
+        ChebyshevTrajectory
+            The trajectory of degree ``n`` (``self`` if ``n`` is its degree): the same polynomial
+            if ``n`` >= its degree, else its interpolant at the degree-``n`` Lobatto points.
         """
         if n == self.degree:
             return self
@@ -252,6 +302,11 @@ class ChebyshevTrajectory:
         ----------
         m : int
             Number of uniform points [count, >= 2].
+
+        Returns
+        -------
+        ndarray, shape (n_state, m)
+            The polynomial at ``np.linspace(0, 1, m)``, in the units of :attr:`values`.
         """
         return self.values @ uniform_matrix(self.degree, m)
 
@@ -286,6 +341,12 @@ def clenshaw_curtis_integral(values: FloatArray) -> float:
     ----------
     values : ndarray, shape (..., n + 1)
         Values at :func:`chebyshev_nodes` ``(n)`` (last axis).
+
+    Returns
+    -------
+    float
+        The integral over s in [0, 1] [units of ``values``; s is dimensionless]. It is
+        converted to a float, so ``values`` must hold a single function.
     """
     return float(clenshaw_curtis_weights(values.shape[-1] - 1) @ values)
 

@@ -132,6 +132,13 @@ class Factorisation:
         ----------
         r : ndarray
             Collocation residual: the ODE rows (states x points) then the boundary rows.
+
+        Returns
+        -------
+        dy : ndarray, shape (n_state, n + 1)
+            Newton correction of the state at the Lobatto points (same units as the iterate).
+        dp : ndarray, shape (k,)
+            Newton correction of the parameters (same units as the parameters).
         """
         n, keep, quad, k = self.n, self.keep, self.quad, self.k
         n_state = keep.size + quad.size
@@ -190,6 +197,11 @@ def factorise(jac: OdeJac, bc_jac: BcJac, y: FloatArray, p: FloatArray, n: int
         Unknown parameters.
     n : int
         Polynomial degree.
+
+    Returns
+    -------
+    Factorisation or None
+        The factorisation, or None if the Newton matrix is exactly singular or not finite.
     """
     n_state, m1 = y.shape
     k = p.size

@@ -32,7 +32,14 @@ SEED_ORBITS: float = 1.0
 
 
 def compute_seed_text() -> str:
-    """Solve the seed problem from a straight line and return the CSV text."""
+    """Solve the seed problem from a straight line and return the CSV text.
+
+    Returns
+    -------
+    str
+        The CSV text of ``data/tether_seed.csv``: comment lines (tau_f, ratio, orbits, columns),
+        then one row per Chebyshev point: s and the seven nondimensional states.
+    """
     res = solve_geodesic(1.0, SEED_RATIO, SEED_ORBITS, tol=DEFAULT_TOL, initial_guess="line")
     # store the lowest degree that passes the residual test (the solve cost grows as n^3)
     for degree in range(40, res.polynomial.degree, 2):
@@ -61,7 +68,13 @@ def _at_degree(res: Any, degree: int) -> Any:
 
 
 def main() -> int:
-    """Write the seed file into the source tree this module was imported from."""
+    """Write the seed file into the source tree this module was imported from.
+
+    Returns
+    -------
+    int
+        Exit status, 0.
+    """
     target = Path(__file__).resolve().parents[1] / "data" / "tether_seed.csv"
     atomic_write(target, compute_seed_text())
     print(f"wrote {target}", file=sys.stderr)

@@ -157,7 +157,8 @@ def full_rhs(state: ArrayLike, tension_value: float) -> FloatArray:
     Returns
     -------
     ndarray, shape (4,)
-        Time derivative of ``state``.
+        Time derivative of ``state``, ``[l_dot, l_ddot, theta_dot, theta_ddot]`` [L per unit
+        t*, L per unit t*^2, rad per unit t*, rad per unit t*^2].
     """
     ell, l_dot, th, thd = np.asarray(state, dtype=float)
     l_ddot = ell * (thd**2 + 2.0 * thd + GRAVITY_GRADIENT * np.cos(th) ** 2) - tension_value
@@ -196,7 +197,7 @@ def transformed_libration_rhs(q: ArrayLike, q_prime: ArrayLike, ell: ArrayLike,
     Returns
     -------
     ndarray
-        d^2 q / dtau^2.
+        d^2 q / dtau^2 [rad per unit tau^2].
     """
     q = np.asarray(q, dtype=float)
     ell = np.asarray(ell, dtype=float)

@@ -236,6 +236,11 @@ def deployment(l0: float = 1.0, ratio: float = 10.0, orbits: float = 1.0, **kwar
         Duration [orbits].
     **kwargs
         Passed to :func:`solve_geodesic`.
+
+    Returns
+    -------
+    GeodesicResult
+        The converged geodesic (see :func:`solve_geodesic`).
     """
     ratio = check_range("ratio", ratio, 1.0, RATIO_RANGE[1], lo_open=True)
     return solve_geodesic(l0, l0 * ratio, orbits, **kwargs)
@@ -255,6 +260,11 @@ def retrieval(l0: float = 1.0, ratio: float = 10.0, orbits: float = 1.0, **kwarg
         Duration [orbits].
     **kwargs
         Passed to :func:`solve_geodesic`.
+
+    Returns
+    -------
+    GeodesicResult
+        The converged geodesic (see :func:`solve_geodesic`).
     """
     ratio = check_range("ratio", ratio, 1.0, RATIO_RANGE[1], lo_open=True)
     return solve_geodesic(l0, l0 / ratio, orbits, **kwargs)
@@ -292,6 +302,11 @@ def with_tol(result: GeodesicResult, tol: float) -> GeodesicResult:
         A solution (warm start, same formulation and length scale).
     tol : float
         New relative residual tolerance, 1e-10 to 1e-3 (dimensionless).
+
+    Returns
+    -------
+    GeodesicResult
+        The converged geodesic at tolerance ``tol``.
     """
     pr = result.problem
     return solve_geodesic(pr.l0, pr.lf, pr.orbits, tol=tol,

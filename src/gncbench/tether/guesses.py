@@ -80,6 +80,11 @@ def mirror(values: FloatArray, t_f: float) -> FloatArray:
         Nondimensional state at the Lobatto points.
     t_f : float
         Duration in normalised time t* (rad).
+
+    Returns
+    -------
+    ndarray, shape (7, n + 1)
+        The mirrored state (a new array), nondimensional as ``values``.
     """
     v = values[:, ::-1].copy()
     v[0] *= -1.0
@@ -105,6 +110,14 @@ def guess_from_seed(ratio: float, t_f: float, degree: int | None) -> tuple[Cheby
         Duration in normalised time t* = Omega t (rad).
     degree : int or None
         Degree to resample to; None keeps the seed's.
+
+    Returns
+    -------
+    trajectory : ChebyshevTrajectory
+        The mapped state, nondimensional with ``l0`` (for a retrieval, lengths divided by
+        ``l0`` of the retrieval), at the requested degree.
+    params : ndarray, shape (1,)
+        ``[tau_f]`` of the mapped trajectory (nondimensional).
     """
     values, tau_seed, r_seed, orb_seed = packaged_seed()
     t_seed = dynamics.ORBIT * orb_seed
@@ -159,6 +172,13 @@ def line_guess(ratio: float, t_f: float, degree: int) -> tuple[ChebyshevTrajecto
         Duration in normalised time t* = Omega t (rad).
     degree : int
         Polynomial degree of the guess.
+
+    Returns
+    -------
+    trajectory : ChebyshevTrajectory
+        The guessed state, nondimensional with ``l0`` (``l`` from 1 to ``ratio``).
+    params : ndarray, shape (1,)
+        ``[tau_f]``, the duration over the mean length (nondimensional).
     """
     s, _, dmat = lobatto_data(degree)
     v = np.zeros((7, degree + 1))
@@ -196,6 +216,13 @@ def initial_guesses(problem: GeodesicProblem, formulation: Formulation, scale: f
         A neighbouring solution (warm start).
     mode : {"auto", "cold", "line"}
         ``initial_guess`` of :func:`~gncbench.tether.solve_geodesic`.
+
+    Returns
+    -------
+    list of Guess
+        ``(label, trajectory, parameters, degree hint)`` in the order they are to be tried:
+        ``"warm"`` (with ``warm`` and ``mode="auto"``, when ``warm`` goes the same way), then
+        ``"seed"`` (``mode="auto"``), then ``"line"`` (always).
     """
     r, t_f = problem.ratio, problem.t_f
     l0_nd = problem.l0 / scale

@@ -110,7 +110,7 @@ def canonical_rhs(y: FloatArray, p_t: float = 0.0) -> FloatArray:
     Returns
     -------
     ndarray, same shape as ``y``
-        Derivatives with respect to tau.
+        Derivatives with respect to tau [units of each component of ``y`` per unit tau].
     """
     return _rate(y, p_t)[0]
 
@@ -128,7 +128,7 @@ def canonical_jacobian(y: FloatArray) -> FloatArray:
     Returns
     -------
     ndarray, shape (7, 7) or (7, 7, m)
-        ``J[i, j] = d f_i / d y_j``.
+        ``J[i, j] = d f_i / d y_j`` [units of ``f_i`` over units of ``y_j``].
     """
     return canonical_rhs_and_jacobian(y)[1]
 
@@ -150,9 +150,9 @@ def canonical_rhs_and_jacobian(y: FloatArray, p_t: float = 0.0) -> tuple[FloatAr
     Returns
     -------
     f : ndarray, same shape as ``y``
-        Derivatives with respect to tau.
+        Derivatives with respect to tau [units of each component of ``y`` per unit tau].
     jac : ndarray, shape (7, 7) or (7, 7, m)
-        ``jac[i, j] = d f_i / d y_j``.
+        ``jac[i, j] = d f_i / d y_j`` [units of ``f_i`` over units of ``y_j``].
     """
     f, (s2, c2, b, g, a, l2) = _rate(y, p_t)
     q, p, l_, _t, _pq, pp, _pl = y
@@ -239,6 +239,7 @@ def hamiltonian_gradient(y: FloatArray, p_t: float = 0.0) -> FloatArray:
     Returns
     -------
     ndarray, same shape as ``y``
+        ``dH*/dy_j`` in the order of :data:`STATE_NAMES` [units of H* over units of ``y_j``].
     """
     f = canonical_rhs(y, p_t)
     return np.array([-f[4], -f[5], -f[6], np.zeros_like(f[0]), f[0], f[1], f[2]])

@@ -82,6 +82,15 @@ class TensionLaw:
         ----------
         t : float
             Normalised time t* = Omega t (rad).
+
+        Returns
+        -------
+        l_r : float
+            Commanded length [L].
+        l_r_dot : float
+            Its rate dl_r/dt* [L per unit t*].
+        l_r_ddot : float
+            Its acceleration d^2 l_r/dt*^2 [L per unit t*^2].
         """
         x = min(max(t / self.t_f, 0.0), 1.0)
         c = math.log(self.lf / self.l0)
@@ -104,6 +113,11 @@ class TensionLaw:
             Tether length [L].
         l_dot : float
             Length rate dl/dt* [L per unit t*].
+
+        Returns
+        -------
+        float
+            Commanded tension ``T / (m Omega^2)`` [L]; negative values would need a push.
         """
         lr, lrd, lrdd = self.reference(t)
         kp, kd = self.omega_n**2, 2.0 * self.damping * self.omega_n

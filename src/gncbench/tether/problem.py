@@ -127,6 +127,11 @@ def check_tol(tol: Any) -> float:
     ----------
     tol : float
         Relative residual tolerance (dimensionless).
+
+    Returns
+    -------
+    float
+        ``tol`` (dimensionless).
     """
     return check_range("tol", tol, *TOL_RANGE,
                        reason="relative residual of the collocation equations")
@@ -147,6 +152,13 @@ def dimensional(y_nd: FloatArray, scale: float) -> FloatArray:
         Nondimensional state (lengths divided by ``scale``).
     scale : float
         Reference length [L].
+
+    Returns
+    -------
+    ndarray, same shape as ``y_nd``
+        The state in user units (a new array): each component times
+        ``scale ** SCALE_POWERS``, i.e. q [rad], p [rad per unit tau], l [L], t* [-] and the
+        costates p_q, p_p, p_l scaled as L^2, L and L.
     """
     f = scale**SCALE_POWERS
     return y_nd * (f[:, None] if y_nd.ndim == 2 else f)
@@ -164,6 +176,11 @@ def rescale_nd(v: FloatArray, factor: float) -> FloatArray:
         State nondimensionalised with L.
     factor : float
         Ratio of the old to the new reference length (dimensionless).
+
+    Returns
+    -------
+    ndarray, shape (7, m)
+        The state nondimensionalised with L / ``factor`` (a new array, nondimensional).
     """
     f = factor**SCALE_POWERS
     return v * f[:, None]
@@ -188,6 +205,17 @@ def make_bvp(
         Duration in normalised time t* = Omega t (rad).
     formulation : {"note", "fixed_duration"}
         Problem solved.
+
+    Returns
+    -------
+    fun : callable
+        ``fun(s, y, par) -> dy/ds``, shape (7, m).
+    jac : callable
+        ``jac(s, y, par) -> (df/dy, df/dpar)``, shapes (7, 7, m) and (7, k, m).
+    bc : callable
+        ``bc(ya, yb, par) -> residuals`` of the 8 (``"note"``) or 9 boundary conditions.
+    bc_jac : callable
+        ``bc_jac(ya, yb, par) -> (d/dya, d/dyb, d/dpar)`` of the boundary residuals.
     """
     fixed = formulation == "fixed_duration"
     n_bc = 9 if fixed else 8

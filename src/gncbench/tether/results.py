@@ -197,11 +197,30 @@ class GeodesicResult:
         ----------
         s : float or ndarray
             Points of [0, 1] (``s = tau / tau_f``, dimensionless).
+
+        Returns
+        -------
+        ndarray, shape (7,) or (7, k)
+            The state at ``s`` in user units (see :func:`~gncbench.tether.problem.dimensional`):
+            q [rad], p [rad per unit tau], l [L], t* [-], the costates scaled as L^2, L and L.
         """
         return dimensional(self.polynomial(s), self.length_scale)
 
     def summary(self) -> dict[str, Any]:
-        """The JSON summary of the command line (keys of the architecture page)."""
+        """The JSON summary of the command line (keys of the architecture page).
+
+        Returns
+        -------
+        dict
+            JSON-ready summary: ``converged``, ``kind``, ``formulation``, the problem
+            (``l0``, ``lf`` [L], ``orbits``), ``tau_f`` [t* per L], ``t_f`` [-], ``J`` [L^2
+            per unit t*], ``path_length`` [L], ``max_abs_theta_deg`` [deg], the tension range
+            ``tension_min``/``tension_max`` [L] and ``negative_tension``, the end rates
+            ``l_dot_initial``/``l_dot_final`` [L per unit t*], the impulses [L] and
+            ``impulsive_push``, ``hamiltonian`` [L^3 per unit tau], ``p_t`` [L^2], and the
+            solver's diagnostics (``nodes``, ``solve_seconds`` [s], ``max_rel_residual``,
+            ``newton_iterations``).
+        """
         return {
             "converged": True,
             "kind": self.problem.kind,
@@ -251,6 +270,11 @@ def package_result(problem: GeodesicProblem, formulation: Formulation, tol: floa
         Where its initial guess came from.
     seconds : float
         Wall-clock time of the solve [s].
+
+    Returns
+    -------
+    GeodesicResult
+        The solution in user units with its derived quantities and diagnostics.
     """
     traj = res.trajectory
     tau_f_nd = float(res.params[0])
