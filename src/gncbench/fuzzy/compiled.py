@@ -98,6 +98,11 @@ class CompiledSystem:
         ----------
         x0, x1 : float
             Values of the first and second input (their variables' units).
+
+        Returns
+        -------
+        float
+            Crisp value of the first output variable [its variable's unit].
         """
         if len(self.system.inputs) != 2:
             raise InputError("inputs", len(self.system.inputs), "a two-input system for eval2")
@@ -116,6 +121,12 @@ class CompiledSystem:
         ----------
         *x : float
             One value per input variable, in the system's order (each in its variable's unit).
+
+        Returns
+        -------
+        ndarray, shape (n_outputs,)
+            Crisp value of each output variable, in the system's output order [unit of each
+            output variable]; an output where no rule fires takes its DEFAULT.
         """
         xs = np.array(x, dtype=float).reshape(-1)
         if xs.size != len(self.system.inputs):
@@ -143,6 +154,12 @@ class CompiledSystem:
             code as in the serial path, so the result is identical bit for bit. Default: the
             CPUs available to this process, for batches of at least
             :data:`PARALLEL_MIN_ROWS` rows (serial below).
+
+        Returns
+        -------
+        ndarray, shape (n, n_outputs)
+            Crisp outputs of each row, columns in the system's output order [unit of each output
+            variable].
         """
         if workers is not None:
             workers = check_int("workers", workers, 1, 256)
@@ -213,6 +230,11 @@ def compile_system(fis: FuzzySystem) -> CompiledSystem:
     ----------
     fis : FuzzySystem
         The system to pack.
+
+    Returns
+    -------
+    CompiledSystem
+        The packed system (it keeps ``fis`` for messages and the fallbacks).
 
     Raises
     ------

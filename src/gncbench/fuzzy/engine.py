@@ -56,6 +56,12 @@ def firing(fis: FuzzySystem, xs: Sequence[NDArray]) -> NDArray:
     xs : sequence of ndarray, shape (n,)
         Input values, one array per input variable in the system's order, already clipped
         (their variables' units).
+
+    Returns
+    -------
+    ndarray, shape (n, n_rules)
+        Degree of fulfilment of each rule at each point, times the rule's weight, in [0, 1]
+        (dimensionless).
     """
     cache: dict[tuple[int, str], NDArray] = {}
     pos = {v.name: i for i, v in enumerate(fis.inputs)}
@@ -138,6 +144,12 @@ def output(fis: FuzzySystem, o: int, fire: NDArray, exact: bool) -> NDArray:
         Degrees of fulfilment (:func:`firing`).
     exact : bool
         Exact (piecewise-linear) integration, else the sampled mode.
+
+    Returns
+    -------
+    ndarray, shape (n,)
+        Crisp value of output ``o`` at each point [its variable's unit]; NaN where no rule
+        fires (the caller applies the DEFAULT).
     """
     var = fis.outputs[o]
     w, terms = _activated_sets(fis, o, fire)

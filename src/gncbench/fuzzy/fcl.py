@@ -528,6 +528,11 @@ def parse_fcl(text: str, source: str = "<string>", *, out_of_range: str = "clip"
         Input policy of the returned system, ``"clip"`` or ``"error"`` (FCL has no field for
         it, so it is not part of the file).
 
+    Returns
+    -------
+    FuzzySystem
+        The system of the function block, with the input policy ``out_of_range``.
+
     Raises
     ------
     FCLError
@@ -549,6 +554,11 @@ def read_fcl(path: str | os.PathLike[str], *, out_of_range: str = "clip") -> Fuz
         The FCL file.
     out_of_range : str
         Input policy of the system, ``"clip"`` or ``"error"`` (see :class:`FuzzySystem`).
+
+    Returns
+    -------
+    FuzzySystem
+        The system of the file's function block.
     """
     p = Path(path)
     # a byte-order mark is accepted; FIFOs, devices, binary and oversized files are refused
@@ -580,6 +590,11 @@ def to_fcl(fis: FuzzySystem) -> str:
     ----------
     fis : FuzzySystem
         The system to write.
+
+    Returns
+    -------
+    str
+        The FCL function block, one statement a line, ending in a newline.
 
     Examples
     --------
@@ -631,5 +646,10 @@ def write_fcl(fis: FuzzySystem, path: str | os.PathLike[str]) -> Path:
         The system to write.
     path : str or path-like
         Destination file.
+
+    Returns
+    -------
+    Path
+        ``path``.
     """
     return atomic_write(path, to_fcl(fis))

@@ -93,6 +93,12 @@ def to_fis(fis: FuzzySystem) -> str:
     fis : FuzzySystem
         The system to write.
 
+    Returns
+    -------
+    str
+        The ``.fis`` text (a comment header, then the ``[System]``, ``[Input]``, ``[Output]``
+        and ``[Rules]`` sections).
+
     Raises
     ------
     InputError
@@ -158,5 +164,10 @@ def write_fis(fis: FuzzySystem, path: str | os.PathLike[str]) -> Path:
         The system to write.
     path : str or path-like
         Destination file.
+
+    Returns
+    -------
+    Path
+        ``path``.
     """
     return atomic_write(path, to_fis(fis))

@@ -116,6 +116,11 @@ class PiecewiseLinear:
         ----------
         x : array_like
             Value(s) of the variable (its unit).
+
+        Returns
+        -------
+        ndarray, same shape as ``x``
+            Membership degrees in [0, 1] (dimensionless).
         """
         return _pl_eval(self.points, np.asarray(x, dtype=float))
 
@@ -167,6 +172,11 @@ class Triangular:
         ----------
         x : array_like
             Value(s) of the variable (its unit).
+
+        Returns
+        -------
+        ndarray, same shape as ``x``
+            Membership degrees in [0, 1] (dimensionless).
         """
         return _pl_eval(self.breakpoints, np.asarray(x, dtype=float))
 
@@ -206,6 +216,11 @@ class Trapezoidal:
         ----------
         x : array_like
             Value(s) of the variable (its unit).
+
+        Returns
+        -------
+        ndarray, same shape as ``x``
+            Membership degrees in [0, 1] (dimensionless).
         """
         return _pl_eval(self.breakpoints, np.asarray(x, dtype=float))
 
@@ -254,6 +269,11 @@ class Gaussian:
         ----------
         x : array_like
             Value(s) of the variable (its unit).
+
+        Returns
+        -------
+        ndarray, same shape as ``x``
+            ``exp(-(x - mean)^2 / (2 sigma^2))``, in (0, 1] (dimensionless).
         """
         z = (np.asarray(x, dtype=float) - self.mean) / self.sigma
         return np.exp(-0.5 * z * z)

@@ -95,6 +95,11 @@ def check_name(parameter: str, name: object) -> str:
         Parameter name used in the error message.
     name : object
         The value to check.
+
+    Returns
+    -------
+    str
+        ``name``.
     """
     if not isinstance(name, str) or not name.isidentifier():
         raise InputError(parameter, name, "an identifier (letters, digits, underscore)")
@@ -140,6 +145,11 @@ class Variable:
         ----------
         name : str
             Name of the term.
+
+        Returns
+        -------
+        MembershipFunction
+            The membership function of that term.
         """
         for t, mf in self.terms:
             if t == name:
@@ -267,6 +277,11 @@ class Rule:
         weight : float
             Rule weight, 0 <= weight <= 1 (dimensionless).
 
+        Returns
+        -------
+        Rule
+            The rule: one clause, or an AND of the clauses in the order of ``conditions``.
+
         Examples
         --------
         >>> r = Rule.conjunction({"e": "Z", "de": "N"}, {"u": "S"})
@@ -287,6 +302,11 @@ def clauses(ant: Antecedent) -> list[Clause]:
     ----------
     ant : Clause or Connective
         The antecedent.
+
+    Returns
+    -------
+    list of Clause
+        The clauses, in the order they appear (depth first, left to right).
     """
     if isinstance(ant, Clause):
         return [ant]

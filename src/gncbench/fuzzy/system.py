@@ -162,6 +162,11 @@ class FuzzySystem:
         ----------
         inputs : mapping of str to array_like
             Value(s) of every input variable (its unit), broadcast together.
+
+        Returns
+        -------
+        ndarray, shape (*batch, n_rules)
+            Degree of fulfilment of each rule, times its weight, in [0, 1] (dimensionless).
         """
         xs, shape = self._prepare(inputs)
         return firing(self, xs).reshape((*shape, len(self.rules)))
@@ -235,5 +240,11 @@ class FuzzySystem:
         return int(min(_CHUNK, max(1, _CHUNK_ELEMENTS // per_row)))
 
     def compile(self) -> CompiledSystem:
-        """Pack the system for the compiled kernel; see :func:`compile_system`."""
+        """Pack the system for the compiled kernel; see :func:`compile_system`.
+
+        Returns
+        -------
+        CompiledSystem
+            The packed system.
+        """
         return compile_system(self)
