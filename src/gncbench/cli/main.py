@@ -117,6 +117,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     ----------
     argv : sequence of str, optional
         Arguments after ``gncbench``; default ``sys.argv[1:]``.
+
+    Returns
+    -------
+    int
+        Exit status: 0 done (or the command's own status), 1 a run that could not complete,
+        2 a user error (bad input, an output that cannot be written), 3 not converged, 130
+        interrupted, 143 terminated (SIGTERM).
     """
     argv = list(sys.argv[1:] if argv is None else argv)
     parser = build_parser([argv[0]] if argv and argv[0] in GROUPS else [])

@@ -17,6 +17,11 @@ def dumps_json(obj: Any) -> str:
     ----------
     obj : object
         The JSON document.
+
+    Returns
+    -------
+    str
+        The JSON text, ending in a newline.
     """
     from .._io import dumps_json as dumps
 

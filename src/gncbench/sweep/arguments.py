@@ -64,7 +64,13 @@ _LOCAL_BACKENDS = ("serial", "processes")
 
 
 def available_cpus() -> int:
-    """Number of CPUs this process may run on (the affinity mask where the OS has one)."""
+    """Number of CPUs this process may run on (the affinity mask where the OS has one).
+
+    Returns
+    -------
+    int
+        The CPUs in this process's affinity mask (else ``os.cpu_count()``), at least 1.
+    """
     if hasattr(os, "sched_getaffinity"):
         return max(1, len(os.sched_getaffinity(0)))
     return max(1, os.cpu_count() or 1)
@@ -78,6 +84,11 @@ def check_cases(cases: Any) -> list[Any]:
     cases : sequence or int
         The cases (a non-empty sequence of at most :data:`MAX_CASES`), or a number ``N`` of
         cases [count], ``1 <= N <= MAX_CASES``, meaning ``0, 1, ..., N-1``.
+
+    Returns
+    -------
+    list
+        The cases, in order: ``list(range(N))`` for a number ``N``, else ``list(cases)``.
     """
     if isinstance(cases, numbers.Integral) and not isinstance(cases, bool):
         n = int(cases)
@@ -110,6 +121,13 @@ def check_scheduler(
         Requested number of workers [count]; None: the CPUs available.
     parameter : str
         Parameter name used in the error message.
+
+    Returns
+    -------
+    kind : str
+        ``"serial"``, ``"processes"`` or ``"dask"``.
+    address : str or None
+        The Dask scheduler address, None for a local backend.
     """
     if scheduler is None:
         n = available_cpus() if workers is None else workers
@@ -142,6 +160,11 @@ def check_results_path(
         Parameter name used in the error message.
     create_folders : bool
         Allow missing folders (created at the first write).
+
+    Returns
+    -------
+    Path or None
+        The file as a Path (not resolved), or None when ``results_file`` is None.
     """
     if results_file is None:
         return None
@@ -250,7 +273,14 @@ class SweepOptions:
     connect_timeout: float
 
     def run_kwargs(self) -> dict[str, Any]:
-        """Keyword arguments of :func:`gncbench.sweep.run_sweep` (all but the cases)."""
+        """Keyword arguments of :func:`gncbench.sweep.run_sweep` (all but the cases).
+
+        Returns
+        -------
+        dict of str to object
+            ``seed``, ``scheduler``, ``workers``, ``results_file``, ``resume``, ``progress`` and
+            ``connect_timeout`` (seconds), as the options hold them.
+        """
         return {
             "seed": self.seed,
             "scheduler": self.scheduler,

@@ -87,7 +87,13 @@ class Backend:
 
 
 def serial_backend() -> Backend:
-    """Run every case in this process, in order (BLAS threads as the caller set them)."""
+    """Run every case in this process, in order (BLAS threads as the caller set them).
+
+    Returns
+    -------
+    Backend
+        A ``"serial"`` backend of parallelism 1.
+    """
 
     def run(func: CaseFunction, chunks: Iterable[Chunk], seed: int) -> Iterator[list[CaseOutcome]]:
         for chunk in chunks:
@@ -119,6 +125,11 @@ def processes_backend(workers: int) -> Backend:
     ----------
     workers : int
         Number of worker processes [count, >= 1].
+
+    Returns
+    -------
+    Backend
+        A ``"processes"`` backend of parallelism ``workers``.
     """
 
     def run(func: CaseFunction, chunks: Iterable[Chunk], seed: int) -> Iterator[list[CaseOutcome]]:
@@ -195,6 +206,11 @@ def check_dask_address(address: str, parameter: str = "scheduler") -> str:
         The address to check.
     parameter : str
         Parameter name used in the error message.
+
+    Returns
+    -------
+    str
+        ``address``.
     """
     m = DASK_ADDRESS_PATTERN.match(address)
     if m is None or not 1 <= int(m.group(2)) <= 65535:
@@ -213,6 +229,12 @@ def dask_backend(address: str, connect_timeout: float) -> Iterator[Backend]:
         ``tcp://host:port`` of a running ``dask scheduler``.
     connect_timeout : float
         Seconds to wait for the connection, and then again for at least one worker (s).
+
+    Yields
+    ------
+    Backend
+        A ``"dask"`` backend whose parallelism is the scheduler's worker threads at connection;
+        the client is closed when the block ends.
 
     Raises
     ------

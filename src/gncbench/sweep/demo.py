@@ -84,6 +84,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     ----------
     argv : sequence of str, optional
         Command-line arguments; default ``sys.argv[1:]``.
+
+    Returns
+    -------
+    int
+        Exit status: 0 done, 1 the sweep failed, 2 bad arguments, 130 interrupted.
     """
     parser = argparse.ArgumentParser(prog="python -m gncbench.sweep.demo",
                                      description="Benchmark/smoke-test sweep of random "

@@ -64,7 +64,14 @@ class CaseOutcome:
     seconds: float = field(default=0.0, compare=False)
 
     def to_record(self) -> dict[str, Any]:
-        """Return the JSON record written to the results file."""
+        """Return the JSON record written to the results file.
+
+        Returns
+        -------
+        dict of str to object
+            ``index``, ``ok``, ``value``, ``error``, ``error_type`` and ``seconds`` (the case's
+            run time [s], rounded to the microsecond).
+        """
         return {
             "index": self.index,
             "ok": self.ok,

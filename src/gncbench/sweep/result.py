@@ -100,6 +100,12 @@ class SweepResult:
         key : callable
             ``key(case)`` -> a hashable group label.
 
+        Returns
+        -------
+        dict
+            ``{label: outcomes}``, labels in order of their first case, each tuple of
+            :class:`CaseOutcome` in case order.
+
         Examples
         --------
         >>> from gncbench.sweep import run_sweep
@@ -114,7 +120,16 @@ class SweepResult:
         return {k: tuple(v) for k, v in groups.items()}
 
     def summary(self) -> dict[str, Any]:
-        """Return counts and provenance as a JSON-serialisable dict (no per-case data)."""
+        """Return counts and provenance as a JSON-serialisable dict (no per-case data).
+
+        Returns
+        -------
+        dict of str to object
+            ``n_cases``, ``n_ok``, ``n_failed``, ``n_resumed``, ``n_run``, ``seed``,
+            ``fingerprint``, ``backend``, ``scheduler``, ``parallelism``, ``results_file`` (str or
+            None), ``torn_lines_ignored``, ``duplicates_ignored``, ``wall_seconds`` [s] and
+            ``failure_types`` (``{error type: count}``).
+        """
         return {
             "n_cases": self.n_cases,
             "n_ok": self.n_ok,

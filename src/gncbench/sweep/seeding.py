@@ -39,6 +39,11 @@ def check_seed(seed: object, parameter: str = "seed") -> int:
         The value to check (an integer).
     parameter : str
         Parameter name used in the error message.
+
+    Returns
+    -------
+    int
+        ``seed`` as an int.
     """
     if isinstance(seed, numbers.Integral) and not isinstance(seed, bool | np.bool_):
         value = int(seed)

@@ -75,6 +75,11 @@ def cases_digest(cases: Sequence[Any]) -> str:
     cases : sequence
         The sweep's cases (JSON-serialisable).
 
+    Returns
+    -------
+    str
+        64 hexadecimal digits.
+
     Raises
     ------
     TypeError
@@ -127,7 +132,14 @@ class SweepIdentity:
         return hashlib.sha256(_canonical(payload).encode("utf-8")).hexdigest()
 
     def header(self) -> dict[str, Any]:
-        """Return the header record of a results file for this sweep."""
+        """Return the header record of a results file for this sweep.
+
+        Returns
+        -------
+        dict of str to object
+            ``format``, ``format_version``, ``fingerprint``, the identity fields, ``created_utc``
+            (ISO 8601, to the second) and ``versions`` (of gncbench, NumPy and Python).
+        """
         from .. import __version__  # read from the package metadata on first use
 
         return {
@@ -292,6 +304,12 @@ def identity_mismatch(header: dict[str, Any], identity: SweepIdentity) -> list[s
         Header read from a results file.
     identity : SweepIdentity
         Identity of the sweep being run.
+
+    Returns
+    -------
+    list of str
+        Names of the differing identity fields, in their declared order, then
+        ``"fingerprint"`` if only the fingerprint differs; empty if the sweep is the same.
     """
     diff = [f for f in _IDENTITY_FIELDS if header.get(f) != getattr(identity, f)]
     if not diff and header.get("fingerprint") != identity.fingerprint:
