@@ -118,6 +118,12 @@ def hold(folder: Path) -> IO[str]:
     ----------
     folder : Path
         The staging folder or version to hold (it must exist).
+
+    Returns
+    -------
+    file object
+        ``folder/.owner.lock``, open for writing, exclusively locked and holding this process's
+        pid; the lock lasts as long as the file stays open.
     """
     fh = open(folder / LOCK_NAME, "w", encoding="ascii")  # held open for the run
     if fcntl is not None:
@@ -135,6 +141,13 @@ def new_staging(out: Path) -> tuple[Path, IO[str]]:
     ----------
     out : Path
         The output folder (it must exist).
+
+    Returns
+    -------
+    staging : Path
+        The new folder ``out/.reproduce-<run id>`` (mode 0700), holding its marker.
+    lock : file object
+        Its held ``.owner.lock`` (see :func:`hold`).
     """
     run = uuid.uuid4().hex
     staging = out / f"{STAGING_PREFIX}{run}"
@@ -312,6 +325,12 @@ def remove_stale(out: Path) -> list[Path]:
     ----------
     out : Path
         The output folder.
+
+    Returns
+    -------
+    list of Path
+        The removed staging folders, versions, temporary links and folders, in the order they
+        were removed.
 
     Raises
     ------
@@ -642,6 +661,11 @@ def publish(staging: Path, out: Path, names: Sequence[str] = PUBLISHED) -> Path:
         The output folder.
     names : sequence of str
         Stable names in ``out``, each linked through ``current``; the page goes last.
+
+    Returns
+    -------
+    Path
+        The published version folder, ``out/.versions/<id>``.
     """
     _adopt_legacy(out, names)
     vid = _install(staging, out)

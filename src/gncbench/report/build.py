@@ -157,6 +157,12 @@ class ReportContext:
             File stem of the PNG, also the figure's name in the report.
         caption : str
             Caption printed under the figure (plain text).
+
+        Returns
+        -------
+        Figure
+            The report's record of it: ``name``, ``caption`` and ``relpath``
+            (``figures/<name>.png``).
         """
         import matplotlib.pyplot as plt
 
@@ -196,6 +202,11 @@ def html_table(headers: Sequence[str], rows: Sequence[Sequence[Any]],
         Optional heading row above ``headers``: ``(title, number of columns it spans)``,
         spans summing to ``len(headers)`` (a blank title leaves its columns ungrouped). A
         long name said once over its columns keeps them narrow.
+
+    Returns
+    -------
+    str
+        The ``<div class='scroll'><table>...</table></div>`` fragment.
     """
     ncol = len(headers)
     if groups and sum(n for _, n in groups) != ncol:

@@ -34,6 +34,11 @@ def fig_kfuzz_surface(surface: Any) -> Any:
     ----------
     surface : KfuzzSurface
         ``Kfuzz(x2hat, x4hat)`` (rad, rad/s -> -), plotted over its input universes.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure (not saved; the caller saves and closes it).
     """
     fig, ax = plt.subplots(figsize=(6.0, 4.5))
     x2 = np.linspace(*surface.x2_range, 241)
@@ -56,6 +61,11 @@ def fig_membership(fis: Any) -> Any:
     fis : FuzzySystem
         The Kfuzz system: inputs ``x2hat`` (rad) and ``x4hat`` (rad/s), plotted in deg and
         deg/s, and the output ``Kfuzz`` (-).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure (not saved; the caller saves and closes it).
     """
     fig = Figure(figsize=(12.0, 4.0), layout="constrained")
     axes = fig.subplots(1, 3)
@@ -91,6 +101,11 @@ def fig_responses(t: NDArray[np.float64], curves: Sequence[tuple[str, NDArray[np
         ``(label, y)``, ``y`` of shape (5, nt) as above (SI: m, rad, rad, rad/s, rad).
     title : str
         Title of the figure.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure (not saved; the caller saves and closes it).
     """
     fig, axes = plt.subplots(2, 2, figsize=(10.0, 6.0), sharex=True)
     spec = ((1, _DEG, "pitch (deg)"), (0, 1.0 / INCH, "plunge (in)"),
@@ -120,6 +135,11 @@ def fig_kfuzz_time(t: NDArray[np.float64], curves: Sequence[tuple[str, NDArray[n
         ``(label, kfuzz)`` with ``kfuzz`` of shape (nt,), ``Kfuzz`` at the samples (-).
     k_range : tuple of float
         ``(k_min, k_max)``, the output range of the Kfuzz system (-), drawn dotted.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure (not saved; the caller saves and closes it).
     """
     fig, ax = plt.subplots(figsize=(8.0, 3.5))
     for name, k in curves:

@@ -45,6 +45,11 @@ def fig_responses(study: LinearStudy, responses: dict[str, Any]) -> Any:
         ``(mach, q_psf)`` (-, psf) of each representative point -> controller name ->
         :class:`~gncbench.flutter.simulate.InitialResponse` (time in s; rows ``h`` in m,
         ``theta`` and ``delta`` in rad).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure (not saved; the caller saves and closes it).
     """
     import matplotlib.pyplot as plt
 
@@ -88,6 +93,11 @@ def fig_poles(study: LinearStudy) -> Any:
     ----------
     study : LinearStudy
         The linear study (:func:`gncbench.flutter.linear_study.run_linear_study`).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure (not saved; the caller saves and closes it).
     """
     from matplotlib.lines import Line2D
 
@@ -144,6 +154,11 @@ def fig_hsv(study: LinearStudy) -> Any:
     ----------
     study : LinearStudy
         The linear study (:func:`gncbench.flutter.linear_study.run_linear_study`).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure (not saved; the caller saves and closes it).
     """
     hsv = np.asarray(study.reduced.hankel_singular_values, dtype=float)
     keep = study.reduced.controller.order - study.reduced.n_unstable
@@ -184,6 +199,11 @@ def fig_boundaries(study: LinearStudy) -> Any:
     ----------
     study : LinearStudy
         The linear study (:func:`gncbench.flutter.linear_study.run_linear_study`).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure (not saved; the caller saves and closes it).
     """
     from matplotlib.colors import to_rgb
     from matplotlib.lines import Line2D

@@ -117,6 +117,11 @@ def derivatives_figure(derivs: Sequence[Any]) -> Any:
     derivs : sequence of ControlDerivatives
         :func:`gncbench.flutter.diagnostics.control_derivatives` at ascending Mach numbers
         (``cl_delta`` and ``cm_delta`` in 1/rad).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure (not saved; the caller saves and closes it).
     """
     import matplotlib.pyplot as plt
 
@@ -144,6 +149,11 @@ def residue_figure(residues: Sequence[Any]) -> Any:
         :func:`gncbench.flutter.diagnostics.flutter_mode_residue` at the design points
         (``q_psf`` in psf, ``magnitude`` in the sensor's SI unit per rad per s, ``phase_deg``
         in deg), one curve per Mach number.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure (not saved; the caller saves and closes it).
     """
     import matplotlib.pyplot as plt
 

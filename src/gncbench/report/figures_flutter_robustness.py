@@ -24,6 +24,11 @@ def text_colour(rgba: Any) -> str:
     ----------
     rgba : sequence of float
         Background colour, sRGB components in [0, 1] (-); only the first three are used.
+
+    Returns
+    -------
+    str
+        ``"white"`` or ``"black"``, whichever has the higher contrast ratio with ``rgba``.
     """
     def lin(c: float) -> float:
         return c / 12.92 if c <= 0.03928 else ((c + 0.055) / 1.055) ** 2.4
@@ -56,6 +61,11 @@ def fig_p_stable(doc: dict[str, Any]) -> Any:
         The JSON document of a robustness run (``samples``, ``seed`` and, per controller,
         the points with ``mach`` (-), ``q_psf`` (psf), ``p_stable``, ``ci_low``, ``ci_high``
         (-) and ``nominal_stable``).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure (not saved; the caller saves and closes it).
     """
     from matplotlib.patches import Rectangle
 

@@ -59,6 +59,11 @@ def phase_plane(results: Sequence[Any]) -> Figure:
     results : sequence of GeodesicResult
         The trajectories (:func:`gncbench.tether.solve_geodesic`), lengths in the unit L of
         each problem, time in t* = Omega t (-).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure (not saved; the caller saves and closes it).
     """
     fig = Figure(figsize=(5.5, 4.5))
     ax = fig.subplots()
@@ -86,6 +91,11 @@ def orbital_plane(results: Sequence[Any]) -> Figure:
     results : sequence of GeodesicResult
         The trajectories (:func:`gncbench.tether.solve_geodesic`), lengths in the unit L of
         each problem, time in t* = Omega t (-).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure (not saved; the caller saves and closes it).
     """
     fig, ax = plt.subplots(figsize=(4.5, 5.5))
     for i, r in enumerate(results):
@@ -110,6 +120,11 @@ def histories(results: Sequence[Any]) -> Figure:
     results : sequence of GeodesicResult
         The trajectories (:func:`gncbench.tether.solve_geodesic`), lengths in the unit L of
         each problem, time in t* = Omega t (-).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure (not saved; the caller saves and closes it).
     """
     fig = Figure(figsize=(6.5, 7.6), layout="constrained")
     axs = fig.subplots(3, 1, sharex=True)
@@ -140,6 +155,11 @@ def law_comparison(geodesic: Any, law: Any) -> Figure:
         time t* = Omega t, -).
     law : LawResult
         The tension-law simulation of the same manoeuvre (:func:`gncbench.tether.simulate_law`).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure (not saved; the caller saves and closes it).
     """
     fig, axs = plt.subplots(2, 1, figsize=(6.5, 5.5), sharex=True)
     axs[0].plot(geodesic.t_star, np.degrees(geodesic.q), label="geodesic (note)")
@@ -163,6 +183,11 @@ def design_map_figure(dm: Any) -> Figure:
     dm : DesignMap
         The design map (:func:`gncbench.tether.design_map`): ratio ``lf / l0`` (-), duration
         in orbits, ``J`` in l0^2, libration in deg, tension in ``m Omega^2 l0``.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure (not saved; the caller saves and closes it).
     """
     # Two by two, so that the figure is shown near its own size in the report's column and
     # its labels stay legible; constrained layout keeps titles, labels and colour bars apart.

@@ -69,6 +69,11 @@ def build(ctx: ReportContext) -> Section:
     ----------
     ctx : ReportContext
         Output folder and progress hook.
+
+    Returns
+    -------
+    Section
+        The ``flutter_fuzzy_design`` section: its HTML, figure, results and claims.
     """
     ctx.progress("fuzzy design files")
     maxq, env, front = _load("fuzzy_maxq"), _load("fuzzy_envelope"), _load("fuzzy_frontier")

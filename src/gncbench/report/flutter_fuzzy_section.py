@@ -122,6 +122,11 @@ def build(ctx: ReportContext) -> Section:
     ----------
     ctx : ReportContext
         Output folder, ``quick`` setting and progress hook.
+
+    Returns
+    -------
+    Section
+        The ``flutter_fuzzy`` section: its HTML, figures, results and claims.
     """
     study: FuzzyStudy = run_fuzzy_study(ctx.progress)
     mqs = study.max_q

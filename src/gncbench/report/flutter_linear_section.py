@@ -101,6 +101,11 @@ def build(ctx: ReportContext) -> Section:
     ----------
     ctx : ReportContext
         Output folder, ``quick`` setting and progress hook.
+
+    Returns
+    -------
+    Section
+        The ``flutter_linear`` section: its HTML, figures, results and claims.
     """
     ctx.progress("linear study")
     step, step_s = (25.0, 50.0) if ctx.quick else (12.5, 25.0)

@@ -40,7 +40,14 @@ MODEL = ("the package's reconstructed model of the BACT wing: doublet-lattice ae
 
 
 def assumptions() -> list[str]:
-    """Every assumption and calibrated value of the plant, one sentence each."""
+    """Every assumption and calibrated value of the plant, one sentence each.
+
+    Returns
+    -------
+    list of str
+        The sentences, the wing's assumptions first, then the aerodynamics, the rational
+        approximation, the calibration, the gust and the neglected effects.
+    """
     w = DEFAULT_WING
     tab = shipped_table()
     out = list(w.assumptions.descriptions().values())
@@ -113,6 +120,11 @@ def build(ctx: ReportContext) -> Section:
     ----------
     ctx : ReportContext
         Output folder, ``quick`` setting and progress hook.
+
+    Returns
+    -------
+    Section
+        The ``flutter_plant`` section: its HTML, figures, results and claims.
     """
     ctx.progress("flutter plant: boundary vs data")
     measured = load_flutter_data()

@@ -89,6 +89,11 @@ def build(ctx: ReportContext) -> Section:
     ----------
     ctx : ReportContext
         Output folder, ``quick`` setting and progress hook.
+
+    Returns
+    -------
+    Section
+        The ``flutter_robustness`` section: its HTML, figure, results and claims.
     """
     ctx.progress("robustness study")
     samples = QUICK_SAMPLES if ctx.quick else FULL_SAMPLES

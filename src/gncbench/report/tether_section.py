@@ -74,6 +74,11 @@ def build(ctx: ReportContext) -> Section:
     ----------
     ctx : ReportContext
         Output folder, ``quick`` setting and progress hook.
+
+    Returns
+    -------
+    Section
+        The ``tether`` section: its HTML, figures, results and claims.
     """
     t0 = time.perf_counter()
     ctx.progress("tether: geodesics")
