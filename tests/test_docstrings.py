@@ -171,13 +171,15 @@ def _entry_type(header: str) -> str:
     return header.split(" : ", 1)[1] if " : " in header else header
 
 
-_NUMERIC = re.compile(r"^(float|complex|ndarray|array|FloatArray|NDArray|numpy\.ndarray|"
+_NUMERIC = re.compile(r"^(?!.*\bof (bool|str|int)\b)"  # an array of flags, names or indices
+                      r"(float|complex|ndarray|array|FloatArray|NDArray|numpy\.ndarray|"
                       r"(tuple|sequence|list) of (float|complex|ndarray|array))\b")
-_UNIT_TOKENS = (r"psf|lbf/ft\^2|ft/s|ft|in|m/s|m|rad/s|rad|deg|1/s|Hz|s|Pa|kg|slug|lbf|"
-                r"slug/ft\^3|L|orbits")
+_UNIT_TOKENS = (r"psf|lbf/ft\^2|ft/s|ft|in|m/s|m|rad/s|rad|deg/s|deg|1/s|1/rad|Hz|s|Pa|kg|"
+                r"slug|lbf|N|slug/ft\^3|L|orbits")
 _STATES_UNIT = re.compile(
     r"\[[^\]]+\]"  # [unit], [-]
-    r"|\((?:-|" + _UNIT_TOKENS + r")(?:[,;][^)]*)?\)"  # (rad), (-), (psf, each > 0)
+    # (rad), (-), (psf, each > 0), (rad per m/s^2)
+    r"|\((?:-|" + _UNIT_TOKENS + r")(?:[,;/^*][^)]*|\s+per\s[^)]*)?\)"
     r"|,\s*(?:" + _UNIT_TOKENS + r")(?=[.,;)]|$)"  # "Dynamic pressure, psf."
     r"|\b(?:in|per) (?:units?|psf|ft|ft/s|rad|deg|seconds|orbits|L)\b"
     r"|\b(?:dimensionless|nondimensional|non-dimensional|unitless|no unit|same units?|"
@@ -269,6 +271,7 @@ def test_returns_check_catches_what_it_should():
 @pytest.mark.parametrize(("text", "ok"), [
     ("Dynamic pressure [psf].", True), ("Dynamic pressure, psf.", True),
     ("Angle (rad).", True), ("Gain [-].", True), ("Ratio (-).", True),
+    ("Gain (rad per m/s^2).", True), ("Rate (1/s), > 0.", True),
     ("Membership degree, dimensionless.", True), ("Time derivative, per unit t*.", True),
     ("Flutter speed.", False), ("The value of ``x[i]``.", False), ("In the plane.", False),
     ("Lift, in the plane (in the wind axes).", False),

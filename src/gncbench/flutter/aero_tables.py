@@ -110,7 +110,14 @@ class AeroTable:
             raise InputError("machs", m, "increasing")
 
     def to_bytes(self) -> bytes:
-        """The table as the bytes of an ``.npz`` file (arrays and JSON metadata)."""
+        """The table as the bytes of an ``.npz`` file (arrays and JSON metadata).
+
+        Returns
+        -------
+        bytes
+            A compressed ``.npz`` with the arrays ``machs``, ``reduced_frequencies``, ``q`` and the
+            JSON ``meta`` (format, geometry, mesh, source).
+        """
         meta = {"format": _FORMAT, "geometry": asdict(self.geometry), "mesh": asdict(self.mesh),
                 "source": self.source}
         buf = io.BytesIO()
@@ -126,6 +133,11 @@ class AeroTable:
         ----------
         data : bytes
             The ``.npz`` file's content.
+
+        Returns
+        -------
+        AeroTable
+            The table (geometry, mesh, Mach numbers, reduced frequencies, ``q`` and source).
         """
         with np.load(io.BytesIO(data), allow_pickle=False) as z:
             meta = json.loads(str(z["meta"]))
@@ -142,6 +154,11 @@ class AeroTable:
         ----------
         path : path-like
             Target file.
+
+        Returns
+        -------
+        Path
+            ``path``.
         """
         return atomic_write(path, self.to_bytes())
 
@@ -153,6 +170,11 @@ def load_table(path: str | os.PathLike[str]) -> AeroTable:
     ----------
     path : path-like
         File written by :meth:`AeroTable.save`.
+
+    Returns
+    -------
+    AeroTable
+        The table the file holds.
     """
     return AeroTable.from_bytes(Path(path).read_bytes())
 
@@ -221,6 +243,11 @@ def cache_dir() -> Path:
 
     ``$GNCBENCH_CACHE_DIR`` if set, else ``$XDG_CACHE_HOME/gncbench/aero``, else
     ``~/.cache/gncbench/aero``.
+
+    Returns
+    -------
+    Path
+        The folder (not created here).
     """
     env = os.environ.get("GNCBENCH_CACHE_DIR")
     if env:

@@ -36,7 +36,8 @@ def theodorsen(k: ArrayLike) -> NDArray[np.complex128]:
 
     Returns
     -------
-    ndarray of complex
+    complex or ndarray of complex
+        ``C(k)`` (-), of the shape of ``k`` (a complex for a scalar ``k``).
 
     Examples
     --------
@@ -62,6 +63,11 @@ def prandtl_glauert_beta(mach: ArrayLike) -> NDArray[np.float64]:
     ----------
     mach : array_like
         Mach number(s) (-), subsonic: ``0 <= mach < 1``.
+
+    Returns
+    -------
+    ndarray
+        ``sqrt(1 - mach**2)``, in (0, 1] (-), of the shape of ``mach``.
     """
     m = np.asarray(mach, dtype=float)
     if np.any(m < 0) or np.any(m >= 1):

@@ -141,7 +141,8 @@ def max_real_eigenvalue(
 
     Returns
     -------
-    ndarray
+    ndarray, shape (n_q,)
+        Spectral abscissa of the open-loop plant at each pressure (1/s); > 0 is unstable.
     """
     q = np.atleast_1d(np.asarray(q_psf, dtype=float))
     pm = plant_matrices(mach, q * PSF, speed_of_sound_ftps * FT, wing)

@@ -79,7 +79,14 @@ class MeasuredFlutterPoint:
 
 
 def load_flutter_data() -> tuple[MeasuredFlutterPoint, ...]:
-    """The measured flutter points of the packaged data file, in file order."""
+    """The measured flutter points of the packaged data file, in file order.
+
+    Returns
+    -------
+    tuple of MeasuredFlutterPoint
+        One point per data row: Mach number, speed of sound (ft/s), density (slug/ft^3), flutter
+        dynamic pressure (psf), frequency (Hz) and reduced frequency (-).
+    """
     text = resources.files("gncbench").joinpath("data", DATA_FILE).read_text(encoding="utf-8")
     lines = [ln for ln in text.splitlines() if ln.strip() and not ln.startswith("#")]
     return tuple(
@@ -168,6 +175,11 @@ def with_section_factor(wing: Wing, section_factor: float) -> Wing:
         Parameter set to copy.
     section_factor : float
         Factor on every aerodynamic force (-).
+
+    Returns
+    -------
+    Wing
+        The copy (``wing`` itself is unchanged).
     """
     return dataclasses.replace(
         wing, aero=dataclasses.replace(wing.aero, section_factor=float(section_factor)))

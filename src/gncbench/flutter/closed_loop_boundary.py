@@ -34,6 +34,11 @@ def condition_at(mach: float, q_psf: float) -> Any:
         Mach number (-).
     q_psf : float
         Dynamic pressure, psf.
+
+    Returns
+    -------
+    FlightCondition
+        The condition in air (Mach number, dynamic pressure in psf).
     """
     return FlightCondition(mach, q_psf)
 

@@ -114,6 +114,11 @@ def get_medium(name: str | Medium) -> Medium:
     name : str or Medium
         Name of the medium, ``"air"`` or ``"r12"``; a :class:`Medium` is returned as is.
 
+    Returns
+    -------
+    Medium
+        The medium (``name`` itself when it is a :class:`Medium`).
+
     Raises
     ------
     InputError
@@ -266,6 +271,11 @@ class DesignPoints:
         q_psf : float
             Dynamic pressure (psf).
 
+        Returns
+        -------
+        FlightCondition
+            The design point.
+
         Raises
         ------
         InputError
@@ -288,6 +298,11 @@ class DesignPoints:
             Mach number (-).
         q_psf : float
             Dynamic pressure (psf).
+
+        Returns
+        -------
+        int
+            Index of the point in :attr:`points`.
         """
         return self.points.index(self.lookup(mach, q_psf))
 

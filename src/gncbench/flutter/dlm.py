@@ -111,7 +111,14 @@ class PlanformGeometry:
         return 0.5 * self.chord
 
     def key(self) -> tuple[float, ...]:
-        """The numbers that define the aerodynamic table (cache key)."""
+        """The numbers that define the aerodynamic table (cache key).
+
+        Returns
+        -------
+        tuple of float
+            ``(chord, span, pitch_axis_fraction, hinge_fraction, flap_span_start,
+            flap_span_end)`` (lengths in the units of the fields, fractions -).
+        """
         return (self.chord, self.span, self.pitch_axis_fraction, self.hinge_fraction,
                 self.flap_span_start, self.flap_span_end)
 
@@ -234,7 +241,7 @@ def mode_shapes(geom: PlanformGeometry, grid: dict[str, Any]
         Upward displacement per unit coordinate at the load points (quarter chord of each
         box), m per (m, rad, rad).
     z_j : ndarray, shape (n, 3)
-        The same at the normalwash points (three-quarter chord).
+        The same at the normalwash points (three-quarter chord), same units.
     dzdx_j : ndarray, shape (n, 3)
         Slope ``dz/dx`` at the normalwash points, per (m, rad, rad).
     """

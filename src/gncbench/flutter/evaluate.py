@@ -66,7 +66,13 @@ __all__ = [
 
 
 def default_points() -> list[Any]:
-    """The 24 design points (:data:`gncbench.flutter.conditions.DESIGN_POINTS`)."""
+    """The 24 design points (:data:`gncbench.flutter.conditions.DESIGN_POINTS`).
+
+    Returns
+    -------
+    list of FlightCondition
+        The 24 design points in their iteration order (a new list).
+    """
     return list(DESIGN_POINTS)
 
 
@@ -200,6 +206,11 @@ class Evaluation:
             Mach number (-).
         q_psf : float
             Dynamic pressure (psf).
+
+        Returns
+        -------
+        PointResult
+            The result at that point (matched with :func:`math.isclose`).
         """
         for p in self.points:
             if math.isclose(p.mach, mach) and math.isclose(p.q_psf, q_psf):
@@ -207,7 +218,16 @@ class Evaluation:
         raise InputError("(mach, q_psf)", (mach, q_psf), "one of the evaluated points")
 
     def to_cli_json(self) -> dict[str, Any]:
-        """The ``gncbench flutter evaluate --json`` document (architecture page)."""
+        """The ``gncbench flutter evaluate --json`` document (architecture page).
+
+        Returns
+        -------
+        dict of str to object
+            ``controller``, ``order``, ``points`` (per point: ``mach``, ``q_psf`` (psf),
+            ``stable``, ``max_real_eig`` (1/s), the RMS and peak responses in deg and in, the
+            margins in dB and deg, or None without margins) and ``units`` (what the RMS and peak
+            values are responses to).
+        """
         pts = []
         for p in self.points:
             pts.append({
@@ -249,6 +269,7 @@ def closed_loop_max_real_eig(plant: control.StateSpace,
     Returns
     -------
     float
+        Spectral abscissa of the closed loop (1/s); < 0 is stable.
     """
     return float(closed_loop(plant, controller).eigenvalues.real.max())
 

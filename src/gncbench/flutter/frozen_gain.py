@@ -164,6 +164,11 @@ class FrozenGainFamily:
         ----------
         k : float
             Gain (-), >= 0.
+
+        Returns
+        -------
+        ndarray, shape (n,)
+            The row ``r(k)`` (-).
         """
         return k**self.k4 * self.r1 + k * self.r2
 
@@ -174,6 +179,11 @@ class FrozenGainFamily:
         ----------
         k : float
             Gain (-), >= 0.
+
+        Returns
+        -------
+        ndarray, shape (n, n)
+            ``A(k) = a0 + c r(k)^T`` (1/s).
         """
         return self.a0 + np.outer(self.c, self.r(float(k)))
 
@@ -184,6 +194,11 @@ class FrozenGainFamily:
         ----------
         k : float
             Gain (-), >= 0.
+
+        Returns
+        -------
+        float
+            Spectral abscissa of ``A(k)`` (1/s); < 0 means Hurwitz.
         """
         return float(np.linalg.eigvals(self.a(k)).real.max())
 
@@ -239,6 +254,12 @@ class RankOneController:
             Measurement row (measurement units per state unit).
         dyu : float
             Feed-through of the command to the measurement.
+
+        Returns
+        -------
+        FrozenGainFamily
+            The closed loop of plant and controller, of order ``n + m``, over the controller's
+            gain range.
         """
         ap = np.asarray(ap, float)
         bu = np.asarray(bu, float).reshape(-1)
@@ -293,6 +314,11 @@ class StableSet:
         ----------
         k : array_like
             Gains (-) inside :attr:`k_range`.
+
+        Returns
+        -------
+        ndarray of bool, same shape as ``k``
+            True where ``A(k)`` is Hurwitz; False at the crossing gains and outside :attr:`k_range`.
         """
         kk = np.asarray(k, float)
         out = np.zeros(kk.shape, bool)

@@ -115,6 +115,12 @@ class ControllerLaw:
         plant : control.StateSpace
             The SISO plant at ``condition``: input ``delta_cmd`` (rad), output the
             accelerometer (m/s^2).
+
+        Returns
+        -------
+        list of control.StateSpace or None
+            One controller (``linear_at``: input the measurement, output ``delta_cmd`` (rad)), or
+            the frozen-gain controllers (``frozen_at``); None stands for the open loop.
         """
         if self.frozen_at is not None:
             return list(self.frozen_at(condition, plant))
@@ -150,7 +156,13 @@ class BuildOptions:
 
 
 def default_plant_fn() -> PlantFn:
-    """The plant factory used by default: :func:`gncbench.flutter.plant.plant`."""
+    """The plant factory used by default: :func:`gncbench.flutter.plant.plant`.
+
+    Returns
+    -------
+    callable
+        :func:`gncbench.flutter.plant.plant`.
+    """
     return _plant
 
 
@@ -161,6 +173,11 @@ def condition_key(condition: Any) -> tuple[float, float]:
     ----------
     condition : FlightCondition
         The flight condition (Mach number, dynamic pressure in psf).
+
+    Returns
+    -------
+    tuple of float
+        ``(mach, q_psf)`` (-, psf).
     """
     return (float(condition.mach), float(condition.q_psf))
 
@@ -172,6 +189,12 @@ def siso(plant: control.StateSpace) -> control.StateSpace:
     ----------
     plant : control.StateSpace
         Plant whose first input is ``delta_cmd`` (rad) and first output the measurement.
+
+    Returns
+    -------
+    control.StateSpace
+        The single-input single-output plant ``delta_cmd`` (rad) -> first output, with the
+        plant's states.
     """
     import control  # lazily: python-control imports matplotlib
     return control.ss(plant.A, np.asarray(plant.B)[:, :1], np.asarray(plant.C)[:1, :],

@@ -91,6 +91,12 @@ def state_names(n_lags: int) -> tuple[str, ...]:
     ----------
     n_lags : int
         Number of lag terms.
+
+    Returns
+    -------
+    tuple of str
+        ``h, theta, hdot, thetadot``, then two lag states per lag term
+        (``lag<j>_fh``, ``lag<j>_ftheta``), then ``delta, deltadot``.
     """
     lags = tuple(f"lag{j + 1}_{c}" for j in range(n_lags) for c in _LAG_ROWS)
     return ("h", "theta", "hdot", "thetadot", *lags, "delta", "deltadot")
@@ -103,6 +109,11 @@ def state_units(n_lags: int) -> tuple[str, ...]:
     ----------
     n_lags : int
         Number of lag terms.
+
+    Returns
+    -------
+    tuple of str
+        ``m, rad, m/s, rad/s``, ``-`` for each lag state, then ``rad, rad/s``.
     """
     return ("m", "rad", "m/s", "rad/s", *(("-", "-") * n_lags), "rad", "rad/s")
 
@@ -161,6 +172,11 @@ def rational_fit(wing: Wing = DEFAULT_WING) -> RogerFit:
     ----------
     wing : Wing
         Parameter set (its geometry selects the table, ``aero.n_lags`` the fit).
+
+    Returns
+    -------
+    RogerFit
+        The fit (cached: the same object for the same geometry and number of lags).
     """
     return roger_fit_cached(table_for(wing.geometry()), wing.aero.n_lags)
 

@@ -68,6 +68,11 @@ def default_poles(n_lags: int, k_max: float = K_MAX) -> NDArray[np.float64]:
         Number of lag terms (>= 0).
     k_max : float
         Largest fitted reduced frequency (-).
+
+    Returns
+    -------
+    ndarray, shape (n_lags,)
+        ``gamma_l`` (-), in units of ``U / b``: empty for no lag, ``0.3 k_max`` for one.
     """
     n = check_int("n_lags", n_lags, 0, 12)
     if n == 0:
@@ -124,6 +129,12 @@ class RogerFit:
         ----------
         mach : float
             Mach number (-), within the table's range.
+
+        Returns
+        -------
+        ndarray, shape (3 + n_lags, 3, 3)
+            ``A0, A1, A2, A3, ...`` at ``mach``, in the units of the table's ``Q`` (the tabulated
+            ones at a table Mach number).
         """
         m = check_range("mach", mach, float(self.machs[0]), float(self.machs[-1]))
         j = np.searchsorted(self.machs, m)
@@ -140,6 +151,11 @@ class RogerFit:
             Mach number (-).
         k : float or ndarray
             Reduced frequencies (-).
+
+        Returns
+        -------
+        ndarray of complex, shape (..., 3, 3)
+            The approximated ``Q(i k)`` (units of the table's ``Q``), the leading shape of ``k``.
         """
         c = self.at_mach(mach)
         p = 1j * np.asarray(k, dtype=float)[..., None, None]

@@ -140,7 +140,8 @@ def dryden_psd(omega: np.ndarray, gust: DrydenGust, airspeed_mps: float) -> np.n
     Returns
     -------
     ndarray
-        ``sigma^2 L/(2 pi V) (1 + 3 (L omega/V)^2) / (1 + (L omega/V)^2)^2``.
+        ``sigma^2 L/(2 pi V) (1 + 3 (L omega/V)^2) / (1 + (L omega/V)^2)^2``
+        [(m/s)^2 per rad/s], of the shape of ``omega``.
     """
     tau = gust.scale_length_m / airspeed_mps
     x2 = (tau * np.asarray(omega, float)) ** 2

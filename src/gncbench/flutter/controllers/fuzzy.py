@@ -439,6 +439,7 @@ def compensator_abscissa(ctrl: FuzzyController, k: float) -> float:
     Returns
     -------
     float
+        Spectral abscissa of the compensator's state matrix at ``Kfuzz = k`` (1/s).
     """
     a2, a4 = ctrl.gains.coefficients(float(k))
     ak = controller_matrices(ctrl.observer, ctrl.gains.k3, float(a2), float(a4))[0]
