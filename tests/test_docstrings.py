@@ -182,8 +182,9 @@ _STATES_UNIT = re.compile(
     r"|\((?:-|" + _UNIT_TOKENS + r")(?:[,;/^*][^)]*|\s+per\s[^)]*)?\)"
     r"|,\s*(?:" + _UNIT_TOKENS + r")(?=[.,;)]|$)"  # "Dynamic pressure, psf."
     r"|\b(?:in|per) (?:units?|psf|ft|ft/s|rad|deg|seconds|orbits|L)\b"
+    r"|\([^)]*\bunits?\b[^)]*\)"  # (filter-state units), (input units per state unit)
     r"|\b(?:dimensionless|nondimensional|non-dimensional|unitless|no unit|same units?|"
-    r"units? of)\b",
+    r"units? of|SI)\b",
     re.IGNORECASE)
 
 
@@ -191,8 +192,9 @@ def states_unit(description: str) -> bool:
     """Whether ``description`` states a unit or that there is none.
 
     Accepted: a bracketed unit (``[psf]``, ``[-]``), a parenthesised or comma-separated unit
-    token (``(rad)``, ``, ft/s``), ``per unit t*``, ``in psf``, and the words
-    ``dimensionless``, ``nondimensional``, ``unitless``, ``same unit(s)``, ``units of``.
+    token (``(rad)``, ``, ft/s``), parentheses that name units (``(state units)``),
+    ``per unit t*``, ``in psf``, and the words ``dimensionless``, ``nondimensional``,
+    ``unitless``, ``same unit(s)``, ``units of``, ``SI``.
     Double-backquoted code (``x[i]``) does not count.
     """
     return bool(_STATES_UNIT.search(re.sub(r"``.*?``", "", description)))
@@ -272,6 +274,7 @@ def test_returns_check_catches_what_it_should():
     ("Dynamic pressure [psf].", True), ("Dynamic pressure, psf.", True),
     ("Angle (rad).", True), ("Gain [-].", True), ("Ratio (-).", True),
     ("Gain (rad per m/s^2).", True), ("Rate (1/s), > 0.", True),
+    ("Increments (filter-state units).", True),
     ("Membership degree, dimensionless.", True), ("Time derivative, per unit t*.", True),
     ("Flutter speed.", False), ("The value of ``x[i]``.", False), ("In the plane.", False),
     ("Lift, in the plane (in the wind axes).", False),

@@ -188,6 +188,12 @@ class DesignCheck:
             The limit (``unit``).
         unit : str
             Unit of value and limit.
+
+        Returns
+        -------
+        DesignCheck
+            The check, ``passed`` True when ``value relation limit`` holds (False for a NaN
+            value).
         """
         v, lim = float(value), float(limit)
         ops = {"<": v < lim, "<=": v <= lim, ">=": v >= lim}
@@ -201,7 +207,14 @@ class DesignCheck:
         return "PASS" if self.passed else "FAIL"
 
     def to_json(self) -> dict[str, Any]:
-        """The check as a JSON-ready dict (a non-finite value as ``None``)."""
+        """The check as a JSON-ready dict (a non-finite value as ``None``).
+
+        Returns
+        -------
+        dict of str to object
+            ``key``, ``label``, ``value`` (None if not finite), ``limit``, ``relation``,
+            ``unit`` and ``passed``.
+        """
         return {"key": self.key, "label": self.label, "value": _finite_or_none(self.value),
                 "limit": self.limit, "relation": self.relation, "unit": self.unit,
                 "passed": self.passed}
@@ -231,13 +244,25 @@ class Mode:
         ----------
         lam : complex
             The eigenvalue (1/s).
+
+        Returns
+        -------
+        Mode
+            Its real part (1/s), the magnitude of its imaginary part (rad/s) and its damping
+            ratio (-; 0 for ``lam = 0``).
         """
         mag = abs(lam)
         return cls(float(lam.real), abs(float(lam.imag)),
                    float(-lam.real / mag) if mag > 0 else 0.0)
 
     def to_json(self) -> dict[str, float]:
-        """``{"real", "imag", "damping"}``."""
+        """``{"real", "imag", "damping"}``.
+
+        Returns
+        -------
+        dict of str to float
+            ``real`` (1/s), ``imag`` (rad/s) and ``damping`` (-).
+        """
         return {"real": self.real, "imag": self.imag, "damping": self.damping}
 
 
@@ -275,7 +300,13 @@ class RecordDiagnostics:
     dt_s: float
 
     def to_json(self) -> dict[str, Any]:
-        """The fields as a JSON-ready dict."""
+        """The fields as a JSON-ready dict.
+
+        Returns
+        -------
+        dict of str to object
+            The fields by name, tuples as lists (a non-finite value as None).
+        """
         return {k: (list(v) if isinstance(v, tuple) else _finite_or_none(v))
                 for k, v in self.__dict__.items()}
 
@@ -307,7 +338,13 @@ class PointDiagnostics:
     fastest_rad_s: float
 
     def to_json(self) -> dict[str, float]:
-        """The fields as a JSON-ready dict."""
+        """The fields as a JSON-ready dict.
+
+        Returns
+        -------
+        dict of str to float
+            The fields by name (a non-finite value as None).
+        """
         return {k: _finite_or_none(v) for k, v in self.__dict__.items()}
 
 
@@ -403,6 +440,11 @@ class FuzzyDiagnostics:
         ----------
         key : str
             One of the keys of :attr:`checks`.
+
+        Returns
+        -------
+        DesignCheck
+            The check.
         """
         for c in self.checks:
             if c.key == key:
@@ -410,7 +452,15 @@ class FuzzyDiagnostics:
         raise InputError("key", key, "one of " + ", ".join(c.key for c in self.checks))
 
     def to_json(self) -> dict[str, Any]:
-        """The diagnostics as a JSON-ready dict (``checks`` first)."""
+        """The diagnostics as a JSON-ready dict (``checks`` first).
+
+        Returns
+        -------
+        dict of str to object
+            ``design``, ``all_pass``, ``checks`` (each :meth:`DesignCheck.to_json`), then the
+            fields in JSON form, the flat-zone bounds as ``flat_x2hat_rad`` and
+            ``flat_x4hat_radps``, and ``points`` (each :meth:`PointDiagnostics.to_json`).
+        """
         return {
             "design": self.design, "all_pass": self.all_pass,
             "checks": [c.to_json() for c in self.checks],
@@ -496,6 +546,11 @@ def saturation_fraction(x: ArrayLike, bounds: tuple[float, float]) -> float:
         Samples (any unit).
     bounds : tuple of float
         ``(lo, hi)`` in the unit of ``x`` (:func:`flat_bounds`).
+
+    Returns
+    -------
+    float
+        The fraction, in [0, 1] (-).
     """
     a = np.asarray(x, float).ravel()
     if a.size == 0:
@@ -510,6 +565,11 @@ def tracking_error(estimate: ArrayLike, state: ArrayLike) -> float:
     ----------
     estimate, state : array_like
         Samples of the estimate and of the true state (the same unit).
+
+    Returns
+    -------
+    float
+        The relative RMS error (-), >= 0; inf if ``state`` is identically zero.
     """
     e, s = np.asarray(estimate, float).ravel(), np.asarray(state, float).ravel()
     if e.shape != s.shape or e.size == 0:
@@ -526,6 +586,11 @@ def rk4_amplification(z: ArrayLike) -> NDArray[np.float64]:
     ----------
     z : array_like
         ``h lambda`` (-), complex.
+
+    Returns
+    -------
+    ndarray
+        ``|R(z)|`` (-), of the shape of ``z``; above 1 the step amplifies that mode.
     """
     zz = np.asarray(z, complex)
     return np.abs(1 + zz * (1 + zz * (0.5 + zz * (1 / 6 + zz / 24))))

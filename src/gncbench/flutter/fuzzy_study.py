@@ -145,6 +145,11 @@ class FuzzyStudy:
         ----------
         name : str
             ``"max-q"`` or ``"envelope"``.
+
+        Returns
+        -------
+        DesignStudy
+            The study of that design.
         """
         for d in self.designs:
             if d.design == name:
@@ -210,6 +215,12 @@ def run_fuzzy_study(progress: Callable[[str], None] | None = None, *,
         Default the 24 design points (a subset for quick checks).
     designs : sequence of str
         The designs to run, the first of them ``"max-q"``.
+
+    Returns
+    -------
+    FuzzyStudy
+        The designs' results at the points, the reduced-order comparison and the note's
+        best frozen-gain value.
     """
     say = progress if progress is not None else (lambda _msg: None)
     pts = list(DESIGN_POINTS if points is None else points)

@@ -76,11 +76,11 @@ def unit_scales(state_names: Sequence[str], length: float, angle: float, *,
     Returns
     -------
     state_scale : list of float
-        Diagonal of ``S``.
+        Diagonal of ``S`` (units of the system per SI unit of each state).
     command_scale : float
-        Scale of the command (an angle).
+        Scale of the command (the angle unit per rad).
     measurement_scale : float
-        Scale of the measurement.
+        Scale of the measurement (units of the system per SI unit of ``output``).
     """
     sx, su, sy = note_unit_scales(state_names, UnitSystem("", length, angle),
                                   output_names=(output,))

@@ -83,7 +83,15 @@ def _with(wing: Wing, **assumptions: float) -> Wing:
 
 
 def default_variants() -> tuple[Variant, ...]:
-    """The variants of the report's sensitivity table (the first is the nominal model)."""
+    """The variants of the report's sensitivity table (the first is the nominal model).
+
+    Returns
+    -------
+    tuple of Variant
+        The nominal model, then the variants of the unit system of the Eq. (8) weights, the
+        sensor, the number of lags, the control-surface span, the flap effectiveness and the
+        structural damping.
+    """
     w = DEFAULT_WING
     return (
         Variant(f"nominal (Eq. (8) weights on {NOTE_UNITS.label}; trailing-edge "

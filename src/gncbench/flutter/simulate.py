@@ -411,6 +411,12 @@ def turbulence_covariance(cl: ClosedLoop) -> np.ndarray:
     cl : ClosedLoop
         Closed loop built with a gust filter (``gust=...``), asymptotically stable.
 
+    Returns
+    -------
+    ndarray, shape (n, n)
+        Symmetric stationary covariance ``X`` of the closed-loop state (state units squared)
+        for the unit white noise driving the gust filter.
+
     Raises
     ------
     InputError
@@ -432,6 +438,12 @@ def turbulence_rms(cl: ClosedLoop) -> np.ndarray:
     ----------
     cl : ClosedLoop
         Closed loop built with a gust filter (``gust=...``), asymptotically stable.
+
+    Returns
+    -------
+    ndarray, shape (5,)
+        RMS of ``h`` (m), ``theta`` (rad), ``delta`` (rad), ``deltadot`` (rad/s) and ``u``
+        (rad).
     """
     x = turbulence_covariance(cl)
     return np.sqrt(np.maximum(np.diag(cl.c_out @ x @ cl.c_out.T), 0.0))

@@ -219,7 +219,14 @@ class WingAssumptions:
         return 2.0 * math.pi * self.actuator_natural_frequency_hz
 
     def descriptions(self) -> dict[str, str]:
-        """One sentence per assumption (value, unit and reason), keyed by field name."""
+        """One sentence per assumption (value, unit and reason), keyed by field name.
+
+        Returns
+        -------
+        dict of str to str
+            ``{field name: sentence}`` in field order, one key ``flap_span`` for the fields
+            ``flap_span_start`` and ``flap_span_end``.
+        """
         return {
             "static_unbalance": f"Static unbalance S_theta = {self.static_unbalance:g} kg m "
             "(not published; a static unbalance would spread the wind-off frequencies apart, "
@@ -317,13 +324,28 @@ class Wing:
     aero: AeroModel = field(default_factory=AeroModel)
 
     def geometry(self) -> PlanformGeometry:
-        """The planform and control surface, for the aerodynamic table (m)."""
+        """The planform and control surface, for the aerodynamic table (m).
+
+        Returns
+        -------
+        PlanformGeometry
+            Chord and span (m), pitch-axis and hinge chord fractions, control-surface span
+            fractions (-).
+        """
         d, s = self.data, self.assumptions
         return PlanformGeometry(d.chord, d.span, d.pitch_axis_fraction, s.flap_hinge_fraction,
                                 s.flap_span_start, s.flap_span_end)
 
     def stiffnesses(self) -> tuple[float, float]:
-        """Plunge and pitch stiffness of the model, N/m and N m/rad (``stiffness_source``)."""
+        """Plunge and pitch stiffness of the model, N/m and N m/rad (``stiffness_source``).
+
+        Returns
+        -------
+        plunge : float
+            Plunge stiffness [N/m].
+        pitch : float
+            Pitch stiffness [N m/rad].
+        """
         d = self.data
         if self.assumptions.stiffness_source == "published":
             return d.stiffness_plunge, d.stiffness_pitch

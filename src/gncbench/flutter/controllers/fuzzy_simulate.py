@@ -146,7 +146,7 @@ def gust_noise(
     Returns
     -------
     x0 : ndarray, shape (batch, ng)
-        Initial filter states.
+        Initial filter states (filter-state units).
     increments : ndarray, shape (batch, n_steps, ng)
         Increments (filter-state units).
     """

@@ -324,9 +324,9 @@ def lqr_gain(a: np.ndarray, b: np.ndarray, q: np.ndarray, r: np.ndarray
     Returns
     -------
     k : ndarray, shape (m, n)
-        Gain of ``u = -K x``.
+        Gain of ``u = -K x`` (input units per state unit).
     x : ndarray, shape (n, n)
-        Stabilising Riccati solution.
+        Stabilising Riccati solution (units of ``q`` times seconds).
     poles : ndarray
         Eigenvalues of ``A - B K`` (1/s).
 
@@ -365,9 +365,9 @@ def kalman_gain(a: np.ndarray, c: np.ndarray, xi: np.ndarray, theta: np.ndarray
     Returns
     -------
     l_gain : ndarray, shape (n, p)
-        Filter gain.
+        Filter gain (state units per measurement unit and second).
     p : ndarray, shape (n, n)
-        Steady-state error covariance.
+        Steady-state error covariance (state units squared).
     poles : ndarray
         Eigenvalues of ``A - L C`` (1/s).
 

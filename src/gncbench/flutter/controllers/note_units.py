@@ -101,7 +101,8 @@ def variable_scale(name: str, units: UnitSystem) -> float:
     Returns
     -------
     float
-        The length scale, the angle scale or 1.
+        The length scale, the angle scale or 1 (units of ``units`` per SI unit of the
+        variable).
 
     Raises
     ------
@@ -142,6 +143,8 @@ def unit_scales(state_names: Sequence[str], units: UnitSystem, *,
     Returns
     -------
     state_scale, input_scale, output_scale : list of float
+        Scales of the states, inputs and outputs, in the order of the names (units of
+        ``units`` per SI unit of each variable).
 
     Raises
     ------
