@@ -66,6 +66,11 @@ def fcl_path_for(path: str | os.PathLike[str]) -> Path:
     ----------
     path : str or path-like
         The ``.mat`` file; must not end in ``.fcl`` (the two files would be one).
+
+    Returns
+    -------
+    Path
+        ``path`` with the suffix ``.fcl``.
     """
     p = Path(path)
     if p.suffix.lower() == ".fcl":
@@ -98,6 +103,12 @@ def fuzzy_fcl_text(ctrl: FuzzyController, *, design: str, name: str = "fuzzy") -
         Name of the design (``"max-q"``, ``"envelope"``).
     name : str
         Name of the controller.
+
+    Returns
+    -------
+    str
+        An FCL comment with the design, the inputs, the output and K1-K4, then
+        :func:`gncbench.fuzzy.to_fcl` of the Kfuzz system.
     """
     fis = _system(ctrl)
     g = ctrl.gains
@@ -135,6 +146,14 @@ def fuzzy_struct(ctrl: FuzzyController, *, design: str, name: str = "fuzzy",
         Name of the FCL file with its Kfuzz system.
     design_point : tuple of float, optional
         ``(mach, q_psf)`` of the observer's design plant.
+
+    Returns
+    -------
+    dict of str to object
+        ``design``, ``name``, ``K1``-``K4``, ``kfuzz_range``, ``observer`` (its ``A``,
+        ``B``, ``C``, ``D`` and ``L``), ``fcl_file``, ``law`` (Eq. 9 as text), ``order``,
+        ``design_mach`` and ``design_q_psf`` (NaN without a design point), ``input``,
+        ``output`` and ``sign_convention``.
     """
     obs, g = ctrl.observer, ctrl.gains
     mach, q = design_point or (math.nan, math.nan)

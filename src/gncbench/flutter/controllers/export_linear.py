@@ -61,6 +61,13 @@ def controller_struct(controller: LinearController) -> dict[str, Any]:
     ----------
     controller : LinearController
         The controller: input ``accel`` (m/s^2), output ``delta_cmd`` (rad).
+
+    Returns
+    -------
+    dict of str to object
+        ``A``, ``B``, ``C``, ``D`` (SI), ``name``, ``order``, ``design_mach`` and
+        ``design_q_psf`` (NaN without a design point), ``input``, ``output`` and
+        ``sign_convention``.
     """
     s = controller.system
     mach, q = controller.design_point or (np.nan, np.nan)
@@ -113,6 +120,12 @@ def load_mat(path: str | os.PathLike[str]) -> dict[str, control.StateSpace]:
     ----------
     path : str or os.PathLike
         The ``.mat`` file.
+
+    Returns
+    -------
+    dict of str to control.StateSpace
+        Each stored controller, by its name in the file (input ``accel`` (m/s^2), output
+        ``delta_cmd`` (rad)).
     """
     import control  # lazily: python-control imports matplotlib
     raw = scipy.io.loadmat(path, squeeze_me=False, struct_as_record=True)

@@ -102,6 +102,13 @@ class Eq9Gains:
         ----------
         k : array_like
             ``Kfuzz`` (-), >= 0.
+
+        Returns
+        -------
+        a2 : ndarray
+            ``K2 k`` (1/s^2), of the shape of ``k``.
+        a4 : ndarray
+            ``K1 k**K4`` (1/s), of the shape of ``k``.
         """
         kk = np.asarray(k, dtype=float)
         return self.k2 * kk, self.k1 * np.power(kk, self.k4)
@@ -145,6 +152,11 @@ class KfuzzSurface:
         fis : FuzzySystem
             Mamdani system with inputs ``x2hat`` (rad) and ``x4hat`` (rad/s), in that order,
             and one output ``Kfuzz`` (-).
+
+        Returns
+        -------
+        KfuzzSurface
+            The surface evaluating the compiled ``fis``.
         """
         return cls(fis.compile())
 
@@ -190,6 +202,11 @@ class KfuzzSurface:
             Pitch estimate ``x2hat`` (rad).
         x4 : array_like
             Pitch-rate estimate ``x4hat`` (rad/s).
+
+        Returns
+        -------
+        ndarray
+            ``Kfuzz`` (-) in the broadcast shape of ``x2`` and ``x4``.
         """
         a, b = np.broadcast_arrays(np.asarray(x2, float), np.asarray(x4, float))
         if np.isnan(a).any() or np.isnan(b).any():
@@ -225,6 +242,11 @@ class ConstantKfuzz:
             Pitch estimate ``x2hat`` (rad).
         x4 : array_like
             Pitch-rate estimate ``x4hat`` (rad/s).
+
+        Returns
+        -------
+        ndarray
+            ``value`` (-) in the broadcast shape of ``x2`` and ``x4``.
         """
         a, _ = np.broadcast_arrays(np.asarray(x2, float), np.asarray(x4, float))
         return np.full(a.shape, self.value)
@@ -338,6 +360,11 @@ class FuzzyController:
         ----------
         k : float
             Frozen ``Kfuzz`` (-), finite and >= 0.
+
+        Returns
+        -------
+        control.StateSpace
+            The controller at ``Kfuzz = k``: input ``accel`` (m/s^2), output ``u`` (rad).
         """
         return frozen_controller(self.observer, self.gains, k)
 
@@ -348,6 +375,11 @@ class FuzzyController:
         ----------
         n : int
             Number of gains (-), >= 2.
+
+        Returns
+        -------
+        ndarray, shape (n,)
+            ``Kfuzz`` values (-) from ``k_range[0]`` to ``k_range[1]``.
         """
         return np.linspace(self.k_range[0], self.k_range[1], check_int("n", n, 2))
 

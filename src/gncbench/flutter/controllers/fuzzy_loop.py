@@ -84,6 +84,11 @@ class AffineLoop:
         ----------
         k : float
             Frozen ``Kfuzz`` (-).
+
+        Returns
+        -------
+        ndarray, shape (n, n)
+            ``a0 + a2 m2 + a4 m4`` at ``(a2, a4)`` of ``k`` (1/s).
         """
         a2, a4 = self.gains.coefficients(k)
         return self.a0 + float(a2) * self.m2 + float(a4) * self.m4
@@ -95,6 +100,12 @@ class AffineLoop:
         ----------
         k : float
             Frozen ``Kfuzz`` (-).
+
+        Returns
+        -------
+        ndarray, shape (5, n)
+            Output matrix of ``h, theta, delta, deltadot`` (SI) and ``u`` (rad) at ``k`` (output
+            units per state unit).
         """
         a2, a4 = self.gains.coefficients(k)
         return self.c_out[0] + float(a2) * self.c_out[1] + float(a4) * self.c_out[2]
@@ -106,6 +117,11 @@ class AffineLoop:
         ----------
         k : float
             Frozen ``Kfuzz`` (-).
+
+        Returns
+        -------
+        ndarray of complex, shape (n_plant + n_controller,)
+            The eigenvalues (1/s).
         """
         n = self.n_plant + self.n_controller
         return np.linalg.eigvals(self.a(k)[:n, :n])
@@ -162,6 +178,12 @@ def frozen_gain_scan(loop: AffineLoop, gains_k: ArrayLike) -> NDArray[np.float64
         The closed loop.
     gains_k : array_like
         Frozen ``Kfuzz`` values (-), flattened.
+
+    Returns
+    -------
+    ndarray, shape (n_k,)
+        Spectral abscissa of the plant and frozen-gain controller at each gain (1/s); the gust
+        filter is left out.
     """
     return np.array([float(loop.eigenvalues(float(k)).real.max()) for k in np.ravel(gains_k)])
 

@@ -114,7 +114,14 @@ class Table1Parameters:
         object.__setattr__(self, "k_centres", k)
 
     def to_vector(self) -> NDArray[np.float64]:
-        """The 11 parameters as a vector (field order), e.g. for an optimiser."""
+        """The 11 parameters as a vector (field order), e.g. for an optimiser.
+
+        Returns
+        -------
+        ndarray, shape (11,)
+            ``x2_small, x2_large, x2_max`` (rad), ``x4_small, x4_large, x4_max`` (rad/s), then
+            the five ``k_centres`` (-).
+        """
         return np.array([*(getattr(self, f.name) for f in fields(self)[:6]), *self.k_centres])
 
     @classmethod
@@ -125,6 +132,11 @@ class Table1Parameters:
         ----------
         v : array_like
             The parameters in the order of :meth:`to_vector` (their units there).
+
+        Returns
+        -------
+        Table1Parameters
+            The parameters (checked as in the constructor).
         """
         a = np.asarray(v, dtype=float).ravel()
         if a.size != 11:
@@ -203,6 +215,11 @@ def table1_compiled(
         Membership-function parameters; default the note's.
     out_of_range : str
         Input policy, ``"clip"`` or ``"error"`` (see :class:`FuzzySystem`).
+
+    Returns
+    -------
+    CompiledSystem
+        The compiled Table 1 system.
 
     Examples
     --------

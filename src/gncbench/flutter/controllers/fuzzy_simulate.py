@@ -114,6 +114,12 @@ def rk4_substeps(dt_s: float, max_step_s: float = RK4_MAX_STEP_S) -> int:
         Sample interval (s), > 0.
     max_step_s : float
         Largest RK4 step (s), > 0.
+
+    Returns
+    -------
+    int
+        ``ceil(dt_s / max_step_s)`` (-), at least 1 (a ratio within 1e-12 of an integer is
+        rounded down).
     """
     dt = check_positive("dt_s", dt_s)
     hmax = check_positive("max_step_s", max_step_s)

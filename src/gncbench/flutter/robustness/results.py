@@ -173,11 +173,27 @@ class RobustnessResult:
         ----------
         controller : str
             Controller name, a key of :attr:`estimates`.
+
+        Returns
+        -------
+        ndarray, shape (n_points,)
+            Estimated probability of stability at each point, in [0, 1] (-).
         """
         return np.array([e.p_stable for e in self.estimates[controller]])
 
     def to_json(self) -> dict[str, Any]:
-        """The ``gncbench flutter robustness --json`` document."""
+        """The ``gncbench flutter robustness --json`` document.
+
+        Returns
+        -------
+        dict of str to object
+            ``samples``, ``seed``, ``confidence``, ``criterion``, ``controllers`` (per controller:
+            the ``points`` with ``mach``, ``q_psf`` (psf), ``p_stable``, ``ci_low``, ``ci_high``,
+            ``n``, ``n_stable``, ``nominal_stable``, ``nominal_max_real_eig`` (1/s); the
+            ``worst`` cases, ``worst_nominally_stable`` and ``sensitivity``), ``uncertainty``
+            (the ranges), ``n_failed``, ``failures``, ``sweep``, ``seconds`` (s) and
+            ``diagnostics``.
+        """
         ctrl = {}
         for c in self.controllers:
             ctrl[c] = {

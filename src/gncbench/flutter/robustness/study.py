@@ -167,7 +167,13 @@ class RobustnessSetup:
 
 
 def available_controllers() -> tuple[str, ...]:
-    """Controllers the study can evaluate (the registered ones of ``registry``)."""
+    """Controllers the study can evaluate (the registered ones of ``registry``).
+
+    Returns
+    -------
+    tuple of str
+        The registered controller names.
+    """
     return CONTROLLER_NAMES
 
 

@@ -76,6 +76,12 @@ class ParameterRange:
         ----------
         u : float
             Uniform variate (-), in [0, 1).
+
+        Returns
+        -------
+        float
+            The error: a fraction of the nominal value (-) for a relative range, else in the
+        range's ``unit``.
         """
         return self.low + (self.high - self.low) * u
 
@@ -86,6 +92,11 @@ class ParameterRange:
         ----------
         factor : float
             Scale factor of the bounds (-), >= 0.
+
+        Returns
+        -------
+        ParameterRange
+            The range with ``low`` and ``high`` times ``factor`` (kind, unit and reason kept).
         """
         f = check_range("factor", factor, 0.0)
         return dataclasses.replace(self, low=self.low * f, high=self.high * f)
@@ -191,11 +202,23 @@ class UncertaintyModel:
     actuator_damping: ParameterRange = _ACTUATOR_DAMPING
 
     def names(self) -> tuple[str, ...]:
-        """Names of the uncertain parameters, in drawing order."""
+        """Names of the uncertain parameters, in drawing order.
+
+        Returns
+        -------
+        tuple of str
+            The field names.
+        """
         return tuple(f.name for f in dataclasses.fields(self))
 
     def ranges(self) -> dict[str, ParameterRange]:
-        """Name -> range, in drawing order."""
+        """Name -> range, in drawing order.
+
+        Returns
+        -------
+        dict of str to ParameterRange
+            ``{name: range}`` in drawing order.
+        """
         return {n: getattr(self, n) for n in self.names()}
 
     def scaled(self, factor: float) -> UncertaintyModel:
@@ -205,6 +228,11 @@ class UncertaintyModel:
         ----------
         factor : float
             Scale factor of every range (-), >= 0.
+
+        Returns
+        -------
+        UncertaintyModel
+            The model with every range scaled by ``factor``.
         """
         return UncertaintyModel(**{n: r.scaled(factor) for n, r in self.ranges().items()})
 
@@ -229,7 +257,14 @@ class Perturbation:
     actuator_damping: float = 0.0
 
     def as_dict(self) -> dict[str, float]:
-        """Name -> error."""
+        """Name -> error.
+
+        Returns
+        -------
+        dict of str to float
+            ``{parameter name: error}`` in field order (relative errors as fractions, absolute
+            ones in their range's unit).
+        """
         return {f.name: float(getattr(self, f.name)) for f in dataclasses.fields(self)}
 
 
