@@ -181,6 +181,14 @@ def gains_from_vector(v: Sequence[float]) -> tuple[Eq9Gains, float]:
     ----------
     v : sequence of 5 floats
         ``(ln omega_f [rad/s], zeta_f [-], ln g [rad/(rad/s)], s [-], ln k_min [-])``.
+
+    Returns
+    -------
+    gains : Eq9Gains
+        ``K1 = 2 zeta_f omega_f`` (1/s, ``zeta_f`` at least 1e-3), ``K2 = omega_f^2``
+        (1/s^2), ``K3 = sign(s) g / K1`` (s^2) and the note's K4.
+    k_min : float
+        ``exp(v[4])`` capped at 0.999 (-).
     """
     wf, zf, g, s, kmin = math.exp(v[0]), abs(v[1]), math.exp(v[2]), v[3], math.exp(v[4])
     k1 = 2.0 * max(zf, 1e-3) * wf
@@ -270,6 +278,12 @@ def design_problem(envelope: bool) -> DesignProblem:
     ----------
     envelope : bool
         All 24 design points (True) or the max-q point alone.
+
+    Returns
+    -------
+    DesignProblem
+        The observer and plant at max q, the flutter frequency, the loop parts of the points
+        and the plant's modal form.
     """
     dp = plant(DESIGN_POINTS.max_q_point)
     obs = design_observer(dp, speed_factor=OBSERVER_SPEED, min_damping=OBSERVER_DAMPING)
@@ -335,6 +349,11 @@ def disk_margin(obs: Observer, gains: Eq9Gains, k: float, design_plant: Any = No
         The plant (default the max-q plant, or give ``plant_modal``).
     plant_modal : tuple, optional
         Poles, residues and feed-through of the plant (prebuilt, to skip the decomposition).
+
+    Returns
+    -------
+    float
+        The balanced disk margin (-), > 0.
     """
     if plant_modal is None:
         plant_modal = _plant_modal(design_plant if design_plant is not None
@@ -612,6 +631,15 @@ def scale_memberships(ctrl_gains: Eq9Gains, kmin: float, obs: Observer, design_p
         The max-q plant.
     iterations : int
         Fixed-point iterations (-), >= 1.
+
+    Returns
+    -------
+    params : Table1Parameters
+        The scaled membership functions (rad, rad/s); the Kfuzz centres uniform from ``kmin``
+        to 1.
+    record : dict
+        ``{"iterations": number run, "change": relative change of the saturations in the
+        last one (-)}``.
     """
     loop = affine_closed_loop(FuzzyController(obs, ctrl_gains, ConstantKfuzz(1.0), (0.0, 1.0)),
                               design_plant)
@@ -661,6 +689,12 @@ def tune_maxq(seed: int = 1, budget: DesignBudget | None = None, *,
         Called with 1 after every objective evaluation (a progress bar).
     problem : DesignProblem, optional
         Prebuilt :func:`design_problem` ``(False)``.
+
+    Returns
+    -------
+    DesignResult
+        The ``"max-q"`` design; its record adds the membership scaling and the search
+        measures.
     """
     budget = DesignBudget() if budget is None else budget
     prob = design_problem(False) if problem is None else problem
@@ -697,6 +731,12 @@ def tune_envelope(r_min: float, seed: int = 1, budget: DesignBudget | None = Non
         Called with 1 after every objective evaluation.
     problem : DesignProblem, optional
         Prebuilt :func:`design_problem` ``(True)``.
+
+    Returns
+    -------
+    DesignResult
+        The ``"envelope"`` design; its record adds ``r_min``, the membership scaling and the
+        search measures.
     """
     if not (isinstance(r_min, float | int) and math.isfinite(r_min) and r_min >= 1.0):
         raise InputError("r_min", r_min, "a finite number >= 1")
@@ -915,6 +955,11 @@ def frontier_text(doc: dict[str, Any]) -> str:
     ----------
     doc : dict
         The frontier document.
+
+    Returns
+    -------
+    str
+        A heading line, one line per ``R_min`` row and the shipped design (no final newline).
     """
     lines = ["R_min  best worst real part (1/s, dense)  stable  R      per seed (search grid)"]
     for row in doc["rows"]:
@@ -935,6 +980,13 @@ def design_text(doc: dict[str, Any]) -> str:
     ----------
     doc : dict
         The design document (:func:`.fuzzy_tuning.design_document`).
+
+    Returns
+    -------
+    str
+        Lines: the design and its search, the constants and Kfuzz range, the max-q margins and
+        abscissas, the peak commands, the RK4 step, the saturation fractions and the 24-point
+        frozen-gain result (no final newline).
     """
     g, v, r = doc["gains"], doc["verification"], doc["record"]
     return "\n".join([

@@ -435,6 +435,12 @@ def fuzzy_law(ctrl: FuzzyController, *, n_frozen: int = 41, name: str = "fuzzy",
         Name of the shipped design it is (``"max-q"``, ``"envelope"``), kept with the
         controller itself in the law's ``diagnostics`` (``"design"``, ``"fuzzy_controller"``)
         for the design checks of :mod:`gncbench.flutter.fuzzy_diagnostics` and the export.
+
+    Returns
+    -------
+    ControllerLaw
+        The law: ``frozen_at`` (the ``n_frozen`` frozen-gain controllers), the nonlinear
+        ``simulate_initial`` and ``simulate_turbulence``, and ``diagnostics``.
     """
     ks = ctrl.frozen_gains(n_frozen)
     systems = [ctrl.frozen(float(k)) for k in ks]
@@ -478,6 +484,12 @@ def build_fuzzy_law(opt: BuildOptions, design: str = "max-q") -> ControllerLaw:
         ``design_condition``, ``order`` (``None`` or the full order) and ``fcl``.
     design : {"max-q", "envelope"}
         Which shipped design (:data:`~gncbench.flutter.controllers.fuzzy_tuning.DESIGNS`).
+
+    Returns
+    -------
+    ControllerLaw
+        :func:`fuzzy_law` of the controller, named ``"fuzzy"`` (max-q) or
+        ``"fuzzy-<design>"``.
     """
     fcl = getattr(opt, "fcl", None)
     fis = None if fcl is None else kfuzz_system(fcl)  # checked before the plant is built

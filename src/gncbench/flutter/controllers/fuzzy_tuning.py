@@ -112,6 +112,13 @@ def design_document(design: str, gains: Eq9Gains, params: Table1Parameters,
         The command that regenerates the document.
     observer_rule : tuple of float
         ``(speed_factor, min_damping)`` of the observer pole rule (-).
+
+    Returns
+    -------
+    dict of str to object
+        ``design``, ``gains`` and ``membership`` (keys with their units: ``k1_per_s``,
+        ``x2_small_rad``, ...), ``observer`` (the pole rule), ``record``,
+        ``verification`` and ``command``.
     """
     if design not in DESIGNS:
         raise InputError("design", design, "one of " + ", ".join(DESIGNS))
@@ -154,6 +161,11 @@ def load_design(path: str | os.PathLike[str]) -> TunedFuzzy:
     ----------
     path : path
         The JSON file.
+
+    Returns
+    -------
+    TunedFuzzy
+        The design the document holds (checked).
     """
     try:
         doc = json.loads(Path(path).read_text(encoding="utf-8"))
@@ -300,6 +312,11 @@ def tuned_controller(design_plant: control.StateSpace | None = None, *,
         system written to FCL gives the shipped controller exactly.
     design : {"max-q", "envelope"}
         Which shipped design (:data:`DESIGNS`).
+
+    Returns
+    -------
+    FuzzyController
+        The controller of the shipped design (with ``fcl``, its Kfuzz system replaced).
     """
     tuned = shipped_design(design)
     dp = _design_plant() if design_plant is None else design_plant
@@ -322,6 +339,12 @@ def tuned_fcl(design: str = "max-q", tuned: TunedFuzzy | None = None) -> str:
         Which design (:data:`DESIGNS`).
     tuned : TunedFuzzy, optional
         Its parameters (default the shipped ones).
+
+    Returns
+    -------
+    str
+        An FCL comment (inputs, output, K1-K4, the regenerating command), then
+        :func:`gncbench.fuzzy.to_fcl` of the Table 1 system.
     """
     t = shipped_design(design) if tuned is None else tuned
     g = t.gains
@@ -344,6 +367,11 @@ def write_tuned_fcl(path: str, design: str = "max-q") -> Any:
         Output FCL file.
     design : {"max-q", "envelope"}
         Which shipped design.
+
+    Returns
+    -------
+    Path
+        ``path``.
     """
     return atomic_write(path, tuned_fcl(design))
 
@@ -376,6 +404,11 @@ def kfuzz_surface(params: Table1Parameters) -> KfuzzSurface:
     ----------
     params : Table1Parameters
         Membership functions (``x2hat`` in rad, ``x4hat`` in rad/s, ``Kfuzz`` -).
+
+    Returns
+    -------
+    KfuzzSurface
+        The compiled Table 1 system.
     """
     return KfuzzSurface.from_system(table1_system(params))
 
@@ -401,6 +434,11 @@ def build_fuzzy_controller(
         (m/s^2).
     observer : Observer, optional
         The Luenberger observer (default: designed on ``design_plant``).
+
+    Returns
+    -------
+    FuzzyController
+        The controller, its Kfuzz range the first and last Kfuzz centres of ``params``.
     """
     obs = design_observer(design_plant) if observer is None else observer
     surface = kfuzz_surface(params)
