@@ -122,8 +122,8 @@ def hold(folder: Path) -> IO[str]:
     Returns
     -------
     file object
-        ``folder/.owner.lock``, open for writing, exclusively locked and holding this process's
-        pid; the lock lasts as long as the file stays open.
+        ``folder/.owner.lock``, open for writing and holding this process's pid, exclusively
+        locked where :mod:`fcntl` exists; the lock lasts as long as the file stays open.
     """
     fh = open(folder / LOCK_NAME, "w", encoding="ascii")  # held open for the run
     if fcntl is not None:
