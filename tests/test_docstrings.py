@@ -16,6 +16,7 @@ Extend the list to cover more.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import importlib
 import inspect
 import pkgutil
@@ -175,13 +176,14 @@ _NUMERIC = re.compile(r"^(?!.*\bof (bool|str|int)\b)"  # an array of flags, name
                       r"(float|complex|ndarray|array|FloatArray|NDArray|numpy\.ndarray|"
                       r"(tuple|sequence|list) of (float|complex|ndarray|array))\b")
 _UNIT_TOKENS = (r"psf|lbf/ft\^2|ft/s|ft|in|m/s|m|rad/s|rad|deg/s|deg|1/s|1/rad|Hz|s|Pa|kg|"
-                r"slug|lbf|N|slug/ft\^3|L|orbits")
+                r"slug|lbf|N|slug/ft\^3|L|orbits|dB")
 _STATES_UNIT = re.compile(
     r"\[[^\]]+\]"  # [unit], [-]
     # (rad), (-), (psf, each > 0), (rad per m/s^2)
     r"|\((?:-|" + _UNIT_TOKENS + r")(?:[,;/^*][^)]*|\s+per\s[^)]*)?\)"
-    r"|,\s*(?:" + _UNIT_TOKENS + r")(?=[.,;)]|$)"  # "Dynamic pressure, psf."
-    r"|\b(?:in|per) (?:units?|psf|ft|ft/s|rad|deg|seconds|orbits|L)\b"
+    # "Dynamic pressure, psf.", ", kg/m^3.", ", Hz (5.1 Hz measured)"
+    r"|,\s*(?:" + _UNIT_TOKENS + r")(?:[/^*][^\s.,;]+)?(?=[.,;)]|\s*\(|$)"
+    r"|\b(?:in|per) (?:units?|psf|ft|ft/s|rad|deg|seconds|orbits|L|dB)\b"
     r"|\([^)]*\bunits?\b[^)]*\)"  # (filter-state units), (input units per state unit)
     r"|\b(?:dimensionless|nondimensional|non-dimensional|unitless|no unit|same units?|"
     r"units? of|SI)\b",
@@ -274,7 +276,9 @@ def test_returns_check_catches_what_it_should():
     ("Dynamic pressure [psf].", True), ("Dynamic pressure, psf.", True),
     ("Angle (rad).", True), ("Gain [-].", True), ("Ratio (-).", True),
     ("Gain (rad per m/s^2).", True), ("Rate (1/s), > 0.", True),
-    ("Increments (filter-state units).", True),
+    ("Increments (filter-state units).", True), ("Density, kg/m^3.", True),
+    ("Frequency, Hz (5.1 Hz measured).", True), ("Gain margin in dB.", True),
+    ("Lift, in the plane.", False),
     ("Membership degree, dimensionless.", True), ("Time derivative, per unit t*.", True),
     ("Flutter speed.", False), ("The value of ``x[i]``.", False), ("In the plane.", False),
     ("Lift, in the plane (in the wind axes).", False),
@@ -302,3 +306,40 @@ def test_section_entries_reads_names_types_and_descriptions():
     assert section_entries(doc, "Returns") == [
         ("k : ndarray, shape (m, n)", "Gain [-], of the regulator."), ("float", "Cost [J].")]
     assert section_entries(doc, "Yields") == []
+
+
+# ----------------------------------------------------------------------------------------
+# Properties: no Returns section (numpydoc documents a property by its summary), but the
+# summary says what it is and, for a number, its unit
+_NUMERIC_ANNOTATION = re.compile(r"^(float|complex|np\.ndarray|FloatArray|NDArray\[np\.(float|"
+                                 r"complex)|tuple\[float)")
+
+
+def public_properties(packages: list[str]) -> dict[str, property | functools.cached_property]:
+    """Qualified name -> property, for every public property of the public classes."""
+    out: dict[str, property | functools.cached_property] = {}
+    for package in packages:
+        for mod in _modules(package):
+            for obj in _public(mod):
+                if inspect.isclass(obj):
+                    for name, member in vars(obj).items():
+                        if not name.startswith("_") and isinstance(
+                                member, property | functools.cached_property):
+                            out.setdefault(f"{obj.__module__}.{obj.__qualname__}.{name}",
+                                           member)
+    return out
+
+
+PROPERTIES = public_properties(PACKAGES)
+
+
+@pytest.mark.parametrize("name", sorted(PROPERTIES))
+def test_every_property_says_what_it_is(name):
+    prop = PROPERTIES[name]
+    doc = (inspect.getdoc(prop) or "").strip()
+    assert doc, f"{name} has no docstring"
+    getter = prop.fget if isinstance(prop, property) else prop.func
+    ann = inspect.signature(getter).return_annotation
+    if isinstance(ann, str) and _NUMERIC_ANNOTATION.match(ann):
+        assert states_unit(doc), f"{name} ({ann}) states no unit (write [unit], [-] or " \
+                                 "'dimensionless')"
