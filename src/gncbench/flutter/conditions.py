@@ -253,7 +253,7 @@ class DesignPoints:
 
     @property
     def machs(self) -> tuple[float, ...]:
-        """Distinct Mach numbers, ascending."""
+        """Distinct Mach numbers (-), ascending."""
         return tuple(sorted({p.mach for p in self.points}))
 
     @property

@@ -120,7 +120,7 @@ class ThinnestMargin:
 
     @property
     def gain_loss_to_instability(self) -> float:
-        """Fraction of loop gain whose loss destabilises the point (1 - lower margin)."""
+        """Fraction of loop gain whose loss destabilises the point (-), 1 - lower margin."""
         return 1.0 - self.gain_margin_lower
 
 

@@ -205,7 +205,7 @@ class WingAssumptions:
 
     @property
     def flap_hinge_fraction(self) -> float:
-        """Hinge-line position, fraction of chord from the leading edge (0.75)."""
+        """Hinge-line position, fraction of chord from the leading edge (-), 0.75."""
         return 1.0 - self.flap_chord_fraction
 
     @property

@@ -72,7 +72,7 @@ class TensionLaw:
 
     @property
     def t_f(self) -> float:
-        """Duration in normalised time."""
+        """Duration in normalised time t* = Omega t (rad)."""
         return dynamics.ORBIT * self.orbits
 
     def reference(self, t: float) -> tuple[float, float, float]:

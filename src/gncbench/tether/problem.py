@@ -105,12 +105,12 @@ class GeodesicProblem:
 
     @property
     def ratio(self) -> float:
-        """Length ratio ``lf / l0``."""
+        """Length ratio ``lf / l0`` (-)."""
         return self.lf / self.l0
 
     @property
     def t_f(self) -> float:
-        """Duration in normalised time ``t*_f = Omega t_f``."""
+        """Duration in normalised time ``t*_f = Omega t_f`` (rad)."""
         return dynamics.ORBIT * self.orbits
 
     @property

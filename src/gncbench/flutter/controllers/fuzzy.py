@@ -172,7 +172,7 @@ class KfuzzSurface:
 
     @property
     def fdata(self) -> NDArray[np.float64]:
-        """Packed float data of the kernel."""
+        """Packed float data of the kernel (ranges and points in the variables' units)."""
         return self.compiled.fdata
 
     @property

@@ -99,7 +99,8 @@ class Observer:
 
     @property
     def error_dynamics(self) -> NDArray[np.float64]:
-        """``A - L C``: the estimation error obeys ``e' = (A - L C) e`` on the design plant."""
+        """``A - L C`` (1/s): the estimation error obeys ``e' = (A - L C) e`` on the design
+        plant."""
         return self.A - self.L @ self.C
 
     @property
