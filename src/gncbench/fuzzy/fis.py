@@ -96,8 +96,8 @@ def to_fis(fis: FuzzySystem) -> str:
     Returns
     -------
     str
-        The ``.fis`` text (a comment header, then the ``[System]``, ``[Input]``, ``[Output]``
-        and ``[Rules]`` sections).
+        The ``.fis`` text: comment lines, then the ``[System]``, ``[Input1]``...,
+        ``[Output1]``... and ``[Rules]`` sections.
 
     Raises
     ------

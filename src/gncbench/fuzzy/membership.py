@@ -273,7 +273,7 @@ class Gaussian:
         Returns
         -------
         ndarray, same shape as ``x``
-            ``exp(-(x - mean)^2 / (2 sigma^2))``, in (0, 1] (dimensionless).
+            ``exp(-(x - mean)^2 / (2 sigma^2))``, in [0, 1] (dimensionless).
         """
         z = (np.asarray(x, dtype=float) - self.mean) / self.sigma
         return np.exp(-0.5 * z * z)

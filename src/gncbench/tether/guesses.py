@@ -221,8 +221,8 @@ def initial_guesses(problem: GeodesicProblem, formulation: Formulation, scale: f
     -------
     list of Guess
         ``(label, trajectory, parameters, degree hint)`` in the order they are to be tried:
-        ``"warm"`` (with ``warm`` and ``mode="auto"``, when ``warm`` goes the same way), then
-        ``"seed"`` (``mode="auto"``), then ``"line"`` (always).
+        one or two ``"warm"`` ones (``mode="auto"`` and a ``warm`` that goes the same way),
+        then ``"seed"`` (``mode="auto"``), then ``"line"`` (always).
     """
     r, t_f = problem.ratio, problem.t_f
     l0_nd = problem.l0 / scale
