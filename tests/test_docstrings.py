@@ -7,9 +7,11 @@ there), and for a public class its public methods (``__call__`` included; proper
 ``__init__`` are not methods here). A function returns a value unless its return annotation
 is ``None`` (or ``NoReturn``), or it is a context manager that yields ``None``.
 
-Units are checked on what a function returns: an entry whose type is a number or an array of
-numbers (:data:`_NUMERIC`) states its unit, or that it has none (:func:`states_unit`); an
-entry of another type (a dataclass, a path, a string) may be its type alone.
+Units are checked on the parameters and on what a function returns: an entry whose type is a
+number or an array of numbers (:data:`_NUMERIC`) states its unit, or that it has none
+(:func:`states_unit`); a returned entry of another type (a dataclass, a path, a string) may
+be its type alone. A property has no Returns section: its docstring says what it is, with
+the unit of a number.
 Extend the list to cover more.
 """
 
@@ -221,6 +223,19 @@ def test_every_return_is_documented(name):
     assert not problems, f"{name}: {problems}"
 
 
+def parameter_unit_problems(func: Callable[..., object]) -> list[str]:
+    """Numeric entries of the ``Parameters`` section of ``func`` that state no unit."""
+    return [f"parameter {head!r} states no unit (write [unit], [-] or 'dimensionless')"
+            for head, desc in section_entries(inspect.getdoc(func) or "", "Parameters")
+            if _NUMERIC.match(_entry_type(head)) and not states_unit(desc)]
+
+
+@pytest.mark.parametrize("name", sorted(FUNCTIONS))
+def test_every_numeric_parameter_states_its_unit(name):
+    problems = parameter_unit_problems(FUNCTIONS[name])
+    assert not problems, f"{name}: {problems}"
+
+
 def _speed_documented() -> float:
     """Speed.
 
@@ -261,6 +276,23 @@ def _cases() -> Iterator[int]:
 
 def _nothing() -> None:
     """Nothing."""
+
+
+def _pressure_parameter(q_psf: float, mach: float) -> None:
+    """Pressure.
+
+    Parameters
+    ----------
+    q_psf : float
+        Dynamic pressure [psf].
+    mach : float
+        Mach number.
+    """
+
+
+def test_parameter_unit_check_catches_a_missing_unit():
+    (problem,) = parameter_unit_problems(_pressure_parameter)
+    assert "'mach : float'" in problem
 
 
 def test_returns_check_catches_what_it_should():

@@ -89,9 +89,9 @@ def check_range(
     name : str
         Parameter name used in the error message.
     value : float
-        Value to check.
+        Value to check (the parameter's unit).
     lo, hi : float, optional
-        Bounds; ``None`` means unbounded on that side.
+        Bounds (same unit as ``value``); ``None`` means unbounded on that side.
     lo_open, hi_open : bool
         Make the corresponding bound exclusive.
     reason : str

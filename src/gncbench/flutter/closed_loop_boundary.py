@@ -98,7 +98,7 @@ def closed_loop_boundary(
     ----------
     law : ControllerLaw
     mach : float
-        Mach number.
+        Mach number (-).
     plant_fn : callable, optional
         Plant factory.
     condition_fn : callable, optional

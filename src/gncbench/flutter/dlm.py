@@ -117,7 +117,7 @@ class PlanformGeometry:
         -------
         tuple of float
             ``(chord, span, pitch_axis_fraction, hinge_fraction, flap_span_start,
-            flap_span_end)`` (chord and span in m, the fractions -).
+            flap_span_end)`` [chord and span: m; the fractions: -].
         """
         return (self.chord, self.span, self.pitch_axis_fraction, self.hinge_fraction,
                 self.flap_span_start, self.flap_span_end)

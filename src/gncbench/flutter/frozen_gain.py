@@ -253,7 +253,7 @@ class RankOneController:
         cy : array_like, shape (n,) or (1, n)
             Measurement row (measurement units per state unit).
         dyu : float
-            Feed-through of the command to the measurement.
+            Feed-through of the command to the measurement (measurement units per rad).
 
         Returns
         -------

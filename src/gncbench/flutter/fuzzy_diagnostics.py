@@ -181,11 +181,11 @@ class DesignCheck:
         label : str
             What is measured.
         value : float
-            Measured value (``unit``).
+            Measured value (units of ``unit``).
         relation : {"<", "<=", ">="}
             The passing relation.
         limit : float
-            The limit (``unit``).
+            The limit (units of ``unit``).
         unit : str
             Unit of value and limit.
 

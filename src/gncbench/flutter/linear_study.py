@@ -67,9 +67,9 @@ def unit_scales(state_names: Sequence[str], length: float, angle: float, *,
         rates scale by ``length``, angles and theirs by ``angle``, the dimensionless lag
         states not at all (:func:`~gncbench.flutter.controllers.note_units.variable_scale`).
     length : float
-        Length unit per metre (e.g. ``1 / 0.3048`` for feet).
+        Length unit per metre (units per m), e.g. ``1 / 0.3048`` for feet.
     angle : float
-        Angle unit per radian (e.g. ``180 / pi`` for degrees).
+        Angle unit per radian (units per rad), e.g. ``180 / pi`` for degrees.
     output : str
         The measured output (default the accelerometer, a length per s^2).
 

@@ -141,7 +141,7 @@ def output(fis: FuzzySystem, o: int, fire: NDArray, exact: bool) -> NDArray:
     o : int
         Index of the output variable.
     fire : ndarray, shape (n, n_rules)
-        Degrees of fulfilment (:func:`firing`).
+        Degrees of fulfilment (:func:`firing`), in [0, 1] (-).
     exact : bool
         Exact (piecewise-linear) integration, else the sampled mode.
 

@@ -62,7 +62,7 @@ def wilson_interval(
     trials : int
         Number of samples, ``trials >= 1``.
     confidence : float, optional
-        Confidence level, ``0 < confidence < 1`` (default 0.95).
+        Confidence level (-), ``0 < confidence < 1`` (default 0.95).
 
     Returns
     -------

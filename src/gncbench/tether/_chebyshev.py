@@ -86,9 +86,9 @@ def barycentric_matrix(nodes: FloatArray, weights: FloatArray, x: FloatArray) ->
     Parameters
     ----------
     nodes, weights : ndarray, shape (n + 1,)
-        Interpolation nodes and their barycentric weights.
+        Interpolation nodes and their barycentric weights (dimensionless).
     x : ndarray, shape (k,)
-        Evaluation points.
+        Evaluation points (dimensionless, the variable of ``nodes``).
 
     Returns
     -------
@@ -147,7 +147,7 @@ def read_only(a: FloatArray) -> FloatArray:
     Parameters
     ----------
     a : ndarray
-        The array.
+        The array (any units).
 
     Returns
     -------
@@ -340,7 +340,7 @@ def clenshaw_curtis_integral(values: FloatArray) -> float:
     Parameters
     ----------
     values : ndarray, shape (..., n + 1)
-        Values at :func:`chebyshev_nodes` ``(n)`` (last axis).
+        Values at :func:`chebyshev_nodes` ``(n)`` (last axis), (any units).
 
     Returns
     -------

@@ -131,7 +131,8 @@ class Factorisation:
         Parameters
         ----------
         r : ndarray
-            Collocation residual: the ODE rows (states x points) then the boundary rows.
+            Collocation residual: the ODE rows (states x points) then the boundary rows (units
+            of the equations).
 
         Returns
         -------
@@ -192,9 +193,9 @@ def factorise(jac: OdeJac, bc_jac: BcJac, y: FloatArray, p: FloatArray, n: int
     bc_jac : callable
         ``bc_jac(ya, yb, p) -> (d/dya, d/dyb, d/dp)`` of the boundary residuals.
     y : ndarray, shape (n_state, n + 1)
-        Iterate at the Lobatto points.
+        Iterate at the Lobatto points (units of the problem).
     p : ndarray
-        Unknown parameters.
+        Unknown parameters (units of the problem).
     n : int
         Polynomial degree.
 

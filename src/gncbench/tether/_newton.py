@@ -290,25 +290,27 @@ def solve_collocation(
     guess : ChebyshevTrajectory
         Initial guess; its degree is the first degree tried.
     p0 : ndarray
-        Initial guess of the unknown parameters.
+        Initial guess of the unknown parameters (units of the problem).
     tol : float
-        Relative residual tolerance (as in ``solve_bvp``).
+        Relative residual tolerance (dimensionless, as in ``solve_bvp``).
     bc_tol : float, optional
-        Absolute boundary-residual tolerance; defaults to ``tol``.
+        Absolute boundary-residual tolerance (units of the boundary residuals); defaults
+        to ``tol``.
     max_degree : int
         Largest polynomial degree tried.
     max_newton : int
         Newton iterations allowed per degree.
     growth : float
-        Factor by which the degree grows when the residual test fails and no decay rate is
+        Factor (-) by which the degree grows when the residual test fails and no decay rate is
         known yet (afterwards the degree is predicted from the observed residual decay).
     degree_hint : int, optional
         Degree to jump to after the first one (e.g. the degree a neighbouring problem
         needed); the prediction takes over if it does not pass.
     coarse_tol : float, optional
         Coarse-to-fine start: at the first degree Newton stops once its step is below
-        ``coarse_tol`` (relative) instead of at round-off, because that iterate is only the
-        starting point of the next, finer degree (its own truncation error is far larger).
+        ``coarse_tol`` (relative, dimensionless) instead of at round-off, because that iterate
+        is only the starting point of the next, finer degree (its own truncation error is far
+        larger).
         Should the first degree nevertheless pass the residual test, Newton is resumed to
         the full accuracy before it is accepted. Default: full accuracy at every degree.
 

@@ -97,13 +97,13 @@ def design_map(
     Parameters
     ----------
     ratios : sequence of float, optional
-        Length ratios ``lf/l0`` (> 1); default 10 values from 2 to 20.
+        Length ratios ``lf/l0`` (-), > 1; default 10 values from 2 to 20.
     orbits : sequence of float, optional
         Durations [orbits]; default 10 values from 0.5 to 3.
     l0 : float
         Initial length [L].
     tol : float
-        Relative residual tolerance of every solve.
+        Relative residual tolerance of every solve (dimensionless).
     progress : callable, optional
         Called as ``progress(done, total)`` after each point.
 

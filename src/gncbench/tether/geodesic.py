@@ -93,7 +93,7 @@ def solve_geodesic(
     orbits : float
         Duration in orbits (``t*_f = 2 pi orbits``), 0.05 to 20.
     tol : float
-        Relative residual tolerance of the collocation, 1e-10 to 1e-3.
+        Relative residual tolerance of the collocation (dimensionless), 1e-10 to 1e-3.
     formulation : {"note", "fixed_duration"}
         The note's problem (tau_f such that the fixed-tau_f geodesic lasts t*_f) or the true
         fixed-duration optimum (costate of t*, H* = 0).
@@ -231,7 +231,7 @@ def deployment(l0: float = 1.0, ratio: float = 10.0, orbits: float = 1.0, **kwar
     l0 : float
         Initial length [L].
     ratio : float
-        ``lf / l0`` (> 1).
+        ``lf / l0`` (-), > 1.
     orbits : float
         Duration [orbits].
     **kwargs
@@ -255,7 +255,7 @@ def retrieval(l0: float = 1.0, ratio: float = 10.0, orbits: float = 1.0, **kwarg
     l0 : float
         Initial length [L].
     ratio : float
-        ``l0 / lf`` (> 1).
+        ``l0 / lf`` (-), > 1.
     orbits : float
         Duration [orbits].
     **kwargs
@@ -278,7 +278,7 @@ def fixed_duration_optimum(note: GeodesicResult, *, tol: float | None = None) ->
     note : GeodesicResult
         A solution of the note's formulation for the same problem.
     tol : float, optional
-        Tolerance; defaults to the one of ``note``.
+        Relative residual tolerance (dimensionless); defaults to the one of ``note``.
 
     Returns
     -------

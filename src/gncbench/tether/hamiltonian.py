@@ -61,7 +61,7 @@ def control_rate(y: FloatArray) -> FloatArray:
     Parameters
     ----------
     y : ndarray, shape (7,) or (7, m)
-        State in the order of :data:`STATE_NAMES`.
+        State in the order of :data:`STATE_NAMES` (units as listed there).
 
     Returns
     -------
@@ -103,9 +103,9 @@ def canonical_rhs(y: FloatArray, p_t: float = 0.0) -> FloatArray:
     Parameters
     ----------
     y : ndarray, shape (7,) or (7, m)
-        State in the order of :data:`STATE_NAMES`.
+        State in the order of :data:`STATE_NAMES` (units as listed there).
     p_t : float
-        Costate of t* (constant); 0 for the note's problem.
+        Costate of t* (constant) [L^2 in the length unit of ``y``]; 0 for the note's problem.
 
     Returns
     -------
@@ -123,7 +123,7 @@ def canonical_jacobian(y: FloatArray) -> FloatArray:
     Parameters
     ----------
     y : ndarray, shape (7,) or (7, m)
-        State in the order of :data:`STATE_NAMES`.
+        State in the order of :data:`STATE_NAMES` (units as listed there).
 
     Returns
     -------
@@ -143,9 +143,9 @@ def canonical_rhs_and_jacobian(y: FloatArray, p_t: float = 0.0) -> tuple[FloatAr
     Parameters
     ----------
     y : ndarray, shape (7,) or (7, m)
-        State in the order of :data:`STATE_NAMES`.
+        State in the order of :data:`STATE_NAMES` (units as listed there).
     p_t : float
-        Costate of t* (enters only the rate).
+        Costate of t* [L^2 in the length unit of ``y``] (enters only the rate).
 
     Returns
     -------
@@ -207,9 +207,9 @@ def hamiltonian(y: FloatArray, p_t: float = 0.0) -> FloatArray:
     Parameters
     ----------
     y : ndarray, shape (7,) or (7, m)
-        State in the order of :data:`STATE_NAMES`.
+        State in the order of :data:`STATE_NAMES` (units as listed there).
     p_t : float
-        Costate of t*.
+        Costate of t* [L^2 in the length unit of ``y``].
 
     Returns
     -------
@@ -232,9 +232,9 @@ def hamiltonian_gradient(y: FloatArray, p_t: float = 0.0) -> FloatArray:
     Parameters
     ----------
     y : ndarray, shape (7,) or (7, m)
-        State in the order of :data:`STATE_NAMES`.
+        State in the order of :data:`STATE_NAMES` (units as listed there).
     p_t : float
-        Costate of t*.
+        Costate of t* [L^2 in the length unit of ``y``].
 
     Returns
     -------
@@ -253,7 +253,7 @@ def length_acceleration(y: FloatArray, p_t: float = 0.0) -> FloatArray:
     y : ndarray, shape (7,) or (7, m)
         State in the order of :data:`STATE_NAMES` (any length unit L).
     p_t : float
-        Costate of t* (enters ``p_l'``).
+        Costate of t* [L^2 in the length unit of ``y``] (enters ``p_l'``).
 
     Returns
     -------

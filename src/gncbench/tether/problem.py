@@ -173,7 +173,7 @@ def rescale_nd(v: FloatArray, factor: float) -> FloatArray:
     Parameters
     ----------
     v : ndarray, shape (7, m)
-        State nondimensionalised with L.
+        State nondimensionalised with L (dimensionless).
     factor : float
         Ratio of the old to the new reference length (dimensionless).
 

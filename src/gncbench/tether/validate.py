@@ -87,7 +87,7 @@ def resimulate(result: GeodesicResult, *, rtol: float = RESIM_RTOL, n_out: int =
     result : GeodesicResult
         A converged geodesic.
     rtol : float
-        Relative (and absolute) tolerance of DOP853, 1e-14 to 1e-6.
+        Relative (and absolute) tolerance of DOP853 (dimensionless), 1e-14 to 1e-6.
     n_out : int
         Number of output times.
 

@@ -145,7 +145,7 @@ def fuzzy_struct(ctrl: FuzzyController, *, design: str, name: str = "fuzzy",
     fcl_file : str
         Name of the FCL file with its Kfuzz system.
     design_point : tuple of float, optional
-        ``(mach, q_psf)`` of the observer's design plant.
+        ``(mach, q_psf)`` (-, psf) of the observer's design plant.
 
     Returns
     -------
@@ -190,7 +190,7 @@ def save_fuzzy_mat(ctrl: FuzzyController, path: str | os.PathLike[str], *, desig
         Also store the frozen-gain linear controller at this Kfuzz (-), within
         ``ctrl.k_range``, as the struct ``<name>_frozen``.
     design_point : tuple of float, optional
-        ``(mach, q_psf)`` of the observer's design plant.
+        ``(mach, q_psf)`` (-, psf) of the observer's design plant.
 
     Returns
     -------

@@ -139,7 +139,7 @@ def weights_in_si(
     state_scale : array_like, shape (n,)
         Diagonal of ``S`` (e.g. ``180/pi`` for an angle in degrees, ``1/0.3048`` for feet).
     input_scale, output_scale : float or array_like
-        Diagonals of ``S_u`` and ``S_y``.
+        Diagonals of ``S_u`` and ``S_y`` (units of the weights' system per SI unit).
 
     Returns
     -------
@@ -319,7 +319,7 @@ def lqr_gain(a: np.ndarray, b: np.ndarray, q: np.ndarray, r: np.ndarray
     a, b : ndarray
         Plant matrices (SI).
     q, r : ndarray
-        State and control weights.
+        State and control weights (units of the cost rate per squared state and input unit).
 
     Returns
     -------
@@ -358,9 +358,9 @@ def kalman_gain(a: np.ndarray, c: np.ndarray, xi: np.ndarray, theta: np.ndarray
     a, c : ndarray
         Plant dynamics and measurement matrices (SI).
     xi : ndarray, shape (n, n)
-        Process-noise intensity on the states.
+        Process-noise intensity on the states (state units squared per second).
     theta : ndarray, shape (p, p)
-        Measurement-noise intensity.
+        Measurement-noise intensity (measurement units squared times seconds).
 
     Returns
     -------
@@ -403,7 +403,8 @@ def assemble_lqg_controller(a: np.ndarray, b: np.ndarray, c: np.ndarray, d: np.n
     a, b, c, d : ndarray
         Plant matrices from ``u`` (rad) to ``y`` (m/s^2), SI states.
     k, l_gain : ndarray
-        Regulator and filter gains.
+        Regulator gain (input units per state unit) and filter gain (state units per
+        measurement unit and second).
 
     Returns
     -------
@@ -445,7 +446,7 @@ def design_lqg(plant: control.StateSpace, weights: LqgWeights | None = None, *,
     name : str
         Name given to the controller.
     design_point : tuple of float, optional
-        ``(mach, q_psf)`` recorded in the controller.
+        ``(mach, q_psf)`` (-, psf) recorded in the controller.
 
     Returns
     -------

@@ -165,7 +165,9 @@ def pbh_observability(a: NDArray[np.float64], c: NDArray[np.float64]) -> float:
     Parameters
     ----------
     a : ndarray, shape (n, n)
+        State matrix (1/s).
     c : ndarray, shape (p, n)
+        Output matrix (output units per state unit).
 
     Returns
     -------
@@ -192,7 +194,7 @@ def design_observer(
         Design plant; input 0 is ``delta_cmd`` (rad), output 0 the accelerometer (m/s^2).
         Other inputs (the gust) and outputs are ignored.
     speed_factor, min_damping : float
-        See :func:`observer_poles`.
+        See :func:`observer_poles` (-).
 
     Returns
     -------

@@ -266,7 +266,7 @@ def summarise(setup: RobustnessSetup, outcomes: Sequence[Any], *,
     n_worst : int
         Worst cases kept per controller.
     confidence : float
-        Confidence level of the Wilson intervals.
+        Confidence level of the Wilson intervals (-).
     sweep, seconds : mapping, optional
         Provenance copied into the result.
 
