@@ -44,13 +44,13 @@ from typing import Any
 import numpy as np
 from numba import njit
 
-from gncbench.flutter.conditions import DESIGN_POINTS
-from gncbench.flutter.controllers.fuzzy import ConstantKfuzz
-from gncbench.flutter.controllers.fuzzy_evaluate import sweep
-from gncbench.flutter.controllers.fuzzy_loop import affine_closed_loop
-from gncbench.flutter.controllers.fuzzy_simulate import simulate_batch
-from gncbench.flutter.controllers.fuzzy_tuning import tuned_controller
-from gncbench.flutter.plant import plant
+from gncbench.flutter.controllers.fuzzy.controller import ConstantKfuzz
+from gncbench.flutter.controllers.fuzzy.loop import affine_closed_loop
+from gncbench.flutter.controllers.fuzzy.simulate import simulate_batch
+from gncbench.flutter.controllers.fuzzy.tuning import tuned_controller
+from gncbench.flutter.evaluation.fuzzy_sweep import sweep
+from gncbench.flutter.model.conditions import DESIGN_POINTS
+from gncbench.flutter.model.plant import plant
 from gncbench.fuzzy import _kernel
 
 TARGET_SECONDS = 3.0
@@ -59,11 +59,11 @@ KERNEL_TARGET_US = 2.0
 _FIRST_CALL = """
 import time, numpy as np
 t0 = time.perf_counter()
-from gncbench.flutter.conditions import DESIGN_POINTS
-from gncbench.flutter.controllers.fuzzy_loop import affine_closed_loop
-from gncbench.flutter.controllers.fuzzy_simulate import simulate_batch
-from gncbench.flutter.controllers.fuzzy_tuning import tuned_controller
-from gncbench.flutter.plant import plant
+from gncbench.flutter.model.conditions import DESIGN_POINTS
+from gncbench.flutter.controllers.fuzzy.loop import affine_closed_loop
+from gncbench.flutter.controllers.fuzzy.simulate import simulate_batch
+from gncbench.flutter.controllers.fuzzy.tuning import tuned_controller
+from gncbench.flutter.model.plant import plant
 ctrl = tuned_controller(plant(DESIGN_POINTS.max_q_point))
 lp = affine_closed_loop(ctrl, plant(DESIGN_POINTS.max_q_point))
 t1 = time.perf_counter()

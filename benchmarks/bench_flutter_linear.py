@@ -26,10 +26,10 @@ import time
 
 from threadpoolctl import threadpool_info
 
-from gncbench.flutter.conditions import DESIGN_POINTS
-from gncbench.flutter.evaluate import evaluate_controller
-from gncbench.flutter.plant import plant
-from gncbench.flutter.registry import build_controller
+from gncbench.flutter.evaluation.evaluate import evaluate_controller
+from gncbench.flutter.evaluation.registry import build_controller
+from gncbench.flutter.model.conditions import DESIGN_POINTS
+from gncbench.flutter.model.plant import plant
 
 VARIANTS = ("lqg", "lqg-scheduled", "reduced")
 

@@ -11,9 +11,9 @@ import time
 
 import numpy as np
 
-from gncbench.flutter.boundary import flutter_boundaries
-from gncbench.flutter.conditions import DESIGN_POINTS
-from gncbench.flutter.plant import plant, plant_matrices
+from gncbench.flutter.analysis.boundary import flutter_boundaries
+from gncbench.flutter.model.conditions import DESIGN_POINTS
+from gncbench.flutter.model.plant import plant, plant_matrices
 
 MACHS = np.linspace(0.3, 0.85, 50)
 

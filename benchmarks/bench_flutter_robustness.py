@@ -12,10 +12,12 @@ Rows, all in one run:
 
 * ``exact vs grid`` (on the first ``--compare-samples`` samples of the study's seed): per
   point, the fuzzy controller judged by the exact test
-  (:func:`gncbench.flutter.frozen_gain.stable_everywhere`) plus its reported worst real part
-  (:func:`gncbench.flutter.frozen_gain.worst_real_part`: coarse grid refined at its maximum),
+  (:func:`gncbench.flutter.analysis.frozen_gain.stable_everywhere`) plus its reported worst real
+  part
+  (:func:`gncbench.flutter.analysis.frozen_gain.worst_real_part`: coarse grid refined at its
+  maximum),
   against the 41-gain grid the study used before (the closed loops of the 41 frozen-gain
-  controllers, :func:`gncbench.flutter.simulate.closed_loop_matrices`, and their
+  controllers, :func:`gncbench.flutter.analysis.simulate.closed_loop_matrices`, and their
   ``np.linalg.eigvals``): time per point and per sample, their ratio, and how often the two
   verdicts agree (the grid can only miss instability, never invent it);
 * ``study``: ``run_robustness(--samples, scheduler="processes", workers=--workers)``, the
@@ -36,14 +38,14 @@ import time
 
 import numpy as np
 
-from gncbench.flutter.frozen_gain import stable_everywhere, worst_real_part
-from gncbench.flutter.robustness import (
+from gncbench.flutter.analysis.frozen_gain import stable_everywhere, worst_real_part
+from gncbench.flutter.analysis.simulate import closed_loop_matrices
+from gncbench.flutter.studies.robustness import (
     perturbed_plants,
     prepare_study,
     run_robustness,
     sample_perturbation,
 )
-from gncbench.flutter.simulate import closed_loop_matrices
 from gncbench.sweep import case_rng
 
 SEED = 7

@@ -21,7 +21,7 @@ import time
 
 import numpy as np
 
-from gncbench.flutter.controllers.fuzzy_rules import Table1Parameters, table1_system
+from gncbench.flutter.controllers.fuzzy.rules import Table1Parameters, table1_system
 from gncbench.fuzzy import HAVE_NUMBA, FuzzySystem, eval_point2_ws, make_workspace
 
 TERMS_IN = ("N", "NS", "Z", "PS", "P")

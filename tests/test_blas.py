@@ -62,9 +62,9 @@ def test_the_tether_cli_restores_the_pools(run_cli):
 
 def test_two_threads_evaluating_flutter_controllers_leave_the_blas_pools_as_they_found_them():
     """The same for the flutter evaluation (it limited the pools inside the library too)."""
-    from gncbench.flutter.conditions import DESIGN_POINTS
-    from gncbench.flutter.evaluate import evaluate_controller
-    from gncbench.flutter.registry import build_controller
+    from gncbench.flutter.evaluation.evaluate import evaluate_controller
+    from gncbench.flutter.evaluation.registry import build_controller
+    from gncbench.flutter.model.conditions import DESIGN_POINTS
 
     law = build_controller("lqg")
     pts = list(DESIGN_POINTS)[:4]

@@ -117,7 +117,7 @@ def test_docs_commands_are_collected():
                      "gncbench flutter evaluate --controller fuzzy --fcl "
                      "docs/examples/kfuzz_placeholder.fcl",
                      "gncbench reproduce --quick --no-progress --out reproduce-out",
-                     "gncbench.flutter.calibration",
+                     "gncbench.flutter.analysis.calibration",
                      "gncbench flutter evaluate --controller lqg --export-mat lqg.mat"):
         assert expected in cmds, expected
     assert not any("[--" in c or "|" in c or "10.0.0.5" in c for c in cmds)

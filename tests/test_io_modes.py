@@ -51,7 +51,7 @@ def test_files_follow_the_umask_of_the_process(tmp_path, subprocess_env, umask):
 
 def test_exported_mat_is_not_private(tmp_path):
     from gncbench.flutter.controllers.export_linear import save_mat
-    from gncbench.flutter.registry import build_controller
+    from gncbench.flutter.evaluation.registry import build_controller
 
     save_mat(build_controller("lqg").controller, tmp_path / "k.mat")
     assert _mode(tmp_path / "k.mat") == FILE_MODE

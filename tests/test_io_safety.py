@@ -106,7 +106,7 @@ def test_robustness_out_on_a_special_file_is_refused_before_work(tmp_path, run_c
     def no_study(*_a, **_k):
         raise AssertionError("the study ran before --out was checked")
 
-    monkeypatch.setattr("gncbench.flutter.robustness.prepare_study", no_study)
+    monkeypatch.setattr("gncbench.flutter.studies.robustness.prepare_study", no_study)
     p = _special(tmp_path, kind)
     status, out, err = run_cli("flutter", "robustness", "--samples", "3", "--scheduler",
                                "serial", "--controllers", "open-loop", "--out", str(p))
@@ -120,7 +120,7 @@ def test_export_mat_on_a_special_file_is_refused(tmp_path, run_cli, kind, monkey
     def no_design(*_a, **_k):
         raise AssertionError("the controller was designed before --export-mat was checked")
 
-    monkeypatch.setattr("gncbench.flutter.registry.build_controller", no_design)
+    monkeypatch.setattr("gncbench.flutter.evaluation.registry.build_controller", no_design)
     p = _special(tmp_path, kind)
     status, _, err = run_cli("flutter", "evaluate", "--controller", "lqg", "--export-mat",
                              str(p))
@@ -174,7 +174,7 @@ def test_build_aero_out_is_checked_before_the_build(tmp_path, run_cli, monkeypat
     def no_build(*_a, **_k):
         raise AssertionError("the table was built before --out was checked")
 
-    monkeypatch.setattr("gncbench.flutter.aero_tables.build_table", no_build)
+    monkeypatch.setattr("gncbench.flutter.model.aero_tables.build_table", no_build)
     value = {"folder": str(tmp_path), "": "", "missing-parent": str(tmp_path / "no" / "t.npz"),
              "fifo": str(_special(tmp_path, "fifo", "t.npz") if target == "fifo" else "")}[target]
     before = sorted(p.name for p in tmp_path.iterdir())
@@ -188,7 +188,7 @@ def test_build_aero_out_is_checked_before_the_build(tmp_path, run_cli, monkeypat
 
 
 def test_cache_dir_that_is_a_file_is_found_before_the_build(tmp_path, monkeypatch):
-    from gncbench.flutter import aero_tables, dlm
+    from gncbench.flutter.model import aero_tables, dlm
 
     def no_build(*_a, **_k):
         raise AssertionError("the table was built before the cache folder was checked")

@@ -12,8 +12,8 @@ import dataclasses
 
 import numpy as np
 
-from gncbench.flutter.controllers import fuzzy_design as fd
-from gncbench.flutter.controllers.observer import design_observer
+from gncbench.flutter.controllers.fuzzy import design as fd
+from gncbench.flutter.controllers.fuzzy.observer import design_observer
 
 base = fd.design_problem(False)
 rng = np.random.default_rng(0)

@@ -1,6 +1,6 @@
 """A claim of one of the notes, judged: the one type the studies return and the report shows.
 
-The studies (:mod:`gncbench.flutter.linear_study`, :mod:`gncbench.flutter.fuzzy_study`) and
+The studies (:mod:`gncbench.flutter.studies.linear`, :mod:`gncbench.flutter.studies.fuzzy`) and
 the report sections judge a claim with a stated, fixed criterion and return a :class:`Claim`;
 the report (:mod:`gncbench.report.build`) collects them into its claims table and
 ``results.json``.

@@ -37,7 +37,7 @@ def test_summarise_with_no_valid_sample_raises():
     from types import SimpleNamespace
 
     from gncbench.errors import ConvergenceError
-    from gncbench.flutter.robustness.results import summarise
+    from gncbench.flutter.studies.robustness.results import summarise
 
     setup = SimpleNamespace(controller_names=("open-loop",), points=(), model=None)
     bad = [SimpleNamespace(index=i, ok=False, value=None, error="no draw matched")

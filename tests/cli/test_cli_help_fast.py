@@ -5,7 +5,9 @@ from __future__ import annotations
 
 def test_help_names_equal_the_library_constants():
     from gncbench.cli import _names
-    from gncbench.flutter import conditions, registry, robustness
+    from gncbench.flutter.evaluation import registry
+    from gncbench.flutter.model import conditions
+    from gncbench.flutter.studies import robustness
 
     assert _names.CONTROLLER_NAMES == registry.CONTROLLER_NAMES
     assert _names.NOTE_CONTROLLERS == robustness.NOTE_CONTROLLERS

@@ -34,7 +34,7 @@ def test_wing_file_errors_name_the_file_table_and_key(run_cli, tmp_path, table, 
 
 def test_wing_mapping_refuses_bool_through_the_api():
     from gncbench.errors import InputError
-    from gncbench.flutter.wing_file import wing_from_mapping
+    from gncbench.flutter.model.wing_file import wing_from_mapping
 
     with pytest.raises(InputError) as exc:
         wing_from_mapping({"data": {"mass": True}})
@@ -110,7 +110,7 @@ def test_compiled_system_names_the_inputs_where_no_rule_fires():
 
 @pytest.mark.parametrize("mach", ["0.01", "0", "0.9"])
 def test_diagnostics_mach_range_is_the_boundary_range(run_cli, mach):
-    from gncbench.flutter.conditions import MACH_MAX, MACH_MIN
+    from gncbench.flutter.model.conditions import MACH_MAX, MACH_MIN
 
     for cmd in ("diagnostics", "boundary"):
         status, _, err = run_cli("flutter", cmd, "--mach", mach)

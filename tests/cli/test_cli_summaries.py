@@ -11,7 +11,7 @@ import pytest
 @pytest.fixture
 def fake_evaluation(monkeypatch):
     """``flutter evaluate`` without the 24-point evaluation (the export is what is tested)."""
-    import gncbench.flutter.evaluate as cli
+    import gncbench.flutter.evaluation.evaluate as cli
 
     doc = {"controller": "lqg", "order": 16, "points": [],
            "units": {"rms_*": "rms", "peak_*": "peak"}}
@@ -60,8 +60,8 @@ def test_reproduce_prints_its_summary_on_stdout(run_cli, monkeypatch, tmp_path):
 
 
 def test_sensitivity_table_has_a_header(capsys):
-    from gncbench.flutter import sensitivity
-    from gncbench.flutter.sensitivity import VariantResult
+    from gncbench.flutter.studies import sensitivity
+    from gncbench.flutter.studies.sensitivity import VariantResult
 
     sensitivity._print_table((VariantResult("nominal", 24, 24), VariantResult("sensor", 3, 17)))
     lines = capsys.readouterr().out.splitlines()

@@ -1,6 +1,6 @@
 """A small synthetic aeroelastic plant for testing the linear-design machinery.
 
-Not the package's plant (``gncbench.flutter.plant``): a pitch-plunge typical section with the
+Not the package's plant (``gncbench.flutter.model.plant``): a pitch-plunge typical section with the
 PAPA mass/stiffness data, quasi-steady circulatory lift filtered by R. T. Jones' two-lag
 approximation of Theodorsen's function, a lumped trailing-edge flap and a second-order actuator.
 It has the contract's 8 states in the contract's order and flutters between the design

@@ -14,7 +14,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from gncbench.errors import InputError
-from gncbench.flutter.controllers.fuzzy_rules import Table1Parameters, table1_system
+from gncbench.flutter.controllers.fuzzy.rules import Table1Parameters, table1_system
 from gncbench.fuzzy import (
     HAVE_NUMBA,
     FuzzySystem,
@@ -89,7 +89,7 @@ def test_kernel_pure_python_equals_compiled(subprocess_env):
 
     code = (
         "import json, numpy as np\n"
-        "from gncbench.flutter.controllers.fuzzy_rules import table1_compiled\n"
+        "from gncbench.flutter.controllers.fuzzy.rules import table1_compiled\n"
         "x = np.random.default_rng(3).uniform(-1, 1, (20, 2)) * [0.04, 0.8]\n"
         "print(json.dumps(table1_compiled().batch(x)[:, 0].tolist()))\n"
     )

@@ -11,7 +11,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from gncbench.errors import InputError
-from gncbench.flutter.controllers.fuzzy_rules import table1_system
+from gncbench.flutter.controllers.fuzzy.rules import table1_system
 from gncbench.fuzzy import (
     FCLError,
     FuzzySystem,

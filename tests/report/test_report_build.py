@@ -149,8 +149,8 @@ def test_claim_sources_and_text_reaching_the_html_name_the_notes():
     the section modules is a note and its section, or a model check."""
     import ast
 
-    import gncbench.flutter.fuzzy_study as fuzzy_study
-    import gncbench.flutter.linear_study as linear_study
+    import gncbench.flutter.studies.fuzzy as fuzzy_study
+    import gncbench.flutter.studies.linear as linear_study
     import gncbench.report as report_pkg
 
     word = re.compile(r"\bissue\s*\d+|\bspecs?\b|\bspec page\b", re.I)

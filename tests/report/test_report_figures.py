@@ -12,7 +12,7 @@ import pytest
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 
-from gncbench.flutter.closed_loop_boundary import BoundaryPoint
+from gncbench.flutter.evaluation.closed_loop_boundary import BoundaryPoint
 from gncbench.report import figures_flutter_linear as figs_lin
 from gncbench.report import figures_flutter_robustness as figs_rob
 from gncbench.report import figures_tether as figs_teth

@@ -21,7 +21,7 @@ matplotlib.use("Agg")
 
 from matplotlib.lines import Line2D
 
-from gncbench.flutter.closed_loop_boundary import BoundaryPoint
+from gncbench.flutter.evaluation.closed_loop_boundary import BoundaryPoint
 from gncbench.report import figures_flutter_fuzzy as figs_fuz
 from gncbench.report import figures_flutter_linear as figs_lin
 from gncbench.report import figures_flutter_plant as figs_pla
@@ -150,8 +150,8 @@ def test_highest_stable_q_says_scan_limit_instead_of_a_dash():
 
 
 def test_r12_is_compared_at_its_own_speed_of_sound():
-    from gncbench.flutter.boundary import flutter_boundaries
-    from gncbench.flutter.conditions import MEDIA
+    from gncbench.flutter.analysis.boundary import flutter_boundaries
+    from gncbench.flutter.model.conditions import MEDIA
     from gncbench.report.flutter_plant_section import _media_change, _media_html
 
     machs = np.array([0.5, 0.77])
@@ -227,7 +227,7 @@ def test_histories_legend_covers_no_curve(geodesics):
 # --- flutter figures -----------------------------------------------------------------------
 
 def test_membership_legends_cover_no_line():
-    from gncbench.flutter.controllers.fuzzy_tuning import tuned_fcl
+    from gncbench.flutter.controllers.fuzzy.tuning import tuned_fcl
     from gncbench.fuzzy.fcl import parse_fcl
 
     fis = parse_fcl(tuned_fcl())

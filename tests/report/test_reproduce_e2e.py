@@ -214,7 +214,7 @@ def test_report_states_the_unknowns_instead_of_dashes(quick_report: Path):
 
 @pytest.mark.slow
 def test_r12_and_air_at_their_own_speeds_of_sound_from_one_source(quick_report: Path):
-    from gncbench.flutter.conditions import MEDIA
+    from gncbench.flutter.model.conditions import MEDIA
 
     res = json.loads((quick_report / "results.json").read_text())["sections"]["flutter_plant"]
     text = html_lib.unescape(re.sub(r"<[^>]+>", " ",

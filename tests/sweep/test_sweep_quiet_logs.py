@@ -78,7 +78,7 @@ def test_library_run_sweep_leaves_logging_as_it_found_it(dask_logger):
 
 def test_cli_run_is_one_line_when_the_scheduler_is_lost(dask_logger, run_cli, monkeypatch):
     """The robustness command quiets Dask's loggers while the sweep runs (and only then)."""
-    import gncbench.flutter.robustness as rob  # the command imports them when it runs
+    import gncbench.flutter.studies.robustness as rob  # the command imports them when it runs
 
     lg, h = dask_logger
     seen = {}

@@ -12,14 +12,14 @@ __all__ = ["CONTROLLER_NAMES", "DEFAULT_N_WORST", "MEDIA_NAMES", "NOTE_CONTROLLE
 
 CONTROLLER_NAMES: tuple[str, ...] = ("open-loop", "lqg", "lqg-scheduled", "reduced", "fuzzy",
                                      "fuzzy-envelope")
-"""``gncbench.flutter.registry.CONTROLLER_NAMES``."""
+"""``gncbench.flutter.evaluation.registry.CONTROLLER_NAMES``."""
 NOTE_CONTROLLERS: tuple[str, ...] = ("lqg", "reduced", "fuzzy")
-"""``gncbench.flutter.robustness.NOTE_CONTROLLERS``."""
+"""``gncbench.flutter.studies.robustness.NOTE_CONTROLLERS``."""
 DEFAULT_N_WORST: int = 5
-"""``gncbench.flutter.robustness.DEFAULT_N_WORST`` [count]."""
+"""``gncbench.flutter.studies.robustness.DEFAULT_N_WORST`` [count]."""
 MEDIA_NAMES: tuple[str, ...] = ("air", "r12")
-"""The keys of ``gncbench.flutter.conditions.MEDIA``."""
+"""The keys of ``gncbench.flutter.model.conditions.MEDIA``."""
 SPEED_OF_SOUND_RANGE_FTPS: tuple[float, float] = (100.0, 2000.0)
-"""``gncbench.flutter.conditions.SPEED_OF_SOUND_RANGE_FTPS`` [ft/s]."""
+"""``gncbench.flutter.model.conditions.SPEED_OF_SOUND_RANGE_FTPS`` [ft/s]."""
 Q_PSF_MAX: float = 10000.0
-"""``gncbench.flutter.conditions.Q_PSF_MAX`` [psf]."""
+"""``gncbench.flutter.model.conditions.Q_PSF_MAX`` [psf]."""

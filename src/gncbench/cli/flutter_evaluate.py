@@ -1,6 +1,7 @@
 """Flutter commands owned by the evaluate part of the package: ``gncbench flutter evaluate``.
 
-``--controller`` takes any key of :data:`gncbench.flutter.registry.CONTROLLER_BUILDERS`; a new
+``--controller`` takes any key of :data:`gncbench.flutter.evaluation.registry.CONTROLLER_BUILDERS`;
+a new
 controller (the fuzzy one) becomes available here by adding its builder there.
 """
 
@@ -17,14 +18,14 @@ from ..errors import InputError
 from ._names import CONTROLLER_NAMES
 
 if TYPE_CHECKING:  # annotations only: the command imports the core when it runs
-    from ..flutter.evaluate import Evaluation
-    from ..flutter.fuzzy_diagnostics import (
+    from ..flutter.controllers.law import ControllerLaw
+    from ..flutter.evaluation.evaluate import Evaluation
+    from ..flutter.evaluation.fuzzy_diagnostics import (
         DesignCheck,
         FuzzyDiagnostics,
         Mode,
         RecordDiagnostics,
     )
-    from ..flutter.law import ControllerLaw
 from .output import emit
 
 
@@ -67,8 +68,8 @@ def _evaluate(args: argparse.Namespace) -> int:
     # the controllers and the evaluation: imported by the command, not by its parser
     from .._io import check_output_file
     from ..flutter.controllers.export_linear import save_mat
-    from ..flutter.evaluate import evaluate_controller
-    from ..flutter.registry import build_controller
+    from ..flutter.evaluation.evaluate import evaluate_controller
+    from ..flutter.evaluation.registry import build_controller
 
     fuzzy = args.controller.startswith("fuzzy")
     if args.export_mat is not None:  # before the controller is designed
@@ -119,7 +120,7 @@ _LQG_BASED = ("lqg", "lqg-scheduled", "reduced")
 def _linear_summary(ev: Evaluation) -> dict:
     """The units of the Eq. (8) weights and the thinnest disk margin, beside the verdict."""
     from ..flutter.controllers.note_units import NOTE_UNITS, NOTE_UNITS_SOURCE
-    from ..flutter.linear_study import margin_verdict, thinnest_margin
+    from ..flutter.studies.linear import margin_verdict, thinnest_margin
 
     t = thinnest_margin(ev)
     return {"weights_units": NOTE_UNITS.label, "weights_units_source": NOTE_UNITS_SOURCE,
@@ -182,7 +183,7 @@ def _text(doc: dict) -> str:
 
 def _check_fcl_beside(path: str) -> Path:
     from .._io import check_output_file
-    from ..flutter.controllers.export_fuzzy import fcl_path_for
+    from ..flutter.controllers.fuzzy.export import fcl_path_for
 
     try:
         fcl = fcl_path_for(path)
@@ -193,11 +194,11 @@ def _check_fcl_beside(path: str) -> Path:
 
 def _evaluate_fuzzy(args: argparse.Namespace, law: ControllerLaw) -> int:
     """``evaluate`` of a fuzzy controller: the design checks first, the export, the table."""
-    from ..flutter.conditions import DESIGN_POINTS
-    from ..flutter.controllers.export_fuzzy import save_fuzzy_mat
-    from ..flutter.evaluate import evaluate_controller
-    from ..flutter.fuzzy_diagnostics import diagnose
-    from ..flutter.law import condition_key
+    from ..flutter.controllers.fuzzy.export import save_fuzzy_mat
+    from ..flutter.controllers.law import condition_key
+    from ..flutter.evaluation.evaluate import evaluate_controller
+    from ..flutter.evaluation.fuzzy_diagnostics import diagnose
+    from ..flutter.model.conditions import DESIGN_POINTS
 
     ctrl = law.diagnostics["fuzzy_controller"]
     design = law.diagnostics.get("design") or "custom"

@@ -52,8 +52,8 @@ def _renamed(option: str, fields: dict[str, str]) -> Iterator[None]:
 
 
 def _wing(args: argparse.Namespace) -> Any:
-    from ..flutter.wing import DEFAULT_WING
-    from ..flutter.wing_file import load_wing
+    from ..flutter.model.wing import DEFAULT_WING
+    from ..flutter.model.wing_file import load_wing
 
     if getattr(args, "wing", None) is None:
         return DEFAULT_WING
@@ -62,7 +62,7 @@ def _wing(args: argparse.Namespace) -> Any:
 
 
 def _compare(args: argparse.Namespace) -> int:
-    from ..flutter.calibration import compare_with_data
+    from ..flutter.analysis.calibration import compare_with_data
 
     rows = compare_with_data(_wing(args))
     lines = [f"{'mach':>6} {'a_ftps':>8} {'q_meas':>8} {'q_model':>8} {'q_err%':>7} "
@@ -79,8 +79,8 @@ def _compare(args: argparse.Namespace) -> int:
 
 
 def _boundary(args: argparse.Namespace) -> int:
-    from ..flutter.boundary import flutter_boundary
-    from ..flutter.conditions import FlightCondition
+    from ..flutter.analysis.boundary import flutter_boundary
+    from ..flutter.model.conditions import FlightCondition
 
     if args.compare_data:
         return _compare(args)
@@ -126,8 +126,8 @@ def _labels(names: tuple[str, ...], units: tuple[str, ...]) -> str:
 def _plant(args: argparse.Namespace) -> int:
     import numpy as np
 
-    from ..flutter.conditions import FlightCondition
-    from ..flutter.plant import (
+    from ..flutter.model.conditions import FlightCondition
+    from ..flutter.model.plant import (
         INPUT_NAMES,
         INPUT_UNITS,
         OUTPUT_NAMES,
@@ -176,8 +176,8 @@ def _plant(args: argparse.Namespace) -> int:
 def _diagnostics(args: argparse.Namespace) -> int:
     import numpy as np
 
-    from ..flutter.conditions import DESIGN_POINTS, MACH_MAX, MACH_MIN
-    from ..flutter.diagnostics import control_derivatives, flutter_mode_residue
+    from ..flutter.analysis.diagnostics import control_derivatives, flutter_mode_residue
+    from ..flutter.model.conditions import DESIGN_POINTS, MACH_MAX, MACH_MIN
 
     wing = _wing(args)
     for m in args.mach:  # the Mach range of every flight condition (boundary, plant)
@@ -208,13 +208,13 @@ def _diagnostics(args: argparse.Namespace) -> int:
 def _build_aero(args: argparse.Namespace) -> int:
     from importlib import resources
 
-    from ..flutter.aero_tables import (
+    from ..flutter.model.aero_tables import (
         SHIPPED_TABLE,
         TABLE_MACHS,
         TABLE_REDUCED_FREQUENCIES,
         build_table,
     )
-    from ..flutter.dlm import Mesh
+    from ..flutter.model.geometry import Mesh
 
     if args.out is not None:  # before the build (minutes), not after it
         from .._io import check_output_file

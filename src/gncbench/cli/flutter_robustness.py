@@ -92,7 +92,7 @@ def _controllers(value: str | None) -> list[str] | None:
 def _robustness(args: argparse.Namespace) -> int:
     # the study and the output helpers: imported by the command, not by its parser
     from .._io import write_json
-    from ..flutter.robustness import FlutterDataFilter, prepare_study, run_robustness
+    from ..flutter.studies.robustness import FlutterDataFilter, prepare_study, run_robustness
     from ..sweep import quiet_dask_logs
 
     opts = sweep_options(args)

@@ -3,7 +3,7 @@
 ``--design max-q`` reruns the max-q design (tuned at Mach 0.77, 225 psf only),
 ``--design envelope --min-influence R`` the envelope design with the Kfuzz influence
 ``R >= R``; ``--frontier`` runs the envelope design for every required influence of
-:data:`~gncbench.flutter.controllers.fuzzy_design.FRONTIER_INFLUENCES` and each of
+:data:`~gncbench.flutter.controllers.fuzzy.design.FRONTIER_INFLUENCES` and each of
 ``--seeds``. ``--out FILE`` writes the JSON document atomically (a design's FCL goes beside it,
 same name with ``.fcl``): the shipped ``gncbench/data/fuzzy_*.json`` files are these
 documents. A progress bar (tqdm) goes to standard error. Everything is checked before any work
@@ -116,7 +116,7 @@ def _check(args: argparse.Namespace) -> None:
 
 
 def _budget(args: argparse.Namespace, default: Any) -> Any:
-    from ..flutter.controllers.fuzzy_design import DesignBudget
+    from ..flutter.controllers.fuzzy.design import DesignBudget
 
     kw = {k: getattr(args, k) for k in ("popsize", "maxiter", "nm_maxiter")
           if getattr(args, k) is not None}
@@ -129,7 +129,7 @@ def _tune(args: argparse.Namespace) -> int:
 
     from .._io import write_json
     from ..flutter.controllers import fuzzy_design as fd
-    from ..flutter.controllers.fuzzy_tuning import design_document, write_design
+    from ..flutter.controllers.fuzzy.tuning import design_document, write_design
     from .output import emit
 
     command = _command(args)

@@ -1,28 +1,44 @@
 """Flutter suppression of NASA Langley's benchmark wing (BACT on the PAPA mount).
 
-The plant part: flight conditions and design points (:mod:`.conditions`), wing data and named
-assumptions (:mod:`.wing`), doublet-lattice forces (:mod:`.dlm`, build time only; tables in
-:mod:`.aero_tables`), their rational approximation (:mod:`.rfa`), the state-space plant
-(:mod:`.plant`), the open-loop flutter boundary (:mod:`.boundary`), the direct p-k check
-(:mod:`.pk`), the calibration of the one fitted factor (:mod:`.calibration`) and the classical
-references the model is checked against (:mod:`.aerodynamics`).
+Five layers, each importing only those below it (the import contracts in ``pyproject.toml``):
 
-The control part: the controller protocol and the constants of the experiments every
-controller is judged by (:mod:`.law`), the controllers by name (:mod:`.registry`, designs in
-:mod:`.controllers`), the closed-loop interconnection and responses (:mod:`.simulate`), the
-plant-input margins (:mod:`.margins`), the evaluation at the design points (:mod:`.evaluate`),
-the closed-loop flutter boundary (:mod:`.closed_loop_boundary`) and the note's linear and fuzzy
-claims checked end to end (:mod:`.linear_study`, :mod:`.fuzzy_study`).
+- :mod:`.model`: flight conditions, wing data and named assumptions, the planform and mesh,
+  doublet-lattice forces (build time only) and their tables, Roger's rational approximation and
+  the state-space plant;
+- :mod:`.analysis`: the open-loop flutter boundary, the direct p-k check, the calibration of the
+  one fitted factor, plant diagnostics, the closed-loop interconnection and responses, the
+  plant-input margins and the exact frozen-gain test;
+- :mod:`.controllers`: the controller protocol and the constants of the experiments every
+  controller is judged by (:mod:`.controllers.law`), LQG, the reduced-order controller and the
+  fuzzy controller (:mod:`.controllers.fuzzy`);
+- :mod:`.evaluation`: the controllers by name, the evaluation at the design points, the
+  closed-loop boundary, the fuzzy sweep and its design checks;
+- :mod:`.studies`: the notes' claims judged end to end, the sensitivity table and the robustness
+  study.
 """
 
-from .aerodynamics import theodorsen
-from .boundary import FlutterPoint, RootLocus, flutter_boundaries, flutter_boundary, root_locus
-from .closed_loop_boundary import BoundaryPoint, closed_loop_boundary
-from .conditions import DESIGN_POINTS, MEDIA, DesignPoints, FlightCondition, Medium, get_medium
-from .evaluate import Evaluation, PointResult, evaluate_controller
-from .law import BuildOptions, ControllerLaw
-from .margins import Margins, loop_margins
-from .plant import (
+from gncbench.flutter.analysis.boundary import (
+    FlutterPoint,
+    RootLocus,
+    flutter_boundaries,
+    flutter_boundary,
+    root_locus,
+)
+from gncbench.flutter.analysis.margins import Margins, loop_margins
+from gncbench.flutter.controllers.law import BuildOptions, ControllerLaw
+from gncbench.flutter.evaluation.closed_loop_boundary import BoundaryPoint, closed_loop_boundary
+from gncbench.flutter.evaluation.evaluate import Evaluation, PointResult, evaluate_controller
+from gncbench.flutter.evaluation.registry import CONTROLLER_NAMES, build_controller
+from gncbench.flutter.model.aerodynamics import theodorsen
+from gncbench.flutter.model.conditions import (
+    DESIGN_POINTS,
+    MEDIA,
+    DesignPoints,
+    FlightCondition,
+    Medium,
+    get_medium,
+)
+from gncbench.flutter.model.plant import (
     INPUT_NAMES,
     OUTPUT_NAMES,
     STATE_NAMES,
@@ -31,8 +47,13 @@ from .plant import (
     plant,
     plant_matrices,
 )
-from .registry import CONTROLLER_NAMES, build_controller
-from .wing import DEFAULT_WING, AeroModel, PublishedWingData, Wing, WingAssumptions
+from gncbench.flutter.model.wing import (
+    DEFAULT_WING,
+    AeroModel,
+    PublishedWingData,
+    Wing,
+    WingAssumptions,
+)
 
 __all__ = [
     "CONTROLLER_NAMES",

@@ -14,7 +14,7 @@ See ``docs/fuzzy.md``. The public API:
   (IEC 61131-7 FCL), :func:`to_fis`, :func:`write_fis` (MATLAB).
 
 The flutter note's Table 1 rule base is built on it in
-:mod:`gncbench.flutter.controllers.fuzzy_rules`.
+:mod:`gncbench.flutter.controllers.fuzzy.rules`.
 """
 
 from ._kernel import (

@@ -8,7 +8,7 @@ from typing import Any
 import numpy as np
 from matplotlib.figure import Figure
 
-from ..flutter.linear_study import LINEAR_CONTROLLERS, LinearStudy
+from ..flutter.studies.linear import LINEAR_CONTROLLERS, LinearStudy
 
 __all__ = [
     "HATCH",
@@ -40,10 +40,10 @@ def fig_responses(study: LinearStudy, responses: dict[str, Any]) -> Any:
     Parameters
     ----------
     study : LinearStudy
-        The linear study (:func:`gncbench.flutter.linear_study.run_linear_study`).
+        The linear study (:func:`gncbench.flutter.studies.linear.run_linear_study`).
     responses : dict
         ``(mach, q_psf)`` (-, psf) of each representative point -> controller name ->
-        :class:`~gncbench.flutter.simulate.InitialResponse` (time in s; rows ``h`` in m,
+        :class:`~gncbench.flutter.analysis.simulate.InitialResponse` (time in s; rows ``h`` in m,
         ``theta`` and ``delta`` in rad).
     """
     import matplotlib.pyplot as plt
@@ -87,7 +87,7 @@ def fig_poles(study: LinearStudy) -> Any:
     Parameters
     ----------
     study : LinearStudy
-        The linear study (:func:`gncbench.flutter.linear_study.run_linear_study`).
+        The linear study (:func:`gncbench.flutter.studies.linear.run_linear_study`).
     """
     from matplotlib.lines import Line2D
 
@@ -143,7 +143,7 @@ def fig_hsv(study: LinearStudy) -> Any:
     Parameters
     ----------
     study : LinearStudy
-        The linear study (:func:`gncbench.flutter.linear_study.run_linear_study`).
+        The linear study (:func:`gncbench.flutter.studies.linear.run_linear_study`).
     """
     hsv = np.asarray(study.reduced.hankel_singular_values, dtype=float)
     keep = study.reduced.controller.order - study.reduced.n_unstable
@@ -183,7 +183,7 @@ def fig_boundaries(study: LinearStudy) -> Any:
     Parameters
     ----------
     study : LinearStudy
-        The linear study (:func:`gncbench.flutter.linear_study.run_linear_study`).
+        The linear study (:func:`gncbench.flutter.studies.linear.run_linear_study`).
     """
     from matplotlib.colors import to_rgb
     from matplotlib.lines import Line2D

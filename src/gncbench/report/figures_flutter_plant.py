@@ -12,7 +12,7 @@ from typing import Any
 import numpy as np
 from matplotlib.figure import Figure
 
-from ..flutter.boundary import FlutterPoint, RootLocus
+from ..flutter.analysis.boundary import FlutterPoint, RootLocus
 
 __all__ = ["boundary_figure", "derivatives_figure", "residue_figure", "root_locus_figure"]
 
@@ -115,7 +115,7 @@ def derivatives_figure(derivs: Sequence[Any]) -> Any:
     Parameters
     ----------
     derivs : sequence of ControlDerivatives
-        :func:`gncbench.flutter.diagnostics.control_derivatives` at ascending Mach numbers
+        :func:`gncbench.flutter.analysis.diagnostics.control_derivatives` at ascending Mach numbers
         (``cl_delta`` and ``cm_delta`` in 1/rad).
     """
     import matplotlib.pyplot as plt
@@ -141,7 +141,7 @@ def residue_figure(residues: Sequence[Any]) -> Any:
     Parameters
     ----------
     residues : sequence of ModeResidue
-        :func:`gncbench.flutter.diagnostics.flutter_mode_residue` at the design points
+        :func:`gncbench.flutter.analysis.diagnostics.flutter_mode_residue` at the design points
         (``q_psf`` in psf, ``magnitude`` in the sensor's SI unit per rad per s, ``phase_deg``
         in deg), one curve per Mach number.
     """

@@ -47,7 +47,7 @@ def _grid(points: list[dict[str, Any]], key: str) -> tuple[list[float], list[flo
 def fig_p_stable(doc: dict[str, Any]) -> Any:
     """Heat map of P(stable) over the design points, one panel per controller.
 
-    ``doc`` is :meth:`gncbench.flutter.robustness.RobustnessResult.to_json`. Each cell shows
+    ``doc`` is :meth:`gncbench.flutter.studies.robustness.RobustnessResult.to_json`. Each cell shows
     the estimate and its Wilson interval; hatched cells are unstable on the nominal plant.
 
     Parameters

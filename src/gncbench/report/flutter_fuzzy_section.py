@@ -1,7 +1,8 @@
 """Report section ``flutter_fuzzy``: the fuzzy gain-scheduled controller at the 24 points.
 
-Renders :mod:`gncbench.flutter.fuzzy_study` (for each shipped design, max-q and envelope, the
-24-point nonlinear sweep and the design checks of :mod:`gncbench.flutter.fuzzy_diagnostics`;
+Renders :mod:`gncbench.flutter.studies.fuzzy` (for each shipped design, max-q and envelope, the
+24-point nonlinear sweep and the design checks of
+:mod:`gncbench.flutter.evaluation.fuzzy_diagnostics`;
 the reduced-order controller beside them; the note's claims judged there): the design-checks
 table, the per-point tables, the figures and the claims.
 """
@@ -13,12 +14,12 @@ from typing import Any
 
 import numpy as np
 
-from ..flutter.conditions import DESIGN_POINTS
-from ..flutter.controllers.fuzzy_tuning import RHO_U, STABILITY_MARGIN, shipped_design
-from ..flutter.fuzzy_diagnostics import FuzzyDiagnostics
-from ..flutter.fuzzy_study import DesignStudy, FuzzyStudy, check_claims, run_fuzzy_study
-from ..flutter.plant import plant
-from ..flutter.simulate import closed_loop, initial_response
+from ..flutter.analysis.simulate import closed_loop, initial_response
+from ..flutter.controllers.fuzzy.tuning import RHO_U, STABILITY_MARGIN, shipped_design
+from ..flutter.evaluation.fuzzy_diagnostics import FuzzyDiagnostics
+from ..flutter.model.conditions import DESIGN_POINTS
+from ..flutter.model.plant import plant
+from ..flutter.studies.fuzzy import DesignStudy, FuzzyStudy, check_claims, run_fuzzy_study
 from . import figures_flutter_fuzzy as ff
 from ._format import num
 from .build import ReportContext, Section, html_table
@@ -208,7 +209,8 @@ def build(ctx: ReportContext) -> Section:
         "command against the +-12 deg flap travel, the fraction of time each estimate sits "
         "on the flat part of the Kfuzz surface, how well the estimates track the states, "
         "and the fastest closed-loop eigenvalue against the integration step "
-        "(<code>gncbench.flutter.fuzzy_diagnostics</code>; <code>gncbench flutter evaluate "
+        "(<code>gncbench.flutter.evaluation.fuzzy_diagnostics</code>; "
+        "<code>gncbench flutter evaluate "
         "--controller fuzzy</code> and <code>--controller fuzzy-envelope</code> print the "
         "same). The simulated checks are at the maximum dynamic pressure point.</p>"
         + _checks_table(diags)

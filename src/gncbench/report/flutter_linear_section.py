@@ -8,24 +8,24 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from ..flutter.conditions import DESIGN_POINTS
-from ..flutter.controllers.note_units import NOTE_UNITS, NOTE_UNITS_SOURCE
-from ..flutter.evaluate import Evaluation
-from ..flutter.law import (
+from ..flutter.analysis.simulate import DEFAULT_GUST, closed_loop, initial_response
+from ..flutter.controllers.law import (
     INITIAL_PITCH_DEG,
     INITIAL_RESPONSE_DT,
     INITIAL_RESPONSE_SECONDS,
     default_plant_fn,
     siso,
 )
-from ..flutter.linear_study import (
+from ..flutter.controllers.note_units import NOTE_UNITS, NOTE_UNITS_SOURCE
+from ..flutter.evaluation.evaluate import Evaluation
+from ..flutter.model.conditions import DESIGN_POINTS
+from ..flutter.studies.linear import (
     EFFORT_SIGNIFICANT_RATIO,
     LINEAR_CONTROLLERS,
     check_claims,
     margin_verdict,
     run_linear_study,
 )
-from ..flutter.simulate import DEFAULT_GUST, closed_loop, initial_response
 from ..units import FT
 from ._format import num as _num
 from .build import ReportContext, Section, html_table

@@ -8,20 +8,20 @@ from typing import Any
 import numpy as np
 
 from ..claims import Claim
-from ..flutter.aero_tables import shipped_table
-from ..flutter.boundary import flutter_boundaries, flutter_boundary, root_locus
-from ..flutter.calibration import (
+from ..flutter.analysis.boundary import flutter_boundaries, flutter_boundary, root_locus
+from ..flutter.analysis.calibration import (
     calibrate_section_factor,
     compare_with_data,
     load_flutter_data,
     with_section_factor,
 )
-from ..flutter.conditions import AIR, DESIGN_POINTS, R12
-from ..flutter.diagnostics import control_derivatives, flutter_mode_residue
-from ..flutter.pk import pk_flutter
-from ..flutter.plant import plant_matrices, rational_fit
-from ..flutter.sensitivity import run_variants
-from ..flutter.wing import DEFAULT_WING, SECTION_FACTOR
+from ..flutter.analysis.diagnostics import control_derivatives, flutter_mode_residue
+from ..flutter.analysis.pk import pk_flutter
+from ..flutter.model.aero_tables import shipped_table
+from ..flutter.model.conditions import AIR, DESIGN_POINTS, R12
+from ..flutter.model.plant import plant_matrices, rational_fit
+from ..flutter.model.wing import DEFAULT_WING, SECTION_FACTOR
+from ..flutter.studies.sensitivity import run_variants
 from .build import ReportContext, Section, html_table
 from .figures_flutter_plant import (
     boundary_figure,
@@ -56,7 +56,7 @@ def assumptions() -> list[str]:
         "measured Mach number.",
         f"Calibrated: one section factor kappa = {SECTION_FACTOR:g} on every aerodynamic force "
         "(thin lifting surface to the NACA 0012 section), fitted to the five measured flutter "
-        "pressures (gncbench.flutter.calibration.calibrate_section_factor); no Mach or "
+        "pressures (gncbench.flutter.analysis.calibration.calibrate_section_factor); no Mach or "
         "density exponents.",
         "Gust: a vertical velocity uniform over the wing, entering as the plunge-rate "
         "normalwash it equals (no gust penetration; the apparent mass of the gust's "
@@ -261,7 +261,8 @@ def build(ctx: ReportContext) -> Section:
         f"and its phase differs by up to {max(res_rot):.0f} deg.</p>",
         "<h3>Sensitivity of the linear verdicts to the modelling choices</h3>",
         "<p>Max-q LQG (Eq. 8 weights) and its sixth-order reduction, each evaluated on the "
-        "variant's own plant at the 24 design points (python -m gncbench.flutter.sensitivity)."
+        "variant's own plant at the 24 design points "
+        "(python -m gncbench.flutter.studies.sensitivity)."
         "</p>",
         html_table(("variant", "LQG stable (of 24)", "6th order stable (of 24)"),
                    [(v.name, str(v.lqg_stable), str(v.reduced_stable)) for v in variants]),

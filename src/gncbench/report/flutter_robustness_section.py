@@ -1,6 +1,6 @@
 """Report section "flutter_robustness": Monte Carlo robustness of the flutter controllers.
 
-Runs :func:`gncbench.flutter.robustness.run_robustness` on the sweep engine, locally (serial
+Runs :func:`gncbench.flutter.studies.robustness.run_robustness` on the sweep engine, locally (serial
 for the quick setting, local processes otherwise). Every number printed is read from the
 section's ``results`` (written to ``results.json``).
 """
@@ -10,7 +10,7 @@ from __future__ import annotations
 import html
 from typing import Any
 
-from ..flutter.robustness import (
+from ..flutter.studies.robustness import (
     STABILITY_CRITERION,
     FlutterDataFilter,
     UncertaintyModel,

@@ -17,8 +17,8 @@ modules, so that this package does not load Numba for the linear controllers):
 * :mod:`.fuzzy_evaluate` -- the sweep over the design points and the evaluation hooks.
 """
 
-from .export_linear import load_mat, save_mat, to_statespace
-from .lqg import (
+from gncbench.flutter.controllers.export_linear import load_mat, save_mat, to_statespace
+from gncbench.flutter.controllers.lqg import (
     NOTE_WEIGHTS_SCALARS,
     LinearController,
     LqgDesign,
@@ -33,8 +33,8 @@ from .lqg import (
     note_weights,
     weights_in_si,
 )
-from .note_units import NOTE_UNITS, UNIT_SYSTEMS, UnitSystem
-from .reduced import (
+from gncbench.flutter.controllers.note_units import NOTE_UNITS, UNIT_SYSTEMS, UnitSystem
+from gncbench.flutter.controllers.reduced import (
     ReducedController,
     StableUnstableSplit,
     balanced_reduction,

@@ -18,9 +18,9 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import scipy.io
 
-from ..._io import atomic_path
-from ...errors import InputError
-from .lqg import LinearController
+from gncbench._io import atomic_path
+from gncbench.errors import InputError
+from gncbench.flutter.controllers.lqg import LinearController
 
 if TYPE_CHECKING:  # python-control imports matplotlib; imported in the functions
     import control

@@ -39,8 +39,8 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ...errors import ConvergenceError, InputError
-from .note_units import NOTE_UNITS, UnitSystem, unit_scales
+from gncbench.errors import ConvergenceError, InputError
+from gncbench.flutter.controllers.note_units import NOTE_UNITS, UnitSystem, unit_scales
 
 if TYPE_CHECKING:  # python-control imports matplotlib; imported in the functions
     import control
@@ -164,7 +164,7 @@ def nominal_note_weights(plant: control.StateSpace, units: UnitSystem = NOTE_UNI
     Parameters
     ----------
     plant : control.StateSpace
-        A plant of :mod:`gncbench.flutter.plant` (its state, input and output names give
+        A plant of :mod:`gncbench.flutter.model.plant` (its state, input and output names give
         each variable's unit, :func:`~gncbench.flutter.controllers.note_units.variable_scale`);
         only the design input ``delta_cmd`` and the measured outputs are used.
     units : UnitSystem
@@ -185,8 +185,8 @@ def nominal_note_weights(plant: control.StateSpace, units: UnitSystem = NOTE_UNI
     --------
     On ft and rad a plunge weight of 100 per ft^2 is ``100 / 0.3048^2`` per m^2:
 
-    >>> from gncbench.flutter.plant import plant
-    >>> from gncbench.flutter.conditions import DESIGN_POINTS
+    >>> from gncbench.flutter.model.plant import plant
+    >>> from gncbench.flutter.model.conditions import DESIGN_POINTS
     >>> w = nominal_note_weights(plant(DESIGN_POINTS.max_q_point))
     >>> round(float(w.q[0, 0]), 3), float(w.q[1, 1]), round(float(w.theta[0, 0]), 8)
     (1076.391, 100.0, 0.09290304)

@@ -9,7 +9,7 @@ dynamic pressure in psf, and NASA's BACT model is in English units with angles i
 (Waszak, "Modeling the Benchmark Active Control Technology Wind-Tunnel Model for Active
 Control Design Applications", NASA/TP-1998-206270, 1998: mass 6.08 slug, pitch inertia
 2.80 slug ft^2, lift-curve slope per rad, control-surface limit +-12 deg). Each variable of the
-package's plant (:mod:`gncbench.flutter.plant`) then has the unit
+package's plant (:mod:`gncbench.flutter.model.plant`) then has the unit
 
 * ``h`` ft, ``hdot`` ft/s (plunge and its rate);
 * ``theta`` rad, ``thetadot`` rad/s (pitch and its rate);
@@ -20,7 +20,8 @@ package's plant (:mod:`gncbench.flutter.plant`) then has the unit
 * the accelerometers (``accel*``) in ft/s^2.
 
 The other readings (:data:`UNIT_SYSTEMS`: SI, ft with degrees, inches with degrees) are rows of
-the sensitivity table (:mod:`gncbench.flutter.sensitivity`). A variable's scale is the factor
+the sensitivity table (:mod:`gncbench.flutter.studies.sensitivity`). A variable's scale is the
+factor
 ``s`` of ``x' = s x`` from the package's SI value ``x`` to its value ``x'`` in the unit system.
 """
 
@@ -31,7 +32,7 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from types import MappingProxyType
 
-from ...errors import InputError
+from gncbench.errors import InputError
 
 __all__ = [
     "NOTE_UNITS",
@@ -93,7 +94,7 @@ def variable_scale(name: str, units: UnitSystem) -> float:
     Parameters
     ----------
     name : str
-        A variable of :mod:`gncbench.flutter.plant`: ``h``, ``hdot`` and the gust (lengths),
+        A variable of :mod:`gncbench.flutter.model.plant`: ``h``, ``hdot`` and the gust (lengths),
         ``theta``, ``thetadot``, ``delta``, ``deltadot``, ``delta_cmd`` (angles), ``accel*``
         (accelerations: lengths), ``lag*`` (dimensionless).
     units : UnitSystem
@@ -134,7 +135,7 @@ def unit_scales(state_names: Sequence[str], units: UnitSystem, *,
     Parameters
     ----------
     state_names : sequence of str
-        The plant's states (:func:`gncbench.flutter.plant.state_names`).
+        The plant's states (:func:`gncbench.flutter.model.plant.state_names`).
     units : UnitSystem
     input_names, output_names : sequence of str
         The plant's inputs and outputs (default the command and the accelerometer).

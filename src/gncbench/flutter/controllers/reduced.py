@@ -29,9 +29,9 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import scipy.linalg
 
-from ..._validate import check_int
-from ...errors import InputError
-from .lqg import LinearController, LqgDesign
+from gncbench._validate import check_int
+from gncbench.errors import InputError
+from gncbench.flutter.controllers.lqg import LinearController, LqgDesign
 
 if TYPE_CHECKING:  # python-control imports matplotlib; imported in the functions
     import control

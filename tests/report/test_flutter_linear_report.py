@@ -1,0 +1,89 @@
+"""The "flutter_linear" report section, end to end (quick setting)."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+
+@pytest.mark.slow
+def test_section_builds_with_claims_and_figures(tmp_path):
+    from gncbench.report.build import reproduce
+
+    res = reproduce(tmp_path, quick=True, builders=("gncbench.report.flutter_linear_section",),
+                    show_progress=False)
+    doc = json.loads(res.results.read_text())
+    sec = doc["sections"]["flutter_linear"]
+    assert len(sec["evaluations"]["reduced"]["points"]) == 24
+    assert sec["reduced"]["order"] == 6 and len(sec["reduced"]["hankel_singular_values"]) >= 6
+    assert {c["verdict"] for c in doc["claims"]} <= {"holds", "fails", "partly"}
+    assert len(doc["claims"]) == 2
+    names = {p.name for p in res.figures}
+    assert {"flutter_linear_responses.png", "flutter_linear_poles.png",
+            "flutter_linear_hsv.png", "flutter_linear_boundary.png"} <= names
+    assert all(p.stat().st_size > 10_000 for p in res.figures)
+    html = res.report.read_text()
+    assert "Hankel singular value" in html and "flutter boundary" in html
+    # the nominal units and the disk margin beside every linear verdict
+    assert sec["weights_units"] == "ft, rad; y in ft/s^2"
+    assert [c["verdict"] for c in sec["claims"]] == ["partly", "holds"]
+    for n in ("lqg", "lqg-scheduled", "reduced"):
+        assert sec["evaluations"][n]["verdict"].startswith("stabilises 24 of 24, thinnest disk "
+                                                           "margin ")
+        assert f"<code>{n}</code> {sec['evaluations'][n]['verdict']}" in html
+        assert f"{n} disk alpha" in html
+    assert ("<code>reduced</code> stabilises 24 of 24, thinnest disk margin 0.22 at Mach 0.5, "
+            "200 psf") in html
+    assert any("NASA/TP-1998-206270" in a for a in doc["assumptions"])
+
+
+def test_core_modules_do_not_import_matplotlib():
+    """Static check of this part's core modules (no matplotlib import anywhere in them)."""
+    import ast
+    from pathlib import Path
+
+    import gncbench.cli
+    import gncbench.flutter
+
+    root = Path(gncbench.flutter.__file__).parent
+    files = [*sorted(root.rglob("*.py")),
+             Path(gncbench.cli.__file__).parent / "flutter_evaluate.py"]
+    for f in files:
+        tree = ast.parse(f.read_text())
+        for node in ast.walk(tree):
+            names = []
+            if isinstance(node, ast.Import):
+                names = [a.name for a in node.names]
+            elif isinstance(node, ast.ImportFrom) and node.module:
+                names = [node.module]
+            assert not any(n.split(".")[0] == "matplotlib" for n in names), f
+
+
+def test_core_import_does_not_load_matplotlib(subprocess_env):
+    """At run time too: python-control (which imports matplotlib) is imported lazily."""
+    import subprocess
+    import sys
+
+    code = ("import sys; import gncbench.flutter.evaluation.evaluate, "
+            "gncbench.flutter.studies.linear, "
+            "gncbench.flutter.controllers, gncbench.flutter.analysis.simulate; "
+            "print('matplotlib' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], env=subprocess_env, capture_output=True,
+                         text=True, check=True)
+    assert out.stdout.strip() == "False"
+
+
+@pytest.mark.parametrize("module", [
+    "gncbench.flutter.controllers.lqg",
+    "gncbench.flutter.controllers.reduced",
+    "gncbench.flutter.analysis.simulate",
+    "gncbench.flutter.evaluation.evaluate",
+    "gncbench.flutter.analysis.margins",
+])
+def test_docstring_examples_run(module):
+    import doctest
+    import importlib
+
+    res = doctest.testmod(importlib.import_module(module))
+    assert res.failed == 0

@@ -1,0 +1,41 @@
+"""Report section "flutter_robustness" (quick setting) and its figure."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from gncbench.report.build import reproduce
+
+pytestmark = pytest.mark.slow  # a quick reproduce of the section: ~10 s
+
+
+def test_robustness_section_quick(tmp_path):
+    res = reproduce(tmp_path / "out", quick=True,
+                    builders=["gncbench.report.flutter_robustness_section"],
+                    show_progress=False)
+    data = json.loads(res.results.read_text())
+    sec = data["sections"]["flutter_robustness"]
+    html = res.report.read_text()
+    fig = tmp_path / "out" / sec["figure"]
+    assert fig.stat().st_size > 10_000 and f"src='{sec['figure']}'" in html
+    assert sec["samples"] == 16 and sec["n_failed"] == 0
+    assert {"open-loop", "lqg", "reduced"} <= set(sec["controllers"])
+    for name, c in sec["controllers"].items():
+        assert len(c["points"]) == 24
+        for p in c["points"]:
+            # every printed estimate is the one in results.json
+            cell = (f"{p['p_stable']:.3f}{'' if p['nominal_stable'] else '*'} "
+                    f"[{p['ci_low']:.2f}, {p['ci_high']:.2f}]")
+            assert cell in html, (name, cell)
+        for w in c["worst"][:3]:
+            assert f"{w['max_real_eig']:.3f}" in html
+    from gncbench.flutter.studies.robustness import UncertaintyModel
+
+    n_params = len(UncertaintyModel().names())  # one assumption per uncertain parameter
+    assert len([a for a in data["assumptions"] if a.startswith("Robustness:")]) == n_params
+    cond = sec["conditioned"]
+    assert cond["samples"] == 8 and cond["diagnostics"]["data_filter"]["tolerance"] == 0.1
+    assert f"acceptance {cond['diagnostics']['acceptance']:.2f}" in html
+    assert "lqg-scheduled" in cond["controllers"]
