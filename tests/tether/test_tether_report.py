@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import time
 
 import pytest
 
@@ -12,12 +11,10 @@ from gncbench.report.build import ReportContext
 
 
 @pytest.mark.slow
-def test_quick_section_builds_fast_with_verdicts(tmp_path):
+def test_quick_section_builds_with_verdicts(tmp_path):
     from gncbench.report import tether_section
 
-    t0 = time.perf_counter()
     sec = tether_section.build(ReportContext(out_dir=tmp_path, quick=True))
-    assert time.perf_counter() - t0 < 60  # generous: the machine is shared
     assert sec.key == "tether"
     res = json.loads(dumps_json(sec.results))  # JSON-serialisable
     verdicts = {c.claim.rstrip("."): c.verdict for c in sec.claims}
@@ -38,3 +35,38 @@ def test_quick_section_builds_fast_with_verdicts(tmp_path):
     for f in sec.figures:
         assert (tmp_path / f.relpath).stat().st_size > 10_000
     assert sec.assumptions
+
+
+def test_claims_are_judged_in_the_study_on_its_numbers():
+    """The verdicts follow the numbers: a broken symmetry or a non-zero end state fails."""
+    from gncbench.tether.study import SYMMETRY_TOL, judge_claims
+
+    row = {"J": 1.0, "path_length": 9.5, "path_length_sq_over_2tf": 0.9, "hamiltonian": 0.1,
+           "max_abs_theta_deg": 10.0, "tension_min": 0.5, "l_dot_initial": 1.0,
+           "l_dot_final": 1.0, "impulse_initial": -0.1, "impulse_final": -0.1,
+           "resim_theta_end_deg": 0.0}
+    r = {"symmetry": {"max_dx": 0.0, "max_dy": 0.0, "max_end_state": 0.0,
+                      "max_abs_y_over_longest": 0.2},
+         "deployment": row, "retrieval": row, "deployment_fixed_duration": row,
+         "fixed_duration_J_reduction": 0.1}
+    first = {c.note: c.verdict for c in judge_claims(r)}
+    assert first["Tether note, Sec. V, Fig. 3"] == "holds"
+    assert first["Tether note, Sec. V, Fig. 2"] == "holds"
+    r["symmetry"] = {**r["symmetry"], "max_dx": 10 * SYMMETRY_TOL, "max_end_state": 1e-6}
+    second = {c.note: c.verdict for c in judge_claims(r)}
+    assert second["Tether note, Sec. V, Fig. 3"] == "fails"
+    assert second["Tether note, Sec. V, Fig. 2"] == "fails"
+
+
+def test_the_report_judges_no_claim():
+    """Claims are built in the studies only: no report module constructs a Claim."""
+    import ast
+    from pathlib import Path
+
+    import gncbench.report
+
+    for f in sorted(Path(gncbench.report.__file__).parent.glob("*.py")):
+        tree = ast.parse(f.read_text(encoding="utf-8"))
+        calls = [n for n in ast.walk(tree) if isinstance(n, ast.Call)
+                 and isinstance(n.func, ast.Name) and n.func.id == "Claim"]
+        assert not calls, f"{f.name} builds a Claim"

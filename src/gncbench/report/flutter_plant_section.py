@@ -7,7 +7,6 @@ from typing import Any
 
 import numpy as np
 
-from ..claims import Claim
 from ..flutter.analysis.boundary import flutter_boundaries, flutter_boundary, root_locus
 from ..flutter.analysis.calibration import (
     calibrate_section_factor,
@@ -21,6 +20,7 @@ from ..flutter.model.aero_tables import shipped_table
 from ..flutter.model.conditions import AIR, DESIGN_POINTS, R12
 from ..flutter.model.plant import plant_matrices, rational_fit
 from ..flutter.model.wing import DEFAULT_WING, SECTION_FACTOR
+from ..flutter.studies.plant import plant_claims
 from ..flutter.studies.sensitivity import run_variants
 from .build import ReportContext, Section, html_table
 from .figures_flutter_plant import (
@@ -271,35 +271,12 @@ def build(ctx: ReportContext) -> Section:
                    [(f"{d['mach']:.2f}", f"{d['q_psf']:.0f}", f"{d['max_real_eig']:+.3f}",
                      "yes" if d["stable"] else "no") for d in design]),
     ]
-    claims = [
-        Claim(
-            note="Flutter note, Sec. III (the design points)",
-            claim="Design points below the open-loop flutter boundary are stable open loop; "
-            "those above are not.",
-            verdict="holds" if consistent else "fails",
-            evidence=f"{n_stable} of 24 design points stable; stability agrees with q < q_f "
-            f"at every point: {consistent}.",
-        ),
-        Claim(
-            note="Flutter note, Sec. IV (the maximum dynamic pressure design point)",
-            claim="The maximum dynamic pressure design point (Mach 0.77, 225 psf) needs "
-            "flutter suppression (it is above the open-loop boundary).",
-            verdict="holds" if not mq["stable"] else "fails",
-            evidence=f"open-loop flutter at Mach 0.77: {qf[0.77].q_psf:.1f} psf, "
-            f"{qf[0.77].freq_hz:.2f} Hz; max Re(eig) at 225 psf = {mq['max_real_eig']:+.3f} 1/s.",
-        ),
-        Claim(
-            note="Model check: the measured open-loop flutter points of the wing in air "
-            "(Benchmark Models Program; Rivera et al., NASA TM-104211)",
-            claim="The model's flutter pressure and frequency are within 5 % of every "
-            "measured point.",
-            verdict="holds" if max(max_q_err, max_f_err) < 0.05 else "fails",
-            evidence=f"max |q error| {100 * max_q_err:.1f} %, max |f error| "
-            f"{100 * max_f_err:.1f} % with one fitted factor (leave-one-out q error up to "
-            f"{100 * max(abs(e) for e in cal.leave_one_out_q_errors):.1f} %; without it "
-            f"{100 * max(abs(c['q_error']) for c in comp_raw):.1f} %).",
-        ),
-    ]
+    claims = plant_claims(
+        n_stable=n_stable, consistent=consistent, max_q_stable=bool(mq["stable"]),
+        max_q_max_real_eig=mq["max_real_eig"], flutter_q_psf_077=qf[0.77].q_psf,
+        flutter_hz_077=qf[0.77].freq_hz, max_q_error=max_q_err, max_f_error=max_f_err,
+        loo_q_error_max=max(abs(e) for e in cal.leave_one_out_q_errors),
+        uncalibrated_q_error_max=max(abs(c["q_error"]) for c in comp_raw))
     return Section(key="flutter_plant", title="Flutter plant and open-loop boundary",
                    html="\n".join(body), figures=figs, results=results, claims=claims,
                    assumptions=assumptions(), model=MODEL)
