@@ -8,7 +8,7 @@ from typing import Any
 import numpy as np
 from matplotlib.figure import Figure
 
-from ..flutter.linear_study import LINEAR_CONTROLLERS, LinearStudy
+from ..flutter.studies.linear import LINEAR_CONTROLLERS, LinearStudy
 
 __all__ = [
     "HATCH",
@@ -40,10 +40,10 @@ def fig_responses(study: LinearStudy, responses: dict[str, Any]) -> Any:
     Parameters
     ----------
     study : LinearStudy
-        The linear study (:func:`gncbench.flutter.linear_study.run_linear_study`).
+        The linear study (:func:`gncbench.flutter.studies.linear.run_linear_study`).
     responses : dict
         ``(mach, q_psf)`` (-, psf) of each representative point -> controller name ->
-        :class:`~gncbench.flutter.simulate.InitialResponse` (time in s; rows ``h`` in m,
+        :class:`~gncbench.flutter.analysis.simulate.InitialResponse` (time in s; rows ``h`` in m,
         ``theta`` and ``delta`` in rad).
 
     Returns
@@ -92,7 +92,7 @@ def fig_poles(study: LinearStudy) -> Any:
     Parameters
     ----------
     study : LinearStudy
-        The linear study (:func:`gncbench.flutter.linear_study.run_linear_study`).
+        The linear study (:func:`gncbench.flutter.studies.linear.run_linear_study`).
 
     Returns
     -------
@@ -153,7 +153,7 @@ def fig_hsv(study: LinearStudy) -> Any:
     Parameters
     ----------
     study : LinearStudy
-        The linear study (:func:`gncbench.flutter.linear_study.run_linear_study`).
+        The linear study (:func:`gncbench.flutter.studies.linear.run_linear_study`).
 
     Returns
     -------
@@ -198,7 +198,7 @@ def fig_boundaries(study: LinearStudy) -> Any:
     Parameters
     ----------
     study : LinearStudy
-        The linear study (:func:`gncbench.flutter.linear_study.run_linear_study`).
+        The linear study (:func:`gncbench.flutter.studies.linear.run_linear_study`).
 
     Returns
     -------
