@@ -1,7 +1,9 @@
 """Input checks used at the boundary of the public API.
 
 Each check raises :class:`gncbench.errors.InputError` naming the parameter and the allowed
-range; none uses ``assert`` (which ``python -O`` removes).
+range, or its :class:`~gncbench.errors.InputTypeError` naming the type expected (a value that
+is not a number where a number is expected); none uses ``assert`` (which ``python -O``
+removes).
 """
 
 from __future__ import annotations
@@ -10,7 +12,7 @@ import math
 from collections.abc import Iterable
 from typing import Any
 
-from .errors import InputError
+from .errors import InputError, InputTypeError
 
 __all__ = ["check_choice", "check_finite", "check_int", "check_positive", "check_range"]
 
@@ -19,7 +21,7 @@ def _as_float(name: str, value: Any) -> float:
     try:
         x = float(value)
     except (TypeError, ValueError):
-        raise InputError(name, value, "a real number") from None
+        raise InputTypeError(name, value, "a real number") from None
     if math.isnan(x):
         raise InputError(name, value, "a real number, not NaN")
     return x
@@ -111,7 +113,7 @@ def check_int(name: str, value: Any, lo: int | None = None, hi: int | None = Non
         Inclusive bounds; ``None`` means unbounded on that side.
     """
     if isinstance(value, bool) or not float(value if _is_number(value) else math.nan).is_integer():
-        raise InputError(name, value, "an integer")
+        raise InputTypeError(name, value, "an integer")
     n = int(value)
     if (lo is not None and n < lo) or (hi is not None and n > hi):
         lo_s = "" if lo is None else f"{lo} <= "

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from typing import Any
 
-__all__ = ["ConvergenceError", "GncbenchError", "InputError"]
+__all__ = ["ConvergenceError", "GncbenchError", "InputError", "InputTypeError"]
 
 
 class GncbenchError(Exception):
@@ -42,10 +42,66 @@ class InputError(GncbenchError, ValueError):
         self.value = value
         self.allowed = allowed
         self.reason = reason
-        msg = f"{parameter} = {value!r} is out of range: allowed {allowed}"
+        msg = self._message()
         if reason:
             msg += f" ({reason})"
         super().__init__(msg)
+
+    def _message(self) -> str:
+        return f"{self.parameter} = {self.value!r} is out of range: allowed {self.allowed}"
+
+    def renamed(self, parameter: str, allowed: str | None = None) -> InputError:
+        """The same error naming ``parameter`` (a CLI option, a TOML key) instead.
+
+        Parameters
+        ----------
+        parameter : str
+            The name to give (e.g. ``"--mach"`` for the API's ``mach``).
+        allowed : str, optional
+            The allowed values in the new name's terms; default this error's.
+
+        Returns
+        -------
+        InputError
+            An :class:`InputTypeError` if this is one (the message keeps saying which type
+            was expected), else an :class:`InputError`.
+
+        Examples
+        --------
+        >>> str(InputError("mach", 2.0, "mach <= 0.85").renamed("--mach", "--mach <= 0.85"))
+        '--mach = 2.0 is out of range: allowed --mach <= 0.85'
+        """
+        kind = InputTypeError if isinstance(self, InputTypeError) else InputError
+        return kind(parameter, self.value, self.allowed if allowed is None else allowed,
+                    self.reason)
+
+
+class InputTypeError(InputError, TypeError):
+    """A user-supplied value has the wrong type; the message names the type expected.
+
+    An :class:`InputError` (so the CLI's exit status 2 and every ``except InputError`` still
+    apply) and a ``TypeError``.
+
+    Parameters
+    ----------
+    parameter : str
+        Name of the offending parameter, as the caller spelled it (API keyword or CLI option).
+    value : object
+        The value that was given.
+    allowed : str
+        The type expected, e.g. ``"a real number"`` or ``"a FlightCondition"``.
+    reason : str, optional
+        Extra explanation appended to the message.
+
+    Examples
+    --------
+    >>> str(InputTypeError("condition", (0.5, 100), "a FlightCondition"))
+    'condition = (0.5, 100) has type tuple: expected a FlightCondition'
+    """
+
+    def _message(self) -> str:
+        return (f"{self.parameter} = {self.value!r} has type {type(self.value).__name__}: "
+                f"expected {self.allowed}")
 
 
 class ConvergenceError(GncbenchError, RuntimeError):

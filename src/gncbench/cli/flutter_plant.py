@@ -33,8 +33,8 @@ def _options() -> Iterator[None]:
         yield
     except InputError as exc:
         if exc.parameter in _OPTION:
-            raise InputError(_OPTION[exc.parameter], exc.value, exc.allowed.replace(
-                exc.parameter, _OPTION[exc.parameter]), exc.reason) from None
+            raise exc.renamed(_OPTION[exc.parameter], exc.allowed.replace(
+                exc.parameter, _OPTION[exc.parameter])) from None
         raise
 
 
@@ -47,7 +47,7 @@ def _renamed(option: str, fields: dict[str, str]) -> Iterator[None]:
         if exc.parameter in fields:
             meta = fields[exc.parameter]
             allowed = re.sub(rf"\b{exc.parameter}\b", meta, exc.allowed)
-            raise InputError(f"{option} {meta}", exc.value, allowed, exc.reason) from None
+            raise exc.renamed(f"{option} {meta}", allowed) from None
         raise
 
 
@@ -82,10 +82,8 @@ def _boundary(args: argparse.Namespace) -> int:
     from ..flutter.boundary import flutter_boundary
     from ..flutter.conditions import FlightCondition
 
-    if args.compare_data:
+    if args.compare_data:  # the parser requires exactly one of --compare-data and --mach
         return _compare(args)
-    if not args.mach:
-        raise InputError("--mach", None, "one or more Mach numbers (or --compare-data)")
     with _options():  # every Mach number is checked before the first boundary is computed
         for m in args.mach:
             FlightCondition(m, 1.0, args.medium, args.speed_of_sound)
@@ -267,10 +265,11 @@ def add_commands(cmds: argparse._SubParsersAction) -> None:
         The sub-command collection of the ``flutter`` command group.
     """
     pb = cmds.add_parser("boundary", help="open-loop flutter boundary of the plant model")
-    pb.add_argument("--mach", type=float, nargs="+", default=[], metavar="M",
-                    help="Mach number(s), subsonic model: 0.05 <= M <= 0.85")
-    pb.add_argument("--compare-data", action="store_true",
-                    help="compare with the measured air flutter points instead")
+    what = pb.add_mutually_exclusive_group(required=True)  # a missing --mach: argparse's line
+    what.add_argument("--mach", type=float, nargs="+", default=[], metavar="M",
+                      help="Mach number(s), subsonic model: 0.05 <= M <= 0.85")
+    what.add_argument("--compare-data", action="store_true",
+                      help="compare with the measured air flutter points instead")
     _add_medium(pb)
     _add_wing(pb)
     pb.set_defaults(func=_boundary, blas_threads=BLAS_THREADS)

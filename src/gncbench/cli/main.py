@@ -39,6 +39,7 @@ GROUPS: dict[str, tuple[str, str]] = {
     "tether": ("gncbench.cli.tether", "geodesic deployment/retrieval of a tethered subsatellite"),
     "flutter": ("gncbench.cli.flutter", "BACT flutter suppression: plant, boundary, controllers"),
     "fuzzy": ("gncbench.cli.fuzzy", "fuzzy-inference engine (IEC 61131-7 FCL)"),
+    "sweep": ("gncbench.cli.sweep", "the sweep engine's demo: benchmark it, check a cluster"),
 }
 """Command group -> (module with ``configure(parser)``, one-line help)."""
 

@@ -1,4 +1,4 @@
-"""The ``gncbench tether`` command group: ``solve``, ``map`` and ``law``.
+"""The ``gncbench tether`` command group: ``solve``, ``map``, ``law`` and ``seed``.
 
 Inputs are validated before anything is computed or written; ``--out`` folders are created
 only after a successful solve, and every file goes through :mod:`gncbench._io` (atomic).
@@ -39,7 +39,7 @@ def _problem_checks(build: Any, *args: Any) -> Any:
     except InputError as exc:
         if exc.parameter in _OPTIONS:
             allowed = re.sub(r"\b(l0|lf|orbits)\b", lambda m: _OPTIONS[m.group()], exc.allowed)
-            raise InputError(_OPTIONS[exc.parameter], exc.value, allowed, exc.reason) from None
+            raise exc.renamed(_OPTIONS[exc.parameter], allowed) from None
         raise
 
 
@@ -52,7 +52,7 @@ def _float(text: str) -> float:
 
 
 def configure(grp: argparse.ArgumentParser) -> None:
-    """Add the ``tether`` commands (``solve``, ``map``, ``law``) to the group's parser.
+    """Add the ``tether`` commands (``solve``, ``map``, ``law``, ``seed``) to the group's parser.
 
     Parameters
     ----------
@@ -91,6 +91,14 @@ def configure(grp: argparse.ArgumentParser) -> None:
     w.add_argument("--orbits", type=_float, default=1.0)
     w.add_argument("--json", action="store_true")
     w.set_defaults(func=_law, blas_threads=BLAS_THREADS)
+
+    s = cmds.add_parser("seed", help="regenerate the packaged initial guess (tether_seed.csv)",
+                        description="Solve the note's deployment geodesic (ratio 10, one orbit) "
+                        "from a straight-line guess and write it as the packaged initial guess "
+                        "of later solves (docs/tether.md).")
+    s.add_argument("--out", default=None, metavar="FILE",
+                   help="output CSV (default: the package's shipped tether_seed.csv)")
+    s.set_defaults(func=_seed, blas_threads=BLAS_THREADS)
 
 
 def _solve(args: argparse.Namespace) -> int:
@@ -227,4 +235,20 @@ def _law(args: argparse.Namespace) -> int:
                  f"{res.tension_min:.6g}): a tether cannot push, so this profile cannot be "
                  "flown with this law")
     emit(args, doc, text)
+    return 0
+
+
+def _seed(args: argparse.Namespace) -> int:
+    from importlib import resources
+
+    from .._io import atomic_write, check_output_file
+    from ..tether import compute_seed_text
+    from ..tether.guesses import SEED_FILE
+
+    if args.out is None:
+        target = Path(str(resources.files("gncbench").joinpath("data", SEED_FILE)))
+    else:  # before the solve, not after it
+        target = check_output_file(args.out, "--out")
+    atomic_write(target, compute_seed_text())
+    print(f"wrote {target}", file=sys.stderr)
     return 0

@@ -16,6 +16,8 @@ leave-one-out error (each point predicted by the factor fitted on the other four
 
 :func:`calibrate_section_factor` returns the factor, the errors and the leave-one-out errors;
 its result is :data:`~gncbench.flutter.wing.SECTION_FACTOR`, and a test re-runs it.
+:func:`calibration_report` adds the model's structural checks (``gncbench flutter
+calibration`` prints it).
 """
 
 from __future__ import annotations
@@ -38,6 +40,7 @@ __all__ = [
     "CalibrationResult",
     "MeasuredFlutterPoint",
     "calibrate_section_factor",
+    "calibration_report",
     "compare_with_data",
     "load_flutter_data",
     "with_section_factor",
@@ -237,32 +240,53 @@ def _variant_effects(wing: Wing) -> dict[str, list[float]]:
     return out
 
 
-def _main() -> None:  # the command printed in docs/flutter_plant.md
-    res = calibrate_section_factor()
-    # The errors of the model as every command runs it: SECTION_FACTOR, the fit rounded to
-    # four digits (what `flutter boundary --compare-data` and the report print: one
-    # computation), not those of the unrounded fit in res.comparison.
-    comp = compare_with_data(DEFAULT_WING)
+def calibration_report(wing: Wing = DEFAULT_WING) -> dict[str, Any]:
+    """The fitted factor, the model's errors and its structural checks, as one document.
+
+    What ``gncbench flutter calibration`` prints: the factor fitted on ``wing``
+    (:func:`calibrate_section_factor`), the errors of the model as every command runs it
+    (``wing``'s own ``section_factor``, for the package's wing
+    :data:`~gncbench.flutter.wing.SECTION_FACTOR`, the fit rounded to four digits, which
+    ``flutter boundary --compare-data`` and the report print: one computation), the
+    state-space model against the direct p-k solution (``kappa = 1``), and the effect of the
+    structural choices on the flutter pressure.
+
+    Parameters
+    ----------
+    wing : Wing
+        Parameter set of the model.
+
+    Returns
+    -------
+    dict
+        ``section_factor_fit`` (-), the fitted factor; ``section_factor_model`` (-),
+        ``wing``'s; ``rms_q_error`` and ``max_abs_q_error`` (relative, -) of the model;
+        ``points``: per measured point ``mach``, ``q_error``, ``uncalibrated_q_error``,
+        ``leave_one_out_q_error`` and ``f_error`` (relative, -); ``pk_check``: per point
+        ``mach``, ``q_model_psf`` and ``q_pk_psf`` (psf) and ``difference`` (relative, -);
+        ``variant_effects``: variant name -> relative change of the flutter pressure at each
+        point (-).
+    """
+    res = calibrate_section_factor(wing)
+    comp = compare_with_data(wing)
     err = np.array([c["q_error"] for c in comp])
-    print(f"section factor kappa = {res.section_factor:.4f} (fit {res.section_factor:.6f}; "
-          f"the model uses SECTION_FACTOR = {DEFAULT_WING.aero.section_factor:g})  "
-          f"(rms q error {100 * float(np.sqrt(np.mean(err**2))):.1f} %, "
-          f"max {100 * float(np.abs(err).max()):.1f} %)")
-    print(f"{'mach':>5} {'q_err%':>7} {'kappa=1%':>9} {'loo%':>6} {'f_err%':>7}")
-    for c, u, lo in zip(comp, res.uncalibrated_q_errors, res.leave_one_out_q_errors,
-                        strict=True):
-        print(f"{c['mach']:5.2f} {100 * c['q_error']:+7.1f} {100 * u:+9.1f} {100 * lo:+6.1f} "
-              f"{100 * c['f_error']:+7.1f}")
-    raw = with_section_factor(DEFAULT_WING, 1.0)
-    print("state-space model (kappa = 1) against the direct p-k solution on the table:")
+    raw = with_section_factor(wing, 1.0)
+    pk_check = []
     for c, p in zip(compare_with_data(raw), load_flutter_data(), strict=True):
         pk = pk_flutter(p.mach, p.speed_of_sound_ftps, raw)
-        print(f"  Mach {p.mach:.2f}: {c['q_model_psf']:.2f} psf against p-k {pk.q_psf:.2f} psf "
-              f"({100 * (c['q_model_psf'] / pk.q_psf - 1):+.2f} %)")
-    print("effect on the flutter pressure at the measured points (%):")
-    for name, eff in _variant_effects(DEFAULT_WING).items():
-        print(f"  {name}: " + ", ".join(f"{100 * e:+.1f}" for e in eff))
-
-
-if __name__ == "__main__":
-    _main()
+        pk_check.append({"mach": p.mach, "q_model_psf": c["q_model_psf"], "q_pk_psf": pk.q_psf,
+                         "difference": c["q_model_psf"] / pk.q_psf - 1.0})
+    return {
+        "section_factor_fit": res.section_factor,
+        "section_factor_model": wing.aero.section_factor,
+        "rms_q_error": float(np.sqrt(np.mean(err**2))),
+        "max_abs_q_error": float(np.abs(err).max()),
+        "points": [
+            {"mach": c["mach"], "q_error": c["q_error"], "uncalibrated_q_error": u,
+             "leave_one_out_q_error": lo, "f_error": c["f_error"]}
+            for c, u, lo in zip(comp, res.uncalibrated_q_errors, res.leave_one_out_q_errors,
+                                strict=True)
+        ],
+        "pk_check": pk_check,
+        "variant_effects": _variant_effects(wing),
+    }

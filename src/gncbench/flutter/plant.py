@@ -56,7 +56,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .._validate import check_choice
-from ..errors import InputError
+from ..errors import InputError, InputTypeError
 from .aero_tables import table_for
 from .conditions import FlightCondition
 from .rfa import RogerFit, roger_fit_cached
@@ -340,7 +340,7 @@ def plant(
     import control
 
     if not isinstance(condition, FlightCondition):
-        raise InputError("condition", condition, "a FlightCondition")
+        raise InputTypeError("condition", condition, "a FlightCondition")
     outs = list(outputs)
     if not outs:
         raise InputError("outputs", outputs, "a non-empty sequence of " + ", ".join(OUTPUT_NAMES))

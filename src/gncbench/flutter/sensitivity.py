@@ -133,16 +133,3 @@ def run_variants(variants: tuple[Variant, ...] | None = None) -> tuple[VariantRe
                     counts[i] += 1
         out.append(VariantResult(v.name, counts[0], counts[1]))
     return tuple(out)
-
-
-def _print_table(results: tuple[VariantResult, ...]) -> None:
-    """The table of ``python -m gncbench.flutter.sensitivity``, with its header."""
-    print(f"design points stabilised (of {len(DESIGN_POINTS)}) by the full-order LQG and the "
-          "6-state reduced controller")
-    print(f"{'lqg':>3} {'red':>3}  variant")
-    for r in results:
-        print(f"{r.lqg_stable:3d} {r.reduced_stable:3d}  {r.name}")
-
-
-if __name__ == "__main__":  # the command printed in the report and the docs
-    _print_table(run_variants())

@@ -34,7 +34,7 @@ import tomllib
 from typing import Any
 
 from .._io import read_input_file
-from ..errors import InputError
+from ..errors import InputError, InputTypeError
 from .wing import DEFAULT_WING, Wing
 
 __all__ = ["WING_FILE_MAX_BYTES", "load_wing", "wing_from_mapping"]
@@ -82,14 +82,14 @@ def wing_from_mapping(doc: dict[str, Any], base: Wing = DEFAULT_WING, *,
             raise InputError(f"{source} [{table}] key", bad[0], ", ".join(sorted(fields)))
         for key, value in given.items():  # TOML true/false is a bool, and bool is an int
             if isinstance(value, bool) or not isinstance(value, int | float):
-                raise InputError(f"{source} [{table}] {key}", value,
-                                 "an integer" if fields[key].type == "int" else "a number")
+                raise InputTypeError(f"{source} [{table}] {key}", value,
+                                     "an integer" if fields[key].type == "int" else "a number")
         try:
             parts[attr] = dataclasses.replace(current, **given)
         except InputError as exc:  # name the key and its file, not only the field
             key = exc.parameter if exc.parameter in fields else None
             where = f"{source} [{table}] {key}" if key else f"{source} [{table}]: {exc.parameter}"
-            raise InputError(where, exc.value, exc.allowed, exc.reason) from None
+            raise exc.renamed(where) from None
     return Wing(**parts)
 
 

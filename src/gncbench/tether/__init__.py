@@ -8,7 +8,8 @@ met exactly (:mod:`~gncbench.tether.problem`), its solution and the fixed-durati
 (:mod:`~gncbench.tether.geodesic`, with :mod:`~gncbench.tether.guesses` and
 :mod:`~gncbench.tether.results`), the design map (:mod:`~gncbench.tether.design_maps`), an
 independent real-time re-simulation (:mod:`~gncbench.tether.validate`) and a classical tension
-law for comparison (:mod:`~gncbench.tether.laws`). The collocation solver behind them:
+law for comparison (:mod:`~gncbench.tether.laws`); :func:`compute_seed_text` is the packaged
+initial guess (``gncbench tether seed`` writes it). The collocation solver behind them:
 :mod:`~gncbench.tether._chebyshev` (basis), :mod:`~gncbench.tether._elimination` and
 :mod:`~gncbench.tether._newton`. Guide: ``docs/tether.md``.
 
@@ -16,6 +17,7 @@ The Hamilton function itself is ``gncbench.tether.hamiltonian.hamiltonian`` (not
 here, so that the name ``gncbench.tether.hamiltonian`` stays the module).
 """
 
+from ._seed import compute_seed_text
 from .design_maps import DesignMap, design_map
 from .dynamics import (
     GRAVITY_GRADIENT,
@@ -56,6 +58,7 @@ __all__ = [
     "TensionLaw",
     "canonical_jacobian",
     "canonical_rhs",
+    "compute_seed_text",
     "control_rate",
     "control_u",
     "deployment",

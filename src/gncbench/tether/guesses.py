@@ -34,7 +34,7 @@ FloatArray = NDArray[np.float64]
 
 SEED_FILE: str = "tether_seed.csv"
 """Packaged nondimensional deployment geodesic (ratio 10, one orbit) used as initial guess;
-regenerate with ``python -m gncbench.tether._seed`` (a test checks it is current)."""
+regenerate with ``gncbench tether seed`` (a test checks it is current)."""
 
 
 START_DEGREE: int = 16
