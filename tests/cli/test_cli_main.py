@@ -31,6 +31,8 @@ def test_help_imports_no_command_group(subprocess_env):
     ["fuzzy", "--help"], ["tether", "--help"], ["tether", "map", "--help"],
     ["flutter", "--help"], ["flutter", "robustness", "--help"], ["flutter", "evaluate", "--help"],
     ["flutter", "boundary", "--help"], ["reproduce", "--help"],
+    ["flutter", "calibration", "--help"], ["flutter", "sensitivity", "--help"],
+    ["tether", "seed", "--help"], ["sweep", "--help"], ["sweep", "demo", "--help"],
 ])
 def test_a_group_help_imports_no_numerical_library(argv, subprocess_env):
     """Every ``--help`` builds its parser from light modules only (the commands import the

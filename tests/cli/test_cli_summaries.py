@@ -59,12 +59,15 @@ def test_reproduce_prints_its_summary_on_stdout(run_cli, monkeypatch, tmp_path):
     assert "report:" not in err and "progress" in err
 
 
-def test_sensitivity_table_has_a_header(capsys):
+def test_sensitivity_table_has_a_header(run_cli, monkeypatch):
     from gncbench.flutter import sensitivity
     from gncbench.flutter.sensitivity import VariantResult
 
-    sensitivity._print_table((VariantResult("nominal", 24, 24), VariantResult("sensor", 3, 17)))
-    lines = capsys.readouterr().out.splitlines()
+    monkeypatch.setattr(sensitivity, "run_variants", lambda: (
+        VariantResult("nominal", 24, 24), VariantResult("sensor", 3, 17)))
+    status, out, err = run_cli("flutter", "sensitivity")
+    assert status == 0, err
+    lines = out.splitlines()
     assert lines[0].startswith("design points stabilised (of 24) by the full-order LQG")
     assert lines[1].split() == ["lqg", "red", "variant"]
     assert lines[2].split() == ["24", "24", "nominal"] and lines[3].split() == ["3", "17",
@@ -72,3 +75,8 @@ def test_sensitivity_table_has_a_header(capsys):
     # the columns line up under their header
     assert lines[1].index("variant") == lines[2].index("nominal")
     assert lines[1].index("red") + 3 == lines[3].index("17") + 2
+    status, out, err = run_cli("flutter", "sensitivity", "--json")
+    assert status == 0, err
+    assert json.loads(out) == {"n_points": 24, "variants": [
+        {"name": "nominal", "lqg_stable": 24, "reduced_stable": 24},
+        {"name": "sensor", "lqg_stable": 3, "reduced_stable": 17}]}

@@ -12,7 +12,6 @@ from hypothesis import strategies as st
 
 from gncbench import InputError
 from gncbench.sweep import DEFAULT_CONNECT_TIMEOUT, add_sweep_arguments, sweep_options
-from gncbench.sweep.demo import main as demo_main
 
 
 def _parse(*argv: str, **kwargs) -> argparse.Namespace:
@@ -79,27 +78,34 @@ def test_existing_results_with_no_resume_is_refused(tmp_path):
     assert err.value.parameter == "--results"
 
 
-def test_demo_command_json_and_resume(tmp_path, capsys):
+def test_demo_command_json_and_resume(tmp_path, run_cli):
     path = tmp_path / "demo.jsonl"
-    argv = ["--samples", "30", "--scheduler", "serial", "--results", str(path), "--json",
-            "--no-progress"]
-    assert demo_main(argv) == 0
-    out, err = capsys.readouterr()
+    argv = ["sweep", "demo", "--samples", "30", "--scheduler", "serial", "--results",
+            str(path), "--json", "--no-progress"]
+    status, out, err = run_cli(*argv)
+    assert status == 0, err
     first = json.loads(out)
     assert first["n_cases"] == 30 and first["n_run"] == 30 and err == ""
     assert 0 < first["n_stable"] < 30
-    assert demo_main(argv) == 0
-    second = json.loads(capsys.readouterr()[0])
-    assert second["n_run"] == 0 and second["n_resumed"] == 30
+    # the case function is named by its module, not __main__: a library call resumes it too
+    status, out, _ = run_cli(*argv)
+    second = json.loads(out)
+    assert status == 0 and second["n_run"] == 0 and second["n_resumed"] == 30
     assert second["n_stable"] == first["n_stable"]
+    assert second["fingerprint"] == first["fingerprint"]
+    status, out, _ = run_cli(*argv[:-2], "--no-progress")  # the text form: one line
+    assert status == 0
+    assert out.startswith(f"{first['n_stable']} of 30 closed loops stable (0 failed) on serial "
+                          "in ") and out.endswith(" s\n") and out.count("\n") == 1
 
 
-def test_demo_command_bad_input_exits_2_with_one_line(tmp_path, capsys):
-    assert demo_main(["--samples", "0", "--no-progress"]) == 2
-    out, err = capsys.readouterr()
+def test_demo_command_bad_input_exits_2_with_one_line(tmp_path, run_cli):
+    status, out, err = run_cli("sweep", "demo", "--samples", "0", "--no-progress")
+    assert status == 2
     assert out == "" and err.startswith("gncbench: error: --samples = 0")
     assert len(err.strip().splitlines()) == 1
     blocker = tmp_path / "f"
     blocker.write_text("x")
-    assert demo_main(["--samples", "3", "--results", str(blocker / "r.jsonl")]) == 2
-    assert "--results" in capsys.readouterr()[1]
+    status, _, err = run_cli("sweep", "demo", "--samples", "3", "--results",
+                             str(blocker / "r.jsonl"))
+    assert status == 2 and "--results" in err

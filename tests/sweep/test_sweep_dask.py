@@ -149,7 +149,7 @@ def test_scheduler_without_workers_is_a_clear_error():
 
 def test_demo_command_on_the_cluster_and_unreachable(cluster, subprocess_env):
     cl, _ = cluster
-    cmd = [sys.executable, "-m", "gncbench.sweep.demo", "--samples", "24", "--json",
+    cmd = [sys.executable, "-m", "gncbench", "sweep", "demo", "--samples", "24", "--json",
            "--no-progress"]
     ok = subprocess.run([*cmd, "--scheduler", cl.scheduler_address], env=subprocess_env,
                         capture_output=True, text=True, timeout=120)

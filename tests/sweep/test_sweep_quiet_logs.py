@@ -134,7 +134,7 @@ def test_scheduler_killed_mid_sweep_gives_one_line(tmp_path, subprocess_env):
             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
         results = tmp_path / "r.jsonl"
         run = subprocess.Popen(
-            [sys.executable, "-m", "gncbench.sweep.demo", "--samples", "1000000",
+            [sys.executable, "-m", "gncbench", "sweep", "demo", "--samples", "1000000",
              "--scheduler", addr, "--connect-timeout", "30", "--no-progress", "--results",
              str(results)], env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         procs.append(run)
@@ -150,5 +150,5 @@ def test_scheduler_killed_mid_sweep_gives_one_line(tmp_path, subprocess_env):
             p.wait()
     assert run.returncode == 1, err
     lines = err.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith("gncbench: sweep failed: lost the Dask"), err
+    assert len(lines) == 1 and lines[0].startswith("gncbench: error: lost the Dask"), err
     assert "Traceback" not in err and "distributed" not in err.split("(")[0]
