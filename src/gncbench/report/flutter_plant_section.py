@@ -261,7 +261,7 @@ def build(ctx: ReportContext) -> Section:
         f"and its phase differs by up to {max(res_rot):.0f} deg.</p>",
         "<h3>Sensitivity of the linear verdicts to the modelling choices</h3>",
         "<p>Max-q LQG (Eq. 8 weights) and its sixth-order reduction, each evaluated on the "
-        "variant's own plant at the 24 design points (python -m gncbench.flutter.sensitivity)."
+        "variant's own plant at the 24 design points (gncbench flutter sensitivity)."
         "</p>",
         html_table(("variant", "LQG stable (of 24)", "6th order stable (of 24)"),
                    [(v.name, str(v.lqg_stable), str(v.reduced_stable)) for v in variants]),
