@@ -139,3 +139,30 @@ def test_boundary_refuses_mach_with_compare_data(run_cli):
     """``--compare-data`` ignored the Mach numbers given with it; the two exclude each other."""
     status, out, err = run_cli("flutter", "boundary", "--mach", "0.5", "--compare-data")
     assert status == 2 and out == "" and "not allowed with argument --mach" in err
+
+
+def test_build_aero_on_two_processes_writes_the_serial_table(run_cli, tmp_path):
+    """``flutter build-aero --workers 2`` and ``--workers 1`` write the same table (small
+    mesh, the coarse grid); the summary line says how many processes built it."""
+    import numpy as np
+
+    from gncbench.flutter.aero_tables import load_table
+
+    tables = {}
+    for n in (1, 2):
+        out = tmp_path / f"t{n}.npz"
+        status, stdout, err = run_cli("flutter", "build-aero", "--coarse", "--mesh", "4", "4",
+                                      "--no-progress", "--workers", str(n), "--out", str(out))
+        assert status == 0, err
+        assert stdout == "" and err.endswith(f", {n} process{'es' if n > 1 else ''})\n"), err
+        tables[n] = load_table(out)
+    np.testing.assert_array_equal(tables[2].q, tables[1].q)
+    assert tables[1].q.shape == (3, 5, 3, 3)
+
+
+def test_build_aero_refuses_zero_workers_before_the_build(run_cli, tmp_path):
+    status, out, err = run_cli("flutter", "build-aero", "--coarse", "--workers", "0",
+                               "--no-progress", "--out", str(tmp_path / "t.npz"))
+    assert status == 2 and out == ""
+    assert err.startswith("gncbench: error: --workers = 0 is out of range: allowed an integer")
+    assert not (tmp_path / "t.npz").exists()

@@ -23,6 +23,7 @@ import numpy as np
 import panelaero.DLM  # noqa: F401  (a missing PanelAero must fail, not skip)
 import pytest
 
+from gncbench.errors import InputError
 from gncbench.flutter import aero_tables, dlm
 from gncbench.flutter.aero_tables import (
     AeroTable,
@@ -509,3 +510,32 @@ def test_dlm_table_for_builds_once_and_caches(tmp_path, monkeypatch):
         assert len(sorted(cache.glob("*.npz"))) == 3
     finally:
         table_for.cache_clear()
+
+
+def test_dlm_process_pool_gives_the_serial_forces(monkeypatch):
+    """``workers=2`` (a spawn pool over tasks of one Mach number and up to ``K_CHUNK``
+    reduced frequencies) gives the forces of the serial build bit for bit, on a small mesh
+    with more reduced frequencies than one task holds; the progress counts every point once."""
+    ks = [0.0, 0.02, 0.05, 0.1, 0.15, 0.2, 0.3, 0.4]
+    assert len(ks) > dlm.K_CHUNK
+    machs = [0.0, 0.5]
+    done: list[list[int]] = [[], []]
+    serial = dlm.generalized_forces(OTHER, machs, ks, TINY_MESH, progress=done[0].append)
+    pooled = dlm.generalized_forces(OTHER, machs, ks, TINY_MESH, progress=done[1].append,
+                                    workers=2)
+    np.testing.assert_array_equal(pooled, serial)
+    assert np.all(np.abs(serial[:, 1:, :2, :2]) > 0)  # every unsteady point was computed
+    assert sorted(done[0]) == sorted(done[1]) == [len(ks) - dlm.K_CHUNK] * 2 + [dlm.K_CHUNK] * 2
+    with pytest.raises(InputError, match="workers"):
+        dlm.generalized_forces(OTHER, machs, ks, TINY_MESH, workers=0)
+
+
+def test_dlm_chunked_build_equals_one_matrix_per_mach():
+    """The tasks recompute the vortex-lattice matrix per chunk of reduced frequencies: the
+    forces equal those of single-frequency builds (one matrix per point), exactly."""
+    ks = [0.0, 0.1, 0.2, 0.3, 0.4, 0.45, 0.5]
+    assert len(ks) > dlm.K_CHUNK
+    whole = dlm.generalized_forces(OTHER, [0.6], ks, TINY_MESH)
+    for ik, k in enumerate(ks):
+        np.testing.assert_array_equal(whole[0, ik],
+                                      dlm.generalized_forces(OTHER, [0.6], [k], TINY_MESH)[0, 0])

@@ -15,7 +15,7 @@ from collections.abc import Iterator
 from typing import Any
 
 from .._blas import BLAS_THREADS
-from .._validate import check_range
+from .._validate import check_int, check_range
 from ..errors import InputError
 from ._names import MEDIA_NAMES, Q_PSF_MAX, SPEED_OF_SOUND_RANGE_FTPS
 from .output import emit
@@ -203,6 +203,12 @@ def _diagnostics(args: argparse.Namespace) -> int:
     return 0
 
 
+def _available_cpus() -> int:
+    from ..sweep.arguments import available_cpus  # the package's one CPU count
+
+    return available_cpus()
+
+
 def _build_aero(args: argparse.Namespace) -> int:
     from importlib import resources
 
@@ -228,14 +234,18 @@ def _build_aero(args: argparse.Namespace) -> int:
     ks = TABLE_REDUCED_FREQUENCIES[::4] if args.coarse else TABLE_REDUCED_FREQUENCIES
     with _renamed("--mesh", {"n_chord": "NC", "n_span": "NS"}):
         mesh = Mesh(*args.mesh)
-    tab = build_table(wing.geometry(), mesh, machs, ks, progress=not args.no_progress)
+    workers = _available_cpus() if args.workers is None else args.workers
+    check_int("--workers", workers, 1)
+    tab = build_table(wing.geometry(), mesh, machs, ks, progress=not args.no_progress,
+                      workers=workers)
     if args.out is None:
         out = resources.files("gncbench").joinpath("data", SHIPPED_TABLE)
     else:
         out = args.out
     path = tab.save(str(out))
     print(f"table: {path} ({len(machs)} Mach x {len(ks)} k, mesh {mesh.n_chord} x "
-          f"{mesh.n_span}, {tab.source})", file=sys.stderr)
+          f"{mesh.n_span}, {tab.source}, {workers} process{'es' if workers > 1 else ''})",
+          file=sys.stderr)
     return 0
 
 
@@ -303,6 +313,9 @@ def add_commands(cmds: argparse._SubParsersAction) -> None:
                     help="control-surface edges, fractions of the span from the wall")
     pa.add_argument("--coarse", action="store_true",
                     help="every fourth Mach number and reduced frequency only (tests)")
+    pa.add_argument("--workers", type=int, default=None, metavar="N",
+                    help="processes of the build, N >= 1 (default: the available cores; the "
+                    "table is the same for any N)")
     pa.add_argument("--no-progress", action="store_true", help="no progress bar")
     _add_wing(pa)
     pa.set_defaults(func=_build_aero, blas_threads=BLAS_THREADS)

@@ -179,6 +179,7 @@ def build_table(
     reduced_frequencies: Sequence[float] = TABLE_REDUCED_FREQUENCIES,
     *,
     progress: bool = True,
+    workers: int = 1,
 ) -> AeroTable:
     """Run the doublet-lattice method over a grid (needs the ``aero`` extra).
 
@@ -193,7 +194,10 @@ def build_table(
     reduced_frequencies : sequence of float
         ``k = omega b / U`` (-), increasing from 0.
     progress : bool
-        Show a progress bar on standard error.
+        Show a progress bar on standard error (one bar over the grid's points).
+    workers : int
+        Processes of the build [count, >= 1]; 1 builds in this process. The table is the
+        same for any count (:func:`gncbench.flutter.dlm.generalized_forces`).
 
     Returns
     -------
@@ -208,7 +212,7 @@ def build_table(
                   for x in reduced_frequencies], dtype=float)
     with tqdm(total=m.size * k.size, desc="doublet lattice", unit="point", file=sys.stderr,
               disable=not progress) as bar:
-        q = generalized_forces(geometry, m, k, mesh, progress=bar.update)
+        q = generalized_forces(geometry, m, k, mesh, progress=bar.update, workers=workers)
     try:
         ver = version("panelaero")
     except PackageNotFoundError:  # pragma: no cover

@@ -59,6 +59,7 @@ from ..errors import InputError
 
 __all__ = [
     "DEFAULT_MESH",
+    "K_CHUNK",
     "Mesh",
     "PlanformGeometry",
     "aero_grid",
@@ -275,6 +276,12 @@ def _copy_grid(grid: dict[str, Any]) -> dict[str, Any]:
     return {k: (v.copy() if isinstance(v, np.ndarray) else v) for k, v in grid.items()}
 
 
+K_CHUNK: int = 6
+"""Reduced frequencies per task of :func:`generalized_forces` [count]: a task is one Mach
+number and up to this many reduced frequencies, which share one vortex-lattice matrix (the
+doublet-lattice kernel costs about 15 times more per point than that matrix)."""
+
+
 def generalized_forces(
     geom: PlanformGeometry,
     machs: Sequence[float],
@@ -282,8 +289,14 @@ def generalized_forces(
     mesh: Mesh = DEFAULT_MESH,
     *,
     progress: Callable[[int], None] | None = None,
+    workers: int = 1,
 ) -> NDArray[np.complex128]:
     """Generalised aerodynamic force matrices ``Q(M, k)`` by the doublet-lattice method.
+
+    The grid is cut into tasks of one Mach number and up to :data:`K_CHUNK` reduced
+    frequencies; with ``workers > 1`` the tasks run in a pool of that many processes (started
+    with ``spawn``, each with one BLAS thread), and every entry is computed by the same
+    function from the same inputs as in this process.
 
     Parameters
     ----------
@@ -296,7 +309,10 @@ def generalized_forces(
     mesh : Mesh
         Box counts on the half span.
     progress : callable, optional
-        Called with 1 after each (Mach, k) point (a progress bar's ``update``).
+        Called with the number of (Mach, k) points done after each task (a progress bar's
+        ``update``).
+    workers : int
+        Processes [count, >= 1]; 1 computes in this process, without a pool.
 
     Returns
     -------
@@ -306,27 +322,67 @@ def generalized_forces(
     """
     ms = [check_range("mach", m, 0.0, 0.95) for m in machs]
     ks = [check_range("reduced_frequency", k, 0.0, 10.0) for k in reduced_frequencies]
-    dlm, vlm = _panelaero()
+    n_workers = check_int("workers", workers, 1)
+    _panelaero()  # the missing extra is one error here, not one per worker
     grid = aero_grid(geom, mesh)
     z_l, z_j, dzdx = mode_shapes(geom, grid)
-    area = grid["A"]
-    b = geom.semichord
+    tasks = [(im, tuple(range(i, min(i + K_CHUNK, len(ks)))))
+             for im in range(len(ms)) for i in range(0, len(ks), K_CHUNK)]
+    args = [(grid, z_l, z_j, dzdx, geom.semichord, ms[im], tuple(ks[i] for i in idx))
+            for im, idx in tasks]
     out = np.zeros((len(ms), len(ks), 3, 3), dtype=complex)
-    for im, m in enumerate(ms):
-        a_vlm, _ = vlm.calc_Ajj(aerogrid=_copy_grid(grid), Ma=m)
-        for ik, k in enumerate(ks):
-            a_jj = a_vlm.astype(complex)
-            if k > 0.0:
-                # The kernel's expected singularities (coincident points) are masked out by
-                # PanelAero itself; silence them here only, not for the process.
-                with np.errstate(all="ignore"):
-                    a_jj = a_jj + dlm.calc_Ajj(aerogrid=_copy_grid(grid), Ma=m, k=k / b,
-                                               method="parabolic")
-            w = -(dzdx + 1j * (k / b) * z_j)  # normalwash per unit coordinate, (n, 3)
-            cp = -np.linalg.solve(a_jj, w)  # Qjj = -inv(Ajj)
-            out[im, ik] = 0.5 * (z_l * area[:, None]).T @ cp  # fold: half the full span
-            if progress is not None:
-                progress(1)
+
+    def store(n: int, q: NDArray[np.complex128]) -> None:
+        im, idx = tasks[n]
+        out[im, list(idx)] = q
+        if progress is not None:
+            progress(len(idx))
+
+    if n_workers == 1 or len(tasks) <= 1:
+        for n, a in enumerate(args):
+            store(n, _task_forces(*a))
+        return out
+    import multiprocessing
+
+    ctx = multiprocessing.get_context("spawn")  # no fork of a process with threads
+    # the pool's exit terminates its workers, also on an error or an interrupt
+    with ctx.Pool(min(n_workers, len(tasks)), initializer=_one_blas_thread) as pool:
+        for n, q in pool.imap_unordered(_numbered_task, enumerate(args)):
+            store(n, q)
+    return out
+
+
+def _one_blas_thread() -> None:
+    """Initialiser of a pool worker: its BLAS uses one thread (the process is the pool's)."""
+    from .._blas import BLAS_THREADS, blas_threads
+
+    blas_threads(BLAS_THREADS)
+
+
+def _numbered_task(item: tuple[int, tuple[Any, ...]]) -> tuple[int, NDArray[np.complex128]]:
+    n, args = item
+    return n, _task_forces(*args)
+
+
+def _task_forces(grid: dict[str, Any], z_l: NDArray[np.float64], z_j: NDArray[np.float64],
+                 dzdx: NDArray[np.float64], b: float, mach: float,
+                 ks: tuple[float, ...]) -> NDArray[np.complex128]:
+    """``Q`` at one Mach number and the reduced frequencies ``ks``, shape (len(ks), 3, 3)."""
+    dlm, vlm = _panelaero()
+    area = grid["A"]
+    out = np.zeros((len(ks), 3, 3), dtype=complex)
+    a_vlm, _ = vlm.calc_Ajj(aerogrid=_copy_grid(grid), Ma=mach)
+    for ik, k in enumerate(ks):
+        a_jj = a_vlm.astype(complex)
+        if k > 0.0:
+            # The kernel's expected singularities (coincident points) are masked out by
+            # PanelAero itself; silence them here only, not for the process.
+            with np.errstate(all="ignore"):
+                a_jj = a_jj + dlm.calc_Ajj(aerogrid=_copy_grid(grid), Ma=mach, k=k / b,
+                                           method="parabolic")
+        w = -(dzdx + 1j * (k / b) * z_j)  # normalwash per unit coordinate, (n, 3)
+        cp = -np.linalg.solve(a_jj, w)  # Qjj = -inv(Ajj)
+        out[ik] = 0.5 * (z_l * area[:, None]).T @ cp  # fold: half the full span
     return out
 
 
