@@ -61,3 +61,28 @@ def test_every_group_is_configured_in_the_full_parser(group):
 def test_unknown_command_is_exit_2_without_loading_groups(run_cli):
     status, out, err = run_cli("tethr", "solve")
     assert status == 2 and out == "" and "invalid choice" in err
+
+
+@pytest.mark.parametrize(("module", "command", "argv"), [
+    ("gncbench.cli.flutter_plant", "_diagnostics", ["flutter", "diagnostics"]),
+    ("gncbench.cli.tether", "_solve", ["tether", "solve", "--l0", "1", "--lf", "2"]),
+])
+def test_a_command_runs_with_its_blas_thread_limit(subprocess_env, module, command, argv):
+    """The limit reaches NumPy's and SciPy's BLAS although the command imports them only when
+    it runs (threadpoolctl limits the libraries loaded when it is applied): the command,
+    replaced by a probe, sees one thread in every BLAS pool, from a fresh process."""
+    code = (f"import {module} as m\n"
+            "def probe(args):\n"
+            "    import numpy, scipy.linalg\n"
+            "    from threadpoolctl import threadpool_info\n"
+            "    print(sorted({(i['filepath'].rsplit('/', 1)[-1], i['num_threads'])\n"
+            "                  for i in threadpool_info() if i['user_api'] == 'blas'}))\n"
+            f"m.{command} = probe\n"
+            "from gncbench.cli import main\n"
+            f"main({argv!r})\n")
+    env = {k: v for k, v in subprocess_env.items()
+           if k not in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")}
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env,
+                       timeout=120, check=True)
+    pools = eval(r.stdout.strip().splitlines()[-1])  # a list of (library, threads)
+    assert len(pools) >= 2 and {n for _, n in pools} == {1}, pools

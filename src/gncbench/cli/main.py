@@ -111,6 +111,14 @@ def build_parser(groups: Iterable[str] | None = None) -> argparse.ArgumentParser
     return parser
 
 
+def _load_blas() -> None:
+    """Load NumPy's and SciPy's BLAS libraries (each wheel ships its own) before the thread
+    limit: :mod:`threadpoolctl` limits only the libraries loaded when it is applied, and the
+    commands import NumPy lazily, inside the command function."""
+    import numpy  # noqa: F401
+    import scipy.linalg  # noqa: F401
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; return the exit status (never raises for user errors).
 
@@ -123,6 +131,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser([argv[0]] if argv and argv[0] in GROUPS else [])
     args = parser.parse_args(argv)
     threads = getattr(args, "blas_threads", None)
+    if threads is not None:
+        _load_blas()
     try:
         with (_signals.sigterm_raises(),
               blas_threads(threads) if threads is not None else contextlib.nullcontext()):
