@@ -15,7 +15,7 @@ from collections.abc import Iterator
 from typing import Any
 
 from .._blas import BLAS_THREADS
-from .._validate import check_range
+from .._validate import check_int, check_range
 from ..errors import InputError
 from ._names import MEDIA_NAMES, Q_PSF_MAX, SPEED_OF_SOUND_RANGE_FTPS
 from .output import emit
@@ -33,8 +33,8 @@ def _options() -> Iterator[None]:
         yield
     except InputError as exc:
         if exc.parameter in _OPTION:
-            raise InputError(_OPTION[exc.parameter], exc.value, exc.allowed.replace(
-                exc.parameter, _OPTION[exc.parameter]), exc.reason) from None
+            raise exc.renamed(_OPTION[exc.parameter], exc.allowed.replace(
+                exc.parameter, _OPTION[exc.parameter])) from None
         raise
 
 
@@ -47,7 +47,7 @@ def _renamed(option: str, fields: dict[str, str]) -> Iterator[None]:
         if exc.parameter in fields:
             meta = fields[exc.parameter]
             allowed = re.sub(rf"\b{exc.parameter}\b", meta, exc.allowed)
-            raise InputError(f"{option} {meta}", exc.value, allowed, exc.reason) from None
+            raise exc.renamed(f"{option} {meta}", allowed) from None
         raise
 
 
@@ -82,10 +82,8 @@ def _boundary(args: argparse.Namespace) -> int:
     from ..flutter.analysis.boundary import flutter_boundary
     from ..flutter.model.conditions import FlightCondition
 
-    if args.compare_data:
+    if args.compare_data:  # the parser requires exactly one of --compare-data and --mach
         return _compare(args)
-    if not args.mach:
-        raise InputError("--mach", None, "one or more Mach numbers (or --compare-data)")
     with _options():  # every Mach number is checked before the first boundary is computed
         for m in args.mach:
             FlightCondition(m, 1.0, args.medium, args.speed_of_sound)
@@ -205,6 +203,12 @@ def _diagnostics(args: argparse.Namespace) -> int:
     return 0
 
 
+def _available_cpus() -> int:
+    from ..sweep.arguments import available_cpus  # the package's one CPU count
+
+    return available_cpus()
+
+
 def _build_aero(args: argparse.Namespace) -> int:
     from importlib import resources
 
@@ -230,14 +234,18 @@ def _build_aero(args: argparse.Namespace) -> int:
     ks = TABLE_REDUCED_FREQUENCIES[::4] if args.coarse else TABLE_REDUCED_FREQUENCIES
     with _renamed("--mesh", {"n_chord": "NC", "n_span": "NS"}):
         mesh = Mesh(*args.mesh)
-    tab = build_table(wing.geometry(), mesh, machs, ks, progress=not args.no_progress)
+    workers = _available_cpus() if args.workers is None else args.workers
+    check_int("--workers", workers, 1)
+    tab = build_table(wing.geometry(), mesh, machs, ks, progress=not args.no_progress,
+                      workers=workers)
     if args.out is None:
         out = resources.files("gncbench").joinpath("data", SHIPPED_TABLE)
     else:
         out = args.out
     path = tab.save(str(out))
     print(f"table: {path} ({len(machs)} Mach x {len(ks)} k, mesh {mesh.n_chord} x "
-          f"{mesh.n_span}, {tab.source})", file=sys.stderr)
+          f"{mesh.n_span}, {tab.source}, {workers} process{'es' if workers > 1 else ''})",
+          file=sys.stderr)
     return 0
 
 
@@ -267,10 +275,11 @@ def add_commands(cmds: argparse._SubParsersAction) -> None:
         The sub-command collection of the ``flutter`` command group.
     """
     pb = cmds.add_parser("boundary", help="open-loop flutter boundary of the plant model")
-    pb.add_argument("--mach", type=float, nargs="+", default=[], metavar="M",
-                    help="Mach number(s), subsonic model: 0.05 <= M <= 0.85")
-    pb.add_argument("--compare-data", action="store_true",
-                    help="compare with the measured air flutter points instead")
+    what = pb.add_mutually_exclusive_group(required=True)  # a missing --mach: argparse's line
+    what.add_argument("--mach", type=float, nargs="+", default=[], metavar="M",
+                      help="Mach number(s), subsonic model: 0.05 <= M <= 0.85")
+    what.add_argument("--compare-data", action="store_true",
+                      help="compare with the measured air flutter points instead")
     _add_medium(pb)
     _add_wing(pb)
     pb.set_defaults(func=_boundary, blas_threads=BLAS_THREADS)
@@ -304,6 +313,9 @@ def add_commands(cmds: argparse._SubParsersAction) -> None:
                     help="control-surface edges, fractions of the span from the wall")
     pa.add_argument("--coarse", action="store_true",
                     help="every fourth Mach number and reduced frequency only (tests)")
+    pa.add_argument("--workers", type=int, default=None, metavar="N",
+                    help="processes of the build, N >= 1 (default: the available cores; the "
+                    "table is the same for any N)")
     pa.add_argument("--no-progress", action="store_true", help="no progress bar")
     _add_wing(pa)
     pa.set_defaults(func=_build_aero, blas_threads=BLAS_THREADS)

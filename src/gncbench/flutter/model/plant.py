@@ -56,7 +56,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from gncbench._validate import check_choice
-from gncbench.errors import InputError
+from gncbench.errors import InputError, InputTypeError
 from gncbench.flutter.model.aero_tables import table_for
 from gncbench.flutter.model.conditions import FlightCondition
 from gncbench.flutter.model.rfa import RogerFit, roger_fit_cached
@@ -356,7 +356,7 @@ def plant(
     import control
 
     if not isinstance(condition, FlightCondition):
-        raise InputError("condition", condition, "a FlightCondition")
+        raise InputTypeError("condition", condition, "a FlightCondition")
     outs = list(outputs)
     if not outs:
         raise InputError("outputs", outputs, "a non-empty sequence of " + ", ".join(OUTPUT_NAMES))
