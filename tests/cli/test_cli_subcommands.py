@@ -42,7 +42,7 @@ _REPORT = {
 
 
 def test_calibration_command_prints_the_report(run_cli, monkeypatch):
-    from gncbench.flutter import calibration
+    from gncbench.flutter.analysis import calibration
 
     monkeypatch.setattr(calibration, "calibration_report", lambda: dict(_REPORT))
     status, out, err = run_cli("flutter", "calibration")
