@@ -3,6 +3,9 @@
 The public API:
 
 * :func:`run_sweep` runs ``func(case, rng)`` on every case and returns a :class:`SweepResult`.
+* :func:`stream_sweep` runs the same sweep but passes each outcome to a reducer as it arrives
+  and keeps none (a :class:`SweepSummary` of counts): memory independent of the number of
+  cases.
 * :meth:`SweepResult.group_by` and :func:`wilson_interval` reduce a Monte Carlo sweep to
   probabilities with confidence intervals.
 * :func:`case_rng` rebuilds the random stream a case received (for checks and replays).
@@ -37,9 +40,9 @@ from .errors import ResultsFileError, SchedulerUnreachableError, SweepError
 
 if TYPE_CHECKING:
     from .backends import quiet_dask_logs
-    from .engine import run_sweep
+    from .engine import run_sweep, stream_sweep
     from .outcome import CaseOutcome
-    from .result import SweepResult
+    from .result import SweepResult, SweepSummary
     from .seeding import case_rng, case_seed_sequence
     from .stats import ProportionEstimate, wilson_interval
     from .store import read_results
@@ -48,7 +51,8 @@ if TYPE_CHECKING:
 # parser can take the standard sweep options (arguments.py) without NumPy: ``--help`` stays fast.
 _LAZY = {
     "quiet_dask_logs": "backends", "run_sweep": "engine", "CaseOutcome": "outcome",
-    "SweepResult": "result", "case_rng": "seeding", "case_seed_sequence": "seeding",
+    "SweepResult": "result", "SweepSummary": "result", "stream_sweep": "engine",
+    "case_rng": "seeding", "case_seed_sequence": "seeding",
     "ProportionEstimate": "stats", "wilson_interval": "stats", "read_results": "store",
 }
 
@@ -72,6 +76,7 @@ __all__ = [
     "SweepError",
     "SweepOptions",
     "SweepResult",
+    "SweepSummary",
     "add_sweep_arguments",
     "available_cpus",
     "case_rng",
@@ -79,6 +84,7 @@ __all__ = [
     "quiet_dask_logs",
     "read_results",
     "run_sweep",
+    "stream_sweep",
     "sweep_options",
     "wilson_interval",
 ]

@@ -21,7 +21,7 @@ import numbers
 import os
 import pickle
 import stat
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -48,8 +48,9 @@ __all__ = [
 
 #: Seed used when a study does not choose one (documented so that results are reproducible).
 DEFAULT_SEED = 0
-#: Largest number of cases of one sweep: the client holds every outcome in memory and the
-#: results file grows by ~100 bytes a case; a larger study is better split into sweeps.
+#: Largest number of cases of one sweep: ``run_sweep`` holds every outcome in memory
+#: (``stream_sweep`` holds none) and the results file grows by ~100 bytes to a few kB a case;
+#: a larger study is better split into sweeps.
 MAX_CASES = 10_000_000
 #: Largest number of local worker processes (far above any single machine's useful count).
 MAX_WORKERS = 1024
@@ -70,20 +71,26 @@ def available_cpus() -> int:
     return max(1, os.cpu_count() or 1)
 
 
-def check_cases(cases: Any) -> list[Any]:
-    """Return the cases of a sweep as a list, else raise InputError.
+def check_cases(cases: Any) -> Sequence[Any]:
+    """Return the cases of a sweep as a sequence, else raise InputError.
 
     Parameters
     ----------
     cases : sequence or int
         The cases (a non-empty sequence of at most :data:`MAX_CASES`), or a number ``N`` of
         cases [count], ``1 <= N <= MAX_CASES``, meaning ``0, 1, ..., N-1``.
+
+    Returns
+    -------
+    sequence
+        A list of the given cases, or ``range(N)`` for a number (no list of ``N`` integers
+        is built: a 10-million-sample study starts at once and holds none of them).
     """
     if isinstance(cases, numbers.Integral) and not isinstance(cases, bool):
         n = int(cases)
         if not 1 <= n <= MAX_CASES:
             raise InputError("cases", n, f"a number of cases 1 <= N <= {MAX_CASES}")
-        return list(range(n))
+        return range(n)
     if isinstance(cases, str | bytes | Mapping) or isinstance(cases, bool):
         raise InputError("cases", cases, "a non-empty sequence of cases or a number of cases")
     try:
@@ -191,14 +198,14 @@ def _lstat(path: Path) -> os.stat_result | None:
         return None
 
 
-def check_picklable(func: Any, cases: list[Any]) -> None:
+def check_picklable(func: Any, cases: Sequence[Any]) -> None:
     """Raise InputError unless ``func`` and ``cases`` can be sent to worker processes.
 
     Parameters
     ----------
     func : callable
         The case function.
-    cases : list
+    cases : sequence
         The cases.
     """
     try:

@@ -4,7 +4,15 @@ One engine for every study made of independent cases (Monte Carlo robustness, de
 flight-condition grids). A study supplies a function ``func(case, rng)`` and a list of cases;
 the engine gives each case its own random stream, runs the cases where asked, records each
 completed case durably in a results file, resumes a partial run, applies one failure policy,
-and returns the outcomes in case order.
+and returns the outcomes in case order (:func:`run_sweep`) or passes each to a reducer as it
+arrives (:func:`stream_sweep`).
+
+Memory: :func:`stream_sweep` keeps no outcome. The cases ``0..N-1`` of a Monte Carlo are a
+``range`` (no list), the remaining cases are cut into chunks as workers free up, at most
+``TASKS_IN_FLIGHT_PER_WORKER`` chunks per worker are in flight, a resumed results file is read
+one line at a time, and the cases done are one bit each (:class:`~gncbench.sweep.store.
+IndexSet`). :func:`run_sweep` is :func:`stream_sweep` with a reducer that keeps every outcome.
+The progress bar appears as soon as the backend is ready, before the first case completes.
 
 Reproducibility guarantee: with the same function, cases and seed, the outcomes are identical
 bit for bit whichever backend runs them, in whatever order, in how many chunks, and whether in
@@ -24,11 +32,12 @@ from __future__ import annotations
 import contextlib
 import dataclasses
 import functools
+import itertools
 import math
 import os
 import sys
 import time
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -49,19 +58,22 @@ from .arguments import (
 from .backends import Backend, Chunk, dask_backend, processes_backend, serial_backend
 from .errors import ResultsFileError, SweepError
 from .outcome import CaseFunction, CaseOutcome
-from .result import SweepResult
+from .result import SweepResult, SweepSummary
 from .seeding import check_seed
 from .store import (
+    IndexSet,
+    RecordScan,
     ResultsAppender,
-    StoredResults,
     SweepIdentity,
     cases_digest,
     identity_mismatch,
-    read_results,
+    read_header,
+    rewrite_results,
+    scan_records,
     write_results,
 )
 
-__all__ = ["TARGET_CHUNK_SECONDS", "run_sweep"]
+__all__ = ["TARGET_CHUNK_SECONDS", "run_sweep", "stream_sweep"]
 
 #: Automatic chunking aims at chunks of about this much work (s): long enough to amortise the
 #: per-task cost (~1 ms for a Dask task, ~0.2 ms for an fsync), short enough that a killed
@@ -101,26 +113,28 @@ def _function_name(func: Any) -> tuple[str, bool]:
 # Results file
 
 
-def _load_previous(path: Path, identity: SweepIdentity, resume: bool) -> StoredResults | None:
+def _check_previous(path: Path, identity: SweepIdentity, resume: bool) -> bool:
+    """Whether ``path`` holds a results file of this sweep to resume (its header checked)."""
     if not path.exists():
-        return None
+        return False
     if not resume:
         raise InputError("results_file", os.fspath(path), "a file that does not exist yet",
                          "it exists; resume it (resume=True / --resume) or choose another file")
-    stored = read_results(path)
-    diff = identity_mismatch(stored.header, identity)
+    header = read_header(path)
+    diff = identity_mismatch(header, identity)
     if diff:
         raise ResultsFileError(
             "results_file", os.fspath(path), "a results file of this same sweep",
             "it was written by a different sweep (differs in " + ", ".join(diff) + ")",
         )
-    return stored
+    return True
 
 
-def _write(path: Path, identity: SweepIdentity, outcomes: list[CaseOutcome]) -> None:
+def _writing(path: Path, write: Callable[[], Any]) -> None:
+    """Run ``write`` (a write of the results file); an OSError names the file."""
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
-        write_results(path, identity, outcomes)
+        write()
     except OSError as exc:
         raise InputError("results_file", os.fspath(path), "a writable file path",
                          str(exc)) from None
@@ -135,12 +149,14 @@ class _Chunker:
 
     Until a case has been timed, chunks hold one case; then about ``TARGET_CHUNK_SECONDS`` of
     work, never more than a fair share of what remains per worker. Chunking changes no
-    result (each case has its own stream), only overheads.
+    result (each case has its own stream), only overheads. The cases are drawn from an
+    iterator as chunks are cut: no list of the remaining cases is ever built.
     """
 
-    def __init__(self, items: list[tuple[int, Any]], parallelism: int, fixed: int | None):
+    def __init__(self, items: Iterator[tuple[int, Any]], n_items: int, parallelism: int,
+                 fixed: int | None):
         self._items = items
-        self._next = 0
+        self._left = n_items
         self._parallelism = parallelism
         self._fixed = fixed
         self._seconds = 0.0
@@ -156,19 +172,184 @@ class _Chunker:
         if self._timed == 0:
             return 1
         per_case = max(self._seconds / self._timed, 1e-6)
-        fair = math.ceil((len(self._items) - self._next) / self._parallelism)
+        fair = math.ceil(self._left / self._parallelism)
         return max(1, min(round(TARGET_CHUNK_SECONDS / per_case), fair, MAX_CHUNK))
 
     def __iter__(self) -> Iterator[Chunk]:
-        while self._next < len(self._items):
-            size = self._size()
-            chunk = self._items[self._next:self._next + size]
-            self._next += len(chunk)
+        while self._left > 0:
+            chunk = list(itertools.islice(self._items, self._size()))
+            if not chunk:
+                return
+            self._left -= len(chunk)
             yield chunk
 
 
 # ---------------------------------------------------------------------------------------------
 # The engine
+
+
+@dataclasses.dataclass(frozen=True)
+class _Plan:
+    """The checked arguments of a sweep and its identity (what runs, where, into which file)."""
+
+    func: CaseFunction
+    cases: Sequence[Any]
+    seed: int
+    kind: str
+    address: str | None
+    workers: int | None
+    connect_timeout: float
+    chunk_size: int | None
+    path: Path | None
+    resume: bool
+    retry_failed: bool
+    progress: bool
+    identity: SweepIdentity
+
+
+def _plan(func: CaseFunction, cases: Any, *, seed: int, scheduler: str | None,
+          workers: int | None, results_file: Any, resume: bool, retry_failed: bool,
+          progress: bool, connect_timeout: float, chunk_size: int | None,
+          name: str | None) -> _Plan:
+    """Check every argument of a sweep (nothing is run or written); errors name them."""
+    if not callable(func):
+        raise InputError("func", func, "a callable func(case, rng)")
+    case_list = check_cases(cases)
+    seed = check_seed(seed)
+    if workers is not None:
+        workers = check_int("workers", workers, 1, MAX_WORKERS)
+    if chunk_size is not None:
+        chunk_size = check_int("chunk_size", chunk_size, 1, MAX_CHUNK)
+    connect_timeout = check_range("connect_timeout", connect_timeout, 0.0, MAX_CONNECT_TIMEOUT,
+                                  lo_open=True)
+    for flag, value in (("resume", resume), ("retry_failed", retry_failed),
+                        ("progress", progress)):
+        if not isinstance(value, bool):
+            raise InputError(flag, value, "True or False")
+    kind, address = check_scheduler(scheduler, workers)
+    path = check_results_path(results_file)
+    if name is not None and (not isinstance(name, str) or not name.strip()):
+        raise InputError("name", name, "a non-empty string naming the case function")
+    fn_name, stable = _function_name(func)
+    if name is not None:
+        fn_name = name
+    elif path is not None and not stable:
+        raise InputError("name", None, "a string naming the case function",
+                         f"{fn_name} does not identify what it computes (a lambda, local "
+                         "function, callable object or partial with non-JSON arguments); "
+                         "pass name= to use a results file")
+    try:
+        digest = cases_digest(case_list)
+    except (TypeError, ValueError) as exc:
+        raise InputError("cases", f"<{len(case_list)} cases>",
+                         "cases with a JSON form (numbers, strings, lists, dicts, dataclasses)",
+                         str(exc)) from None
+    if kind == "processes":
+        check_picklable(func, case_list)
+    identity = SweepIdentity(fn_name, seed, len(case_list), digest)
+    return _Plan(func, case_list, seed, kind, address, workers, connect_timeout, chunk_size,
+                 path, resume, retry_failed, progress, identity)
+
+
+class _Tally:
+    """Counts of the outcomes passed on so far (ok, failed, failures per type)."""
+
+    def __init__(self) -> None:
+        self.n_ok = 0
+        self.n_failed = 0
+        self.failure_types: dict[str, int] = {}
+
+    def count(self, o: CaseOutcome) -> None:
+        if o.ok:
+            self.n_ok += 1
+            return
+        self.n_failed += 1
+        key = o.error_type or "unknown"
+        self.failure_types[key] = self.failure_types.get(key, 0) + 1
+
+
+def _stream(plan: _Plan, consume: Callable[[CaseOutcome], None]) -> SweepSummary:
+    """Run the planned sweep, passing every outcome to ``consume`` once; keep none."""
+    t_start = time.perf_counter()
+    n_cases = len(plan.cases)
+    path = plan.path
+    resuming = path is not None and _check_previous(path, plan.identity, plan.resume)
+    done = IndexSet(n_cases)
+    tally = _Tally()
+    with _open_backend(plan.kind, plan.address, plan.workers, plan.connect_timeout) as backend:
+        bar = _progress_bar(plan.progress, n_cases, backend.kind)
+        try:
+            scan = None
+            dropped = 0
+            if resuming:
+                assert path is not None
+                scan, dropped = _resume(path, n_cases, plan.retry_failed, done, tally,
+                                        consume, bar)
+                bar.set_postfix(failed=tally.n_failed, refresh=False)
+                if plan.progress:
+                    bar.write(f"sweep: resuming {os.fspath(path)}: {len(done)} of {n_cases} "
+                              "cases already done", file=sys.stderr)
+            n_resumed = len(done)
+            if path is not None and (scan is None or not scan.ends_cleanly or scan.duplicates
+                                     or dropped):
+                if scan is None:
+                    _writing(path, lambda: write_results(path, plan.identity))
+                else:
+                    keep = _successes if dropped else None  # failures dropped: they rerun
+                    _writing(path, lambda: rewrite_results(path, plan.identity, keep))
+            remaining = n_cases - n_resumed
+            if remaining:
+                _execute(backend, plan, done, tally, consume, bar)
+            if len(done) != n_cases:  # a backend bug, never silently accepted
+                raise SweepError(f"sweep finished with {n_cases - len(done)} cases without an "
+                                 "outcome")
+        except InputError:
+            bar.leave = False  # a user error (a corrupt results file): its one line, no bar
+            raise
+        finally:
+            bar.close()
+    return SweepSummary(
+        n_cases=n_cases, n_ok=tally.n_ok, n_failed=tally.n_failed, seed=plan.seed,
+        fingerprint=plan.identity.fingerprint, backend=backend.kind,
+        scheduler=backend.address, parallelism=backend.parallelism, results_file=path,
+        n_resumed=n_resumed, n_run=remaining,
+        torn_lines_ignored=int(scan.torn_tail) if scan else 0,
+        duplicates_ignored=scan.duplicates if scan else 0,
+        failure_types=dict(sorted(tally.failure_types.items())),
+        wall_seconds=time.perf_counter() - t_start,
+    )
+
+
+def _successes(o: CaseOutcome) -> bool:
+    """The records a rewrite keeps when the failed cases run again."""
+    return o.ok
+
+
+def _resume(path: Path, n_cases: int, retry_failed: bool, done: IndexSet, tally: _Tally,
+            consume: Callable[[CaseOutcome], None], bar: Any) -> tuple[RecordScan, int]:
+    """Pass the recorded outcomes on (one line in memory at a time); return the scan and the
+    number of failed records dropped to be run again."""
+    dropped = 0
+
+    def take(o: CaseOutcome) -> None:
+        nonlocal dropped
+        if retry_failed and not o.ok:
+            dropped += 1
+            return
+        done.add(o.index)
+        tally.count(o)
+        consume(o)
+        bar.update(1)
+
+    return scan_records(path, n_cases, take), dropped
+
+
+def _progress_bar(progress: bool, n_cases: int, kind: str) -> Any:
+    """The sweep's progress bar on standard error (disabled: a no-op object, no output)."""
+    from tqdm import tqdm  # here: importing gncbench.sweep loads no progress-bar library
+
+    return tqdm(total=n_cases, disable=not progress, file=sys.stderr, unit="case",
+                desc=f"sweep ({kind})", dynamic_ncols=True)
 
 
 def run_sweep(
@@ -187,6 +368,9 @@ def run_sweep(
     name: str | None = None,
 ) -> SweepResult:
     """Run ``func(case, rng)`` on every case; return the outcomes in case order.
+
+    Every outcome is held in memory; for a sweep too large for that, reduce the outcomes as
+    they arrive with :func:`stream_sweep` (same arguments, same outcomes).
 
     Parameters
     ----------
@@ -276,77 +460,102 @@ def run_sweep(
     ...                         scheduler="serial", progress=False).values
     True
     """
-    t_start = time.perf_counter()
-    if not callable(func):
-        raise InputError("func", func, "a callable func(case, rng)")
-    case_list = check_cases(cases)
-    seed = check_seed(seed)
-    if workers is not None:
-        workers = check_int("workers", workers, 1, MAX_WORKERS)
-    if chunk_size is not None:
-        chunk_size = check_int("chunk_size", chunk_size, 1, MAX_CHUNK)
-    connect_timeout = check_range("connect_timeout", connect_timeout, 0.0, MAX_CONNECT_TIMEOUT,
-                                  lo_open=True)
-    for flag, value in (("resume", resume), ("retry_failed", retry_failed),
-                        ("progress", progress)):
-        if not isinstance(value, bool):
-            raise InputError(flag, value, "True or False")
-    kind, address = check_scheduler(scheduler, workers)
-    path = check_results_path(results_file)
-    if name is not None and (not isinstance(name, str) or not name.strip()):
-        raise InputError("name", name, "a non-empty string naming the case function")
-    fn_name, stable = _function_name(func)
-    if name is not None:
-        fn_name = name
-    elif path is not None and not stable:
-        raise InputError("name", None, "a string naming the case function",
-                         f"{fn_name} does not identify what it computes (a lambda, local "
-                         "function, callable object or partial with non-JSON arguments); "
-                         "pass name= to use a results file")
-    try:
-        digest = cases_digest(case_list)
-    except (TypeError, ValueError) as exc:
-        raise InputError("cases", f"<{len(case_list)} cases>",
-                         "cases with a JSON form (numbers, strings, lists, dicts, dataclasses)",
-                         str(exc)) from None
-    if kind == "processes":
-        check_picklable(func, case_list)
-    identity = SweepIdentity(fn_name, seed, len(case_list), digest)
+    plan = _plan(func, cases, seed=seed, scheduler=scheduler, workers=workers,
+                 results_file=results_file, resume=resume, retry_failed=retry_failed,
+                 progress=progress, connect_timeout=connect_timeout, chunk_size=chunk_size,
+                 name=name)
+    slots: list[CaseOutcome | None] = [None] * len(plan.cases)
 
-    stored = None if path is None else _load_previous(path, identity, resume)
-    done: dict[int, CaseOutcome] = {} if stored is None else dict(stored.outcomes)
-    dropped = 0
-    if retry_failed:
-        failed = [i for i, o in done.items() if not o.ok]
-        for i in failed:
-            del done[i]
-        dropped = len(failed)
-    n_resumed = len(done)
-    remaining = [(i, case_list[i]) for i in range(len(case_list)) if i not in done]
+    def keep(o: CaseOutcome) -> None:
+        slots[o.index] = o
 
-    with _open_backend(kind, address, workers, connect_timeout) as backend:
-        if path is not None and (stored is None or not stored.ends_cleanly
-                                 or stored.duplicates or dropped):
-            _write(path, identity, [done[i] for i in sorted(done)])
-        if remaining:
-            _execute(backend, func, seed, remaining, chunk_size, path, done, n_resumed,
-                     len(case_list), progress, stored is not None)
-
+    summ = _stream(plan, keep)
+    outcomes = tuple(o for o in slots if o is not None)
     return SweepResult(
-        outcomes=tuple(done[i] for i in range(len(case_list))),
-        cases=tuple(case_list),
-        seed=seed,
-        fingerprint=identity.fingerprint,
-        backend=backend.kind,
-        scheduler=backend.address,
-        parallelism=backend.parallelism,
-        results_file=path,
-        n_resumed=n_resumed,
-        n_run=len(remaining),
-        torn_lines_ignored=int(stored.torn_tail) if stored else 0,
-        duplicates_ignored=stored.duplicates if stored else 0,
-        wall_seconds=time.perf_counter() - t_start,
+        outcomes=outcomes,
+        cases=tuple(plan.cases),
+        seed=summ.seed,
+        fingerprint=summ.fingerprint,
+        backend=summ.backend,
+        scheduler=summ.scheduler,
+        parallelism=summ.parallelism,
+        results_file=summ.results_file,
+        n_resumed=summ.n_resumed,
+        n_run=summ.n_run,
+        torn_lines_ignored=summ.torn_lines_ignored,
+        duplicates_ignored=summ.duplicates_ignored,
+        wall_seconds=summ.wall_seconds,
     )
+
+
+def stream_sweep(
+    func: CaseFunction,
+    cases: Any,
+    consume: Callable[[CaseOutcome], None],
+    *,
+    seed: int = DEFAULT_SEED,
+    scheduler: str | None = None,
+    workers: int | None = None,
+    results_file: str | os.PathLike[str] | None = None,
+    resume: bool = True,
+    retry_failed: bool = False,
+    progress: bool = True,
+    connect_timeout: float = DEFAULT_CONNECT_TIMEOUT,
+    chunk_size: int | None = None,
+    name: str | None = None,
+) -> SweepSummary:
+    """Run ``func(case, rng)`` on every case, passing each outcome to ``consume``; keep none.
+
+    The same sweep as :func:`run_sweep` (same arguments, streams, results file, resume,
+    failure policy and errors), for sweeps too large to hold: the memory it takes does not
+    grow with the number of cases, apart from one bit per case marking those done. The
+    outcomes reach ``consume`` in no fixed order (the recorded ones first when resuming, then
+    each chunk as it completes), once each, in this process; a reduction that must not depend
+    on the backend has to be independent of that order (counts, extremes with ties broken by
+    the case index, or data stored by case index).
+
+    Parameters
+    ----------
+    func : callable
+        ``func(case, rng) -> result``, as for :func:`run_sweep`.
+    cases : sequence or int
+        The cases, or a number ``N`` of cases (then no list of them is built).
+    consume : callable
+        ``consume(outcome)`` with a :class:`~gncbench.sweep.CaseOutcome`, called once per case.
+        An exception it raises stops the sweep (the outcomes recorded before it are kept in
+        the results file); if the sweep fails, ``consume`` may have seen part of the
+        outcomes.
+    seed, scheduler, workers, results_file, resume : optional
+        As for :func:`run_sweep`.
+    retry_failed, progress, connect_timeout, chunk_size, name : optional
+        As for :func:`run_sweep`.
+
+    Returns
+    -------
+    SweepSummary
+        Counts and provenance (:meth:`SweepSummary.summary` equals
+        :meth:`SweepResult.summary` of the same sweep).
+
+    Raises
+    ------
+    InputError, ResultsFileError, SchedulerUnreachableError, SweepError, KeyboardInterrupt
+        As for :func:`run_sweep`.
+
+    Examples
+    --------
+    >>> total = []
+    >>> summ = stream_sweep(lambda case, rng: case + 1, 4, lambda o: total.append(o.value),
+    ...                     scheduler="serial", progress=False)
+    >>> summ.n_ok, sorted(total)
+    (4, [1, 2, 3, 4])
+    """
+    if not callable(consume):
+        raise InputError("consume", consume, "a callable consume(outcome)")
+    plan = _plan(func, cases, seed=seed, scheduler=scheduler, workers=workers,
+                 results_file=results_file, resume=resume, retry_failed=retry_failed,
+                 progress=progress, connect_timeout=connect_timeout, chunk_size=chunk_size,
+                 name=name)
+    return _stream(plan, consume)
 
 
 def _open_backend(kind: str, address: str | None, workers: int | None,
@@ -358,37 +567,28 @@ def _open_backend(kind: str, address: str | None, workers: int | None,
     return contextlib.nullcontext(serial_backend())
 
 
-def _execute(backend: Backend, func: CaseFunction, seed: int, remaining: list[tuple[int, Any]],
-             chunk_size: int | None, path: Path | None, done: dict[int, CaseOutcome],
-             n_resumed: int, n_cases: int, progress: bool, resuming: bool) -> None:
-    from tqdm import tqdm  # here: importing gncbench.sweep loads no progress-bar library
-
-    if progress and resuming and path is not None:
-        print(f"sweep: resuming {os.fspath(path)}: {n_resumed} of {n_cases} cases already done",
-              file=sys.stderr)
-    chunker = _Chunker(remaining, backend.parallelism, chunk_size)
-    failed = sum(not o.ok for o in done.values())
-    appender = ResultsAppender(path) if path is not None else None
-    bar = tqdm(total=n_cases, initial=n_resumed, disable=not progress, file=sys.stderr,
-               unit="case", desc=f"sweep ({backend.kind})", dynamic_ncols=True)
+def _execute(backend: Backend, plan: _Plan, done: IndexSet, tally: _Tally,
+             consume: Callable[[CaseOutcome], None], bar: Any) -> None:
+    """Run the cases not yet done; record, count and pass on each outcome once."""
+    cases = plan.cases
+    remaining = len(cases) - len(done)
+    items = ((i, cases[i]) for i in done.missing())
+    chunker = _Chunker(items, remaining, backend.parallelism, plan.chunk_size)
+    appender = ResultsAppender(plan.path) if plan.path is not None else None
     try:
-        for outcomes in backend.run(func, chunker, seed):
+        for outcomes in backend.run(plan.func, chunker, plan.seed):
             fresh = [o for o in outcomes if o.index not in done]  # never count a case twice
             if appender is not None:
                 appender.append(fresh)
+            before = tally.n_failed
             for o in fresh:
-                done[o.index] = o
+                done.add(o.index)
+                tally.count(o)
+                consume(o)
             chunker.observe(outcomes)
-            new_failed = sum(not o.ok for o in fresh)
-            if new_failed:
-                failed += new_failed
-                bar.set_postfix(failed=failed, refresh=False)
+            if tally.n_failed != before:
+                bar.set_postfix(failed=tally.n_failed, refresh=False)
             bar.update(len(fresh))
     finally:
-        bar.close()
         if appender is not None:
             appender.close()
-    missing = n_cases - len(done)
-    if missing:  # a backend bug, never silently accepted
-        raise SweepError(f"sweep finished with {missing} cases without an outcome")
-

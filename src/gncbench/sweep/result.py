@@ -1,4 +1,5 @@
-"""``SweepResult``: the outcomes of a sweep in case order, with how they were obtained."""
+"""``SweepResult`` (the outcomes of a sweep in case order, with how they were obtained) and
+``SweepSummary`` (the same counts and provenance without the outcomes, for a streamed sweep)."""
 
 from __future__ import annotations
 
@@ -11,7 +12,7 @@ from typing import Any
 
 from .outcome import CaseOutcome
 
-__all__ = ["SweepResult"]
+__all__ = ["SweepResult", "SweepSummary"]
 
 
 @dataclass(frozen=True)
@@ -140,3 +141,77 @@ def _count_types(failures: tuple[CaseOutcome, ...]) -> dict[str, int]:
         key = o.error_type or "unknown"
         counts[key] = counts.get(key, 0) + 1
     return dict(sorted(counts.items()))
+
+
+@dataclass(frozen=True)
+class SweepSummary:
+    """Counts and provenance of a sweep whose outcomes were streamed
+    (:func:`gncbench.sweep.stream_sweep`), not kept.
+
+    Attributes
+    ----------
+    n_cases, n_ok, n_failed : int
+        Cases, cases whose function returned, cases whose function raised.
+    seed : int
+        Seed of the sweep.
+    fingerprint : str
+        SHA-256 identifying (function, seed, cases); stored in the results file header.
+    backend : str
+        ``"serial"``, ``"processes"`` or ``"dask"``.
+    scheduler : str or None
+        Dask scheduler address, for the Dask backend.
+    parallelism : int
+        Cases that could run at once.
+    results_file : pathlib.Path or None
+        The results file, if one was used.
+    n_resumed, n_run : int
+        Cases read back from the results file; cases run by this call.
+    torn_lines_ignored, duplicates_ignored : int
+        What recovery of the results file ignored.
+    failure_types : dict of str to int
+        Failed cases per exception type name.
+    wall_seconds : float
+        Wall-clock time of the call (s). Diagnostic only: excluded from equality.
+    """
+
+    n_cases: int
+    n_ok: int
+    n_failed: int
+    seed: int
+    fingerprint: str
+    backend: str
+    scheduler: str | None
+    parallelism: int
+    results_file: Path | None
+    n_resumed: int
+    n_run: int
+    torn_lines_ignored: int = 0
+    duplicates_ignored: int = 0
+    failure_types: dict[str, int] = dataclasses.field(default_factory=dict)
+    wall_seconds: float = dataclasses.field(default=0.0, compare=False)
+
+    @property
+    def ok(self) -> bool:
+        """True if no case failed."""
+        return self.n_failed == 0
+
+    def summary(self) -> dict[str, Any]:
+        """Return counts and provenance as a JSON-serialisable dict: the same keys and values
+        as :meth:`SweepResult.summary` of the same sweep."""
+        return {
+            "n_cases": self.n_cases,
+            "n_ok": self.n_ok,
+            "n_failed": self.n_failed,
+            "n_resumed": self.n_resumed,
+            "n_run": self.n_run,
+            "seed": self.seed,
+            "fingerprint": self.fingerprint,
+            "backend": self.backend,
+            "scheduler": self.scheduler,
+            "parallelism": self.parallelism,
+            "results_file": None if self.results_file is None else os.fspath(self.results_file),
+            "torn_lines_ignored": self.torn_lines_ignored,
+            "duplicates_ignored": self.duplicates_ignored,
+            "wall_seconds": self.wall_seconds,
+            "failure_types": dict(sorted(self.failure_types.items())),
+        }

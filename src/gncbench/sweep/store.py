@@ -24,6 +24,11 @@ simply runs again) and kept if the cut fell just before the newline; either way 
 rewritten atomically before anything is appended to it. Any other
 unreadable line is corruption and the file is refused. A case index recorded twice is counted
 once (the first record wins).
+
+Memory: the file is read one line at a time (:func:`read_header`, :func:`scan_records`) and
+rewritten the same way (:func:`rewrite_results`), so resuming a sweep of millions of cases
+holds no more than one record and a bitmap of the recorded case indices (:class:`IndexSet`,
+one bit per case). :func:`read_results` collects every record, for small files and tests.
 """
 
 from __future__ import annotations
@@ -33,26 +38,32 @@ import hashlib
 import json
 import os
 import platform
-from collections.abc import Iterable, Sequence
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from .._io import atomic_write, to_jsonable
+from .._io import atomic_path, atomic_write, to_jsonable
 from .errors import ResultsFileError
 from .outcome import CaseOutcome
 
 __all__ = [
     "FORMAT",
     "FORMAT_VERSION",
+    "MAX_HEADER_BYTES",
+    "IndexSet",
+    "RecordScan",
     "ResultsAppender",
     "StoredResults",
     "SweepIdentity",
     "cases_digest",
     "identity_mismatch",
+    "read_header",
     "read_results",
+    "rewrite_results",
+    "scan_records",
     "write_results",
 ]
 
@@ -61,6 +72,10 @@ FORMAT_VERSION = 1
 
 # Header fields that make up the identity of a sweep (compared on resume).
 _IDENTITY_FIELDS = ("function", "seed", "n_cases", "cases_sha256")
+
+#: Longest header line read (bytes): a header is a few hundred bytes; a first line longer
+#: than this is not a header (and is not read whole into memory).
+MAX_HEADER_BYTES = 1 << 20
 
 
 def _canonical(obj: Any) -> str:
@@ -81,6 +96,11 @@ def cases_digest(cases: Sequence[Any]) -> str:
         If a case has no JSON form (see :func:`gncbench._io.to_jsonable`).
     """
     h = hashlib.sha256()
+    if isinstance(cases, range):  # the Monte Carlo cases 0..N-1: decimal text, C-speed join
+        for start in range(0, len(cases), _DIGEST_BATCH):
+            part = cases[start:start + _DIGEST_BATCH]
+            h.update(("\n".join(map(str, part)) + "\n").encode("ascii"))
+        return h.hexdigest()
     lines: list[str] = []
     for case in cases:
         # a plain int's canonical JSON is its decimal text (the Monte Carlo case 0..N-1):
@@ -219,8 +239,209 @@ def _parse_outcome(obj: Any, n_cases: int) -> CaseOutcome | None:
     return CaseOutcome(index, ok, obj.get("value"), error, error_type, seconds)
 
 
+class IndexSet:
+    """A set of case indices ``0 <= i < n`` stored as a bitmap: ``n / 8`` bytes, whatever
+    the number of members (10 million cases take 1.25 MB).
+
+    Parameters
+    ----------
+    n : int
+        Number of cases [count, >= 0].
+
+    Examples
+    --------
+    >>> s = IndexSet(10)
+    >>> s.add(3), s.add(3), 3 in s, 4 in s, len(s)
+    (True, False, True, False, 1)
+    """
+
+    __slots__ = ("_bits", "_count", "_n")
+
+    def __init__(self, n: int) -> None:
+        self._n = n
+        self._bits = bytearray((n + 7) // 8)
+        self._count = 0
+
+    def add(self, index: int) -> bool:
+        """Add ``index``; return True if it was not a member yet.
+
+        Parameters
+        ----------
+        index : int
+            A case index, ``0 <= index < n``.
+        """
+        byte, bit = index >> 3, 1 << (index & 7)
+        if self._bits[byte] & bit:
+            return False
+        self._bits[byte] |= bit
+        self._count += 1
+        return True
+
+    def discard(self, index: int) -> None:
+        """Remove ``index`` if it is a member.
+
+        Parameters
+        ----------
+        index : int
+            A case index, ``0 <= index < n``.
+        """
+        byte, bit = index >> 3, 1 << (index & 7)
+        if self._bits[byte] & bit:
+            self._bits[byte] &= ~bit & 0xFF
+            self._count -= 1
+
+    def __contains__(self, index: object) -> bool:
+        if not isinstance(index, int) or not 0 <= index < self._n:
+            return False
+        return bool(self._bits[index >> 3] & (1 << (index & 7)))
+
+    def __len__(self) -> int:
+        return self._count
+
+    def missing(self) -> Iterator[int]:
+        """The indices ``0 <= i < n`` that are not members, in increasing order."""
+        if self._count == 0:
+            yield from range(self._n)
+            return
+        bits = self._bits
+        for i in range(self._n):
+            if not bits[i >> 3] & (1 << (i & 7)):
+                yield i
+
+
+@dataclass(frozen=True)
+class RecordScan:
+    """What :func:`scan_records` found after the header.
+
+    Attributes
+    ----------
+    n_records : int
+        Distinct case records passed on (first record of each case index).
+    torn_tail : bool
+        True if an incomplete last line (a crash during an append) was ignored.
+    duplicates : int
+        Records ignored because their case index was already recorded.
+    ends_cleanly : bool
+        True if the file ends with a newline (records can be appended to it as is).
+    """
+
+    n_records: int
+    torn_tail: bool
+    duplicates: int
+    ends_cleanly: bool
+
+
+def _open_for_reading(p: Path) -> Any:
+    try:
+        return open(p, "rb")
+    except OSError as exc:
+        raise _bad(p, f"cannot be read: {exc}") from None
+
+
+def read_header(path: str | os.PathLike[str]) -> dict[str, Any]:
+    """Read and check the header (first line) of a results file.
+
+    Parameters
+    ----------
+    path : path-like
+        The results file.
+
+    Returns
+    -------
+    dict
+        The header record, with a valid ``format``, ``format_version`` and ``n_cases``.
+
+    Raises
+    ------
+    ResultsFileError
+        If the file cannot be read or its first line is not a valid header.
+    """
+    p = Path(path)
+    with _open_for_reading(p) as fh:
+        try:
+            first = fh.readline(MAX_HEADER_BYTES)
+        except OSError as exc:
+            raise _bad(p, f"cannot be read: {exc}") from None
+    header = None
+    if first.endswith(b"\n"):  # a first line without its newline is no header
+        try:
+            header = json.loads(first)
+        except (ValueError, UnicodeDecodeError):
+            header = None
+    if not isinstance(header, dict) or header.get("format") != FORMAT:
+        raise _bad(p, "its first line is not a sweep header")
+    if header.get("format_version") != FORMAT_VERSION:
+        raise _bad(p, f"format version {header.get('format_version')!r} is not "
+                      f"{FORMAT_VERSION}")
+    n_cases = header.get("n_cases")
+    if isinstance(n_cases, bool) or not isinstance(n_cases, int) or n_cases < 1:
+        raise _bad(p, "its header has no valid n_cases")
+    return header
+
+
+def scan_records(
+    path: str | os.PathLike[str], n_cases: int, consume: Callable[[CaseOutcome], None]
+) -> RecordScan:
+    """Pass each case record of a results file to ``consume``, one line at a time.
+
+    The first record of each case index is passed on (in file order); later ones are counted
+    as duplicates. An unreadable last line without its newline is a torn append and is
+    ignored; any other unreadable line is corruption.
+
+    Parameters
+    ----------
+    path : path-like
+        The results file (its header checked by :func:`read_header`).
+    n_cases : int
+        The header's ``n_cases`` [count]: records of other indices are invalid.
+    consume : callable
+        ``consume(outcome)``, called once per distinct recorded case.
+
+    Returns
+    -------
+    RecordScan
+        Counts and what recovery ignored.
+
+    Raises
+    ------
+    ResultsFileError
+        If the file cannot be read or a line other than an incomplete last one is not a
+        valid case record (``consume`` may have been called for the lines before it).
+    """
+    p = Path(path)
+    seen = IndexSet(n_cases)
+    duplicates = 0
+    torn = False
+    clean = True
+    with _open_for_reading(p) as fh:
+        try:
+            fh.readline(MAX_HEADER_BYTES)  # the header, checked by read_header
+            for lineno, raw in enumerate(fh, start=2):
+                is_tail = not raw.endswith(b"\n")
+                if is_tail:
+                    clean = False
+                if not raw.strip():
+                    continue
+                try:
+                    outcome = _parse_outcome(json.loads(raw), n_cases)
+                except (ValueError, UnicodeDecodeError):
+                    outcome = None
+                if outcome is None:
+                    if is_tail:
+                        torn = True
+                        continue
+                    raise _bad(p, f"line {lineno} is not a valid case record")
+                if not seen.add(outcome.index):
+                    duplicates += 1
+                    continue
+                consume(outcome)
+        except OSError as exc:
+            raise _bad(p, f"cannot be read: {exc}") from None
+    return RecordScan(len(seen), torn, duplicates, clean)
+
+
 def read_results(path: str | os.PathLike[str]) -> StoredResults:
-    """Read and recover a results file.
+    """Read and recover a results file, every record in memory.
 
     Parameters
     ----------
@@ -238,49 +459,53 @@ def read_results(path: str | os.PathLike[str]) -> StoredResults:
         If the file cannot be read, has no valid header, or has an unreadable line other than
         an incomplete last one.
     """
-    p = Path(path)
-    try:
-        data = p.read_bytes()
-    except OSError as exc:
-        raise _bad(p, f"cannot be read: {exc}") from None
-    segments = data.split(b"\n")
-    # After the last newline: empty for a complete file, else a line whose append was cut.
-    tail = segments.pop()
-    try:
-        header = json.loads(segments[0]) if segments else None
-    except (ValueError, UnicodeDecodeError):
-        header = None
-    if not isinstance(header, dict) or header.get("format") != FORMAT:
-        raise _bad(p, "its first line is not a sweep header")
-    if header.get("format_version") != FORMAT_VERSION:
-        raise _bad(p, f"format version {header.get('format_version')!r} is not "
-                      f"{FORMAT_VERSION}")
-    n_cases = header.get("n_cases")
-    if isinstance(n_cases, bool) or not isinstance(n_cases, int) or n_cases < 1:
-        raise _bad(p, "its header has no valid n_cases")
+    header = read_header(path)
     outcomes: dict[int, CaseOutcome] = {}
-    duplicates = 0
-    torn = False
-    lines = [(k + 2, s, False) for k, s in enumerate(segments[1:])]
-    if tail:
-        lines.append((len(segments) + 1, tail, True))
-    for lineno, raw, is_tail in lines:
-        if not raw.strip():
-            continue
-        try:
-            outcome = _parse_outcome(json.loads(raw), n_cases)
-        except (ValueError, UnicodeDecodeError):
-            outcome = None
-        if outcome is None:
-            if is_tail:
-                torn = True
-                continue
-            raise _bad(p, f"line {lineno} is not a valid case record")
-        if outcome.index in outcomes:
-            duplicates += 1
-            continue
-        outcomes[outcome.index] = outcome
-    return StoredResults(header, outcomes, torn, duplicates, ends_cleanly=not tail)
+
+    def keep(o: CaseOutcome) -> None:
+        outcomes[o.index] = o
+
+    scan = scan_records(path, header["n_cases"], keep)
+    return StoredResults(header, outcomes, scan.torn_tail, scan.duplicates,
+                         ends_cleanly=scan.ends_cleanly)
+
+
+def rewrite_results(
+    path: str | os.PathLike[str], identity: SweepIdentity,
+    keep: Callable[[CaseOutcome], bool] | None = None,
+) -> int:
+    """Rewrite a results file atomically with a new header and its valid records.
+
+    Streams: one record in memory at a time. Dropped: a torn last line, duplicate records,
+    and the records for which ``keep`` is false. The records keep their file order.
+
+    Parameters
+    ----------
+    path : path-like
+        An existing results file of the sweep ``identity`` (checked by the caller).
+    identity : SweepIdentity
+        Identity of the sweep (the new header).
+    keep : callable, optional
+        ``keep(outcome) -> bool``; default: keep every record.
+
+    Returns
+    -------
+    int
+        Records written.
+    """
+    header = read_header(path)
+    written = 0
+    with atomic_path(path) as tmp, open(tmp, "wb") as out:
+        out.write(_header_line(identity))
+
+        def copy(o: CaseOutcome) -> None:
+            nonlocal written
+            if keep is None or keep(o):
+                out.write(_record_line(o))
+                written += 1
+
+        scan_records(path, header["n_cases"], copy)
+    return written
 
 
 def identity_mismatch(header: dict[str, Any], identity: SweepIdentity) -> list[str]:

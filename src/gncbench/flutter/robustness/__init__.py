@@ -25,7 +25,8 @@ Modules, in the order of the study:
   (:func:`evaluate_sample`, :func:`evaluate_perturbation`, the stability criterion) and the
   study on :func:`gncbench.sweep.run_sweep` (:func:`run_robustness`): serial, local processes
   or a Dask cluster, with the same numbers bit for bit for the same seed;
-* :mod:`.results`: the reduction of the samples (:func:`summarise`) to
+* :mod:`.results`: the reduction of the samples, one at a time as they arrive
+  (:class:`RobustnessAccumulator`; :func:`summarise` for a list of them), to
   :class:`RobustnessResult`: :class:`PointEstimate` per controller and point,
   :class:`WorstCase` and the parameter sensitivity.
 
@@ -39,8 +40,11 @@ from __future__ import annotations
 from .data_filter import FlutterDataFilter, matches_flutter_data, measured_flutter_points
 from .results import (
     DEFAULT_N_WORST,
+    MAX_FAILURES_LISTED,
+    SENSITIVITY_SAMPLES,
     STABILITY_CRITERION,
     PointEstimate,
+    RobustnessAccumulator,
     RobustnessResult,
     WorstCase,
     summarise,
@@ -72,8 +76,10 @@ from .uncertainty import (
 __all__ = [
     "DEFAULT_CONTROLLERS",
     "DEFAULT_N_WORST",
+    "MAX_FAILURES_LISTED",
     "MAX_SAMPLES",
     "NOTE_CONTROLLERS",
+    "SENSITIVITY_SAMPLES",
     "STABILITY_CRITERION",
     "STUDY_VERSION",
     "ControllerSystems",
@@ -81,6 +87,7 @@ __all__ = [
     "ParameterRange",
     "Perturbation",
     "PointEstimate",
+    "RobustnessAccumulator",
     "RobustnessResult",
     "RobustnessSetup",
     "UncertaintyModel",

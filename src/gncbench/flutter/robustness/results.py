@@ -12,7 +12,8 @@ number of nominally stable points a sample destabilises.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
+from array import array
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
@@ -30,8 +31,11 @@ if TYPE_CHECKING:  # the study imports this module; the setup is only an annotat
 
 __all__ = [
     "DEFAULT_N_WORST",
+    "MAX_FAILURES_LISTED",
+    "SENSITIVITY_SAMPLES",
     "STABILITY_CRITERION",
     "PointEstimate",
+    "RobustnessAccumulator",
     "RobustnessResult",
     "WorstCase",
     "summarise",
@@ -200,49 +204,267 @@ class RobustnessResult:
         }
 
 
-def _worst(samples: list[tuple[int, dict[str, Any]]], name: str, nominal: Sequence[float],
-           mask: Sequence[bool], points: Sequence[FlightCondition], k: int
-           ) -> tuple[WorstCase, ...]:
-    cols = [j for j, m in enumerate(mask) if m]
-    if not cols:
-        return ()
-    rows = []
-    for idx, v in samples:
-        vals = v["max_real_eig"][name]
-        j = max(cols, key=lambda jj: vals[jj])
-        rows.append((vals[j], idx, j, v["perturbation"]))
-    rows.sort(key=lambda r: (-r[0], r[1]))
-    return tuple(WorstCase(sample=idx, mach=points[j].mach, q_psf=points[j].q_psf,
-                           max_real_eig=float(val), nominal_max_real_eig=float(nominal[j]),
-                           perturbation=dict(pert))
-                 for val, idx, j, pert in rows[:k])
+def _worst_row(vals: Sequence[float], cols: Sequence[int]) -> int:
+    """The point (among ``cols``) of a sample's largest value: the first of equal maxima."""
+    return max(cols, key=lambda jj: vals[jj])
 
 
-def _sensitivity(ok: list[tuple[int, dict[str, Any]]], lost: NDArray[np.int64],
+def _sensitivity(x: NDArray[np.float64], lost: NDArray[np.int64],
                  names: Sequence[str]) -> dict[str, float]:
-    """Spearman correlation of each parameter error with the points lost per sample."""
+    """Spearman correlation of each parameter error (columns of ``x``, samples in index
+    order) with the points lost per sample."""
     from scipy.stats import spearmanr  # only here: scipy.stats takes long to import
 
-    if len(ok) < 3 or np.all(lost == lost[0]):
+    if lost.size < 3 or np.all(lost == lost[0]):
         return {n: math.nan for n in names}
     out = {}
-    for n in names:
-        x = np.array([v["perturbation"][n] for _, v in ok], dtype=float)
-        out[n] = math.nan if np.all(x == x[0]) else float(spearmanr(x, lost).statistic)
+    for k, n in enumerate(names):
+        col = np.ascontiguousarray(x[:, k])
+        out[n] = math.nan if np.all(col == col[0]) else float(spearmanr(col, lost).statistic)
     return out
 
 
-def summarise(setup: RobustnessSetup, outcomes: Sequence[Any], *,
+class _TopK:
+    """The ``k`` rows with the largest value, ties to the smaller sample index: the same
+    whatever the order the rows arrive in. Holds at most ``2 k + 16`` rows."""
+
+    def __init__(self, k: int) -> None:
+        self._k = k
+        self._rows: list[tuple[float, int, int, Any]] = []
+
+    def offer(self, val: float, idx: int, j: int, pert: Any) -> None:
+        if self._k == 0:
+            return
+        self._rows.append((val, idx, j, pert))
+        if len(self._rows) > 2 * self._k + 16:
+            self._prune()
+
+    def _prune(self) -> None:
+        self._rows.sort(key=lambda r: (-r[0], r[1]))
+        del self._rows[self._k:]
+
+    def rows(self) -> list[tuple[float, int, int, Any]]:
+        self._prune()
+        return list(self._rows)
+
+
+class _ControllerTally:
+    """Per controller: stable counts per point, the worst samples, the points lost."""
+
+    def __init__(self, nominal: Sequence[float], n_points: int, k: int) -> None:
+        self.nominal = [float(x) for x in nominal]
+        self.nominal_ok = [x < 0.0 for x in nominal]
+        self.stable = [0] * n_points
+        self.cols_all = list(range(n_points))
+        self.cols_ns = [j for j, m in enumerate(self.nominal_ok) if m]
+        self.worst = _TopK(k)
+        self.worst_ns = _TopK(k)
+
+    def add(self, idx: int, vals: Sequence[Any], pert: Any) -> int:
+        """Count one sample; return the number of nominally stable points it destabilises."""
+        lost = 0
+        for j, v in enumerate(vals):
+            # a non-finite value is None in the JSON form: not stable (NaN < 0 is false)
+            ok = v is not None and float(v) < 0.0
+            if ok:
+                self.stable[j] += 1
+            elif self.nominal_ok[j]:
+                lost += 1
+        j = _worst_row(vals, self.cols_all)
+        self.worst.offer(vals[j], idx, j, pert)
+        if self.cols_ns:
+            j = _worst_row(vals, self.cols_ns)
+            self.worst_ns.offer(vals[j], idx, j, pert)
+        return lost
+
+
+#: Samples (the valid ones among the first, by sample index) whose parameter errors are kept
+#: for the Spearman sensitivity: its standard error is about ``1/sqrt(n)``, 0.003 here, so
+#: more samples change nothing that matters while memory would grow with the study.
+SENSITIVITY_SAMPLES: int = 100_000
+
+#: Errors of failed samples listed in the result (the first, by sample index); ``n_failed``
+#: counts them all.
+MAX_FAILURES_LISTED: int = 100
+
+
+class RobustnessAccumulator:
+    """Reduce the sweep's outcomes one at a time, in any order, to a :class:`RobustnessResult`.
+
+    Memory does not grow with the number of samples beyond :data:`SENSITIVITY_SAMPLES` rows of
+    parameter errors: stable counts per controller and point, the worst cases (a bounded
+    candidate list), the first :data:`MAX_FAILURES_LISTED` failures and the draw counts are
+    all kept incrementally. The result does not depend on the order of the outcomes (the
+    sensitivity rows are put in sample-index order before the correlation), so every backend
+    gives the same result, and it equals the reduction of all the outcomes at once.
+
+    Parameters
+    ----------
+    setup : RobustnessSetup
+        The study.
+    nominal : mapping
+        Controller -> nominal largest real eigenvalue per point (1/s).
+    n_worst : int
+        Worst cases kept per controller.
+    sensitivity_samples : int
+        Samples kept for the sensitivity: the valid samples of index below this
+        (default :data:`SENSITIVITY_SAMPLES`).
+
+    Examples
+    --------
+    >>> from gncbench.flutter.robustness import prepare_study, evaluate_perturbation
+    >>> from gncbench.flutter.robustness import Perturbation
+    >>> from gncbench.flutter.conditions import FlightCondition
+    >>> from gncbench.sweep import CaseOutcome
+    >>> st = prepare_study(["open-loop"], points=[FlightCondition(0.5, 100.0)])
+    >>> nom = evaluate_perturbation(st, Perturbation())
+    >>> acc = RobustnessAccumulator(st, nominal=nom)
+    >>> v = {"perturbation": Perturbation().as_dict(), "draws": 1, "max_real_eig": nom}
+    >>> acc.add(CaseOutcome(0, True, v))
+    >>> acc.result(samples=1, seed=0).estimates["open-loop"][0].n_stable
+    1
+    """
+
+    def __init__(self, setup: RobustnessSetup, *, nominal: Mapping[str, Sequence[float]],
+                 n_worst: int = DEFAULT_N_WORST,
+                 sensitivity_samples: int = SENSITIVITY_SAMPLES) -> None:
+        self._setup = setup
+        self._names = tuple(setup.controller_names)
+        self._params = tuple(setup.model.names())
+        n_points = len(setup.points)
+        self._tallies = {c: _ControllerTally(nominal[c], n_points, n_worst)
+                         for c in self._names}
+        self._n_ok = 0
+        self._n_failed = 0
+        self._failures: list[tuple[int, str]] = []
+        self._draws = 0
+        self._sens_limit = sensitivity_samples
+        self._sens_idx = array("q")
+        self._sens_x = array("d")
+        self._sens_lost = {c: array("q") for c in self._names}
+
+    def add(self, outcome: Any) -> None:
+        """Add one sample's outcome (a :class:`~gncbench.sweep.CaseOutcome`).
+
+        Parameters
+        ----------
+        outcome : CaseOutcome
+            A failed outcome is counted and its error kept (the first ones by index); a valid
+            one is reduced.
+        """
+        idx = int(outcome.index)
+        if not outcome.ok:
+            self._n_failed += 1
+            self._failures.append((idx, f"sample {idx}: {outcome.error}"))
+            if len(self._failures) > 2 * MAX_FAILURES_LISTED:
+                self._failures.sort()
+                del self._failures[MAX_FAILURES_LISTED:]
+            return
+        v = outcome.value
+        pert = v["perturbation"]
+        self._n_ok += 1
+        self._draws += int(v.get("draws", 1))
+        lost = {c: self._tallies[c].add(idx, v["max_real_eig"][c], pert) for c in self._names}
+        if idx < self._sens_limit:
+            self._sens_idx.append(idx)
+            self._sens_x.extend(float(pert[n]) for n in self._params)
+            for c in self._names:
+                self._sens_lost[c].append(lost[c])
+
+    def result(self, *, samples: int, seed: int, confidence: float = 0.95,
+               sweep: Mapping[str, Any] | None = None,
+               seconds: Mapping[str, float] | None = None) -> RobustnessResult:
+        """The reduction of the outcomes added so far.
+
+        Parameters
+        ----------
+        samples, seed : int
+            Monte Carlo samples and the sweep's seed (reported).
+        confidence : float
+            Confidence level of the Wilson intervals.
+        sweep, seconds : mapping, optional
+            Provenance copied into the result.
+
+        Raises
+        ------
+        ConvergenceError
+            When no sample is valid (every evaluation failed): the study has no result.
+        """
+        setup = self._setup
+        self._failures.sort()
+        failures = tuple(text for _, text in self._failures[:MAX_FAILURES_LISTED])
+        n = self._n_ok
+        if n == 0:  # no probability, interval or worst case exists: a failed study
+            first = f"; first: {failures[0]}" if failures else ""
+            raise ConvergenceError(
+                f"robustness study failed: none of the {self._n_failed} samples is valid"
+                f"{first}",
+                {"samples": samples, "n_failed": self._n_failed,
+                 "failures": list(failures[:10])})
+        order = np.argsort(np.frombuffer(self._sens_idx, dtype=np.int64), kind="stable")
+        n_par = len(self._params)
+        x = np.frombuffer(self._sens_x, dtype=np.float64).reshape(-1, n_par)[order]
+        est: dict[str, tuple[PointEstimate, ...]] = {}
+        worst: dict[str, tuple[WorstCase, ...]] = {}
+        worst_ns: dict[str, tuple[WorstCase, ...]] = {}
+        sens: dict[str, dict[str, float]] = {}
+        for c in self._names:
+            t = self._tallies[c]
+            row = []
+            for j, pt in enumerate(setup.points):
+                w = wilson_interval(t.stable[j], n, confidence)
+                row.append(PointEstimate(
+                    mach=pt.mach, q_psf=pt.q_psf, n=n, n_stable=t.stable[j], p_stable=w.p,
+                    ci_low=w.low, ci_high=w.high, nominal_stable=bool(t.nominal_ok[j]),
+                    nominal_max_real_eig=t.nominal[j]))
+            est[c] = tuple(row)
+            lost = np.frombuffer(self._sens_lost[c], dtype=np.int64)[order]
+            sens[c] = _sensitivity(x, lost, self._params)
+            worst[c] = _worst_cases(t.worst.rows(), t.nominal, setup.points)
+            worst_ns[c] = _worst_cases(t.worst_ns.rows(), t.nominal, setup.points)
+        diag = {"setup_digest": setup.digest,
+                "data_filter": (None if setup.data_filter is None
+                                else to_jsonable(setup.data_filter)),
+                "draws_per_sample": self._draws / n,
+                "acceptance": n / self._draws,
+                "orders": {c.name: c.order for c in setup.controllers},
+                "systems_per_point": {c.name: (0 if c.systems[0] is None
+                                               else int(c.systems[0][0].shape[0]))
+                                      for c in setup.controllers},
+                "frozen_gain_test": {c.name: ("exact" if getattr(c, "rank_one", None)
+                                              is not None else "grid")
+                                     for c in setup.controllers if c.frozen}}
+        return RobustnessResult(
+            samples=samples, seed=seed, controllers=setup.controller_names,
+            points=tuple((p.mach, p.q_psf) for p in setup.points), estimates=est,
+            worst=worst, worst_nominally_stable=worst_ns, sensitivity=sens,
+            model=setup.model, criterion=STABILITY_CRITERION, confidence=confidence,
+            n_failed=self._n_failed, failures=failures, sweep=dict(sweep or {}),
+            seconds=dict(seconds or {}), diagnostics=diag)
+
+
+def _worst_cases(rows: list[tuple[float, int, int, Any]], nominal: Sequence[float],
+                 points: Sequence[FlightCondition]) -> tuple[WorstCase, ...]:
+    return tuple(WorstCase(sample=idx, mach=points[j].mach, q_psf=points[j].q_psf,
+                           max_real_eig=float(val), nominal_max_real_eig=float(nominal[j]),
+                           perturbation=dict(pert))
+                 for val, idx, j, pert in rows)
+
+
+def summarise(setup: RobustnessSetup, outcomes: Iterable[Any], *,
               nominal: Mapping[str, Sequence[float]], samples: int, seed: int,
               n_worst: int = DEFAULT_N_WORST, confidence: float = 0.95,
               sweep: Mapping[str, Any] | None = None,
               seconds: Mapping[str, float] | None = None) -> RobustnessResult:
     """Reduce the sweep's outcomes to probabilities, intervals and worst cases.
 
+    The outcomes are added one at a time to a :class:`RobustnessAccumulator` (in any
+    order: the result is the same).
+
     Parameters
     ----------
     setup : RobustnessSetup
-    outcomes : sequence of CaseOutcome
+    outcomes : iterable of CaseOutcome
         The sweep's outcomes (failed ones are counted and excluded).
     nominal : mapping
         Controller -> nominal largest real eigenvalue per point (1/s).
@@ -263,55 +485,8 @@ def summarise(setup: RobustnessSetup, outcomes: Sequence[Any], *,
     ConvergenceError
         When no sample is valid (every evaluation failed): the study has no result.
     """
-    ok = [(o.index, o.value) for o in outcomes if o.ok]
-    failures = tuple(f"sample {o.index}: {o.error}" for o in outcomes if not o.ok)
-    n = len(ok)
-    if n == 0:  # no probability, interval or worst case exists: a failed study, not a result
-        first = f"; first: {failures[0]}" if failures else ""
-        raise ConvergenceError(
-            f"robustness study failed: none of the {len(failures)} samples is valid{first}",
-            {"samples": samples, "n_failed": len(failures), "failures": list(failures[:10])})
-    est: dict[str, tuple[PointEstimate, ...]] = {}
-    worst: dict[str, tuple[WorstCase, ...]] = {}
-    worst_ns: dict[str, tuple[WorstCase, ...]] = {}
-    sens: dict[str, dict[str, float]] = {}
-    for c in setup.controller_names:
-        mat = np.array([v["max_real_eig"][c] for _, v in ok], dtype=float).reshape(
-            n, len(setup.points))
-        stable = mat < 0.0
-        row = []
-        for j, pt in enumerate(setup.points):
-            k = int(stable[:, j].sum())
-            w = wilson_interval(k, n, confidence) if n else None
-            row.append(PointEstimate(
-                mach=pt.mach, q_psf=pt.q_psf, n=n, n_stable=k,
-                p_stable=w.p if w else math.nan, ci_low=w.low if w else math.nan,
-                ci_high=w.high if w else math.nan,
-                nominal_stable=bool(nominal[c][j] < 0.0),
-                nominal_max_real_eig=float(nominal[c][j])))
-        est[c] = tuple(row)
-        nominal_ok = np.array([x < 0.0 for x in nominal[c]])
-        sens[c] = _sensitivity(ok, (~stable & nominal_ok[None, :]).sum(axis=1),
-                               setup.model.names())
-        worst[c] = _worst(ok, c, nominal[c], [True] * len(setup.points), setup.points, n_worst)
-        worst_ns[c] = _worst(ok, c, nominal[c], [x < 0.0 for x in nominal[c]], setup.points,
-                             n_worst)
-    draws = [int(v.get("draws", 1)) for _, v in ok]
-    diag = {"setup_digest": setup.digest,
-            "data_filter": None if setup.data_filter is None else to_jsonable(setup.data_filter),
-            "draws_per_sample": (sum(draws) / len(draws)) if draws else math.nan,
-            "acceptance": (len(draws) / sum(draws)) if draws else math.nan,
-            "orders": {c.name: c.order for c in setup.controllers},
-            "systems_per_point": {c.name: (0 if c.systems[0] is None
-                                           else int(c.systems[0][0].shape[0]))
-                                  for c in setup.controllers},
-            "frozen_gain_test": {c.name: ("exact" if getattr(c, "rank_one", None) is not None
-                                          else "grid")
-                                 for c in setup.controllers if c.frozen}}
-    return RobustnessResult(
-        samples=samples, seed=seed, controllers=setup.controller_names,
-        points=tuple((p.mach, p.q_psf) for p in setup.points), estimates=est, worst=worst,
-        worst_nominally_stable=worst_ns, sensitivity=sens, model=setup.model,
-        criterion=STABILITY_CRITERION,
-        confidence=confidence, n_failed=len(failures), failures=failures,
-        sweep=dict(sweep or {}), seconds=dict(seconds or {}), diagnostics=diag)
+    acc = RobustnessAccumulator(setup, nominal=nominal, n_worst=n_worst)
+    for o in outcomes:
+        acc.add(o)
+    return acc.result(samples=samples, seed=seed, confidence=confidence, sweep=sweep,
+                      seconds=seconds)

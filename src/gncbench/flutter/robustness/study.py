@@ -8,8 +8,11 @@ from its stream (redrawing while a flutter-data filter rejects it), builds the c
 the perturbed plant with every nominal controller at every point (:func:`perturbed_closed_loops`,
 the interconnection :func:`gncbench.flutter.simulate.closed_loop_matrices`) and returns their
 largest real eigenvalue (:func:`evaluate_perturbation`). :func:`run_robustness` runs the
-samples on :func:`gncbench.sweep.run_sweep` and reduces them with
-:func:`gncbench.flutter.robustness.results.summarise`.
+samples on :func:`gncbench.sweep.stream_sweep` and reduces each as it arrives with
+:class:`gncbench.flutter.robustness.results.RobustnessAccumulator`: no sample is kept in
+memory, and the memory of a study does not grow with its number of samples (beyond the
+:data:`~gncbench.flutter.robustness.results.SENSITIVITY_SAMPLES` rows of the sensitivity and
+one bit per sample).
 
 Stability criterion. A linear controller: every eigenvalue of the closed loop of perturbed
 plant and nominal controller has a negative real part (as in
@@ -47,7 +50,7 @@ from numpy.typing import NDArray
 from ..._io import dumps_json, to_jsonable
 from ..._validate import check_int
 from ...errors import ConvergenceError, InputError
-from ...sweep import MAX_CASES, run_sweep
+from ...sweep import MAX_CASES, stream_sweep
 from ..conditions import DESIGN_POINTS, FlightCondition
 from ..controllers.fuzzy import FuzzyController, controller_matrices
 from ..controllers.fuzzy_loop import rank_one_controller
@@ -59,7 +62,7 @@ from ..registry import CONTROLLER_NAMES, build_controller
 from ..simulate import closed_loop_matrices
 from ..wing import DEFAULT_WING, Wing
 from .data_filter import FlutterDataFilter, matches_flutter_data, measured_flutter_points
-from .results import DEFAULT_N_WORST, RobustnessResult, summarise
+from .results import DEFAULT_N_WORST, RobustnessAccumulator, RobustnessResult
 from .uncertainty import (
     Perturbation,
     UncertaintyModel,
@@ -522,12 +525,14 @@ def run_robustness(
                        data_filter=data_filter) if setup is None else setup
     nominal = evaluate_perturbation(st, Perturbation())
     t1 = time.perf_counter()
-    res = run_sweep(partial(evaluate_sample, st), n, seed=seed,
-                    name=f"gncbench.flutter.robustness.evaluate_sample/v{STUDY_VERSION}:"
-                    f"{st.digest[:20]}", **sweep_kwargs)
+    # streamed: each outcome is reduced as it arrives and none is kept (memory independent
+    # of the number of samples; the reduction does not depend on the order of arrival)
+    acc = RobustnessAccumulator(st, nominal=nominal, n_worst=k)
+    res = stream_sweep(partial(evaluate_sample, st), n, acc.add, seed=seed,
+                       name=f"gncbench.flutter.robustness.evaluate_sample/v{STUDY_VERSION}:"
+                       f"{st.digest[:20]}", **sweep_kwargs)
     t2 = time.perf_counter()
-    out = summarise(st, res.outcomes, nominal=nominal, samples=n, seed=res.seed, n_worst=k,
-                    sweep=res.summary(), seconds={})
+    out = acc.result(samples=n, seed=res.seed, sweep=res.summary(), seconds={})
     t3 = time.perf_counter()
     return dataclasses.replace(out, seconds={"setup": t1 - t0, "sweep": t2 - t1,
                                              "reduce": t3 - t2, "total": t3 - t0})
