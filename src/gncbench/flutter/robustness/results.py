@@ -133,8 +133,9 @@ class RobustnessResult:
     sensitivity : dict
         Controller -> parameter -> Spearman rank correlation between the parameter's error
         and the number of nominally stable points the sample destabilises (-1..1; positive:
-        a larger error loses more points; nan when no sample loses a point). Which errors
-        matter, not a causal decomposition (the errors act jointly).
+        a larger error loses more points; nan when no sample loses a point), over the valid
+        samples of index below :data:`SENSITIVITY_SAMPLES` (all of them in a smaller study).
+        Which errors matter, not a causal decomposition (the errors act jointly).
     model : UncertaintyModel
     criterion : str
     confidence : float
@@ -142,7 +143,7 @@ class RobustnessResult:
     n_failed : int
         Samples whose evaluation raised (recorded by the sweep; excluded from ``n``).
     failures : tuple of str
-        Their errors.
+        Their errors, of the first :data:`MAX_FAILURES_LISTED` by sample index.
     sweep : dict
         The sweep's ``summary()`` (backend, counts, fingerprint, wall time).
     seconds : dict
@@ -150,7 +151,9 @@ class RobustnessResult:
     diagnostics : dict
         Controller orders and frozen-system counts, setup digest, and per frozen-gain law
         the test it was judged by (``frozen_gain_test``: ``"exact"`` over the continuous
-        interval, or ``"grid"`` over its frozen systems).
+        interval, or ``"grid"`` over its frozen systems); ``sensitivity_samples`` when the
+        sensitivity used fewer than the ``n`` valid samples (the valid samples of index
+        below :data:`SENSITIVITY_SAMPLES`).
     """
 
     samples: int
@@ -330,7 +333,7 @@ class RobustnessAccumulator:
                  sensitivity_samples: int = SENSITIVITY_SAMPLES) -> None:
         self._setup = setup
         self._names = tuple(setup.controller_names)
-        self._params = tuple(setup.model.names())
+        self._params: tuple[str, ...] | None = None  # the model's names, at the first sample
         n_points = len(setup.points)
         self._tallies = {c: _ControllerTally(nominal[c], n_points, n_worst)
                          for c in self._names}
@@ -366,6 +369,8 @@ class RobustnessAccumulator:
         self._draws += int(v.get("draws", 1))
         lost = {c: self._tallies[c].add(idx, v["max_real_eig"][c], pert) for c in self._names}
         if idx < self._sens_limit:
+            if self._params is None:
+                self._params = tuple(self._setup.model.names())
             self._sens_idx.append(idx)
             self._sens_x.extend(float(pert[n]) for n in self._params)
             for c in self._names:
@@ -401,9 +406,10 @@ class RobustnessAccumulator:
                 f"{first}",
                 {"samples": samples, "n_failed": self._n_failed,
                  "failures": list(failures[:10])})
-        order = np.argsort(np.frombuffer(self._sens_idx, dtype=np.int64), kind="stable")
-        n_par = len(self._params)
-        x = np.frombuffer(self._sens_x, dtype=np.float64).reshape(-1, n_par)[order]
+        params = tuple(setup.model.names()) if self._params is None else self._params
+        # views of the rows (no copy), put in sample-index order (one copy)
+        order = np.argsort(_view(self._sens_idx, np.int64), kind="stable")
+        x = _view(self._sens_x, np.float64).reshape(len(order), len(params))[order]
         est: dict[str, tuple[PointEstimate, ...]] = {}
         worst: dict[str, tuple[WorstCase, ...]] = {}
         worst_ns: dict[str, tuple[WorstCase, ...]] = {}
@@ -418,8 +424,8 @@ class RobustnessAccumulator:
                     ci_low=w.low, ci_high=w.high, nominal_stable=bool(t.nominal_ok[j]),
                     nominal_max_real_eig=t.nominal[j]))
             est[c] = tuple(row)
-            lost = np.frombuffer(self._sens_lost[c], dtype=np.int64)[order]
-            sens[c] = _sensitivity(x, lost, self._params)
+            lost = _view(self._sens_lost[c], np.int64)[order]
+            sens[c] = _sensitivity(x, lost, params)
             worst[c] = _worst_cases(t.worst.rows(), t.nominal, setup.points)
             worst_ns[c] = _worst_cases(t.worst_ns.rows(), t.nominal, setup.points)
         diag = {"setup_digest": setup.digest,
@@ -434,6 +440,8 @@ class RobustnessAccumulator:
                 "frozen_gain_test": {c.name: ("exact" if getattr(c, "rank_one", None)
                                               is not None else "grid")
                                      for c in setup.controllers if c.frozen}}
+        if len(order) < n:  # stated only when the sensitivity did not use every valid sample
+            diag["sensitivity_samples"] = len(order)
         return RobustnessResult(
             samples=samples, seed=seed, controllers=setup.controller_names,
             points=tuple((p.mach, p.q_psf) for p in setup.points), estimates=est,
@@ -441,6 +449,11 @@ class RobustnessAccumulator:
             model=setup.model, criterion=STABILITY_CRITERION, confidence=confidence,
             n_failed=self._n_failed, failures=failures, sweep=dict(sweep or {}),
             seconds=dict(seconds or {}), diagnostics=diag)
+
+
+def _view(rows: array[Any], dtype: Any) -> NDArray[Any]:
+    """A NumPy view of an ``array.array`` (empty arrays have no buffer to view)."""
+    return np.frombuffer(rows, dtype=dtype) if len(rows) else np.zeros(0, dtype=dtype)
 
 
 def _worst_cases(rows: list[tuple[float, int, int, Any]], nominal: Sequence[float],

@@ -62,7 +62,12 @@ from ..registry import CONTROLLER_NAMES, build_controller
 from ..simulate import closed_loop_matrices
 from ..wing import DEFAULT_WING, Wing
 from .data_filter import FlutterDataFilter, matches_flutter_data, measured_flutter_points
-from .results import DEFAULT_N_WORST, RobustnessAccumulator, RobustnessResult
+from .results import (
+    DEFAULT_N_WORST,
+    SENSITIVITY_SAMPLES,
+    RobustnessAccumulator,
+    RobustnessResult,
+)
 from .uncertainty import (
     Perturbation,
     UncertaintyModel,
@@ -464,6 +469,7 @@ def run_robustness(
     data_filter: FlutterDataFilter | None = None,
     n_worst: int = DEFAULT_N_WORST,
     setup: RobustnessSetup | None = None,
+    sensitivity_samples: int = SENSITIVITY_SAMPLES,
     **sweep_kwargs: Any,
 ) -> RobustnessResult:
     """Run the Monte Carlo robustness study.
@@ -489,6 +495,11 @@ def run_robustness(
     setup : RobustnessSetup, optional
         A prepared study (then ``controllers``, ``model``, ``points``, ``wing`` and
         ``data_filter`` are ignored); saves the design when several studies share it.
+    sensitivity_samples : int
+        The sensitivity is computed over the valid samples of index below this,
+        ``1 <= sensitivity_samples <= MAX_SAMPLES`` (default :data:`~gncbench.flutter.
+        robustness.results.SENSITIVITY_SAMPLES`): the only data kept per sample (its index,
+        its parameter errors and one count per controller, 8 bytes each).
     **sweep_kwargs
         ``scheduler``, ``workers``, ``results_file``, ``resume``, ``progress``,
         ``connect_timeout``, ``chunk_size`` of :func:`gncbench.sweep.run_sweep`.
@@ -514,6 +525,7 @@ def run_robustness(
     """
     n = check_int("samples", samples, 1, MAX_SAMPLES)
     k = check_int("n_worst", n_worst, 0, 100)
+    m = check_int("sensitivity_samples", sensitivity_samples, 1, MAX_SAMPLES)
     allowed = {"scheduler", "workers", "results_file", "resume", "progress", "connect_timeout",
                "chunk_size", "retry_failed"}
     for key in sweep_kwargs:
@@ -527,7 +539,7 @@ def run_robustness(
     t1 = time.perf_counter()
     # streamed: each outcome is reduced as it arrives and none is kept (memory independent
     # of the number of samples; the reduction does not depend on the order of arrival)
-    acc = RobustnessAccumulator(st, nominal=nominal, n_worst=k)
+    acc = RobustnessAccumulator(st, nominal=nominal, n_worst=k, sensitivity_samples=m)
     res = stream_sweep(partial(evaluate_sample, st), n, acc.add, seed=seed,
                        name=f"gncbench.flutter.robustness.evaluate_sample/v{STUDY_VERSION}:"
                        f"{st.digest[:20]}", **sweep_kwargs)
