@@ -1,5 +1,5 @@
 """The cases digest is the same by the fast path for integer cases (issue 16, item 15:
-``--samples 10000000`` must start its progress soon)."""
+``--samples 10000000`` must start its progress soon; a ``range`` of cases is never listed)."""
 
 from __future__ import annotations
 
@@ -30,3 +30,19 @@ def test_digest_of_a_million_int_cases_is_fast():
     t0 = time.process_time()
     cases_digest(range(1_000_000))
     assert time.process_time() - t0 < 2.0  # CPU time (load-independent); ~0.3 s idle
+
+
+def test_digest_of_a_range_equals_that_of_its_list():
+    """``range(N)`` (the cases of a Monte Carlo, never made a list) takes a NumPy path: its
+    digest is that of the same integers as a list, across digit counts and block edges."""
+    for r in (range(1), range(9), range(10), range(11), range(9999, 10001), range(10000, 10001),
+              range(5, 70_000), range(99_990, 100_011), range(65_530, 196_151),
+              range(10**17 - 3, 10**17 + 3), range(10**19 - 2, 10**19 + 20_002),
+              range(0, 20, 3), range(-5, 5)):
+        assert cases_digest(r) == _reference(list(r)) == cases_digest(list(r)), r
+
+
+def test_digest_of_ten_million_cases_is_fast():
+    t0 = time.process_time()
+    cases_digest(range(10_000_000))
+    assert time.process_time() - t0 < 3.0  # CPU time (load-independent); ~0.3 s idle

@@ -96,10 +96,9 @@ def cases_digest(cases: Sequence[Any]) -> str:
         If a case has no JSON form (see :func:`gncbench._io.to_jsonable`).
     """
     h = hashlib.sha256()
-    if isinstance(cases, range):  # the Monte Carlo cases 0..N-1: decimal text, C-speed join
-        for start in range(0, len(cases), _DIGEST_BATCH):
-            part = cases[start:start + _DIGEST_BATCH]
-            h.update(("\n".join(map(str, part)) + "\n").encode("ascii"))
+    if isinstance(cases, range) and cases.step == 1 and cases.start >= 0:
+        for text in _range_lines(cases.start, cases.stop):  # the Monte Carlo cases 0..N-1
+            h.update(text)
         return h.hexdigest()
     lines: list[str] = []
     for case in cases:
@@ -116,6 +115,36 @@ def cases_digest(cases: Sequence[Any]) -> str:
 
 _DIGEST_BATCH = 65536
 """Cases hashed per update of :func:`cases_digest` (the digest does not depend on it)."""
+
+
+def _range_lines(start: int, stop: int) -> Iterator[bytes]:
+    """The text ``"start\\nstart+1\\n...stop-1\\n"`` in pieces, built by NumPy copies: in a
+    block of 10 000 consecutive integers only the last four digits change, so each line is
+    the block's prefix followed by a row of a table of the 10 000 four-digit endings (10
+    million integers in ~0.2 s, against ~5 s for ``str`` of each)."""
+    lo = start
+    head = min(stop, max(lo, _BLOCK))  # integers of fewer than five digits: as text
+    if lo < head:
+        yield ("\n".join(map(str, range(lo, head))) + "\n").encode("ascii")
+        lo = head
+    if lo >= stop:
+        return
+    endings = np.arange(_BLOCK)[:, None] // 10 ** np.arange(3, -1, -1) % 10
+    endings = (endings + ord("0")).astype(np.uint8)
+    while lo < stop:
+        block = lo - lo % _BLOCK
+        end = min(stop, block + _BLOCK)
+        prefix = np.frombuffer(str(block // _BLOCK).encode("ascii"), dtype=np.uint8)
+        rows = np.empty((end - lo, prefix.size + 5), dtype=np.uint8)
+        rows[:, :prefix.size] = prefix
+        rows[:, prefix.size:-1] = endings[lo - block:end - block]
+        rows[:, -1] = ord("\n")
+        yield rows.tobytes()
+        lo = end
+
+
+_BLOCK = 10_000
+"""Consecutive integers sharing all but their last four digits (:func:`_range_lines`)."""
 
 
 @dataclass(frozen=True)
