@@ -12,13 +12,14 @@ from __future__ import annotations
 import argparse
 import math
 import os
+import sys
 from pathlib import Path
 from typing import Any
 
 from .._blas import BLAS_THREADS
 from ..errors import InputError
 from ..sweep.arguments import MAX_CASES, add_sweep_arguments, sweep_options
-from ._names import DEFAULT_N_WORST, NOTE_CONTROLLERS
+from ._names import CONTROLLER_NAMES, DEFAULT_N_WORST, NOTE_CONTROLLERS
 from .output import emit
 
 __all__ = ["DEFAULT_SAMPLES", "add_commands"]
@@ -86,15 +87,16 @@ def _controllers(value: str | None) -> list[str] | None:
     names = [s.strip() for s in value.split(",") if s.strip()]
     if not names:
         raise InputError("--controllers", value, "a comma-separated list of controller names")
+    for n in names:  # checked again by the study; here before anything is printed or loaded
+        if n not in CONTROLLER_NAMES:
+            raise InputError("--controllers", n, "one of " + ", ".join(CONTROLLER_NAMES))
+    if len(set(names)) != len(names):
+        raise InputError("--controllers", value, "each controller at most once")
     return names
 
 
 def _robustness(args: argparse.Namespace) -> int:
-    # the study and the output helpers: imported by the command, not by its parser
-    from .._io import write_json
-    from ..flutter.robustness import FlutterDataFilter, prepare_study, run_robustness
-    from ..sweep import quiet_dask_logs
-
+    # every option is checked before the study's modules load (seconds) and any work starts
     opts = sweep_options(args)
     out = _check_out(args.out)
     if out is not None and opts.results_file is not None and _same_file(out, opts.results_file):
@@ -103,12 +105,20 @@ def _robustness(args: argparse.Namespace) -> int:
     names = _controllers(args.controllers)
     if not 0 <= args.worst <= 100:
         raise InputError("--worst", args.worst, "an integer 0 <= --worst <= 100")
-    data_filter = None
-    if args.match_flutter_data is not None:
-        tol = args.match_flutter_data
-        if not (isinstance(tol, float) and math.isfinite(tol) and 0.0 < tol <= 1.0):
-            raise InputError("--match-flutter-data", tol, "0 < TOL <= 1")
-        data_filter = FlutterDataFilter(tolerance=tol)
+    tol = args.match_flutter_data
+    if tol is not None and not (isinstance(tol, float) and math.isfinite(tol)
+                                and 0.0 < tol <= 1.0):
+        raise InputError("--match-flutter-data", tol, "0 < TOL <= 1")
+    if opts.progress:  # the design takes seconds before the sweep's progress bar: say so
+        print("robustness: designing "
+              + ("the controllers" if names is None else ", ".join(names))
+              + " on the nominal plant", file=sys.stderr, flush=True)
+    # the study and the output helpers: imported by the command, not by its parser
+    from .._io import write_json
+    from ..flutter.robustness import FlutterDataFilter, prepare_study, run_robustness
+    from ..sweep import quiet_dask_logs
+
+    data_filter = None if tol is None else FlutterDataFilter(tolerance=tol)
     try:
         setup = prepare_study(names, data_filter=data_filter)
     except InputError as exc:

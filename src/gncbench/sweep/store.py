@@ -122,15 +122,17 @@ def _range_lines(start: int, stop: int) -> Iterator[bytes]:
     block of 10 000 consecutive integers only the last four digits change, so each line is
     the block's prefix followed by a row of a table of the 10 000 four-digit endings (10
     million integers in ~0.2 s, against ~5 s for ``str`` of each)."""
-    lo = start
-    head = min(stop, max(lo, _BLOCK))  # integers of fewer than five digits: as text
-    if lo < head:
-        yield ("\n".join(map(str, range(lo, head))) + "\n").encode("ascii")
-        lo = head
-    if lo >= stop:
-        return
     endings = np.arange(_BLOCK)[:, None] // 10 ** np.arange(3, -1, -1) % 10
-    endings = (endings + ord("0")).astype(np.uint8)
+    endings = (endings + ord("0")).astype(np.uint8)  # row i: the four digits of i
+    lo = start
+    for width in range(1, 5):  # integers of fewer than five digits: the table's last digits
+        a, b = max(lo, 10 ** (width - 1) if width > 1 else 0), min(stop, 10 ** width)
+        if a < b:
+            rows = np.empty((b - a, width + 1), dtype=np.uint8)
+            rows[:, :width] = endings[a:b, 4 - width:]
+            rows[:, width] = ord("\n")
+            yield rows.tobytes()
+            lo = b
     while lo < stop:
         block = lo - lo % _BLOCK
         end = min(stop, block + _BLOCK)
