@@ -21,7 +21,10 @@ A library user who wants the same setting wraps their own loop::
 
 from __future__ import annotations
 
-from threadpoolctl import threadpool_limits
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from threadpoolctl import threadpool_limits
 
 __all__ = ["BLAS_THREADS", "blas_threads"]
 
@@ -47,4 +50,6 @@ def blas_threads(threads: int | None = BLAS_THREADS) -> threadpool_limits:
     threadpoolctl.threadpool_limits
         The applied limit (a context manager).
     """
+    from threadpoolctl import threadpool_limits  # here: a parser's --help needs none of it
+
     return threadpool_limits(limits=threads)

@@ -250,3 +250,80 @@ if __name__ == "__main__":  # regenerate the pinned document (a deliberate chang
     out = run_robustness(50, seed=123, setup=prepare_study(LINEAR), scheduler="serial",
                          progress=False)
     GOLDEN.write_text(_stable_json(out), encoding="utf-8")
+
+
+def _cpu_seconds(pid: int) -> float:
+    """User + system CPU time of a running process (s), from /proc (load-independent)."""
+    import os
+
+    fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
+def _until_bar(argv: list[str], env: dict[str, str], hold_s: float) -> dict[str, Any]:
+    """Start ``gncbench flutter robustness ARGV``; return when its progress bar shows (with
+    the CPU time it took to get there), after ``hold_s`` more seconds send SIGTERM."""
+    import os
+    import select
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    proc = subprocess.Popen([sys.executable, "-m", "gncbench", "flutter", "robustness", *argv],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env)
+    err, info = b"", {}
+    deadline = time.monotonic() + 300
+    try:
+        while time.monotonic() < deadline and "held" not in info:
+            ready, _, _ = select.select([proc.stderr], [], [], 0.05)
+            if ready:
+                chunk = os.read(proc.stderr.fileno(), 65536)
+                if not chunk:
+                    break
+                err += chunk
+            if "cpu_at_bar" not in info and b"sweep (serial)" in err:
+                info["cpu_at_bar"] = _cpu_seconds(proc.pid)
+                info["first_bar"] = err.decode(errors="replace").rsplit("\r", 1)[-1]
+                info["t_bar"] = time.monotonic()
+            if "t_bar" in info and time.monotonic() > info["t_bar"] + hold_s:
+                status = Path(f"/proc/{proc.pid}/status").read_text()
+                info["rss_mb"] = int(status.split("VmRSS:")[1].split()[0]) / 1024
+                info["held"] = True
+        proc.send_signal(signal.SIGTERM)
+        rest = proc.communicate(timeout=120)[1]
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    info["status"] = proc.returncode
+    info["stderr"] = (err + rest).decode(errors="replace")
+    return info
+
+
+@pytest.mark.slow
+def test_ten_million_samples_show_progress_at_once_and_stop_on_sigterm(tmp_path,
+                                                                      subprocess_env):
+    """``--samples 10000000`` (the largest study) reaches its progress bar with no more CPU
+    time than a 10-sample study, the bar shows 0 of 10 000 000 (before any sample is done),
+    memory stays that of a small study, and SIGTERM ends it with status 143 leaving a
+    results file that reads back. (Before the study streamed: over 40 s of lists and
+    digests before any output, and 1.56 GB after 90 s.)"""
+    from gncbench.sweep.store import read_header, scan_records
+
+    base = ["--controllers", "open-loop", "--scheduler", "serial"]
+    small = _until_bar([*base, "--samples", "10"], subprocess_env, hold_s=0.0)
+    res = tmp_path / "r.jsonl"
+    big = _until_bar([*base, "--samples", "10000000", "--results", str(res)], subprocess_env,
+                     hold_s=5.0)
+    assert "robustness: designing open-loop" in big["stderr"]
+    assert " 0/10000000 " in big["first_bar"], big["first_bar"]
+    assert big["cpu_at_bar"] < small["cpu_at_bar"] + 2.0, (small, big)
+    assert big["rss_mb"] < 400, big["rss_mb"]
+    assert big["status"] == 143, big["stderr"][-500:]
+    assert big["stderr"].rstrip().endswith("gncbench: terminated")
+    header = read_header(res)
+    recorded = []
+    scan = scan_records(res, header["n_cases"], recorded.append)
+    assert header["n_cases"] == 10_000_000 and not scan.torn_tail
+    assert recorded and all(o.ok for o in recorded)

@@ -18,17 +18,17 @@ from __future__ import annotations
 import argparse
 import sys
 from collections.abc import Sequence
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-import numpy as np
-from scipy.integrate import solve_ivp
-
-from .._io import dumps_json
 from ..errors import InputError
 from .arguments import add_sweep_arguments, sweep_options
-from .backends import quiet_dask_logs
-from .engine import run_sweep
 from .errors import SweepError
+
+if TYPE_CHECKING:
+    import numpy as np
+
+# NumPy, SciPy and the engine are imported where they are used, so that ``--help`` and a bad
+# option answer at once (the command-line start-up budget, ``benchmarks/bench_cli.py``).
 
 __all__ = ["DEMO_HORIZON", "DEMO_INPUTS", "DEMO_STATES", "main", "random_closed_loop"]
 
@@ -60,6 +60,9 @@ def random_closed_loop(case: Any, rng: np.random.Generator) -> dict[str, Any]:
         ``stable`` (bool); ``x_end`` the state after :data:`DEMO_HORIZON` seconds from a random
         unit initial state; ``nfev`` the right-hand-side evaluations of the integration.
     """
+    import numpy as np
+    from scipy.integrate import solve_ivp
+
     n, m = DEMO_STATES, DEMO_INPUTS
     a = rng.standard_normal((n, n)) / np.sqrt(n) - np.eye(n)
     b = rng.standard_normal((n, m))
@@ -91,6 +94,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     add_sweep_arguments(parser, default_samples=200)
     parser.add_argument("--json", action="store_true", help="print one JSON document")
     args = parser.parse_args(argv)
+    from .._io import dumps_json
+    from .backends import quiet_dask_logs
+    from .engine import run_sweep
+
     try:
         opts = sweep_options(args)
         with quiet_dask_logs(opts.scheduler):  # a lost scheduler: our one line, no tracebacks
