@@ -11,6 +11,11 @@ loop and a 1 s RK45 response, ~1-2 ms). Rows:
   BLAS left at its default thread count, then limited to one thread as in the engine's workers.
 * ``serial``: ``run_sweep(..., scheduler="serial")``, BLAS limited to one thread by this script
   (the serial backend leaves the caller's thread pools alone).
+* ``serial, streamed``: ``stream_sweep`` with a reducer that counts the stable loops, the
+  outcomes kept by case index only to check them (the engine keeps none).
+* ``start of 10 000 000 cases``: the time ``stream_sweep`` takes to check, fingerprint and
+  start a sweep of the largest size, to its first completed case (the progress bar shows
+  before it).
 * ``processes``: ``run_sweep(..., scheduler="processes", workers=W)``, including the start-up
   of the worker processes (spawn + import of NumPy/SciPy), which every call pays.
 * ``processes, 2 samples``: the same with two samples, i.e. the start-up cost alone.
@@ -35,7 +40,7 @@ import sys
 import time
 
 from gncbench._blas import blas_threads
-from gncbench.sweep import available_cpus, case_rng, run_sweep
+from gncbench.sweep import available_cpus, case_rng, run_sweep, stream_sweep
 from gncbench.sweep.demo import random_closed_loop
 
 SEED = 2026
@@ -60,6 +65,33 @@ def engine_overhead_us(n: int = 20000) -> float:
         t0 = time.process_time()
         run_sweep(_trivial_case, n, seed=SEED, scheduler="serial", progress=False)
         return (time.process_time() - t0 - raw) / n * 1e6
+
+
+class _FirstCase(Exception):
+    """Raised by the reducer at the first outcome: the start-up measurement ends there."""
+
+
+def _first_of_ten_million() -> None:
+    def stop(outcome) -> None:
+        raise _FirstCase
+
+    try:
+        stream_sweep(_trivial_case, 10_000_000, stop, seed=SEED, scheduler="serial",
+                     progress=False)
+    except _FirstCase:
+        return
+
+
+def _streamed(n: int, kw: dict) -> list:
+    values: list = [None] * n
+    stable = [0]
+
+    def reduce(outcome) -> None:
+        values[outcome.index] = outcome.value
+        stable[0] += bool(outcome.ok and outcome.value["stable"])
+
+    stream_sweep(random_closed_loop, n, reduce, scheduler="serial", **kw)
+    return values
 
 
 def _timed(label: str, n: int, fn, repeat: int) -> tuple[dict, object]:
@@ -96,6 +128,12 @@ def main(argv: list[str] | None = None) -> int:
                              lambda: run_sweep(random_closed_loop, n, scheduler="serial", **kw),
                              r)
     rows.append(row)
+    with blas_threads():
+        row, streamed = _timed("serial, streamed", n, lambda: _streamed(n, kw), r)
+    rows.append(row)
+    with blas_threads():
+        row, _ = _timed("start of 10 000 000 cases", 1, _first_of_ten_million, r)
+    rows.append(row)
     row, procs = _timed(f"processes ({w})", n, lambda: run_sweep(
         random_closed_loop, n, scheduler="processes", workers=w, **kw), r)
     rows.append(row)
@@ -120,7 +158,7 @@ def main(argv: list[str] | None = None) -> int:
         rows.append(row)
 
     identical = (json.dumps(serial.values) == json.dumps(procs.values)
-                 == json.dumps(dask.values))
+                 == json.dumps(dask.values) == json.dumps(streamed))
     meta = {"cpus_available": available_cpus(), "load_average_1min": os.getloadavg()[0],
             "engine_overhead_cpu_us_per_case": min(engine_overhead_us() for _ in range(r)),
             "identical_values": identical}
