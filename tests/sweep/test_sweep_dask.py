@@ -62,6 +62,32 @@ def test_dask_matches_serial_bit_for_bit(cluster):
     assert dask.outcomes == serial.outcomes
 
 
+def test_streamed_on_dask_equals_serial_and_shows_progress_first(cluster, monkeypatch):
+    """``stream_sweep`` on the cluster: every outcome once, those of the serial run; the bar
+    is on standard error at 0 of N when the first outcome arrives."""
+    import io
+    import sys
+
+    from gncbench.sweep import stream_sweep
+
+    cl, _ = cluster
+    serial = run_sweep(eig_case, 17, seed=11, scheduler="serial", progress=False)
+    err = io.StringIO()
+    monkeypatch.setattr(sys, "stderr", err)
+    got, first_err = [], []
+
+    def consume(o):
+        if not got:
+            first_err.append(err.getvalue())
+        got.append(o)
+
+    summ = stream_sweep(eig_case, 17, consume, seed=11, scheduler=cl.scheduler_address,
+                        chunk_size=3, progress=True)
+    assert summ.backend == "dask" and summ.n_ok == 17
+    assert sorted(got, key=lambda o: o.index) == list(serial.outcomes)
+    assert "sweep (dask)" in first_err[0] and " 0/17 " in first_err[0]
+
+
 def test_cases_really_run_on_the_workers(cluster):
     cl, client = cluster
     worker_pids = set(client.run(os.getpid).values())
