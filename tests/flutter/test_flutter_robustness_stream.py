@@ -316,7 +316,6 @@ def test_ten_million_samples_show_progress_at_once_and_stop_on_sigterm(tmp_path,
     res = tmp_path / "r.jsonl"
     big = _until_bar([*base, "--samples", "10000000", "--results", str(res)], subprocess_env,
                      hold_s=5.0)
-    assert "robustness: designing open-loop" in big["stderr"]
     assert " 0/10000000 " in big["first_bar"], big["first_bar"]
     assert big["cpu_at_bar"] < small["cpu_at_bar"] + 2.0, (small, big)
     assert big["rss_mb"] < 400, big["rss_mb"]

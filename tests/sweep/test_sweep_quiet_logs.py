@@ -96,9 +96,7 @@ def test_cli_run_is_one_line_when_the_scheduler_is_lost(dask_logger, run_cli, mo
     status, out, err = run_cli("flutter", "robustness", "--samples", "2", "--scheduler",
                                "tcp://127.0.0.1:8786", "--controllers", "open-loop")
     assert status == 1 and out == ""
-    # the progress line of the design (work had started), then the error: no Dask traceback
     assert err.strip().splitlines() == [
-        "robustness: designing open-loop on the nominal plant",
         "gncbench: error: lost the Dask scheduler (OSError); completed cases are kept"]
     assert seen["quiet"] and h.records == []
     assert lg.isEnabledFor(logging.ERROR)  # restored

@@ -12,7 +12,6 @@ from __future__ import annotations
 import argparse
 import math
 import os
-import sys
 from pathlib import Path
 from typing import Any
 
@@ -109,10 +108,6 @@ def _robustness(args: argparse.Namespace) -> int:
     if tol is not None and not (isinstance(tol, float) and math.isfinite(tol)
                                 and 0.0 < tol <= 1.0):
         raise InputError("--match-flutter-data", tol, "0 < TOL <= 1")
-    if opts.progress:  # the design takes seconds before the sweep's progress bar: say so
-        print("robustness: designing "
-              + ("the controllers" if names is None else ", ".join(names))
-              + " on the nominal plant", file=sys.stderr, flush=True)
     # the study and the output helpers: imported by the command, not by its parser
     from .._io import write_json
     from ..flutter.robustness import FlutterDataFilter, prepare_study, run_robustness
