@@ -12,7 +12,8 @@ Memory: :func:`stream_sweep` keeps no outcome. The cases ``0..N-1`` of a Monte C
 ``TASKS_IN_FLIGHT_PER_WORKER`` chunks per worker are in flight, a resumed results file is read
 one line at a time, and the cases done are one bit each (:class:`~gncbench.sweep.store.
 IndexSet`). :func:`run_sweep` is :func:`stream_sweep` with a reducer that keeps every outcome.
-The progress bar appears as soon as the backend is ready, before the first case completes.
+The progress bar appears as soon as the backend is ready (and a results file to resume has been
+read back), before the first case completes.
 
 Reproducibility guarantee: with the same function, cases and seed, the outcomes are identical
 bit for bit whichever backend runs them, in whatever order, in how many chunks, and whether in
@@ -277,37 +278,34 @@ def _stream(plan: _Plan, consume: Callable[[CaseOutcome], None]) -> SweepSummary
     done = IndexSet(n_cases)
     tally = _Tally()
     with _open_backend(plan.kind, plan.address, plan.workers, plan.connect_timeout) as backend:
-        bar = _progress_bar(plan.progress, n_cases, backend.kind)
+        scan = None
+        dropped = 0
+        if resuming:  # read and checked whole before the bar: a corrupt file is one line
+            assert path is not None
+            scan, dropped = _resume(path, n_cases, plan.retry_failed, done, tally, consume)
+            if plan.progress:
+                print(f"sweep: resuming {os.fspath(path)}: {len(done)} of {n_cases} cases "
+                      "already done", file=sys.stderr)
+        n_resumed = len(done)
+        if path is not None and (scan is None or not scan.ends_cleanly or scan.duplicates
+                                 or dropped):
+            if scan is None:
+                _writing(path, lambda: write_results(path, plan.identity))
+            else:
+                keep = _successes if dropped else None  # failures dropped: they rerun
+                _writing(path, lambda: rewrite_results(path, plan.identity, keep))
+        remaining = n_cases - n_resumed
+        bar = _progress_bar(plan.progress, n_cases, n_resumed, backend.kind)
         try:
-            scan = None
-            dropped = 0
-            if resuming:
-                assert path is not None
-                scan, dropped = _resume(path, n_cases, plan.retry_failed, done, tally,
-                                        consume, bar)
-                bar.set_postfix(failed=tally.n_failed, refresh=False)
-                if plan.progress:
-                    bar.write(f"sweep: resuming {os.fspath(path)}: {len(done)} of {n_cases} "
-                              "cases already done", file=sys.stderr)
-            n_resumed = len(done)
-            if path is not None and (scan is None or not scan.ends_cleanly or scan.duplicates
-                                     or dropped):
-                if scan is None:
-                    _writing(path, lambda: write_results(path, plan.identity))
-                else:
-                    keep = _successes if dropped else None  # failures dropped: they rerun
-                    _writing(path, lambda: rewrite_results(path, plan.identity, keep))
-            remaining = n_cases - n_resumed
+            if tally.n_failed:
+                bar.set_postfix(failed=tally.n_failed)
             if remaining:
                 _execute(backend, plan, done, tally, consume, bar)
-            if len(done) != n_cases:  # a backend bug, never silently accepted
-                raise SweepError(f"sweep finished with {n_cases - len(done)} cases without an "
-                                 "outcome")
-        except InputError:
-            bar.leave = False  # a user error (a corrupt results file): its one line, no bar
-            raise
         finally:
             bar.close()
+        if len(done) != n_cases:  # a backend bug, never silently accepted
+            raise SweepError(f"sweep finished with {n_cases - len(done)} cases without an "
+                             "outcome")
     return SweepSummary(
         n_cases=n_cases, n_ok=tally.n_ok, n_failed=tally.n_failed, seed=plan.seed,
         fingerprint=plan.identity.fingerprint, backend=backend.kind,
@@ -326,7 +324,7 @@ def _successes(o: CaseOutcome) -> bool:
 
 
 def _resume(path: Path, n_cases: int, retry_failed: bool, done: IndexSet, tally: _Tally,
-            consume: Callable[[CaseOutcome], None], bar: Any) -> tuple[RecordScan, int]:
+            consume: Callable[[CaseOutcome], None]) -> tuple[RecordScan, int]:
     """Pass the recorded outcomes on (one line in memory at a time); return the scan and the
     number of failed records dropped to be run again."""
     dropped = 0
@@ -339,17 +337,17 @@ def _resume(path: Path, n_cases: int, retry_failed: bool, done: IndexSet, tally:
         done.add(o.index)
         tally.count(o)
         consume(o)
-        bar.update(1)
 
     return scan_records(path, n_cases, take), dropped
 
 
-def _progress_bar(progress: bool, n_cases: int, kind: str) -> Any:
-    """The sweep's progress bar on standard error (disabled: a no-op object, no output)."""
+def _progress_bar(progress: bool, n_cases: int, n_done: int, kind: str) -> Any:
+    """The sweep's progress bar on standard error, shown at once at ``n_done`` of
+    ``n_cases`` (disabled: a no-op object, no output)."""
     from tqdm import tqdm  # here: importing gncbench.sweep loads no progress-bar library
 
-    return tqdm(total=n_cases, disable=not progress, file=sys.stderr, unit="case",
-                desc=f"sweep ({kind})", dynamic_ncols=True)
+    return tqdm(total=n_cases, initial=n_done, disable=not progress, file=sys.stderr,
+                unit="case", desc=f"sweep ({kind})", dynamic_ncols=True)
 
 
 def run_sweep(
