@@ -47,6 +47,8 @@ def random_closed_loop(case: Any, rng: np.random.Generator) -> dict[str, Any]:
         ``stable`` (bool); ``x_end`` the state after :data:`DEMO_HORIZON` seconds from a random
         unit initial state; ``nfev`` the right-hand-side evaluations of the integration.
     """
+    import numpy as np
+
     n, m = DEMO_STATES, DEMO_INPUTS
     a = rng.standard_normal((n, n)) / np.sqrt(n) - np.eye(n)
     b = rng.standard_normal((n, m))

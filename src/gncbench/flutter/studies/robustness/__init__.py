@@ -25,7 +25,8 @@ Modules, in the order of the study:
   (:func:`evaluate_sample`, :func:`evaluate_perturbation`, the stability criterion) and the
   study on :func:`gncbench.sweep.run_sweep` (:func:`run_robustness`): serial, local processes
   or a Dask cluster, with the same numbers bit for bit for the same seed;
-* :mod:`.results`: the reduction of the samples (:func:`summarise`) to
+* :mod:`.results`: the reduction of the samples, one at a time as they arrive
+  (:class:`RobustnessAccumulator`; :func:`summarise` for a list of them), to
   :class:`RobustnessResult`: :class:`PointEstimate` per controller and point,
   :class:`WorstCase` and the parameter sensitivity.
 
@@ -43,8 +44,11 @@ from gncbench.flutter.studies.robustness.data_filter import (
 )
 from gncbench.flutter.studies.robustness.results import (
     DEFAULT_N_WORST,
+    MAX_FAILURES_LISTED,
+    SENSITIVITY_SAMPLES,
     STABILITY_CRITERION,
     PointEstimate,
+    RobustnessAccumulator,
     RobustnessResult,
     WorstCase,
     summarise,
@@ -76,8 +80,10 @@ from gncbench.flutter.studies.robustness.uncertainty import (
 __all__ = [
     "DEFAULT_CONTROLLERS",
     "DEFAULT_N_WORST",
+    "MAX_FAILURES_LISTED",
     "MAX_SAMPLES",
     "NOTE_CONTROLLERS",
+    "SENSITIVITY_SAMPLES",
     "STABILITY_CRITERION",
     "STUDY_VERSION",
     "ControllerSystems",
@@ -85,6 +91,7 @@ __all__ = [
     "ParameterRange",
     "Perturbation",
     "PointEstimate",
+    "RobustnessAccumulator",
     "RobustnessResult",
     "RobustnessSetup",
     "UncertaintyModel",

@@ -10,8 +10,11 @@ the perturbed plant with every nominal controller at every point (:func:`perturb
 the interconnection :func:`gncbench.flutter.analysis.simulate.closed_loop_matrices`) and returns
 their
 largest real eigenvalue (:func:`evaluate_perturbation`). :func:`run_robustness` runs the
-samples on :func:`gncbench.sweep.run_sweep` and reduces them with
-:func:`gncbench.flutter.studies.robustness.results.summarise`.
+samples on :func:`gncbench.sweep.stream_sweep` and reduces each as it arrives with
+:class:`gncbench.flutter.studies.robustness.results.RobustnessAccumulator`: no sample is kept in
+memory, and the memory of a study does not grow with its number of samples (beyond the
+:data:`~gncbench.flutter.studies.robustness.results.SENSITIVITY_SAMPLES` rows of the sensitivity and
+one bit per sample).
 
 Stability criterion. A linear controller: every eigenvalue of the closed loop of perturbed
 plant and nominal controller has a negative real part (as in
@@ -69,14 +72,19 @@ from gncbench.flutter.studies.robustness.data_filter import (
     matches_flutter_data,
     measured_flutter_points,
 )
-from gncbench.flutter.studies.robustness.results import DEFAULT_N_WORST, RobustnessResult, summarise
+from gncbench.flutter.studies.robustness.results import (
+    DEFAULT_N_WORST,
+    SENSITIVITY_SAMPLES,
+    RobustnessAccumulator,
+    RobustnessResult,
+)
 from gncbench.flutter.studies.robustness.uncertainty import (
     Perturbation,
     UncertaintyModel,
     perturbed_plant_matrices,
     sample_perturbation,
 )
-from gncbench.sweep import MAX_CASES, run_sweep
+from gncbench.sweep import MAX_CASES, stream_sweep
 
 __all__ = [
     "DEFAULT_CONTROLLERS",
@@ -479,6 +487,7 @@ def run_robustness(
     data_filter: FlutterDataFilter | None = None,
     n_worst: int = DEFAULT_N_WORST,
     setup: RobustnessSetup | None = None,
+    sensitivity_samples: int = SENSITIVITY_SAMPLES,
     **sweep_kwargs: Any,
 ) -> RobustnessResult:
     """Run the Monte Carlo robustness study.
@@ -504,6 +513,11 @@ def run_robustness(
     setup : RobustnessSetup, optional
         A prepared study (then ``controllers``, ``model``, ``points``, ``wing`` and
         ``data_filter`` are ignored); saves the design when several studies share it.
+    sensitivity_samples : int
+        The sensitivity is computed over the valid samples of index below this,
+        ``1 <= sensitivity_samples <= MAX_SAMPLES`` (default :data:`~gncbench.flutter.
+        robustness.results.SENSITIVITY_SAMPLES`): the only data kept per sample (its index,
+        its parameter errors and one count per controller, 8 bytes each).
     **sweep_kwargs
         ``scheduler``, ``workers``, ``results_file``, ``resume``, ``progress``,
         ``connect_timeout``, ``chunk_size`` of :func:`gncbench.sweep.run_sweep`.
@@ -529,6 +543,7 @@ def run_robustness(
     """
     n = check_int("samples", samples, 1, MAX_SAMPLES)
     k = check_int("n_worst", n_worst, 0, 100)
+    m = check_int("sensitivity_samples", sensitivity_samples, 1, MAX_SAMPLES)
     allowed = {"scheduler", "workers", "results_file", "resume", "progress", "connect_timeout",
                "chunk_size", "retry_failed"}
     for key in sweep_kwargs:
@@ -540,12 +555,14 @@ def run_robustness(
                        data_filter=data_filter) if setup is None else setup
     nominal = evaluate_perturbation(st, Perturbation())
     t1 = time.perf_counter()
-    res = run_sweep(partial(evaluate_sample, st), n, seed=seed,
-                    name=f"gncbench.flutter.studies.robustness.evaluate_sample/v{STUDY_VERSION}:"
-                    f"{st.digest[:20]}", **sweep_kwargs)
+    # streamed: each outcome is reduced as it arrives and none is kept (memory independent
+    # of the number of samples; the reduction does not depend on the order of arrival)
+    acc = RobustnessAccumulator(st, nominal=nominal, n_worst=k, sensitivity_samples=m)
+    res = stream_sweep(partial(evaluate_sample, st), n, acc.add, seed=seed,
+                       name=f"gncbench.flutter.studies.robustness.evaluate_sample/v{STUDY_VERSION}:"
+                       f"{st.digest[:20]}", **sweep_kwargs)
     t2 = time.perf_counter()
-    out = summarise(st, res.outcomes, nominal=nominal, samples=n, seed=res.seed, n_worst=k,
-                    sweep=res.summary(), seconds={})
+    out = acc.result(samples=n, seed=res.seed, sweep=res.summary(), seconds={})
     t3 = time.perf_counter()
     return dataclasses.replace(out, seconds={"setup": t1 - t0, "sweep": t2 - t1,
                                              "reduce": t3 - t2, "total": t3 - t0})
