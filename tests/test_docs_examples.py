@@ -1,11 +1,21 @@
-"""Every example in the README, the user guide and the docstrings runs.
+"""Every example in the README, the user guide and the docstrings runs, and the guide's
+numbers are the ones its commands print, next to their labels.
 
 Python code blocks (```python) in README.md and docs/*.md are executed in order, one namespace
-per file, in a temporary working folder; every command line of any code block that calls
-``gncbench`` (or ``python -m gncbench...``) runs in its own process, as from the repository
-root (a scratch folder with links to ``docs/`` and ``src/``), and must exit 0 (or the status
-written after ``# exit`` on the line) and print no warning; the few that take minutes run as
-a quick variant, and the ones that need a Dask cluster are listed with their reason.
+per file, in a temporary working folder. Every command line of any code block that calls
+``gncbench`` (or ``python -m gncbench...``) runs once per session, in this process, as from
+the repository root (:mod:`docs_commands`: a scratch folder with a link to ``docs/`` and a
+copy of the package data), and must exit 0 (or the status written after ``# exit`` on the
+line) and print no warning; the few that take minutes run as a quick variant, and the ones
+that need a Dask cluster are listed with their reason (``docs_commands.QUICK``, ``NOT_RUN``).
+
+The numbers of the guide are declared in :data:`SOURCES`: for each page, the command (read
+from the page, run as written) or Python block that prints them, and for each number a pattern
+on the page that captures it with its label and one on the output that captures the value
+printed beside the same label (:class:`docs_commands.Number`). Sources marked ``expensive``
+(the 1000-sample robustness runs, minutes each) run only with
+``GNCBENCH_DOCS_EXPENSIVE=1``; the others run in the slow suite.
+
 Docstring examples of every module are run as doctests.
 """
 
@@ -14,139 +24,212 @@ from __future__ import annotations
 import doctest
 import importlib
 import json
+import os
 import pkgutil
 import re
-import shlex
-import shutil
-import subprocess
-import sys
-from pathlib import Path
+import statistics
 
 import pytest
 
 import gncbench
+from docs_commands import (
+    DOCS,
+    Number,
+    Source,
+    commands,
+    find_once,
+    mismatches,
+    normalise,
+    parse_command,
+    python_blocks,
+    run,
+    run_python_blocks,
+    section,
+    table_column,
+)
 
-ROOT = Path(__file__).resolve().parents[1]
-DOCS = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
-_BLOCK = re.compile(r"```(python|bash|console)\n(.*?)```", re.S)
-
-
-def _blocks(path: Path, lang: str) -> list[str]:
-    return [m.group(2) for m in _BLOCK.finditer(path.read_text()) if m.group(1) == lang]
+PAGES = {p.name: p for p in DOCS}
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("path", DOCS, ids=lambda p: p.name)
-def test_markdown_python_examples_run(path, tmp_path, monkeypatch):
-    monkeypatch.chdir(tmp_path)
-    ns: dict[str, object] = {"__name__": "__docs__"}
-    for code in _blocks(path, "python"):
-        exec(compile(code, f"{path.name}:example", "exec"), ns)
+def test_markdown_python_examples_run(path):
+    printed = run_python_blocks(path)
+    assert len(printed) == len(python_blocks(path))
 
 
-# Every command line of the docs' code blocks (any language) that calls gncbench: a line
-# starting with ``gncbench `` or ``python -m gncbench``; usage synopses (``[--order N]``,
-# ``a|b``) and printed output (``gncbench: error: ...``) are not commands.
-_ANY_BLOCK = re.compile(r"```[\w-]*\n(.*?)```", re.S)
-_COMMAND = re.compile(r"^(?:\$ )?((?:gncbench |python -m gncbench)[^\n]*)$")
-
-# The commands not run as written, each with its reason: a quick variant runs in their place
-# (the same code on a reduced setting), or nothing where the command needs what a test machine
-# does not have. Everything else runs exactly as printed.
-_QUICK = {
-    "--samples 1000": "--samples 4",    # 1000 robustness samples take 40-200 s on 2 cores
-    "--samples 2000": "--samples 20",   # the sweep demo's 2000 samples (same code, fewer)
-    "--samples 20000": "--samples 4",
-}
-_NOT_RUN = {
-    "tcp://10.0.0.5:8786": "the docs' example cluster address, which no test machine has",
-}
-
-
-def _quick(line: str) -> str:
-    for long, short in _QUICK.items():
-        line = line.replace(long, short)
-    if "tune-fuzzy --frontier" in line and "--popsize" not in line:
-        # the frontier takes half an hour: the same searches on the smallest budget (a
-        # single design runs as written; the slow design tests rerun the shipped budgets)
-        line = line.replace("--seeds 1,2", "--seeds 1")
-        cmd, sep, comment = line.partition("#")
-        line = cmd.rstrip() + " --popsize 2 --maxiter 1 --nm-maxiter 0" + (
-            "   " + sep + comment if sep else "")
-    if line.startswith("gncbench reproduce") and "--quick" not in line:
-        # the full reproduction takes minutes; --quick builds the same report on a reduced
-        # setting (the full run is timed by the README's benchmark row)
-        line = line.replace("gncbench reproduce", "gncbench reproduce --quick --no-progress")
-    return line
-
-
-def _cli_lines(path: Path) -> list[tuple[list[str], int, str | None]]:
-    """(argv, expected exit status, file for standard output) of each command of ``path``."""
-    out = []
-    for block in _ANY_BLOCK.findall(path.read_text()):
-        for raw in block.splitlines():
-            m = _COMMAND.match(raw.strip())
-            if not m or "|" in m.group(1) or " [" in m.group(1):
-                continue
-            line = m.group(1)
-            if any(key in line for key in _NOT_RUN):
-                continue
-            st = re.search(r"#\s*exit\s+(\d+)", line)
-            argv = shlex.split(_quick(line.split("#", 1)[0]))
-            stdout_file = None
-            if ">" in argv:
-                k = argv.index(">")
-                argv, stdout_file = argv[:k], argv[k + 1]
-            if argv[0] == "python":
-                argv = argv[2:]  # python -m MODULE ... -> MODULE ...
-                argv = [argv[0], *argv[1:]]
-            else:
-                argv = ["gncbench", *argv[1:]]
-            out.append((argv, int(st.group(1)) if st else 0, stdout_file))
-    return out
-
-
-_CLI = [(p, argv, st, f) for p in DOCS for argv, st, f in _cli_lines(p)]
+_CLI = [c for p in DOCS for c in commands(p)]
 
 
 def test_docs_commands_are_collected():
     """The extraction finds the commands of every kind (and would find a broken one)."""
-    cmds = [" ".join(a) for _, a, _, _ in _CLI]
+    cmds = [" ".join(c.argv) for c in _CLI]
     for expected in ("gncbench fuzzy eval src/gncbench/data/fuzzy_example.fcl --csv "
                      "docs/examples/inputs.csv --json",
                      "gncbench flutter evaluate --controller fuzzy --fcl "
                      "docs/examples/kfuzz_placeholder.fcl",
                      "gncbench reproduce --quick --no-progress --out reproduce-out",
-                     "gncbench.flutter.calibration",
                      "gncbench flutter evaluate --controller lqg --export-mat lqg.mat"):
         assert expected in cmds, expected
+    assert any("calibration" in c for c in cmds)
     assert not any("[--" in c or "|" in c or "10.0.0.5" in c for c in cmds)
+    statuses = {c.status for c in _CLI}
+    assert statuses == {0, 2}
+
+
+def _unique(commands_):
+    seen, out = set(), []
+    for c in commands_:
+        if (c.argv, c.stdout_file) not in seen:
+            seen.add((c.argv, c.stdout_file))
+            out.append(c)
+    return out
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize(("path", "argv", "status", "stdout_file"), _CLI,
-                         ids=[f"{p.name}:{' '.join(a)[:48]}" for p, a, _, _ in _CLI])
-def test_markdown_cli_examples_run(path, argv, status, stdout_file, tmp_path, subprocess_env):
-    """Each docs command, as a user runs it from the repository root (a scratch folder with
-    the repository's docs/ and src/), in its own process: it exits with the status the docs
-    give and prints no warning of any library (issue: what a new user meets)."""
-    (tmp_path / "docs").symlink_to(ROOT / "docs")
-    # a copy of the package data the commands name (some write there, e.g. tune-fuzzy --out):
-    # the repository's own files are never touched by a test
-    shutil.copytree(ROOT / "src" / "gncbench" / "data", tmp_path / "src" / "gncbench" / "data")
-    module = "gncbench" if argv[0] == "gncbench" else argv[0]
-    run = subprocess.run([sys.executable, "-m", module, *argv[1:]], cwd=tmp_path,
-                         capture_output=True, text=True, env=subprocess_env, timeout=1800)
-    printed = run.stdout + run.stderr
-    assert run.returncode == status, run.stderr[-2000:]
-    assert "Warning" not in printed, printed[-4000:]
-    assert "Traceback" not in run.stderr, run.stderr[-4000:]
-    if status == 2:
-        assert len(run.stderr.strip().splitlines()) == 1, run.stderr
-    if stdout_file is not None:
-        (tmp_path / stdout_file).write_text(run.stdout)
-        if "--json" in argv:
-            json.loads(run.stdout)
+@pytest.mark.parametrize("cmd", _unique(_CLI),
+                         ids=[f"{c.page}:{' '.join(c.argv)[:56]}" for c in _unique(_CLI)])
+def test_markdown_cli_examples_run(cmd):
+    """Each docs command, as a user runs it from the repository root: it exits with the
+    status the docs give and prints no warning of any library (what a new user meets)."""
+    res = run(cmd.argv, cmd.stdout_file)
+    assert res.status == cmd.status, res.stderr[-2000:]
+    assert not res.warnings, res.warnings
+    assert "Warning" not in res.printed, res.printed[-4000:]
+    assert "Traceback" not in res.stderr, res.stderr[-4000:]
+    if cmd.status == 2:
+        assert len(res.stderr.strip().splitlines()) == 1, res.stderr
+    if cmd.stdout_file is not None and "--json" in cmd.argv:
+        json.loads(res.stdout)
+
+
+# ------------------------------------------------------------------ the guide's numbers
+
+def _json_points(out: str, controller: str) -> list[dict]:
+    return json.loads(out)["controllers"][controller]["points"]
+
+
+def _robustness_summary(controller: str):
+    """The summary columns of docs/flutter_robustness.md's tables, from the JSON document:
+    nominally stable points, of these with lower bound >= 0.95, mean P there, the lowest
+    there with its interval and point, mean P over all 24."""
+    def get(out: str) -> list[str]:
+        pts = _json_points(out, controller)
+        nom = [p for p in pts if p["nominal_stable"]]
+        low = min(nom, key=lambda p: p["p_stable"])
+        return [str(len(nom)), str(sum(p["ci_low"] >= 0.95 for p in nom)),
+                repr(statistics.fmean(p["p_stable"] for p in nom)),
+                repr(low["p_stable"]), repr(low["ci_low"]), repr(low["ci_high"]),
+                repr(low["mach"]), repr(low["q_psf"]),
+                repr(statistics.fmean(p["p_stable"] for p in pts))]
+    return get
+
+
+def _robustness_row(controller: str) -> Number:
+    return Number(rf"\| `{re.escape(controller)}` \| (\d+) \| (\d+) \| (\S+) \| (\S+) "
+                  r"\[(\S+), (\S+)\] \(M (\S+), (\d+) psf\) \| (\S+) \|",
+                  _robustness_summary(controller))
+
+
+def _lqg_grid_row(mach: str) -> Number:
+    cells = r" \| ".join([r"(\S+?)\*? \[(\S+), (\S+)\]"] * 6)
+    def get(out: str) -> list[str]:
+        pts = [p for p in _json_points(out, "lqg") if f"{p['mach']:.2f}" == mach]
+        return [repr(v) for p in pts for v in (p["p_stable"], p["ci_low"], p["ci_high"])]
+    return Number(rf"\| {re.escape(mach)} \| {cells} \|", get)
+
+
+_FUZZY_TABLE = r"^\s*Mach\s+q psf\s+stable"
+
+SOURCES: tuple[Source, ...] = (
+    Source("flutter_plant.md", r"calibration", (
+        Number(r"kappa = (\S+),? ", r"section factor kappa = (\S+) "),
+    ), where="## The aerodynamic model"),
+    Source("flutter_fuzzy.md", r"tune-fuzzy --design max-q", (
+        Number(r"\| K1, K2, K3, K4 \| (\S+) 1/s, (\S+) 1/s\^2, (\S+) s\^2, (\S+) \|",
+               r"K1 = (\S+) 1/s, K2 = (\S+) 1/s\^2, K3 = (\S+) s\^2, K4 = (\S+);"),
+        Number(r"\| influence R at \S+ rad/s \| (\S+) \|", r"influence R = (\S+)$"),
+        Number(r"\| 24 points, 401 gains: frozen-gain stable, worst real part \| (\d+) of "
+               r"(\d+), (\S+) 1/s \|",
+               r"frozen-gain stable at (\d+) of (\d+), worst real part (\S+) 1/s"),
+        Number(r"\| search: seed, popsize, generations, Nelder-Mead iterations, evaluations "
+               r"\| (\d+), \d+, \d+, \d+, (\d+) \|",
+               r"design \(seed (\d+), (\d+) evaluations"),
+    ), where="### The max-q design"),
+    Source("flutter_fuzzy.md", r"evaluate --controller fuzzy$", (
+        Number(r"finds the same (\d+) points stable", r"stable at (\d+) of 24 points"),
+    ), where="### The max-q design"),
+    Source("flutter_robustness.md", r"--samples 1000 --seed 1 --no-progress --json", (
+        *(_robustness_row(c) for c in ("open-loop", "lqg", "reduced", "fuzzy")),
+    ), where=("Two runs of 1000 samples", "Conditioned on the measured"),
+        expensive="1000 samples of 4 controllers: 93 s on the idle 2-core machine"),
+    Source("flutter_robustness.md",
+           r"--samples 1000 --seed 1 --controllers open-loop,lqg,lqg-scheduled,reduced "
+           r"--no-progress", (
+               _robustness_row("lqg-scheduled"),
+               *(_lqg_grid_row(m) for m in ("0.50", "0.60", "0.70", "0.77")),
+           ), where=("Two runs of 1000 samples", "Conditioned on the measured"),
+           expensive="1000 samples of 4 linear controllers: about 40 s idle"),
+    Source("flutter_robustness.md", r"--samples 1000 .*--match-flutter-data", (
+        *(_robustness_row(c) for c in ("open-loop", "lqg", "reduced", "lqg-scheduled")),
+    ), where=("Conditioned on the measured flutter data (tolerance", "Findings:"),
+        expensive="1000 accepted samples of 4 linear controllers: about 50 s idle"),
+)
+"""The guide's numbers and the command (or Python block) that prints each."""
+
+
+def _page_text(src: Source) -> str:
+    text = PAGES[src.page].read_text(encoding="utf-8")
+    if src.where is None:
+        return text
+    return section(text, src.where)
+
+
+def _command_of(src: Source):
+    found = {c.line.split("#", 1)[0].strip(): c for c in commands(PAGES[src.page])
+             if re.search(src.command, c.line.split("#", 1)[0].strip())}
+    assert len(found) == 1, (src.page, src.command, sorted(found))
+    return next(iter(found.values()))
+
+
+def _source_id(src: Source) -> str:
+    return f"{src.page}:{src.command[:40]}"
+
+
+@pytest.mark.parametrize("src", SOURCES, ids=_source_id)
+def test_declared_numbers_are_on_their_page(src):
+    """Each declared pattern matches once in its page (section), and its command is on the
+    page exactly once, and runs as written (not a quick variant) unless expensive."""
+    text = normalise(_page_text(src))
+    for n in src.numbers:
+        find_once(n.doc, text, src.page)
+    if not src.command.startswith("python:"):
+        cmd = _command_of(src)
+        assert cmd.as_written or src.expensive, cmd.line
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("src", SOURCES, ids=_source_id)
+def test_docs_number_comes_from_its_command(src):
+    if src.expensive and not os.environ.get("GNCBENCH_DOCS_EXPENSIVE"):
+        pytest.skip(f"expensive ({src.expensive}): set GNCBENCH_DOCS_EXPENSIVE=1")
+    if src.command.startswith("python:"):
+        out = run_python_blocks(PAGES[src.page])[int(src.command.split(":")[1]) - 1]
+    else:
+        cmd = _command_of(src)
+        argv = (parse_command(cmd.line, src.page, as_written=True).argv if src.expensive
+                else cmd.argv)
+        res = run(argv, cmd.stdout_file)
+        assert res.status == 0, res.stderr[-2000:]
+        out = res.stdout if "--json" in argv else res.printed
+    text = _page_text(src)
+    bad = [m for n in src.numbers for m in mismatches(n, text, out)]
+    assert not bad, bad
+
+
+def test_table_column_reads_a_printed_table():
+    out = " Mach  q psf stable\n   1/s\n 0.50  100  yes\n 0.60  200  NO\nstable at 1 of 2\n"
+    assert table_column(out, _FUZZY_TABLE, "psf") == ["yes", "NO"]
 
 
 def _modules() -> list[str]:
