@@ -4,7 +4,7 @@ and find the documented numbers next to their labels in what they print.
 Shared by ``tests/test_docs_examples.py`` and ``tests/test_readme_numbers.py``: a command that
 both need (``gncbench flutter evaluate --controller fuzzy`` is in the README's table and in
 docs/flutter_fuzzy.md) runs once. Commands run in this process through
-:func:`gncbench.cli.main` (``python -m MODULE`` lines through :func:`runpy.run_module`), as
+:func:`gncbench.cli.main` (``python -m MODULE`` lines in a process of their own), as
 from the repository root: the working folder is a scratch folder with a link to ``docs/`` and a
 copy of the package data (some commands write there, e.g. ``tune-fuzzy --out``), so the
 repository's own files are never touched.
@@ -22,9 +22,9 @@ import contextlib
 import io
 import os
 import re
-import runpy
 import shlex
 import shutil
+import subprocess
 import sys
 import tempfile
 import warnings
@@ -76,15 +76,23 @@ def _invoke(argv: Sequence[str]) -> int:
             return main(list(argv[1:]))
         except SystemExit as exc:  # argparse errors and --help, --version
             return exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 1)
-    saved = sys.argv
-    sys.argv = [argv[0], *argv[1:]]
-    try:
-        runpy.run_module(argv[0], run_name="__main__", alter_sys=True)
-    except SystemExit as exc:
-        return exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 1)
-    finally:
-        sys.argv = saved
-    return 0
+    # ``python -m MODULE``: a process of its own, as the user runs it (running a module of
+    # the already imported package as __main__ in this process would import it twice)
+    env = dict(os.environ)
+    src = str(Path(gncbench_file()).resolve().parents[1])
+    env["PYTHONPATH"] = src + os.pathsep + env.get("PYTHONPATH", "")
+    env["MPLBACKEND"] = "Agg"
+    res = subprocess.run([sys.executable, "-m", *argv], capture_output=True, text=True,
+                         env=env, timeout=1800, check=False)
+    sys.stdout.write(res.stdout)
+    sys.stderr.write(res.stderr)
+    return res.returncode
+
+
+def gncbench_file() -> str:
+    import gncbench
+
+    return gncbench.__file__
 
 
 def run(argv: Sequence[str], stdout_file: str | None = None) -> Run:
