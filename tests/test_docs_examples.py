@@ -242,3 +242,51 @@ def test_docstring_examples(name):
     mod = importlib.import_module(name)
     failures, _ = doctest.testmod(mod, optionflags=doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE)
     assert failures == 0
+
+
+# ------------------------------------------------------------ the guide's start page
+
+def _index() -> str:
+    return PAGES["index.md"].read_text(encoding="utf-8")
+
+
+def _parser_commands() -> set[str]:
+    import argparse
+
+    from gncbench.cli.main import build_parser
+
+    def subs(parser: argparse.ArgumentParser) -> dict[str, argparse.ArgumentParser]:
+        for a in parser._actions:
+            if isinstance(a, argparse._SubParsersAction):
+                return dict(a.choices)
+        return {}
+
+    out = set()
+    for name, group in subs(build_parser()).items():
+        cmds = subs(group)
+        out |= {f"gncbench {name} {c}" for c in cmds} if cmds else {f"gncbench {name}"}
+    return out
+
+
+def test_index_lists_every_command():
+    """The "Every command" table of docs/index.md has one row per command of the parser."""
+    table = _index().split("## Every command", 1)[1]
+    listed = set(re.findall(r"^\| `(gncbench [^`]+)` \|", table, re.M))
+    assert listed == _parser_commands()
+
+
+def test_index_names_every_dependency():
+    """The installation paragraph of docs/index.md names every dependency of pyproject.toml
+    and every optional extra but ``test``."""
+    import tomllib
+
+    from docs_commands import ROOT
+
+    project = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]
+    text = normalise(_index().split("## Installation", 1)[1].split("\n## ", 1)[0]).lower()
+    for dep in project["dependencies"]:
+        name = re.match(r"[A-Za-z0-9_.-]+", dep).group(0).lower()
+        assert name in text, name
+    for extra in project["optional-dependencies"]:
+        if extra != "test":
+            assert f"`{extra}`" in text, extra
