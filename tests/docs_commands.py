@@ -261,8 +261,9 @@ class Source:
     """The numbers of one page that one command (or Python block) prints.
 
     ``command`` is a regular expression matched against the page's command lines (exactly one
-    distinct line must match; the test runs that line as written), or ``python:N`` for the
-    N-th Python block of the page (from 1). ``where`` narrows the page (:func:`section`).
+    distinct line must match; the test runs that line as written), or ``python:REGEX`` for
+    the one Python block of the page that matches REGEX (what it prints). ``where`` narrows
+    the page (:func:`section`).
     ``expensive`` says why the source runs only on request (the command is then run as
     written, not as its quick variant).
     """
@@ -301,7 +302,10 @@ def decimals(token: str) -> int:
 
 def same_number(doc: str, printed: str, scale: float = 1.0) -> bool:
     """The printed value, rounded to the digits of the documented token, is that token, and
-    the output shows at least those digits (a page must not claim digits nobody printed)."""
+    the output shows at least those digits (a page must not claim digits nobody printed).
+    A token that is not a number (a parameter's name beside its value) must be equal."""
+    if not re.fullmatch(_NUMBER, doc):
+        return doc == printed
     if decimals(printed) < decimals(doc) and scale == 1.0:
         return False
     want = float(doc)

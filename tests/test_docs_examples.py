@@ -105,6 +105,11 @@ def test_markdown_cli_examples_run(cmd):
 
 # ------------------------------------------------------------------ the guide's numbers
 
+def _full(v: float) -> str:
+    """A JSON value with more digits than any page shows (``repr(1.0)`` would show one)."""
+    return f"{v:.10f}"
+
+
 def _json_points(out: str, controller: str) -> list[dict]:
     return json.loads(out)["controllers"][controller]["points"]
 
@@ -118,10 +123,10 @@ def _robustness_summary(controller: str):
         nom = [p for p in pts if p["nominal_stable"]]
         low = min(nom, key=lambda p: p["p_stable"])
         return [str(len(nom)), str(sum(p["ci_low"] >= 0.95 for p in nom)),
-                repr(statistics.fmean(p["p_stable"] for p in nom)),
-                repr(low["p_stable"]), repr(low["ci_low"]), repr(low["ci_high"]),
-                repr(low["mach"]), repr(low["q_psf"]),
-                repr(statistics.fmean(p["p_stable"] for p in pts))]
+                _full(statistics.fmean(p["p_stable"] for p in nom)),
+                _full(low["p_stable"]), _full(low["ci_low"]), _full(low["ci_high"]),
+                _full(low["mach"]), _full(low["q_psf"]),
+                _full(statistics.fmean(p["p_stable"] for p in pts))]
     return get
 
 
@@ -135,11 +140,29 @@ def _lqg_grid_row(mach: str) -> Number:
     cells = r" \| ".join([r"(\S+?)\*? \[(\S+), (\S+)\]"] * 6)
     def get(out: str) -> list[str]:
         pts = [p for p in _json_points(out, "lqg") if f"{p['mach']:.2f}" == mach]
-        return [repr(v) for p in pts for v in (p["p_stable"], p["ci_low"], p["ci_high"])]
+        return [_full(v) for p in pts for v in (p["p_stable"], p["ci_low"], p["ci_high"])]
     return Number(rf"\| {re.escape(mach)} \| {cells} \|", get)
 
 
 _FUZZY_TABLE = r"^\s*Mach\s+q psf\s+stable"
+
+
+def _unstable_points(out: str) -> list[str]:
+    """For each Mach number with unstable points of an evaluate table: the Mach number, then
+    its unstable q (the table's 'stable' column sits under the header word 'psf')."""
+    rows = zip(table_column(out, _FUZZY_TABLE, "Mach"), table_column(out, _FUZZY_TABLE, "q"),
+               table_column(out, _FUZZY_TABLE, "psf"), strict=True)
+    values: list[str] = []
+    for mach, q, stable in rows:
+        if stable == "NO":
+            if mach not in values:
+                values.append(mach)
+            values.append(q)
+    return values
+
+
+_CLAIMS = r"python:check_claims\(run_fuzzy_study\(\)\)"
+_CLAIMS_AT = ("## Results and the note's claims", "The per-point numbers")
 
 SOURCES: tuple[Source, ...] = (
     Source("flutter_plant.md", r"calibration", (
@@ -159,6 +182,46 @@ SOURCES: tuple[Source, ...] = (
     Source("flutter_fuzzy.md", r"evaluate --controller fuzzy$", (
         Number(r"finds the same (\d+) points stable", r"stable at (\d+) of 24 points"),
     ), where="### The max-q design"),
+    Source("flutter_fuzzy.md", _CLAIMS, (
+        Number(r"design stabilises (\d+) of (\d+) \(every frozen gain over Kfuzz in "
+               r"\[(\S+), (\S+)\] stable",
+               r"the max-q design stabilises (\d+) of (\d+) \(every frozen gain over Kfuzz "
+               r"in \[(\S+), (\S+)\]"),
+        Number(r"real part over all points is (\S+) 1/s",
+               r"largest frozen-gain real part over all points (\S+) 1/s"),
+        Number(r"envelope design \(beyond the note\) stabilises (\d+) of (\d+), but with a "
+               r"Kfuzz influence of only R = (\S+);",
+               r"The envelope design \(beyond the note\) stabilises (\d+) of (\d+);[^|]*?"
+               r"Kfuzz influence R = (\S+?)\. The reduced"),
+        Number(r"the reduced controller is stable at (\d+) of (\d+)\.",
+               r"The reduced controller: stable at (\d+) of (\d+)"),
+        Number(r"factor 2 both ways at (\d+) of the",
+               r"within a factor 2 both ways at (\d+) of \d+; envelope"),
+        Number(r"of the (\d+) points where both are stable \(fuzzy/reduced RMS pitch in "
+               r"turbulence (\S+)-(\S+), peak command (\S+)-(\S+)\)",
+               r"max-q design, at the (\d+) points where both are stable: fuzzy/reduced RMS "
+               r"pitch in turbulence (\S+)-(\S+) \(median \S+\), peak command after the "
+               r"1 deg disturbance (\S+)-(\S+) "),
+        Number(r"the envelope design at (\d+) of (\d+);",
+               r"envelope design, at the \d+ points where both are stable:[^|]*?within a "
+               r"factor 2 both ways at (\d+) of (\d+)"),
+        Number(r"best largest real part (\S+) 1/s",
+               r"best largest real part over frozen Kfuzz in \[1e-9, 1\]: (\S+) 1/s"),
+        Number(r"An envelope design with R >= (\S+) stabilises",
+               r"required: 24 of 24 and R >= (\S+)\)"),
+        Number(r"reaches (\d+) of (\d+) with R = (\S+)\)",
+               r"not found: the envelope design stabilises (\d+) of (\d+) with Kfuzz "
+               r"influence R = (\S+) on"),
+        Number(r"disturbance record (\S+) for the max-q design, (\S+) for the envelope "
+               r"design; criterion at most (\S+)\)",
+               r"the max-q design's estimates do not \(RMS error / RMS state: x2hat "
+               r"disturbance (\S+),.*?the envelope design's estimates do not \(RMS error / RMS "
+               r"state: x2hat disturbance (\S+),.*?\(criterion: every ratio <= (\S+)\)"),
+    ), where=_CLAIMS_AT),
+    Source("flutter_fuzzy.md", r"evaluate --controller fuzzy$", (
+        Number(r"unstable at Mach (\S+) at (\d+), (\d+) and (\d+) psf and at Mach (\S+) at "
+               r"(\d+) and (\d+) psf, the low-Mach", _unstable_points),
+    ), where=_CLAIMS_AT),
     Source("flutter_robustness.md", r"--samples 1000 --seed 1 --no-progress --json", (
         *(_robustness_row(c) for c in ("open-loop", "lqg", "reduced", "fuzzy")),
     ), where=("Two runs of 1000 samples", "Conditioned on the measured"),
@@ -192,6 +255,14 @@ def _command_of(src: Source):
     return next(iter(found.values()))
 
 
+def _block_of(src: Source) -> int:
+    """The index of the one Python block of the page that matches ``python:REGEX``."""
+    pattern = src.command.removeprefix("python:")
+    found = [i for i, b in enumerate(python_blocks(PAGES[src.page])) if re.search(pattern, b)]
+    assert len(found) == 1, (src.page, pattern, found)
+    return found[0]
+
+
 def _source_id(src: Source) -> str:
     return f"{src.page}:{src.command[:40]}"
 
@@ -203,7 +274,9 @@ def test_declared_numbers_are_on_their_page(src):
     text = normalise(_page_text(src))
     for n in src.numbers:
         find_once(n.doc, text, src.page)
-    if not src.command.startswith("python:"):
+    if src.command.startswith("python:"):
+        _block_of(src)
+    else:
         cmd = _command_of(src)
         assert cmd.as_written or src.expensive, cmd.line
 
@@ -214,7 +287,7 @@ def test_docs_number_comes_from_its_command(src):
     if src.expensive and not os.environ.get("GNCBENCH_DOCS_EXPENSIVE"):
         pytest.skip(f"expensive ({src.expensive}): set GNCBENCH_DOCS_EXPENSIVE=1")
     if src.command.startswith("python:"):
-        out = run_python_blocks(PAGES[src.page])[int(src.command.split(":")[1]) - 1]
+        out = run_python_blocks(PAGES[src.page])[_block_of(src)]
     else:
         cmd = _command_of(src)
         argv = (parse_command(cmd.line, src.page, as_written=True).argv if src.expensive

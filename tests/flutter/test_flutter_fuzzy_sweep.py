@@ -249,6 +249,10 @@ def test_report_section(tmp_path) -> None:
                   if c["key"].startswith("tracking_")) for d in r["designs"].values()]
     assert sec.claims[4].verdict == ("holds" if all(tracks) else "partly" if any(tracks)
                                      else "fails")
+    # and pinned, whichever way the criteria fall (docs/flutter_fuzzy.md, "Results"): a changed
+    # verdict fails here even when it follows its criterion
+    assert [c.verdict for c in sec.claims] == ["fails", "partly", "fails", "fails", "fails"]
+    assert r["n_stable"] == 19 and r["n_reduced_stable"] == 24
     # the design checks are in the section, both designs, in their order
     for d in r["designs"].values():
         assert [c["key"] for c in d["diagnostics"]["checks"]] == list(CHECK_KEYS)
@@ -290,6 +294,7 @@ def test_claims_read_what_was_found_on_each_design() -> None:
         "Flutter note, Sec. IV, Eq. (9)", "Model check: fuzzy envelope design (beyond the note)",
         "Model check: the observer estimates of both fuzzy designs"]
     assert c[0].verdict == ("holds" if mq.n_stable == 2 else "fails")
+    assert (mq.n_stable, env.n_stable) == (2, 2) and c[0].verdict == "holds"  # pinned
     assert f"the max-q design stabilises {mq.n_stable} of 2" in c[0].evidence
     assert f"The envelope design (beyond the note) stabilises {env.n_stable} of 2" in c[0].evidence
     # claim 1 is the max-q design's, not the envelope's

@@ -21,8 +21,13 @@ def test_quick_section_builds_fast_with_verdicts(tmp_path):
     assert sec.key == "tether"
     res = json.loads(dumps_json(sec.results))  # JSON-serialisable
     verdicts = {c.claim.rstrip("."): c.verdict for c in sec.claims}
+    # every verdict pinned (docs/tether.md, "Results"), whichever way it falls
+    assert [c.verdict for c in sec.claims] == ["holds", "holds", "partly", "partly", "fails",
+                                               "partly"]
     assert verdicts["Deployment and retrieval trajectories are symmetric about the local "
                     "vertical"] == "holds"
+    assert verdicts["Choosing tau_f so that t*(tau_f) = t*_f gives the optimal trajectory "
+                    "under the constraint on the final real time"] == "fails"
     # the source is the note and its section, not in the claim's text
     assert all(c.note.startswith("Tether note, Sec") for c in sec.claims)
     assert {c.note for c in sec.claims} >= {"Tether note, Sec. V, Fig. 3",
