@@ -86,13 +86,24 @@ def _unique(commands_):
     return out
 
 
+def _data_files() -> dict[str, str]:
+    import hashlib
+
+    from docs_commands import ROOT
+
+    return {p.name: hashlib.sha256(p.read_bytes()).hexdigest()
+            for p in sorted((ROOT / "src" / "gncbench" / "data").iterdir())}
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("cmd", _unique(_CLI),
                          ids=[f"{c.page}:{' '.join(c.argv)[:56]}" for c in _unique(_CLI)])
 def test_markdown_cli_examples_run(cmd):
     """Each docs command, as a user runs it from the repository root: it exits with the
     status the docs give and prints no warning of any library (what a new user meets)."""
+    before = _data_files()
     res = run(cmd.argv, cmd.stdout_file)
+    assert _data_files() == before  # the shipped files are never written by a docs command
     assert res.status == cmd.status, res.stderr[-2000:]
     assert not res.warnings, res.warnings
     assert "Warning" not in res.printed, res.printed[-4000:]

@@ -43,6 +43,19 @@ from gncbench.flutter.margins import loop_margins
 from gncbench.flutter.plant import plant
 from gncbench.fuzzy import parse_fcl
 
+FASTMATH_RTOL = 1e-6
+"""Relative tolerance on what the compiled simulation computes (peak commands, the
+membership sets scaled to simulated peaks): its kernel is compiled with ``fastmath``
+reassociation and fused multiply-adds (``fuzzy_simulate._FASTMATH``), so another CPU or Numba
+version may change each operation at the rounding level (about 1e-16 relative). A simulated
+peak is a maximum over the samples of a stable record, so such a change moves it by about as
+much relative to it, accumulated over the 2000 steps; the 4 fixed-point iterations of the
+membership scaling pass it on to the sets. 1e-6 leaves a wide margin over that while still
+catching any change of the design. What the search computes (eigenvalues, the differential
+evolution, Nelder-Mead: no compiled kernel) is compared at :data:`SEARCH_RTOL`."""
+SEARCH_RTOL = 1e-9
+"""Relative tolerance on the searched gains and objective (deterministic LAPACK work)."""
+
 
 @pytest.fixture(scope="module")
 def maxq_plant():
@@ -128,7 +141,7 @@ def test_maxq_peak_command_within_flap_limit(maxq_plant) -> None:
     assert max(peaks) <= fd.FLAP_LIMIT_DEG
     assert peaks[1] == pytest.approx(peaks[0], rel=0.02)  # the step does not decide it
     ver = TUNED.record["verification"]
-    assert peaks[0] == pytest.approx(ver["peak_command_deg_dt"], rel=1e-6)
+    assert peaks[0] == pytest.approx(ver["peak_command_deg_dt"], rel=FASTMATH_RTOL)
 
 
 def test_memberships_scaled_to_the_estimates(shipped) -> None:
@@ -263,9 +276,10 @@ def test_cli_help_imports_nothing_heavy() -> None:
 def test_tuning_reproduces_the_shipped_design(design) -> None:
     """Rerun the search of each shipped file from its seed and budget: the same design.
 
-    The search itself (eigenvalues, differential evolution, Nelder-Mead) is deterministic; the
-    membership scaling runs the compiled simulation, whose ``fastmath`` kernel may differ at
-    the rounding level, hence the 1e-6 relative tolerance on the memberships."""
+    The search itself (eigenvalues, differential evolution, Nelder-Mead) is deterministic
+    (:data:`SEARCH_RTOL`); the membership scaling runs the compiled simulation, whose
+    ``fastmath`` kernel may differ at the rounding level (:data:`FASTMATH_RTOL`). The shipped
+    file is the only copy of the design: nothing here repeats its numbers."""
     tuned = shipped_design(design)
     rec = tuned.record
     budget = fd.DesignBudget(popsize=rec["popsize"], maxiter=rec["de_maxiter"],
@@ -275,9 +289,11 @@ def test_tuning_reproduces_the_shipped_design(design) -> None:
     else:
         res = fd.tune_envelope(rec["r_min"], rec["seed"], budget)
     for name in ("k1", "k2", "k3", "k4"):
-        assert getattr(res.gains, name) == pytest.approx(getattr(tuned.gains, name), rel=1e-9)
-    np.testing.assert_allclose(res.params.to_vector(), tuned.params.to_vector(), rtol=1e-6)
-    assert res.record["objective"] == pytest.approx(rec["objective"], rel=1e-9)
+        assert getattr(res.gains, name) == pytest.approx(getattr(tuned.gains, name),
+                                                         rel=SEARCH_RTOL)
+    np.testing.assert_allclose(res.params.to_vector(), tuned.params.to_vector(),
+                               rtol=FASTMATH_RTOL)
+    assert res.record["objective"] == pytest.approx(rec["objective"], rel=SEARCH_RTOL)
 
 
 @pytest.mark.slow
