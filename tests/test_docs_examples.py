@@ -137,13 +137,21 @@ def _robustness_summary(controller: str):
                 _full(statistics.fmean(p["p_stable"] for p in nom)),
                 _full(low["p_stable"]), _full(low["ci_low"]), _full(low["ci_high"]),
                 _full(low["mach"]), _full(low["q_psf"]),
-                _full(statistics.fmean(p["p_stable"] for p in pts))]
+                _full(statistics.fmean(p["p_stable"] for p in pts)),
+                *_top_errors(json.loads(out)["controllers"][controller]["sensitivity"])]
     return get
+
+
+def _top_errors(rho: dict[str, float], n: int = 3) -> list[str]:
+    """The ``n`` parameters with the largest Spearman correlation in size: name, value."""
+    top = sorted(rho.items(), key=lambda kv: -abs(kv[1]))[:n]
+    return [x for name, r in top for x in (name, _full(r))]
 
 
 def _robustness_row(controller: str) -> Number:
     return Number(rf"\| `{re.escape(controller)}` \| (\d+) \| (\d+) \| (\S+) \| (\S+) "
-                  r"\[(\S+), (\S+)\] \(M (\S+), (\d+) psf\) \| (\S+) \|",
+                  r"\[(\S+), (\S+)\] \(M (\S+), (\d+) psf\) \| (\S+) \| "
+                  r"(\w+) (\S+), (\w+) (\S+), (\w+) (\S+) \|",
                   _robustness_summary(controller))
 
 
