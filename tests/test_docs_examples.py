@@ -163,6 +163,22 @@ def _lqg_grid_row(mach: str) -> Number:
     return Number(rf"\| {re.escape(mach)} \| {cells} \|", get)
 
 
+def _robust(controller: str, *fields: str):
+    """Values of the robustness JSON for a findings sentence: ``n_nominal`` (nominally stable
+    points), ``n_robust`` (of these with lower bound >= 0.95), ``mean_nominal``, and
+    ``lowest`` (its P, Mach and q at the nominally stable points)."""
+    def get(out: str) -> list[str]:
+        pts = _json_points(out, controller)
+        nom = [p for p in pts if p["nominal_stable"]]
+        low = min(nom, key=lambda p: p["p_stable"])
+        values = {"n_nominal": [str(len(nom))],
+                  "n_robust": [str(sum(p["ci_low"] >= 0.95 for p in nom))],
+                  "mean_nominal": [_full(statistics.fmean(p["p_stable"] for p in nom))],
+                  "lowest": [_full(low["p_stable"]), _full(low["mach"]), _full(low["q_psf"])]}
+        return [v for f in fields for v in values[f]]
+    return get
+
+
 _FUZZY_TABLE = r"^\s*Mach\s+q psf\s+stable"
 
 
@@ -244,6 +260,17 @@ SOURCES: tuple[Source, ...] = (
     Source("flutter_robustness.md", r"--samples 1000 --seed 1 --no-progress --json", (
         *(_robustness_row(c) for c in ("open-loop", "lqg", "reduced", "fuzzy")),
     ), where=("Two runs of 1000 samples", "Conditioned on the measured"),
+        expensive="1000 samples of 4 controllers: 93 s on the idle 2-core machine"),
+    Source("flutter_robustness.md", r"--samples 1000 --seed 1 --no-progress --json", (
+        Number(r"stabilise all (\d+) points on the nominal plant and keep P\(stable\) >= 0\.95 "
+               r"\(lower bound\) at (\d+) of them", _robust("lqg", "n_nominal", "n_robust")),
+        Number(r"lowest (\S+) for `lqg` at Mach (\S+), (\d+) psf", _robust("lqg", "lowest")),
+        Number(r"fuzzy controller under the frozen-gain criterion\*\* is stable on the nominal "
+               r"plant at (\d+) points", _robust("fuzzy", "n_nominal")),
+        Number(r"keeps P >= 0\.95 at (\d+) of them", _robust("fuzzy", "n_robust")),
+        Number(r"mean (\S+) there, lowest (\S+) \(Mach (\S+), (\d+) psf\)",
+               _robust("fuzzy", "mean_nominal", "lowest")),
+    ), where=("Findings:", "* **Conditioning"),
         expensive="1000 samples of 4 controllers: 93 s on the idle 2-core machine"),
     Source("flutter_robustness.md",
            r"--samples 1000 --seed 1 --controllers open-loop,lqg,lqg-scheduled,reduced "
