@@ -291,7 +291,9 @@ def section(text: str, heading: str | tuple[str, str] | None) -> str:
     start = text.index(heading)
     level = len(heading) - len(heading.lstrip("#"))
     rest = text[start + len(heading):]
-    m = re.search("^#{1," + str(level) + "} ", rest, re.M) if level else None
+    # a comment line of a code block is not a heading
+    masked = re.sub(r"```.*?```", lambda m: re.sub(r"[^\n]", " ", m.group(0)), rest, flags=re.S)
+    m = re.search("^#{1," + str(level) + "} ", masked, re.M) if level else None
     return text[start:start + len(heading) + (m.start() if m else len(rest))]
 
 

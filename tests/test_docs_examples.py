@@ -24,6 +24,7 @@ from __future__ import annotations
 import doctest
 import importlib
 import json
+import math
 import os
 import pkgutil
 import re
@@ -196,10 +197,25 @@ def _unstable_points(out: str) -> list[str]:
     return values
 
 
+def _lines(out: str, k: int) -> list[str]:
+    """The whitespace-separated values of the ``k``-th printed line (from 0)."""
+    return out.splitlines()[k].replace(",", " ").split()
+
+
+def _tether_quick_start(out: str) -> list[str]:
+    j, tau_f, theta, tmin = _lines(out, 0)
+    return [j, tau_f, theta, f"{math.degrees(float(theta)):.10f}", tmin]
+
+
 _CLAIMS = r"python:check_claims\(run_fuzzy_study\(\)\)"
 _CLAIMS_AT = ("## Results and the note's claims", "The per-point numbers")
 
 SOURCES: tuple[Source, ...] = (
+    Source("tether.md", r"python:solve_geodesic\(l0=1\.0, lf=10\.0, orbits=1\.0\)", (
+        Number(r"# (\S+) (\S+) (\S+) rad \((\S+) deg\) (\S+) sim =", _tether_quick_start),
+        Number(r"# ~\S+, ~\S+, (\S+) opt =", lambda out: _lines(out, 1)[2:]),
+        Number(r"# (\S+), (\S+) dm =", lambda out: _lines(out, 2)),
+    ), where=("## Quick start", "## Command line")),
     Source("flutter_plant.md", r"calibration", (
         Number(r"kappa = (\S+),? ", r"section factor kappa = (\S+) "),
     ), where="## The aerodynamic model"),
