@@ -296,9 +296,21 @@ SOURCES: tuple[Source, ...] = (
            ), where=("Two runs of 1000 samples", "Conditioned on the measured"),
            expensive="1000 samples of 4 linear controllers: about 40 s idle"),
     Source("flutter_robustness.md", r"--samples 1000 .*--match-flutter-data", (
+        Number(r"acceptance (\S+),",
+               lambda out: [_full(json.loads(out)["diagnostics"]["acceptance"])]),
         *(_robustness_row(c) for c in ("open-loop", "lqg", "reduced", "lqg-scheduled")),
     ), where=("Conditioned on the measured flutter data (tolerance", "Findings:"),
         expensive="1000 accepted samples of 4 linear controllers: about 50 s idle"),
+    Source("flutter_robustness.md", r"--samples 1000 .*--match-flutter-data", (
+        Number(r"keep P >= 0\.95 at only (\d+) of their (\d+) nominally stable points",
+               _robust("lqg", "n_robust", "n_nominal")),
+        Number(r"; mean (\S+) against", _robust("lqg", "mean_nominal")),
+    ), where=("* **Conditioning", "* None of these"),
+        expensive="1000 accepted samples of 4 linear controllers: about 50 s idle"),
+    Source("flutter_robustness.md", r"--samples 1000 --seed 1 --no-progress --json", (
+        Number(r"against (\S+) unconditioned\)", _robust("lqg", "mean_nominal")),
+    ), where=("* **Conditioning", "* None of these"),
+        expensive="1000 samples of 4 controllers: 93 s on the idle 2-core machine"),
 )
 """The guide's numbers and the command (or Python block) that prints each."""
 
