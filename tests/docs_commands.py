@@ -309,7 +309,7 @@ def same_number(doc: str, printed: str, scale: float = 1.0) -> bool:
     if not re.fullmatch(_NUMBER, doc):
         return doc == printed
     if decimals(printed) < decimals(doc) and scale == 1.0:
-        return False
+        return float(printed) == float(doc)  # a grid value: Mach 0.5 written 0.50
     want = float(doc)
     got = float(printed) * scale
     if re.search(r"[eE]", doc):
@@ -364,13 +364,14 @@ def numbers_in(text: str) -> list[tuple[str, int, int]]:
 
 # ---------------------------------------------------------------- helpers on printed tables
 
-def table_column(output: str, header: str, column: str) -> list[str]:
+def table_column(output: str, header: str, column: str | int) -> list[str]:
     """The values of a column of a text table whose header line matches ``header`` (rows:
-    the lines after it whose first field is a number)."""
+    the lines after it whose first field is a number). ``column``: a one-word header name,
+    or the field's index in the rows (headers of several words, ``"max Re"``, do not split
+    like the rows)."""
     lines = output.splitlines()
     start = next(i for i, ln in enumerate(lines) if re.search(header, ln))
-    names = lines[start].split()
-    k = names.index(column)
+    k = column if isinstance(column, int) else lines[start].split().index(column)
     out = []
     for ln in lines[start + 1:]:
         f = ln.split()

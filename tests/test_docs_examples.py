@@ -186,8 +186,8 @@ _FUZZY_TABLE = r"^\s*Mach\s+q psf\s+stable"
 def _unstable_points(out: str) -> list[str]:
     """For each Mach number with unstable points of an evaluate table: the Mach number, then
     its unstable q (the table's 'stable' column sits under the header word 'psf')."""
-    rows = zip(table_column(out, _FUZZY_TABLE, "Mach"), table_column(out, _FUZZY_TABLE, "q"),
-               table_column(out, _FUZZY_TABLE, "psf"), strict=True)
+    rows = zip(table_column(out, _FUZZY_TABLE, 0), table_column(out, _FUZZY_TABLE, 1),
+               table_column(out, _FUZZY_TABLE, 2), strict=True)
     values: list[str] = []
     for mach, q, stable in rows:
         if stable == "NO":
@@ -195,6 +195,17 @@ def _unstable_points(out: str) -> list[str]:
                 values.append(mach)
             values.append(q)
     return values
+
+
+def _thin_mach_050(out: str) -> list[str]:
+    """The three thinnest disk margins at Mach 0.50 with their q, then the range of the disk
+    margins at the other points (the reduced controller's evaluate table)."""
+    rows = list(zip(table_column(out, _FUZZY_TABLE, 0), table_column(out, _FUZZY_TABLE, 1),
+                    table_column(out, _FUZZY_TABLE, -1), strict=True))
+    thin = sorted((r for r in rows if r[0] == "0.50"), key=lambda r: float(r[2]))[:3]
+    rest = [float(r[2]) for r in rows if r not in thin]
+    return [*(r[2] for r in thin), *(r[1] for r in thin), f"{min(rest):.3f}",
+            f"{max(rest):.3f}"]
 
 
 def _lines(out: str, k: int) -> list[str]:
@@ -211,6 +222,25 @@ _CLAIMS = r"python:check_claims\(run_fuzzy_study\(\)\)"
 _CLAIMS_AT = ("## Results and the note's claims", "The per-point numbers")
 
 SOURCES: tuple[Source, ...] = (
+    *(Source("flutter_controllers.md", rf"evaluate --controller {name}$", (
+        Number(rf"\| `{name}` \([^|]*\) \| (\d+) of (\d+) \| (\S+) at Mach (\S+), (\d+) "
+               r"psf \(a (\d+) % loss",
+               rf"{name} stabilises (\d+) of (\d+), thinnest disk margin (\S+) at Mach "
+               r"(\S+), (\d+) psf \(a (\d+) % loss"),
+    ), where="## The note's claims on this model") for name in ("lqg", "reduced")),
+    Source("flutter_controllers.md", r"evaluate --controller lqg-scheduled$", (
+        Number(r"\| `lqg-scheduled` \([^|]*\) \| (\d+) of (\d+) \| (\S+) at Mach (\S+), "
+               r"(\d+) psf \|",
+               r"lqg-scheduled stabilises (\d+) of (\d+), thinnest disk margin (\S+) at Mach "
+               r"(\S+), (\d+) psf"),
+    ), where="## The note's claims on this model"),
+    Source("flutter_controllers.md", r"evaluate --controller open-loop$", (
+        Number(r"\| open loop \| (\d+) of (\d+) \(", r"stable at (\d+) of (\d+) points"),
+    ), where="## The note's claims on this model"),
+    Source("flutter_controllers.md", r"evaluate --controller reduced$", (
+        Number(r"disk margins (\S+), (\S+) and (\S+) at (\d+), (\d+) and (\d+) psf against "
+               r"(\S+)-(\S+) elsewhere", _thin_mach_050),
+    ), where="## The note's claims on this model"),
     Source("tether.md", r"python:solve_geodesic\(l0=1\.0, lf=10\.0, orbits=1\.0\)", (
         Number(r"# (\S+) (\S+) (\S+) rad \((\S+) deg\) (\S+) sim =", _tether_quick_start),
         Number(r"# ~\S+, ~\S+, (\S+) opt =", lambda out: _lines(out, 1)[2:]),
@@ -322,9 +352,20 @@ def _page_text(src: Source) -> str:
     return section(text, src.where)
 
 
+def _inline_commands(page: str) -> list:
+    """The commands written as inline code on a page (in a table's command column)."""
+    text = PAGES[page].read_text(encoding="utf-8")
+    return [parse_command(m, page)
+            for m in re.findall(r"`((?:gncbench |python -m gncbench)[^`|\[]*)`", text)]
+
+
 def _command_of(src: Source):
+    """The one command of the page (a code block's line, else inline code) that matches."""
     found = {c.line.split("#", 1)[0].strip(): c for c in commands(PAGES[src.page])
              if re.search(src.command, c.line.split("#", 1)[0].strip())}
+    if not found:
+        found = {c.line.strip(): c for c in _inline_commands(src.page)
+                 if re.search(src.command, c.line.strip())}
     assert len(found) == 1, (src.page, src.command, sorted(found))
     return next(iter(found.values()))
 
@@ -376,7 +417,7 @@ def test_docs_number_comes_from_its_command(src):
 
 def test_table_column_reads_a_printed_table():
     out = " Mach  q psf stable\n   1/s\n 0.50  100  yes\n 0.60  200  NO\nstable at 1 of 2\n"
-    assert table_column(out, _FUZZY_TABLE, "psf") == ["yes", "NO"]
+    assert table_column(out, _FUZZY_TABLE, 2) == ["yes", "NO"]
 
 
 def _modules() -> list[str]:

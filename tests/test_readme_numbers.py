@@ -50,9 +50,8 @@ def _unstable_runs(out: str) -> list[str]:
     """For each Mach number with unstable points, in order: the Mach number, the first and
     the last unstable q, after checking that its unstable q are consecutive grid points (the
     README writes them "175 to 225" or "200 and 225")."""
-    mach = table_column(out, r"^\s*Mach\s+q psf\s+stable", "Mach")
-    q = table_column(out, r"^\s*Mach\s+q psf\s+stable", "q")
-    stable = table_column(out, r"^\s*Mach\s+q psf\s+stable", "psf")  # the header 'q psf'
+    table = r"^\s*Mach\s+q psf\s+stable"
+    mach, q, stable = (table_column(out, table, k) for k in (0, 1, 2))
     grid: dict[str, list[str]] = defaultdict(list)
     bad: dict[str, list[str]] = defaultdict(list)
     for m, qq, s in zip(mach, q, stable, strict=True):
