@@ -247,7 +247,7 @@ SOURCES: tuple[Source, ...] = (
         Number(r"# (\S+), (\S+) dm =", lambda out: _lines(out, 2)),
     ), where=("## Quick start", "## Command line")),
     Source("flutter_plant.md", r"calibration", (
-        Number(r"kappa = (\S+),? ", r"section factor kappa = (\S+) "),
+        Number(r"prints `kappa = ([\d.]+)`", r"section factor kappa = (\S+) "),
     ), where="## The aerodynamic model"),
     Source("flutter_fuzzy.md", r"tune-fuzzy --design max-q", (
         Number(r"\| K1, K2, K3, K4 \| (\S+) 1/s, (\S+) 1/s\^2, (\S+) s\^2, (\S+) \|",

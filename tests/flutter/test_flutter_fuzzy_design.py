@@ -271,29 +271,60 @@ def test_cli_help_imports_nothing_heavy() -> None:
     assert out[-3:] == ["0", "0", "0"]
 
 
+def _docs_commands():
+    """``tests/docs_commands.py``: the session's single run of each documented command."""
+    import sys
+    from pathlib import Path
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+    import docs_commands
+
+    return docs_commands
+
+
+def test_docs_regenerate_each_file_with_its_own_command() -> None:
+    """The command written in each shipped file is the one docs/flutter_fuzzy.md gives to
+    regenerate it (so the docs test and the reproduction below are one run)."""
+    dc = _docs_commands()
+    lines = {c.line.split("#", 1)[0].strip()
+             for c in dc.commands(dc.ROOT / "docs" / "flutter_fuzzy.md")}
+    for design in DESIGNS:
+        assert shipped_design(design).record["command"] in lines, design
+    frontier = json.loads(resources.files("gncbench").joinpath("data/fuzzy_frontier.json")
+                          .read_text())
+    assert frontier["command"] in lines
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("design", DESIGNS)
 def test_tuning_reproduces_the_shipped_design(design) -> None:
-    """Rerun the search of each shipped file from its seed and budget: the same design.
+    """Run the command recorded in each shipped file (from its seed and budget) in a scratch
+    copy of the package data: it writes the same design.
 
     The search itself (eigenvalues, differential evolution, Nelder-Mead) is deterministic
     (:data:`SEARCH_RTOL`); the membership scaling runs the compiled simulation, whose
     ``fastmath`` kernel may differ at the rounding level (:data:`FASTMATH_RTOL`). The shipped
-    file is the only copy of the design: nothing here repeats its numbers."""
+    file is the only copy of the design: nothing here repeats its numbers, and the command
+    runs once per session with the docs test of the same line."""
+    dc = _docs_commands()
     tuned = shipped_design(design)
-    rec = tuned.record
-    budget = fd.DesignBudget(popsize=rec["popsize"], maxiter=rec["de_maxiter"],
-                             nm_maxiter=rec["nm_maxiter"])
-    if design == "max-q":
-        res = fd.tune_maxq(rec["seed"], budget)
-    else:
-        res = fd.tune_envelope(rec["r_min"], rec["seed"], budget)
-    for name in ("k1", "k2", "k3", "k4"):
-        assert getattr(res.gains, name) == pytest.approx(getattr(tuned.gains, name),
-                                                         rel=SEARCH_RTOL)
-    np.testing.assert_allclose(res.params.to_vector(), tuned.params.to_vector(),
-                               rtol=FASTMATH_RTOL)
-    assert res.record["objective"] == pytest.approx(rec["objective"], rel=SEARCH_RTOL)
+    cmd = dc.parse_command(tuned.record["command"], as_written=True)
+    res = dc.run(cmd.argv)
+    assert res.status == 0, res.stderr[-2000:]
+    out = cmd.argv[cmd.argv.index("--out") + 1]
+    new = json.loads((res.folder / out).read_text())
+    old = json.loads(resources.files("gncbench").joinpath(
+        f"data/{DESIGN_FILES[design]}.json").read_text())
+    for key in ("k1_per_s", "k2_per_s2", "k3_s2", "k4"):
+        assert new["gains"][key] == pytest.approx(old["gains"][key], rel=SEARCH_RTOL), key
+    assert new["record"]["objective"] == pytest.approx(old["record"]["objective"],
+                                                       rel=SEARCH_RTOL)
+    assert new["record"]["evaluations"] == old["record"]["evaluations"]
+    for key, value in old["membership"].items():
+        np.testing.assert_allclose(new["membership"][key], value, rtol=FASTMATH_RTOL,
+                                   err_msg=key)
+    assert (tuned.params.x2_large, tuned.gains.k1) == (old["membership"]["x2_large_rad"],
+                                                       old["gains"]["k1_per_s"])
 
 
 @pytest.mark.slow
