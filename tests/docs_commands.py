@@ -18,6 +18,7 @@ number (:func:`same_number`); the label keeps ``1`` or ``24`` from matching anyt
 
 from __future__ import annotations
 
+import atexit
 import contextlib
 import io
 import os
@@ -62,6 +63,7 @@ def scratch() -> Path:
     """The session's working folder (created once): ``docs/`` linked, package data copied."""
     if not _SCRATCH:
         top = Path(tempfile.mkdtemp(prefix="gncbench-docs-"))
+        atexit.register(shutil.rmtree, top, ignore_errors=True)  # removed with the session
         (top / "docs").symlink_to(ROOT / "docs")
         shutil.copytree(ROOT / "src" / "gncbench" / "data", top / "src" / "gncbench" / "data")
         _SCRATCH.append(top)
