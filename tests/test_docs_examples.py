@@ -1,11 +1,21 @@
-"""Every example in the README, the user guide and the docstrings runs.
+"""Every example in the README, the user guide and the docstrings runs, and the guide's
+numbers are the ones its commands print, next to their labels.
 
 Python code blocks (```python) in README.md and docs/*.md are executed in order, one namespace
-per file, in a temporary working folder; every command line of any code block that calls
-``gncbench`` (or ``python -m gncbench...``) runs in its own process, as from the repository
-root (a scratch folder with links to ``docs/`` and ``src/``), and must exit 0 (or the status
-written after ``# exit`` on the line) and print no warning; the few that take minutes run as
-a quick variant, and the ones that need a Dask cluster are listed with their reason.
+per file, in a temporary working folder. Every command line of any code block that calls
+``gncbench`` (or ``python -m gncbench...``) runs once per session, in this process, as from
+the repository root (:mod:`docs_commands`: a scratch folder with a link to ``docs/`` and a
+copy of the package data), and must exit 0 (or the status written after ``# exit`` on the
+line) and print no warning; the few that take minutes run as a quick variant, and the ones
+that need a Dask cluster are listed with their reason (``docs_commands.QUICK``, ``NOT_RUN``).
+
+The numbers of the guide are declared in :data:`SOURCES`: for each page, the command (read
+from the page, run as written) or Python block that prints them, and for each number a pattern
+on the page that captures it with its label and one on the output that captures the value
+printed beside the same label (:class:`docs_commands.Number`). Sources marked ``expensive``
+(the 1000-sample robustness runs, minutes each) run only with
+``GNCBENCH_DOCS_EXPENSIVE=1``; the others run in the slow suite.
+
 Docstring examples of every module are run as doctests.
 """
 
@@ -14,104 +24,47 @@ from __future__ import annotations
 import doctest
 import importlib
 import json
+import math
+import os
 import pkgutil
 import re
-import shlex
-import shutil
-import subprocess
-import sys
-from pathlib import Path
+import statistics
 
 import pytest
 
 import gncbench
+from docs_commands import (
+    DOCS,
+    Number,
+    Source,
+    commands,
+    find_once,
+    mismatches,
+    normalise,
+    parse_command,
+    python_blocks,
+    run,
+    run_python_blocks,
+    section,
+    table_column,
+)
 
-ROOT = Path(__file__).resolve().parents[1]
-DOCS = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
-_BLOCK = re.compile(r"```(python|bash|console)\n(.*?)```", re.S)
-
-
-def _blocks(path: Path, lang: str) -> list[str]:
-    return [m.group(2) for m in _BLOCK.finditer(path.read_text()) if m.group(1) == lang]
+PAGES = {p.name: p for p in DOCS}
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("path", DOCS, ids=lambda p: p.name)
-def test_markdown_python_examples_run(path, tmp_path, monkeypatch):
-    monkeypatch.chdir(tmp_path)
-    ns: dict[str, object] = {"__name__": "__docs__"}
-    for code in _blocks(path, "python"):
-        exec(compile(code, f"{path.name}:example", "exec"), ns)
+def test_markdown_python_examples_run(path):
+    printed = run_python_blocks(path)
+    assert len(printed) == len(python_blocks(path))
 
 
-# Every command line of the docs' code blocks (any language) that calls gncbench: a line
-# starting with ``gncbench `` or ``python -m gncbench``; usage synopses (``[--order N]``,
-# ``a|b``) and printed output (``gncbench: error: ...``) are not commands.
-_ANY_BLOCK = re.compile(r"```[\w-]*\n(.*?)```", re.S)
-_COMMAND = re.compile(r"^(?:\$ )?((?:gncbench |python -m gncbench)[^\n]*)$")
-
-# The commands not run as written, each with its reason: a quick variant runs in their place
-# (the same code on a reduced setting), or nothing where the command needs what a test machine
-# does not have. Everything else runs exactly as printed.
-_QUICK = {
-    "--samples 1000": "--samples 4",    # 1000 robustness samples take 40-200 s on 2 cores
-    "--samples 2000": "--samples 20",   # the sweep demo's 2000 samples (same code, fewer)
-    "--samples 20000": "--samples 4",
-}
-_NOT_RUN = {
-    "tcp://10.0.0.5:8786": "the docs' example cluster address, which no test machine has",
-}
-
-
-def _quick(line: str) -> str:
-    for long, short in _QUICK.items():
-        line = line.replace(long, short)
-    if "tune-fuzzy --frontier" in line and "--popsize" not in line:
-        # the frontier takes half an hour: the same searches on the smallest budget (a
-        # single design runs as written; the slow design tests rerun the shipped budgets)
-        line = line.replace("--seeds 1,2", "--seeds 1")
-        cmd, sep, comment = line.partition("#")
-        line = cmd.rstrip() + " --popsize 2 --maxiter 1 --nm-maxiter 0" + (
-            "   " + sep + comment if sep else "")
-    if line.startswith("gncbench reproduce") and "--quick" not in line:
-        # the full reproduction takes minutes; --quick builds the same report on a reduced
-        # setting (the full run is timed by the README's benchmark row)
-        line = line.replace("gncbench reproduce", "gncbench reproduce --quick --no-progress")
-    return line
-
-
-def _cli_lines(path: Path) -> list[tuple[list[str], int, str | None]]:
-    """(argv, expected exit status, file for standard output) of each command of ``path``."""
-    out = []
-    for block in _ANY_BLOCK.findall(path.read_text()):
-        for raw in block.splitlines():
-            m = _COMMAND.match(raw.strip())
-            if not m or "|" in m.group(1) or " [" in m.group(1):
-                continue
-            line = m.group(1)
-            if any(key in line for key in _NOT_RUN):
-                continue
-            st = re.search(r"#\s*exit\s+(\d+)", line)
-            argv = shlex.split(_quick(line.split("#", 1)[0]))
-            stdout_file = None
-            if ">" in argv:
-                k = argv.index(">")
-                argv, stdout_file = argv[:k], argv[k + 1]
-            if argv[0] == "python":
-                argv = argv[2:]  # python -m MODULE ... -> MODULE ...
-                argv = [argv[0], *argv[1:]]
-            else:
-                argv = ["gncbench", *argv[1:]]
-            out.append((argv, int(st.group(1)) if st else 0, stdout_file))
-    return out
-
-
-_CLI = [(p, argv, st, f) for p in DOCS for argv, st, f in _cli_lines(p)]
+_CLI = [c for p in DOCS for c in commands(p)]
 
 
 def test_docs_commands_are_collected():
     """The extraction finds the commands of every kind (and would find a broken one)."""
-    cmds = [" ".join(a) for _, a, _, _ in _CLI]
+    cmds = [" ".join(c.argv) for c in _CLI]
     for expected in ("gncbench fuzzy eval src/gncbench/data/fuzzy_example.fcl --csv "
                      "docs/examples/inputs.csv --json",
                      "gncbench flutter evaluate --controller fuzzy --fcl "
@@ -120,33 +73,352 @@ def test_docs_commands_are_collected():
                      "gncbench flutter calibration",
                      "gncbench flutter evaluate --controller lqg --export-mat lqg.mat"):
         assert expected in cmds, expected
+    assert any("calibration" in c for c in cmds)
     assert not any("[--" in c or "|" in c or "10.0.0.5" in c for c in cmds)
+    statuses = {c.status for c in _CLI}
+    assert statuses == {0, 2}
+
+
+def _unique(commands_):
+    seen, out = set(), []
+    for c in commands_:
+        if (c.argv, c.stdout_file) not in seen:
+            seen.add((c.argv, c.stdout_file))
+            out.append(c)
+    return out
+
+
+def _data_files() -> dict[str, str]:
+    import hashlib
+
+    from docs_commands import ROOT
+
+    return {p.name: hashlib.sha256(p.read_bytes()).hexdigest()
+            for p in sorted((ROOT / "src" / "gncbench" / "data").iterdir())}
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize(("path", "argv", "status", "stdout_file"), _CLI,
-                         ids=[f"{p.name}:{' '.join(a)[:48]}" for p, a, _, _ in _CLI])
-def test_markdown_cli_examples_run(path, argv, status, stdout_file, tmp_path, subprocess_env):
-    """Each docs command, as a user runs it from the repository root (a scratch folder with
-    the repository's docs/ and src/), in its own process: it exits with the status the docs
-    give and prints no warning of any library (issue: what a new user meets)."""
-    (tmp_path / "docs").symlink_to(ROOT / "docs")
-    # a copy of the package data the commands name (some write there, e.g. tune-fuzzy --out):
-    # the repository's own files are never touched by a test
-    shutil.copytree(ROOT / "src" / "gncbench" / "data", tmp_path / "src" / "gncbench" / "data")
-    module = "gncbench" if argv[0] == "gncbench" else argv[0]
-    run = subprocess.run([sys.executable, "-m", module, *argv[1:]], cwd=tmp_path,
-                         capture_output=True, text=True, env=subprocess_env, timeout=1800)
-    printed = run.stdout + run.stderr
-    assert run.returncode == status, run.stderr[-2000:]
-    assert "Warning" not in printed, printed[-4000:]
-    assert "Traceback" not in run.stderr, run.stderr[-4000:]
-    if status == 2:
-        assert len(run.stderr.strip().splitlines()) == 1, run.stderr
-    if stdout_file is not None:
-        (tmp_path / stdout_file).write_text(run.stdout)
-        if "--json" in argv:
-            json.loads(run.stdout)
+@pytest.mark.parametrize("cmd", _unique(_CLI),
+                         ids=[f"{c.page}:{' '.join(c.argv)[:56]}" for c in _unique(_CLI)])
+def test_markdown_cli_examples_run(cmd):
+    """Each docs command, as a user runs it from the repository root: it exits with the
+    status the docs give and prints no warning of any library (what a new user meets)."""
+    before = _data_files()
+    res = run(cmd.argv, cmd.stdout_file)
+    assert _data_files() == before  # the shipped files are never written by a docs command
+    assert res.status == cmd.status, res.stderr[-2000:]
+    assert not res.warnings, res.warnings
+    assert "Warning" not in res.printed, res.printed[-4000:]
+    assert "Traceback" not in res.stderr, res.stderr[-4000:]
+    if cmd.status == 2:
+        assert len(res.stderr.strip().splitlines()) == 1, res.stderr
+    if cmd.stdout_file is not None and "--json" in cmd.argv:
+        json.loads(res.stdout)
+
+
+# ------------------------------------------------------------------ the guide's numbers
+
+def _full(v: float) -> str:
+    """A JSON value with more digits than any page shows (``repr(1.0)`` would show one)."""
+    return f"{v:.10f}"
+
+
+def _json_points(out: str, controller: str) -> list[dict]:
+    return json.loads(out)["controllers"][controller]["points"]
+
+
+def _robustness_summary(controller: str):
+    """The summary columns of docs/flutter_robustness.md's tables, from the JSON document:
+    nominally stable points, of these with lower bound >= 0.95, mean P there, the lowest
+    there with its interval and point, mean P over all 24."""
+    def get(out: str) -> list[str]:
+        pts = _json_points(out, controller)
+        nom = [p for p in pts if p["nominal_stable"]]
+        low = min(nom, key=lambda p: p["p_stable"])
+        return [str(len(nom)), str(sum(p["ci_low"] >= 0.95 for p in nom)),
+                _full(statistics.fmean(p["p_stable"] for p in nom)),
+                _full(low["p_stable"]), _full(low["ci_low"]), _full(low["ci_high"]),
+                _full(low["mach"]), _full(low["q_psf"]),
+                _full(statistics.fmean(p["p_stable"] for p in pts)),
+                *_top_errors(json.loads(out)["controllers"][controller]["sensitivity"])]
+    return get
+
+
+def _top_errors(rho: dict[str, float], n: int = 3) -> list[str]:
+    """The ``n`` parameters with the largest Spearman correlation in size: name, value."""
+    top = sorted(rho.items(), key=lambda kv: -abs(kv[1]))[:n]
+    return [x for name, r in top for x in (name, _full(r))]
+
+
+def _robustness_row(controller: str) -> Number:
+    return Number(rf"\| `{re.escape(controller)}` \| (\d+) \| (\d+) \| (\S+) \| (\S+) "
+                  r"\[(\S+), (\S+)\] \(M (\S+), (\d+) psf\) \| (\S+) \| "
+                  r"(\w+) (\S+), (\w+) (\S+), (\w+) (\S+) \|",
+                  _robustness_summary(controller))
+
+
+def _lqg_grid_row(mach: str) -> Number:
+    cells = r" \| ".join([r"(\S+?)\*? \[(\S+), (\S+)\]"] * 6)
+    def get(out: str) -> list[str]:
+        pts = [p for p in _json_points(out, "lqg") if f"{p['mach']:.2f}" == mach]
+        return [_full(v) for p in pts for v in (p["p_stable"], p["ci_low"], p["ci_high"])]
+    return Number(rf"\| {re.escape(mach)} \| {cells} \|", get)
+
+
+def _robust(controller: str, *fields: str):
+    """Values of the robustness JSON for a findings sentence: ``n_nominal`` (nominally stable
+    points), ``n_robust`` (of these with lower bound >= 0.95), ``mean_nominal``, and
+    ``lowest`` (its P, Mach and q at the nominally stable points)."""
+    def get(out: str) -> list[str]:
+        pts = _json_points(out, controller)
+        nom = [p for p in pts if p["nominal_stable"]]
+        low = min(nom, key=lambda p: p["p_stable"])
+        values = {"n_nominal": [str(len(nom))],
+                  "n_robust": [str(sum(p["ci_low"] >= 0.95 for p in nom))],
+                  "mean_nominal": [_full(statistics.fmean(p["p_stable"] for p in nom))],
+                  "lowest": [_full(low["p_stable"]), _full(low["mach"]), _full(low["q_psf"])]}
+        return [v for f in fields for v in values[f]]
+    return get
+
+
+_FUZZY_TABLE = r"^\s*Mach\s+q psf\s+stable"
+
+
+def _unstable_points(out: str) -> list[str]:
+    """For each Mach number with unstable points of an evaluate table: the Mach number, then
+    its unstable q (the table's 'stable' column sits under the header word 'psf')."""
+    rows = zip(table_column(out, _FUZZY_TABLE, 0), table_column(out, _FUZZY_TABLE, 1),
+               table_column(out, _FUZZY_TABLE, 2), strict=True)
+    values: list[str] = []
+    for mach, q, stable in rows:
+        if stable == "NO":
+            if mach not in values:
+                values.append(mach)
+            values.append(q)
+    return values
+
+
+def _thin_mach_050(out: str) -> list[str]:
+    """The three thinnest disk margins at Mach 0.50 with their q, then the range of the disk
+    margins at the other points (the reduced controller's evaluate table)."""
+    rows = list(zip(table_column(out, _FUZZY_TABLE, 0), table_column(out, _FUZZY_TABLE, 1),
+                    table_column(out, _FUZZY_TABLE, -1), strict=True))
+    thin = sorted((r for r in rows if r[0] == "0.50"), key=lambda r: float(r[2]))[:3]
+    rest = [float(r[2]) for r in rows if r not in thin]
+    return [*(r[2] for r in thin), *(r[1] for r in thin), f"{min(rest):.3f}",
+            f"{max(rest):.3f}"]
+
+
+def _lines(out: str, k: int) -> list[str]:
+    """The whitespace-separated values of the ``k``-th printed line (from 0)."""
+    return out.splitlines()[k].replace(",", " ").split()
+
+
+def _tether_quick_start(out: str) -> list[str]:
+    j, tau_f, theta, tmin = _lines(out, 0)
+    return [j, tau_f, theta, f"{math.degrees(float(theta)):.10f}", tmin]
+
+
+_CLAIMS = r"python:check_claims\(run_fuzzy_study\(\)\)"
+_CLAIMS_AT = ("## Results and the note's claims", "The per-point numbers")
+
+SOURCES: tuple[Source, ...] = (
+    *(Source("flutter_controllers.md", rf"evaluate --controller {name}$", (
+        Number(rf"\| `{name}` \([^|]*\) \| (\d+) of (\d+) \| (\S+) at Mach (\S+), (\d+) "
+               r"psf \(a (\d+) % loss",
+               rf"{name} stabilises (\d+) of (\d+), thinnest disk margin (\S+) at Mach "
+               r"(\S+), (\d+) psf \(a (\d+) % loss"),
+    ), where="## The note's claims on this model") for name in ("lqg", "reduced")),
+    Source("flutter_controllers.md", r"evaluate --controller lqg-scheduled$", (
+        Number(r"\| `lqg-scheduled` \([^|]*\) \| (\d+) of (\d+) \| (\S+) at Mach (\S+), "
+               r"(\d+) psf \|",
+               r"lqg-scheduled stabilises (\d+) of (\d+), thinnest disk margin (\S+) at Mach "
+               r"(\S+), (\d+) psf"),
+    ), where="## The note's claims on this model"),
+    Source("flutter_controllers.md", r"evaluate --controller open-loop$", (
+        Number(r"\| open loop \| (\d+) of (\d+) \(", r"stable at (\d+) of (\d+) points"),
+    ), where="## The note's claims on this model"),
+    Source("flutter_controllers.md", r"evaluate --controller reduced$", (
+        Number(r"disk margins (\S+), (\S+) and (\S+) at (\d+), (\d+) and (\d+) psf against "
+               r"(\S+)-(\S+) elsewhere", _thin_mach_050),
+    ), where="## The note's claims on this model"),
+    Source("tether.md", r"python:solve_geodesic\(l0=1\.0, lf=10\.0, orbits=1\.0\)", (
+        Number(r"# (\S+) (\S+) (\S+) rad \((\S+) deg\) (\S+) sim =", _tether_quick_start),
+        Number(r"# ~\S+, ~\S+, (\S+) opt =", lambda out: _lines(out, 1)[2:]),
+        Number(r"# (\S+), (\S+) dm =", lambda out: _lines(out, 2)),
+    ), where=("## Quick start", "## Command line")),
+    Source("flutter_plant.md", r"calibration", (
+        Number(r"prints `kappa = ([\d.]+)`", r"section factor kappa = (\S+) "),
+    ), where="## The aerodynamic model"),
+    Source("flutter_fuzzy.md", r"tune-fuzzy --design max-q", (
+        Number(r"\| K1, K2, K3, K4 \| (\S+) 1/s, (\S+) 1/s\^2, (\S+) s\^2, (\S+) \|",
+               r"K1 = (\S+) 1/s, K2 = (\S+) 1/s\^2, K3 = (\S+) s\^2, K4 = (\S+);"),
+        Number(r"\| influence R at \S+ rad/s \| (\S+) \|", r"influence R = (\S+)$"),
+        Number(r"\| 24 points, 401 gains: frozen-gain stable, worst real part \| (\d+) of "
+               r"(\d+), (\S+) 1/s \|",
+               r"frozen-gain stable at (\d+) of (\d+), worst real part (\S+) 1/s"),
+        Number(r"\| search: seed, popsize, generations, Nelder-Mead iterations, evaluations "
+               r"\| (\d+), \d+, \d+, \d+, (\d+) \|",
+               r"design \(seed (\d+), (\d+) evaluations"),
+    ), where="### The max-q design"),
+    Source("flutter_fuzzy.md", r"evaluate --controller fuzzy$", (
+        Number(r"finds the same (\d+) points stable", r"stable at (\d+) of 24 points"),
+    ), where="### The max-q design"),
+    Source("flutter_fuzzy.md", _CLAIMS, (
+        Number(r"design stabilises (\d+) of (\d+) \(every frozen gain over Kfuzz in "
+               r"\[(\S+), (\S+)\] stable",
+               r"the max-q design stabilises (\d+) of (\d+) \(every frozen gain over Kfuzz "
+               r"in \[(\S+), (\S+)\]"),
+        Number(r"real part over all points is (\S+) 1/s",
+               r"largest frozen-gain real part over all points (\S+) 1/s"),
+        Number(r"envelope design \(beyond the note\) stabilises (\d+) of (\d+), but with a "
+               r"Kfuzz influence of only R = (\S+);",
+               r"The envelope design \(beyond the note\) stabilises (\d+) of (\d+);[^|]*?"
+               r"Kfuzz influence R = (\S+?)\. The reduced"),
+        Number(r"the reduced controller is stable at (\d+) of (\d+)\.",
+               r"The reduced controller: stable at (\d+) of (\d+)"),
+        Number(r"factor 2 both ways at (\d+) of the",
+               r"within a factor 2 both ways at (\d+) of \d+; envelope"),
+        Number(r"of the (\d+) points where both are stable \(fuzzy/reduced RMS pitch in "
+               r"turbulence (\S+)-(\S+), peak command (\S+)-(\S+)\)",
+               r"max-q design, at the (\d+) points where both are stable: fuzzy/reduced RMS "
+               r"pitch in turbulence (\S+)-(\S+) \(median \S+\), peak command after the "
+               r"1 deg disturbance (\S+)-(\S+) "),
+        Number(r"the envelope design at (\d+) of (\d+);",
+               r"envelope design, at the \d+ points where both are stable:[^|]*?within a "
+               r"factor 2 both ways at (\d+) of (\d+)"),
+        Number(r"best largest real part (\S+) 1/s",
+               r"best largest real part over frozen Kfuzz in \[1e-9, 1\]: (\S+) 1/s"),
+        Number(r"An envelope design with R >= (\S+) stabilises",
+               r"required: 24 of 24 and R >= (\S+)\)"),
+        Number(r"reaches (\d+) of (\d+) with R = (\S+)\)",
+               r"not found: the envelope design stabilises (\d+) of (\d+) with Kfuzz "
+               r"influence R = (\S+) on"),
+        Number(r"disturbance record (\S+) for the max-q design, (\S+) for the envelope "
+               r"design; criterion at most (\S+)\)",
+               r"the max-q design's estimates do not \(RMS error / RMS state: x2hat "
+               r"disturbance (\S+),.*?the envelope design's estimates do not \(RMS error / RMS "
+               r"state: x2hat disturbance (\S+),.*?\(criterion: every ratio <= (\S+)\)"),
+    ), where=_CLAIMS_AT),
+    Source("flutter_fuzzy.md", r"evaluate --controller fuzzy$", (
+        Number(r"unstable at Mach (\S+) at (\d+), (\d+) and (\d+) psf and at Mach (\S+) at "
+               r"(\d+) and (\d+) psf, the low-Mach", _unstable_points),
+    ), where=_CLAIMS_AT),
+    Source("flutter_robustness.md", r"--samples 1000 --seed 1 --no-progress --json", (
+        *(_robustness_row(c) for c in ("open-loop", "lqg", "reduced", "fuzzy")),
+    ), where=("Two runs of 1000 samples", "Conditioned on the measured"),
+        expensive="1000 samples of 4 controllers: 93 s on the idle 2-core machine"),
+    Source("flutter_robustness.md", r"--samples 1000 --seed 1 --no-progress --json", (
+        Number(r"stabilise all (\d+) points on the nominal plant and keep P\(stable\) >= 0\.95 "
+               r"\(lower bound\) at (\d+) of them", _robust("lqg", "n_nominal", "n_robust")),
+        Number(r"lowest (\S+) for `lqg` at Mach (\S+), (\d+) psf", _robust("lqg", "lowest")),
+        Number(r"fuzzy controller under the frozen-gain criterion\*\* is stable on the nominal "
+               r"plant at (\d+) points", _robust("fuzzy", "n_nominal")),
+        Number(r"keeps P >= 0\.95 at (\d+) of them", _robust("fuzzy", "n_robust")),
+        Number(r"mean (\S+) there, lowest (\S+) \(Mach (\S+), (\d+) psf\)",
+               _robust("fuzzy", "mean_nominal", "lowest")),
+    ), where=("Findings:", "* **Conditioning"),
+        expensive="1000 samples of 4 controllers: 93 s on the idle 2-core machine"),
+    Source("flutter_robustness.md",
+           r"--samples 1000 --seed 1 --controllers open-loop,lqg,lqg-scheduled,reduced "
+           r"--no-progress", (
+               _robustness_row("lqg-scheduled"),
+               *(_lqg_grid_row(m) for m in ("0.50", "0.60", "0.70", "0.77")),
+           ), where=("Two runs of 1000 samples", "Conditioned on the measured"),
+           expensive="1000 samples of 4 linear controllers: about 40 s idle"),
+    Source("flutter_robustness.md", r"--samples 1000 .*--match-flutter-data", (
+        Number(r"acceptance (\S+),",
+               lambda out: [_full(json.loads(out)["diagnostics"]["acceptance"])]),
+        *(_robustness_row(c) for c in ("open-loop", "lqg", "reduced", "lqg-scheduled")),
+    ), where=("Conditioned on the measured flutter data (tolerance", "Findings:"),
+        expensive="1000 accepted samples of 4 linear controllers: about 50 s idle"),
+    Source("flutter_robustness.md", r"--samples 1000 .*--match-flutter-data", (
+        Number(r"keep P >= 0\.95 at only (\d+) of their (\d+) nominally stable points",
+               _robust("lqg", "n_robust", "n_nominal")),
+        Number(r"; mean (\S+) against", _robust("lqg", "mean_nominal")),
+    ), where=("* **Conditioning", "* None of these"),
+        expensive="1000 accepted samples of 4 linear controllers: about 50 s idle"),
+    Source("flutter_robustness.md", r"--samples 1000 --seed 1 --no-progress --json", (
+        Number(r"against (\S+) unconditioned\)", _robust("lqg", "mean_nominal")),
+    ), where=("* **Conditioning", "* None of these"),
+        expensive="1000 samples of 4 controllers: 93 s on the idle 2-core machine"),
+)
+"""The guide's numbers and the command (or Python block) that prints each."""
+
+
+def _page_text(src: Source) -> str:
+    text = PAGES[src.page].read_text(encoding="utf-8")
+    if src.where is None:
+        return text
+    return section(text, src.where)
+
+
+def _inline_commands(page: str) -> list:
+    """The commands written as inline code on a page (in a table's command column)."""
+    text = PAGES[page].read_text(encoding="utf-8")
+    return [parse_command(m, page)
+            for m in re.findall(r"`((?:gncbench |python -m gncbench)[^`|\[]*)`", text)]
+
+
+def _command_of(src: Source):
+    """The one command of the page (a code block's line, else inline code) that matches."""
+    found = {c.line.split("#", 1)[0].strip(): c for c in commands(PAGES[src.page])
+             if re.search(src.command, c.line.split("#", 1)[0].strip())}
+    if not found:
+        found = {c.line.strip(): c for c in _inline_commands(src.page)
+                 if re.search(src.command, c.line.strip())}
+    assert len(found) == 1, (src.page, src.command, sorted(found))
+    return next(iter(found.values()))
+
+
+def _block_of(src: Source) -> int:
+    """The index of the one Python block of the page that matches ``python:REGEX``."""
+    pattern = src.command.removeprefix("python:")
+    found = [i for i, b in enumerate(python_blocks(PAGES[src.page])) if re.search(pattern, b)]
+    assert len(found) == 1, (src.page, pattern, found)
+    return found[0]
+
+
+def _source_id(src: Source) -> str:
+    return f"{src.page}:{src.command[:40]}"
+
+
+@pytest.mark.parametrize("src", SOURCES, ids=_source_id)
+def test_declared_numbers_are_on_their_page(src):
+    """Each declared pattern matches once in its page (section), and its command is on the
+    page exactly once, and runs as written (not a quick variant) unless expensive."""
+    text = normalise(_page_text(src))
+    for n in src.numbers:
+        find_once(n.doc, text, src.page)
+    if src.command.startswith("python:"):
+        _block_of(src)
+    else:
+        cmd = _command_of(src)
+        assert cmd.as_written or src.expensive, cmd.line
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("src", SOURCES, ids=_source_id)
+def test_docs_number_comes_from_its_command(src):
+    if src.expensive and not os.environ.get("GNCBENCH_DOCS_EXPENSIVE"):
+        pytest.skip(f"expensive ({src.expensive}): set GNCBENCH_DOCS_EXPENSIVE=1")
+    if src.command.startswith("python:"):
+        out = run_python_blocks(PAGES[src.page])[_block_of(src)]
+    else:
+        cmd = _command_of(src)
+        argv = (parse_command(cmd.line, src.page, as_written=True).argv if src.expensive
+                else cmd.argv)
+        res = run(argv, cmd.stdout_file)
+        assert res.status == 0, res.stderr[-2000:]
+        out = res.stdout if "--json" in argv else res.printed
+    text = _page_text(src)
+    bad = [m for n in src.numbers for m in mismatches(n, text, out)]
+    assert not bad, bad
+
+
+def test_table_column_reads_a_printed_table():
+    out = " Mach  q psf stable\n   1/s\n 0.50  100  yes\n 0.60  200  NO\nstable at 1 of 2\n"
+    assert table_column(out, _FUZZY_TABLE, 2) == ["yes", "NO"]
 
 
 def _modules() -> list[str]:
@@ -159,3 +431,51 @@ def test_docstring_examples(name):
     mod = importlib.import_module(name)
     failures, _ = doctest.testmod(mod, optionflags=doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE)
     assert failures == 0
+
+
+# ------------------------------------------------------------ the guide's start page
+
+def _index() -> str:
+    return PAGES["index.md"].read_text(encoding="utf-8")
+
+
+def _parser_commands() -> set[str]:
+    import argparse
+
+    from gncbench.cli.main import build_parser
+
+    def subs(parser: argparse.ArgumentParser) -> dict[str, argparse.ArgumentParser]:
+        for a in parser._actions:
+            if isinstance(a, argparse._SubParsersAction):
+                return dict(a.choices)
+        return {}
+
+    out = set()
+    for name, group in subs(build_parser()).items():
+        cmds = subs(group)
+        out |= {f"gncbench {name} {c}" for c in cmds} if cmds else {f"gncbench {name}"}
+    return out
+
+
+def test_index_lists_every_command():
+    """The "Every command" table of docs/index.md has one row per command of the parser."""
+    table = _index().split("## Every command", 1)[1]
+    listed = set(re.findall(r"^\| `(gncbench [^`]+)` \|", table, re.M))
+    assert listed == _parser_commands()
+
+
+def test_index_names_every_dependency():
+    """The installation paragraph of docs/index.md names every dependency of pyproject.toml
+    and every optional extra but ``test``."""
+    import tomllib
+
+    from docs_commands import ROOT
+
+    project = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]
+    text = normalise(_index().split("## Installation", 1)[1].split("\n## ", 1)[0]).lower()
+    for dep in project["dependencies"]:
+        name = re.match(r"[A-Za-z0-9_.-]+", dep).group(0).lower()
+        assert name in text, name
+    for extra in project["optional-dependencies"]:
+        if extra != "test":
+            assert f"`{extra}`" in text, extra

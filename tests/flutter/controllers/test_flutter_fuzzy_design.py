@@ -44,6 +44,19 @@ from gncbench.flutter.model.conditions import DESIGN_POINTS
 from gncbench.flutter.model.plant import plant
 from gncbench.fuzzy import parse_fcl
 
+FASTMATH_RTOL = 1e-6
+"""Relative tolerance on what the compiled simulation computes (peak commands, the
+membership sets scaled to simulated peaks): its kernel is compiled with ``fastmath``
+reassociation and fused multiply-adds (``fuzzy_simulate._FASTMATH``), so another CPU or Numba
+version may change each operation at the rounding level (about 1e-16 relative). A simulated
+peak is a maximum over the samples of a stable record, so such a change moves it by about as
+much relative to it, accumulated over the 2000 steps; the 4 fixed-point iterations of the
+membership scaling pass it on to the sets. 1e-6 leaves a wide margin over that while still
+catching any change of the design. What the search computes (eigenvalues, the differential
+evolution, Nelder-Mead: no compiled kernel) is compared at :data:`SEARCH_RTOL`."""
+SEARCH_RTOL = 1e-9
+"""Relative tolerance on the searched gains and objective (deterministic LAPACK work)."""
+
 
 @pytest.fixture(scope="module")
 def maxq_plant():
@@ -129,7 +142,7 @@ def test_maxq_peak_command_within_flap_limit(maxq_plant) -> None:
     assert max(peaks) <= fd.FLAP_LIMIT_DEG
     assert peaks[1] == pytest.approx(peaks[0], rel=0.02)  # the step does not decide it
     ver = TUNED.record["verification"]
-    assert peaks[0] == pytest.approx(ver["peak_command_deg_dt"], rel=1e-6)
+    assert peaks[0] == pytest.approx(ver["peak_command_deg_dt"], rel=FASTMATH_RTOL)
 
 
 def test_memberships_scaled_to_the_estimates(shipped) -> None:
@@ -259,26 +272,60 @@ def test_cli_help_imports_nothing_heavy() -> None:
     assert out[-3:] == ["0", "0", "0"]
 
 
+def _docs_commands():
+    """``tests/docs_commands.py``: the session's single run of each documented command."""
+    import sys
+    from pathlib import Path
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+    import docs_commands
+
+    return docs_commands
+
+
+def test_docs_regenerate_each_file_with_its_own_command() -> None:
+    """The command written in each shipped file is the one docs/flutter_fuzzy.md gives to
+    regenerate it (so the docs test and the reproduction below are one run)."""
+    dc = _docs_commands()
+    lines = {c.line.split("#", 1)[0].strip()
+             for c in dc.commands(dc.ROOT / "docs" / "flutter_fuzzy.md")}
+    for design in DESIGNS:
+        assert shipped_design(design).record["command"] in lines, design
+    frontier = json.loads(resources.files("gncbench").joinpath("data/fuzzy_frontier.json")
+                          .read_text())
+    assert frontier["command"] in lines
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("design", DESIGNS)
 def test_tuning_reproduces_the_shipped_design(design) -> None:
-    """Rerun the search of each shipped file from its seed and budget: the same design.
+    """Run the command recorded in each shipped file (from its seed and budget) in a scratch
+    copy of the package data: it writes the same design.
 
-    The search itself (eigenvalues, differential evolution, Nelder-Mead) is deterministic; the
-    membership scaling runs the compiled simulation, whose ``fastmath`` kernel may differ at
-    the rounding level, hence the 1e-6 relative tolerance on the memberships."""
+    The search itself (eigenvalues, differential evolution, Nelder-Mead) is deterministic
+    (:data:`SEARCH_RTOL`); the membership scaling runs the compiled simulation, whose
+    ``fastmath`` kernel may differ at the rounding level (:data:`FASTMATH_RTOL`). The shipped
+    file is the only copy of the design: nothing here repeats its numbers, and the command
+    runs once per session with the docs test of the same line."""
+    dc = _docs_commands()
     tuned = shipped_design(design)
-    rec = tuned.record
-    budget = fd.DesignBudget(popsize=rec["popsize"], maxiter=rec["de_maxiter"],
-                             nm_maxiter=rec["nm_maxiter"])
-    if design == "max-q":
-        res = fd.tune_maxq(rec["seed"], budget)
-    else:
-        res = fd.tune_envelope(rec["r_min"], rec["seed"], budget)
-    for name in ("k1", "k2", "k3", "k4"):
-        assert getattr(res.gains, name) == pytest.approx(getattr(tuned.gains, name), rel=1e-9)
-    np.testing.assert_allclose(res.params.to_vector(), tuned.params.to_vector(), rtol=1e-6)
-    assert res.record["objective"] == pytest.approx(rec["objective"], rel=1e-9)
+    cmd = dc.parse_command(tuned.record["command"], as_written=True)
+    res = dc.run(cmd.argv)
+    assert res.status == 0, res.stderr[-2000:]
+    out = cmd.argv[cmd.argv.index("--out") + 1]
+    new = json.loads((res.folder / out).read_text())
+    old = json.loads(resources.files("gncbench").joinpath(
+        f"data/{DESIGN_FILES[design]}.json").read_text())
+    for key in ("k1_per_s", "k2_per_s2", "k3_s2", "k4"):
+        assert new["gains"][key] == pytest.approx(old["gains"][key], rel=SEARCH_RTOL), key
+    assert new["record"]["objective"] == pytest.approx(old["record"]["objective"],
+                                                       rel=SEARCH_RTOL)
+    assert new["record"]["evaluations"] == old["record"]["evaluations"]
+    for key, value in old["membership"].items():
+        np.testing.assert_allclose(new["membership"][key], value, rtol=FASTMATH_RTOL,
+                                   err_msg=key)
+    assert (tuned.params.x2_large, tuned.gains.k1) == (old["membership"]["x2_large_rad"],
+                                                       old["gains"]["k1_per_s"])
 
 
 @pytest.mark.slow
