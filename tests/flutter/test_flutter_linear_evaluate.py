@@ -90,7 +90,8 @@ def test_boundary_brackets_eigenvalue_crossing():
                              q_min_psf=50.0, q_max_psf=400.0, step_psf=25.0, tol_psf=0.1)
     q = b.q_flutter_psf
     assert q is not None and 150.0 < q < 175.0  # synthetic: stable at 150, unstable at 175
-    assert closed_loop_max_real_eig(synth_plant(Cond(0.77, q)), None) < 0
+    # brentq's root to tol_psf: stable just below it, unstable just above
+    assert closed_loop_max_real_eig(synth_plant(Cond(0.77, q - 0.1)), None) < 0
     assert closed_loop_max_real_eig(synth_plant(Cond(0.77, q + 0.1)), None) > 0
 
 

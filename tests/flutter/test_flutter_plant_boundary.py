@@ -63,7 +63,7 @@ def _det_residual(x, mach, a_mps, wing):
     kh, kt = wing.stiffnesses()
     v = mach * a_mps
     c = aero_coefficients(mach, wing)
-    p = 1j * omega * d.semichord / v
+    p = 1j * omega * (d.chord / 2) / v
     qm = c[0] + c[1] * p + c[2] * p**2
     for j, g in enumerate(rational_fit(wing).poles):
         qm = qm + c[3 + j] * p / (p + g)
@@ -131,7 +131,7 @@ def test_flutter_plant_boundary_diagnostics_and_errors():
     assert hi / lo == pytest.approx(1.15, rel=0.01)
     assert abs(fp.diagnostics["residual"]) < 1e-6
     assert fp.reduced_frequency == pytest.approx(
-        2 * math.pi * fp.freq_hz * PUBLISHED.semichord / (fp.velocity_ftps * FT), rel=1e-9)
+        2 * math.pi * fp.freq_hz * (PUBLISHED.chord / 2) / (fp.velocity_ftps * FT), rel=1e-9)
     with pytest.raises(InputError, match="mach"):
         flutter_boundary(0.9)
     with pytest.raises(InputError, match="speed_of_sound_ftps"):

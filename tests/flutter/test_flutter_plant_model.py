@@ -61,7 +61,7 @@ def _roger_q(mach, s, v, wing=DEFAULT_WING):
     """Q(p) = A0 + A1 p + A2 p^2 + sum A_(l+2) p / (p + gamma_l), p = s b / V (3 x 3)."""
     c = aero_coefficients(mach, wing)
     gam = rational_fit(wing).poles
-    p = s * wing.data.semichord / v
+    p = s * (wing.data.chord / 2) / v
     out = c[0] + c[1] * p + c[2] * p**2
     for j, g in enumerate(gam):
         out = out + c[3 + j] * p / (p + g)
@@ -88,7 +88,7 @@ def _freq_domain(mach, q_pa, v, s, wing=DEFAULT_WING):
     per_delta = np.linalg.solve(dyn, q_pa * qm[:2, 2]) * act
     # Gust w = plunge rate hdot in the A1 and lag terms: force q (Q - A0 - A2 p^2)[:, h] / s.
     co = aero_coefficients(mach, wing)
-    p = s * wing.data.semichord / v
+    p = s * (wing.data.chord / 2) / v
     f_gust = q_pa * (qm[:2, 0] - co[0, :2, 0] - co[2, :2, 0] * p**2) / s
     per_gust = np.linalg.solve(dyn, f_gust)
     return per_delta, per_gust
@@ -194,7 +194,7 @@ def test_flutter_plant_structural_only_limit(source, kh, kt, f_rounded):
     a = wing.assumptions
     wa, za = a.actuator_natural_frequency, a.actuator_damping_ratio
     per_lag = (N_STATES - 6) // N_LAGS
-    lag = np.repeat(-pm.poles * 340.0 * 0.5 / PUBLISHED.semichord, per_lag)
+    lag = np.repeat(-pm.poles * 340.0 * 0.5 / (PUBLISHED.chord / 2), per_lag)
     act = wa * (-za + np.array([1j, -1j]) * math.sqrt(1 - za**2))
     expected = np.concatenate([ev, lag, act])
     got = np.linalg.eigvals(pm.A)
@@ -289,7 +289,7 @@ def test_flutter_plant_gust_equivalent_to_plunge_velocity():
     pm = plant_matrices(0.7, 150 * PSF, 335.0)
     m, c, _ = _structure()
     a2 = aero_coefficients(0.7)[2, :2, :2]
-    mtot = m - 150 * PSF * a2 * (PUBLISHED.semichord / (0.7 * 335.0)) ** 2
+    mtot = m - 150 * PSF * a2 * ((PUBLISHED.chord / 2) / (0.7 * 335.0)) ** 2
     diff = pm.A[:, I_HD] - pm.B[:, 1]
     np.testing.assert_allclose(diff[2:4], np.linalg.solve(mtot, -c[:, 0]), rtol=1e-10)
     assert diff[0] == 1.0

@@ -239,7 +239,7 @@ def flutter_boundary(
         freq_hz=omega / (2.0 * math.pi) if kind == "flutter" else 0.0,
         velocity_ftps=at.velocity_ftps,
         density_slugft3=at.density_slugft3,
-        reduced_frequency=omega * wing.data.semichord / at.velocity,
+        reduced_frequency=omega * wing.geometry().semichord / at.velocity,
         kind=kind,
         diagnostics=diag,
     )

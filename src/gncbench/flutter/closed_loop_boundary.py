@@ -2,9 +2,10 @@
 
 At one Mach number, :func:`closed_loop_boundary` scans the dynamic pressure, takes the largest
 real part of the closed-loop eigenvalues at each q (over all the frozen-gain systems of a
-nonlinear law), and refines every change of stability by bisection. A law designed per point
-(``lqg-scheduled``) is redesigned at every q tried. The open-loop counterpart is
-:mod:`gncbench.flutter.boundary`.
+nonlinear law), and refines every change of stability with :func:`scipy.optimize.brentq` on
+the stability excess (:func:`gncbench.flutter.stability.stability_excess`, continuous in q), as
+the open-loop counterpart :mod:`gncbench.flutter.boundary` does. A law designed per point
+(``lqg-scheduled``) is redesigned at every q tried.
 """
 
 from __future__ import annotations
@@ -15,12 +16,14 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+from scipy.optimize import brentq
 
 from .._validate import check_positive
-from ..errors import InputError
+from ..errors import ConvergenceError, InputError
 from .conditions import FlightCondition
 from .law import ControllerLaw, PlantFn, default_plant_fn, siso
 from .simulate import closed_loop
+from .stability import is_stable, stability_excess
 
 __all__ = ["BoundaryPoint", "closed_loop_boundary", "condition_at"]
 
@@ -47,8 +50,8 @@ class BoundaryPoint:
     ----------
     mach : float
     stable_intervals_psf : tuple of (float, float)
-        Maximal intervals of q (psf) found stable, ends refined by bisection to ``tol_psf``;
-        an interval ending at ``q_max_psf`` may continue above it.
+        Maximal intervals of q (psf) found stable, ends refined by :func:`scipy.optimize.brentq`
+        to ``tol_psf``; an interval ending at ``q_max_psf`` may continue above it.
     q_flutter_psf : float or None
         The highest dynamic pressure kept stable (psf): the upper end of the highest stable
         interval; None if the closed loop is still stable at ``q_max_psf``.
@@ -83,11 +86,12 @@ def closed_loop_boundary(
     step_psf: float = 12.5,
     tol_psf: float = 0.25,
 ) -> BoundaryPoint:
-    """Where ``law`` keeps the loop stable along q at ``mach`` (scan + bisection).
+    """Where ``law`` keeps the loop stable along q at ``mach`` (scan + root finding).
 
     The q axis is scanned from ``q_min_psf`` to ``q_max_psf`` in ``step_psf`` steps; every
-    change of stability between two scan points is refined by bisection to ``tol_psf``. A law
-    designed per point ("lqg-scheduled") is redesigned at every q tried.
+    change of stability between two scan points is refined by :func:`scipy.optimize.brentq`
+    on the stability excess to ``tol_psf``. A law designed per point ("lqg-scheduled") is
+    redesigned at every q tried.
 
     Parameters
     ----------
@@ -100,11 +104,16 @@ def closed_loop_boundary(
         ``condition_fn(mach, q_psf)`` -> flight condition (default
         :class:`gncbench.flutter.conditions.FlightCondition` in air, a = 1100 ft/s).
     q_min_psf, q_max_psf, step_psf, tol_psf : float
-        Scan interval, scan step and bisection tolerance (psf).
+        Scan interval, scan step and root tolerance (psf).
 
     Returns
     -------
     BoundaryPoint
+
+    Raises
+    ------
+    ConvergenceError
+        If the root finder does not converge on a change of stability.
     """
     check_positive("step_psf", step_psf)
     check_positive("tol_psf", tol_psf)
@@ -115,6 +124,7 @@ def closed_loop_boundary(
     cf = condition_at if condition_fn is None else condition_fn
 
     def worst(q: float) -> tuple[float, float]:
+        """Largest real part (1/s) over the law's systems at q and its mode's frequency (Hz)."""
         cond = cf(mach, q)
         plant = siso(pf(cond))
         best = (-math.inf, 0.0)
@@ -124,32 +134,34 @@ def closed_loop_boundary(
             best = max(best, (float(e[j].real), abs(float(e[j].imag)) / (2 * math.pi)))
         return best
 
+    def excess(q: float) -> float:
+        return stability_excess(worst(q)[0])
+
     n = math.ceil((q_max_psf - q_min_psf) / step_psf) + 1
     qs = np.linspace(q_min_psf, q_max_psf, n)
-    stab = [worst(float(q))[0] < 0 for q in qs]
+    stab = [is_stable(worst(float(q))[0]) for q in qs]
 
-    def bisect(lo: float, hi: float, stable_lo: bool) -> float:
-        while hi - lo > tol_psf:
-            mid = 0.5 * (lo + hi)
-            if (worst(mid)[0] < 0) == stable_lo:
-                lo = mid
-            else:
-                hi = mid
-        return lo if stable_lo else hi
+    def refine(lo: float, hi: float) -> float:
+        q, res = brentq(excess, lo, hi, xtol=tol_psf, full_output=True, disp=False)
+        if not res.converged:
+            raise ConvergenceError(
+                f"brentq did not converge on the closed-loop boundary at Mach {mach:g}",
+                {"bracket_psf": [lo, hi], "iterations": res.iterations, "flag": res.flag})
+        return float(q)
 
     intervals: list[tuple[float, float]] = []
     start = float(qs[0]) if stab[0] else None
     for i in range(1, n):
         if stab[i] and not stab[i - 1]:
-            start = bisect(float(qs[i - 1]), float(qs[i]), False)
+            start = refine(float(qs[i - 1]), float(qs[i]))
         elif stab[i - 1] and not stab[i]:
-            end = bisect(float(qs[i - 1]), float(qs[i]), True)
+            end = refine(float(qs[i - 1]), float(qs[i]))
             intervals.append((start if start is not None else float(qs[0]), end))
             start = None
     if start is not None:
         intervals.append((start, float(qs[-1])))
     q_fl = None if (not intervals or intervals[-1][1] >= q_max_psf) else intervals[-1][1]
-    freq = worst(q_fl + tol_psf)[1] if q_fl is not None else None
+    freq = worst(q_fl + 2.0 * tol_psf)[1] if q_fl is not None else None
     onset = None
     if not stab[0]:
         onset = float(qs[0])

@@ -50,6 +50,7 @@ from .simulate import (
     simulate_turbulence,
     turbulence_rms,
 )
+from .stability import is_stable
 
 if TYPE_CHECKING:  # python-control imports matplotlib; imported in the functions
     import control
@@ -290,7 +291,7 @@ def evaluate_point(
     systems = law.systems_at(condition, plant)
     eig_sets = [closed_loop(plant, k).eigenvalues for k in systems]
     max_re = max(float(e.real.max()) for e in eig_sets)
-    stable = bool(max_re < 0.0)
+    stable = all(is_stable(e) for e in eig_sets)
     v = airspeed(condition)
     kmain = systems[0]
     m = None

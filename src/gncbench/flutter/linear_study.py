@@ -31,6 +31,7 @@ from .controllers.reduced import (
 from .evaluate import Evaluation, closed_loop_max_real_eig, default_points, evaluate_controller
 from .law import default_plant_fn, siso
 from .registry import REDUCED_DEFAULT_ORDER, build_controller
+from .stability import is_stable
 
 __all__ = [
     "EFFORT_SIGNIFICANT_RATIO",
@@ -273,7 +274,7 @@ def run_linear_study(
 
     def stable(ctrl: Any, cond: Any) -> bool:
         plant = siso(plants[(float(cond.mach), float(cond.q_psf))])
-        return closed_loop_max_real_eig(plant, ctrl.system) < 0
+        return is_stable(closed_loop_max_real_eig(plant, ctrl.system))
 
     best, failures = smallest_stabilising_order(lqg.controller, pts, stable)
     full_bad = set(failures.get(lqg.controller.order, []))

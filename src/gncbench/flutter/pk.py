@@ -83,13 +83,8 @@ def table_at_mach(table: AeroTable, mach: float) -> CubicSpline:
 
 def _mode(q_pa: float, mach: float, v: float, wing: Wing, spline: CubicSpline,
           k0: float) -> tuple[complex, float]:
-    d, s = wing.data, wing.assumptions
-    b = d.semichord
-    kh, kt = wing.stiffnesses()
-    m = np.array([[d.mass, s.static_unbalance], [s.static_unbalance, d.inertia_pitch]])
-    c = np.diag([2 * s.damping_ratio_plunge * math.sqrt(kh * d.mass),
-                 2 * s.damping_ratio_pitch * math.sqrt(kt * d.inertia_pitch)])
-    kk = np.diag([kh, kt])
+    b = wing.geometry().semichord
+    m, c, kk = wing.structural_matrices()
     kap = wing.aero.section_factor
     k = k0
     s_root = complex(0.0, k0 * v / b)
@@ -140,7 +135,7 @@ def pk_flutter(mach: float, speed_of_sound_ftps: float, wing: Wing = DEFAULT_WIN
     tab = table_for(wing.geometry()) if table is None else table
     spline = table_at_mach(tab, mach)
     v = mach * speed_of_sound_ftps * FT
-    b = wing.data.semichord
+    b = wing.geometry().semichord
     kt = wing.stiffnesses()[1]
     k0 = math.sqrt(kt / wing.data.inertia_pitch) * b / v
 

@@ -228,18 +228,13 @@ def plant_matrices(
     ns = 6 + 2 * nl
     iv = ns - 2  # index of delta
     V = float(mach) * float(speed_of_sound)
-    b = d.semichord
+    b = wing.geometry().semichord
     w = V / b
     wa = s.actuator_natural_frequency
     za = s.actuator_damping_ratio
 
     # Structure.
-    m, ia, sth = d.mass, d.inertia_pitch, s.static_unbalance
-    kh, kt = wing.stiffnesses()
-    ms = np.array([[m, sth], [sth, ia]])
-    ks = np.diag([kh, kt])
-    cs = np.diag([2.0 * s.damping_ratio_plunge * np.sqrt(kh * m),
-                  2.0 * s.damping_ratio_pitch * np.sqrt(kt * ia)])
+    ms, cs, ks = wing.structural_matrices()
 
     qq = q[:, None, None]
     a0, a1, a2 = c[0, :2], c[1, :2], c[2, :2]  # rows h, theta: (2, 3)

@@ -26,11 +26,12 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 import scipy.linalg
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 from .._validate import check_positive
 from ..errors import InputError
 from ..units import FT
+from .stability import is_stable
 
 if TYPE_CHECKING:  # python-control imports matplotlib; imported in the functions
     import control
@@ -41,11 +42,13 @@ __all__ = [
     "ClosedLoop",
     "DrydenGust",
     "InitialResponse",
+    "NoiseDiscretisation",
     "TurbulenceSimulation",
     "closed_loop",
     "closed_loop_matrices",
     "dryden_filter",
     "dryden_psd",
+    "exact_noise_discretisation",
     "initial_response",
     "simulate_turbulence",
     "turbulence_covariance",
@@ -400,6 +403,68 @@ def initial_response(
     return InitialResponse(t=np.arange(nt) * dt_s, y=cl.c_out @ x)
 
 
+@dataclass(frozen=True)
+class NoiseDiscretisation:
+    """Exact discretisation of ``x' = A x + B w`` (unit-intensity white ``w``) over ``dt``.
+
+    Attributes
+    ----------
+    phi : ndarray, shape (n, n)
+        Transition matrix ``e^{A dt}`` (-).
+    x_stationary : ndarray, shape (n, n)
+        Stationary covariance ``X`` (``A X + X A' + B B' = 0``), state units squared.
+    q_d : ndarray, shape (n, n)
+        Covariance of the noise accumulated over one interval,
+        ``Q_d = int_0^dt e^{A s} B B' e^{A' s} ds = X - Phi X Phi'``, state units squared.
+    """
+
+    phi: NDArray[np.float64]
+    x_stationary: NDArray[np.float64]
+    q_d: NDArray[np.float64]
+
+
+def exact_noise_discretisation(a: ArrayLike, b: ArrayLike, dt_s: float) -> NoiseDiscretisation:
+    """Exact discretisation of a stable system driven by unit-intensity white noise.
+
+    ``x_{k+1} = Phi x_k + w_k``, ``w_k ~ N(0, Q_d)``: sampled at ``dt`` the continuous process
+    has exactly these statistics. Stationarity gives ``Q_d = X - Phi X Phi'`` exactly; Van
+    Loan's block exponential is not used because ``exp(-A dt)`` of the stiff estimator poles
+    of a closed loop overflows (a test checks the identity against it on the gust filter).
+    Used by the turbulence simulation of the linear loops (:func:`simulate_turbulence`) and by
+    the gust input of the fuzzy simulation
+    (:func:`gncbench.flutter.controllers.fuzzy_simulate.gust_noise`).
+
+    Parameters
+    ----------
+    a : array_like, shape (n, n)
+        State matrix (1/s), asymptotically stable.
+    b : array_like, shape (n, m)
+        Noise input matrix (state units per unit noise).
+    dt_s : float
+        Sampling interval (s), > 0.
+
+    Returns
+    -------
+    NoiseDiscretisation
+        ``Phi``, ``X`` and ``Q_d``, the covariances symmetrised.
+
+    Raises
+    ------
+    InputError
+        If ``a`` is not asymptotically stable (no stationary covariance exists).
+    """
+    dt = check_positive("dt_s", dt_s)
+    a = np.asarray(a, dtype=float)
+    b = np.asarray(b, dtype=float)
+    if not is_stable(np.linalg.eigvals(a)):
+        raise InputError("a", "an unstable system", "asymptotically stable")
+    x = scipy.linalg.solve_continuous_lyapunov(a, -b @ b.T)
+    x = 0.5 * (x + x.T)
+    phi = scipy.linalg.expm(a * dt)
+    qd = x - phi @ x @ phi.T
+    return NoiseDiscretisation(phi=phi, x_stationary=x, q_d=0.5 * (qd + qd.T))
+
+
 def turbulence_covariance(cl: ClosedLoop) -> np.ndarray:
     """Stationary state covariance of the gust-driven closed loop (Lyapunov equation).
 
@@ -418,7 +483,7 @@ def turbulence_covariance(cl: ClosedLoop) -> np.ndarray:
     """
     if cl.n_gust == 0:
         raise InputError("cl", "no gust filter", "a closed loop built with gust=...")
-    if np.linalg.eigvals(cl.a).real.max() >= 0:
+    if not is_stable(np.linalg.eigvals(cl.a)):
         raise InputError("cl", "an unstable closed loop", "asymptotically stable")
     x = scipy.linalg.solve_continuous_lyapunov(cl.a, -cl.b_noise @ cl.b_noise.T)
     return 0.5 * (x + x.T)
@@ -481,13 +546,13 @@ def simulate_turbulence(
     """
     t_final_s = check_positive("t_final_s", t_final_s)
     dt_s = check_positive("dt_s", dt_s)
-    x_stat = turbulence_covariance(cl)
+    if cl.n_gust == 0:
+        raise InputError("cl", "no gust filter", "a closed loop built with gust=...")
+    if not is_stable(np.linalg.eigvals(cl.a)):
+        raise InputError("cl", "an unstable closed loop", "asymptotically stable")
+    disc = exact_noise_discretisation(cl.a, cl.b_noise, dt_s)
+    x_stat, phi, qd = disc.x_stationary, disc.phi, disc.q_d
     n = cl.a.shape[0]
-    phi = scipy.linalg.expm(cl.a * dt_s)
-    # Stationarity gives Q_d = X - Phi X Phi' exactly; Van Loan's block exponential would
-    # overflow here, because exp(-A dt) of the stiff estimator poles is astronomically large.
-    qd = x_stat - phi @ x_stat @ phi.T
-    qd = 0.5 * (qd + qd.T)
     rng = np.random.default_rng(seed)
     nt = round(t_final_s / dt_s) + 1
     lq = _psd_factor(qd)

@@ -32,6 +32,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
+import numpy as np
+
 from .._validate import check_choice, check_finite, check_int, check_positive, check_range
 from ..errors import InputError
 from ..units import FT, INCH, LBF, SLUG, SLUG_FT2
@@ -100,11 +102,6 @@ class PublishedWingData:
             check_positive(name, getattr(self, name))
         check_range("pitch_axis_fraction", self.pitch_axis_fraction, 0.0, 1.0)
         check_range("thickness_ratio", self.thickness_ratio, 0.0, 0.5)
-
-    @property
-    def semichord(self) -> float:
-        """Semichord ``b = c / 2``, m."""
-        return 0.5 * self.chord
 
     @property
     def area(self) -> float:
@@ -329,6 +326,37 @@ class Wing:
             return d.stiffness_plunge, d.stiffness_pitch
         return (d.mass * (2.0 * math.pi * d.freq_plunge_measured_hz) ** 2,
                 d.inertia_pitch * (2.0 * math.pi * d.freq_pitch_measured_hz) ** 2)
+
+    def structural_matrices(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Mass, damping and stiffness matrices of the two-degree-of-freedom structure.
+
+        Coordinates ``(h, theta)``: plunge (m, positive down) and pitch (rad). The mass matrix
+        couples the two through the static unbalance; the damping is viscous,
+        ``c_i = 2 zeta_i sqrt(k_i m_i)`` on each uncoupled mode; the stiffness comes from
+        :meth:`stiffnesses`.
+
+        Returns
+        -------
+        m : numpy.ndarray, shape (2, 2)
+            Mass matrix, ``[[m, S], [S, I]]`` in kg, kg m, kg m^2.
+        c : numpy.ndarray, shape (2, 2)
+            Damping matrix, diagonal, N s/m and N m s/rad.
+        k : numpy.ndarray, shape (2, 2)
+            Stiffness matrix, diagonal, N/m and N m/rad.
+
+        Examples
+        --------
+        >>> m, c, k = DEFAULT_WING.structural_matrices()
+        >>> bool(k[0, 0] == DEFAULT_WING.stiffnesses()[0] and m[0, 1] == 0.0)
+        True
+        """
+        d, s = self.data, self.assumptions
+        kh, kt = self.stiffnesses()
+        m = np.array([[d.mass, s.static_unbalance], [s.static_unbalance, d.inertia_pitch]])
+        c = np.diag([2.0 * s.damping_ratio_plunge * math.sqrt(kh * d.mass),
+                     2.0 * s.damping_ratio_pitch * math.sqrt(kt * d.inertia_pitch)])
+        k = np.diag([kh, kt])
+        return m, c, k
 
 
 DEFAULT_WING = Wing()

@@ -46,6 +46,7 @@ from ..law import (
 )
 from ..plant import plant
 from ..simulate import DEFAULT_GUST, DrydenGust, InitialResponse
+from ..stability import is_stable
 from .fuzzy import FuzzyController
 from .fuzzy_loop import AffineLoop, affine_closed_loop, frozen_gain_scan, rank_one_family
 from .fuzzy_simulate import RK4_MAX_STEP_S, SimulationBatch, simulate_batch
@@ -276,7 +277,7 @@ def turbulence_response(ctrl: FuzzyController, loops: Sequence[AffineLoop],
 
 def _lyapunov_rms(loop: AffineLoop, k: float) -> tuple[float, ...]:
     a = loop.a(k)
-    if np.linalg.eigvals(a).real.max() >= 0:
+    if not is_stable(np.linalg.eigvals(a)):
         return (math.nan,) * 5
     x = scipy.linalg.solve_continuous_lyapunov(a, -loop.b_noise @ loop.b_noise.T)
     c = loop.c(k)
@@ -400,7 +401,7 @@ def _point(c: Any, i: int, ini: Any, tail: Any, tur: Any, frozen: Any, exact: An
     yw = y
     return FuzzyPoint(
         mach=float(c.mach), q_psf=float(c.q_psf), frozen_max_real=frozen[i],
-        frozen_stable=bool(exact[i]) and frozen[i] < 0.0, decay_ratio=ratio,
+        frozen_stable=bool(exact[i]) and is_stable(frozen[i]), decay_ratio=ratio,
         decays=finite and ratio < 1.0,
         turbulence_bounded=bounded,
         initial_rms_si=tuple(float(v) for v in np.sqrt(np.mean(yw**2, axis=1))),

@@ -37,13 +37,13 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-import scipy.linalg
 from numba import njit
 from numpy.typing import ArrayLike, NDArray
 
 from ..._validate import check_int, check_positive
 from ...errors import InputError
 from ...fuzzy import eval_point2_ws, make_workspace
+from ..simulate import exact_noise_discretisation
 from .fuzzy import ConstantKfuzz, FuzzyController, KfuzzSurface
 from .fuzzy_loop import AffineLoop
 
@@ -160,12 +160,10 @@ def gust_noise(
         n = lp.a0.shape[0]
         af = lp.a0[n - ng:, n - ng:]
         bf = lp.b_noise[n - ng:]
-        xf = scipy.linalg.solve_continuous_lyapunov(af, -bf @ bf.T)
-        pf = scipy.linalg.expm(af * dt)
-        qd = xf - pf @ xf @ pf.T
+        disc = exact_noise_discretisation(af, bf, dt)
         rng = np.random.default_rng(noise_seed[b])
-        x0[b] = np.linalg.cholesky(0.5 * (xf + xf.T)) @ rng.standard_normal(ng)
-        inc[b] = rng.standard_normal((n_steps, ng)) @ np.linalg.cholesky(0.5 * (qd + qd.T)).T
+        x0[b] = np.linalg.cholesky(disc.x_stationary) @ rng.standard_normal(ng)
+        inc[b] = rng.standard_normal((n_steps, ng)) @ np.linalg.cholesky(disc.q_d).T
     return x0, inc
 
 

@@ -40,6 +40,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ...errors import ConvergenceError, InputError
+from ..stability import is_stable
 from .note_units import NOTE_UNITS, UnitSystem, unit_scales
 
 if TYPE_CHECKING:  # python-control imports matplotlib; imported in the functions
@@ -343,7 +344,7 @@ def lqr_gain(a: np.ndarray, b: np.ndarray, q: np.ndarray, r: np.ndarray
     k, x = np.asarray(k, dtype=float), np.asarray(x, dtype=float)
     poles = np.linalg.eigvals(a - b @ k)
     res = _care_residual(a, b, q, r, x)
-    if not np.all(np.isfinite(k)) or res > _RICCATI_RESIDUAL_TOL or poles.real.max() >= 0:
+    if not np.all(np.isfinite(k)) or res > _RICCATI_RESIDUAL_TOL or not is_stable(poles):
         raise ConvergenceError("LQR Riccati solution not stabilising",
                                {"residual": res, "max_real_pole": float(poles.real.max())})
     return k, x, poles
@@ -385,7 +386,8 @@ def kalman_gain(a: np.ndarray, c: np.ndarray, xi: np.ndarray, theta: np.ndarray
     l_gain, p = np.asarray(l_gain, dtype=float), np.asarray(p, dtype=float)
     poles = np.linalg.eigvals(a - l_gain @ c)
     res = _care_residual(a.T, c.T, xi, theta, p)
-    if not np.all(np.isfinite(l_gain)) or res > _RICCATI_RESIDUAL_TOL or poles.real.max() >= 0:
+    if (not np.all(np.isfinite(l_gain)) or res > _RICCATI_RESIDUAL_TOL
+            or not is_stable(poles)):
         raise ConvergenceError("Kalman filter Riccati solution not stabilising",
                                {"residual": res, "max_real_pole": float(poles.real.max())})
     return l_gain, p, poles

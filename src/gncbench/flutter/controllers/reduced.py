@@ -31,6 +31,7 @@ import scipy.linalg
 
 from ..._validate import check_int
 from ...errors import InputError
+from ..stability import is_stable
 from .lqg import LinearController, LqgDesign
 
 if TYPE_CHECKING:  # python-control imports matplotlib; imported in the functions
@@ -48,10 +49,6 @@ __all__ = [
     "smallest_stabilising_order",
     "stable_unstable_split",
 ]
-
-STABILITY_MARGIN_REL = 1e-9
-"""A mode counts as stable when Re(lambda) < -STABILITY_MARGIN_REL * max(1, |lambda|)."""
-
 
 @dataclass(frozen=True)
 class StableUnstableSplit:
@@ -126,14 +123,11 @@ def stable_unstable_split(sys: control.StateSpace) -> StableUnstableSplit:
     d = np.asarray(sys.D, float)
     n = a.shape[0]
 
-    def is_stable(re: float, im: float) -> bool:
-        return re < -STABILITY_MARGIN_REL * max(1.0, float(np.hypot(re, im)))
-
     if n == 0:
         empty = control.ss(np.zeros((0, 0)), np.zeros((0, b.shape[1])),
                            np.zeros((c.shape[0], 0)), np.zeros_like(d))
         return StableUnstableSplit(empty, empty, d, 0.0)
-    t, z, ns = scipy.linalg.schur(a, output="real", sort=lambda re, im: is_stable(re, im))
+    t, z, ns = scipy.linalg.schur(a, output="real", sort=lambda re, im: is_stable(re))
     a11, a12, a22 = t[:ns, :ns], t[:ns, ns:], t[ns:, ns:]
     # W = [[I, X], [0, I]] decouples the blocks when A11 X - X A22 + A12 = 0.
     x = scipy.linalg.solve_sylvester(a11, -a22, -a12) if 0 < ns < n else np.zeros((ns, n - ns))

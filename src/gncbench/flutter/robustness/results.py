@@ -23,6 +23,7 @@ from ..._io import to_jsonable
 from ...errors import ConvergenceError
 from ...sweep import wilson_interval
 from ..conditions import FlightCondition
+from ..stability import STABILITY_TOL, is_stable
 from .uncertainty import UncertaintyModel
 
 if TYPE_CHECKING:  # the study imports this module; the setup is only an annotation here
@@ -42,7 +43,8 @@ DEFAULT_N_WORST: int = 5
 
 STABILITY_CRITERION: str = (
     "linear controllers: every closed-loop eigenvalue of perturbed plant and nominal "
-    "controller has Re < 0; fuzzy: the same for the frozen-gain controller at every Kfuzz of "
+    f"controller has Re < -{STABILITY_TOL:g} 1/s; fuzzy: the same for the frozen-gain "
+    "controller at every Kfuzz of "
     "its continuous output range, decided exactly (imaginary-axis crossings of the rank-one "
     "loop, no gain grid), its largest real part taken on a coarse gain grid refined at its "
     "maximum (necessary, not sufficient, for the nonlinear loop)"
@@ -278,7 +280,7 @@ def summarise(setup: RobustnessSetup, outcomes: Sequence[Any], *,
     for c in setup.controller_names:
         mat = np.array([v["max_real_eig"][c] for _, v in ok], dtype=float).reshape(
             n, len(setup.points))
-        stable = mat < 0.0
+        stable = is_stable(mat[..., None], axis=-1)
         row = []
         for j, pt in enumerate(setup.points):
             k = int(stable[:, j].sum())
@@ -287,14 +289,14 @@ def summarise(setup: RobustnessSetup, outcomes: Sequence[Any], *,
                 mach=pt.mach, q_psf=pt.q_psf, n=n, n_stable=k,
                 p_stable=w.p if w else math.nan, ci_low=w.low if w else math.nan,
                 ci_high=w.high if w else math.nan,
-                nominal_stable=bool(nominal[c][j] < 0.0),
+                nominal_stable=is_stable(nominal[c][j]),
                 nominal_max_real_eig=float(nominal[c][j])))
         est[c] = tuple(row)
-        nominal_ok = np.array([x < 0.0 for x in nominal[c]])
+        nominal_ok = np.array([is_stable(x) for x in nominal[c]])
         sens[c] = _sensitivity(ok, (~stable & nominal_ok[None, :]).sum(axis=1),
                                setup.model.names())
         worst[c] = _worst(ok, c, nominal[c], [True] * len(setup.points), setup.points, n_worst)
-        worst_ns[c] = _worst(ok, c, nominal[c], [x < 0.0 for x in nominal[c]], setup.points,
+        worst_ns[c] = _worst(ok, c, nominal[c], nominal_ok.tolist(), setup.points,
                              n_worst)
     draws = [int(v.get("draws", 1)) for _, v in ok]
     diag = {"setup_digest": setup.digest,
