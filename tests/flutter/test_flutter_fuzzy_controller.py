@@ -36,7 +36,7 @@ from gncbench.flutter.controllers.fuzzy_simulate import (
     simulate_batch,
 )
 from gncbench.flutter.controllers.fuzzy_tuning import (
-    STABILITY_MARGIN,
+    REQUIRED_DECAY_RATE,
     TUNED,
     tuned_controller,
     tuned_fcl,
@@ -108,7 +108,7 @@ def test_affine_loop_equals_direct_interconnection(ctrl, k: float) -> None:
 
 def test_frozen_gains_stable_at_design_point_with_margin(ctrl, loop) -> None:
     worst = frozen_gain_scan(loop, ctrl.frozen_gains(81)).max()
-    assert worst < -STABILITY_MARGIN
+    assert worst < -REQUIRED_DECAY_RATE
     assert worst == pytest.approx(TUNED.record["verification"]["maxq_closed_loop_abscissa"],
                                   abs=2e-3)
 

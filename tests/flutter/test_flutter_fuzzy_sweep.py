@@ -171,7 +171,7 @@ def test_report_section(tmp_path) -> None:
     import dataclasses
 
     from gncbench.flutter.controllers.fuzzy import NOTE_GAINS, flutter_frequency
-    from gncbench.flutter.controllers.fuzzy_tuning import STABILITY_MARGIN
+    from gncbench.flutter.controllers.fuzzy_tuning import REQUIRED_DECAY_RATE
     from gncbench.flutter.fuzzy_diagnostics import CHECK_KEYS, INFLUENCE_MIN, TRACKING_MAX
     from gncbench.flutter.fuzzy_study import RESEMBLANCE_FACTOR
 
@@ -234,7 +234,7 @@ def test_report_section(tmp_path) -> None:
     note_best = min(_frozen_max_real_by_feedback(note, plant(DESIGN_POINTS.max_q_point), [k])
                     for k in np.logspace(-9, 0, 91))
     assert r["note_gains_best_frozen_max_real"] == pytest.approx(note_best, abs=1e-8)
-    assert sec.claims[2].verdict == ("holds" if note_best < -STABILITY_MARGIN else "fails")
+    assert sec.claims[2].verdict == ("holds" if note_best < -REQUIRED_DECAY_RATE else "fails")
     # claim 4 (model check): the envelope design's influence from python-control's frequency
     # response, its stable count from the section's per-point table
     env = tuned_controller(plant(DESIGN_POINTS.max_q_point), design="envelope")

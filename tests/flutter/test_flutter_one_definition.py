@@ -156,3 +156,12 @@ def test_fuzzy_gust_noise_draws_from_the_one_discretisation(monkeypatch):
     # 20000 draws: the sample covariance within 5 % of Q_d (about 5 standard errors)
     np.testing.assert_allclose(np.cov(inc[0].T), d.q_d, rtol=0.05,
                                atol=0.05 * np.abs(d.q_d).max())
+
+
+def test_design_decay_rate_is_not_a_stability_test():
+    """The tuner's 0.05 1/s is a design requirement, named so; the stability test is one."""
+    from gncbench.flutter.controllers import fuzzy_tuning, reduced
+
+    assert fuzzy_tuning.REQUIRED_DECAY_RATE == 0.05
+    assert not hasattr(fuzzy_tuning, "STABILITY_MARGIN")
+    assert not hasattr(reduced, "STABILITY_MARGIN_REL")

@@ -25,7 +25,7 @@ from .conditions import DESIGN_POINTS
 from .controllers.fuzzy import NOTE_GAINS, FuzzyController
 from .controllers.fuzzy_evaluate import FuzzySweep, sweep
 from .controllers.fuzzy_loop import affine_closed_loop, frozen_gain_scan
-from .controllers.fuzzy_tuning import DESIGNS, STABILITY_MARGIN, tuned_controller
+from .controllers.fuzzy_tuning import DESIGNS, REQUIRED_DECAY_RATE, tuned_controller
 from .evaluate import Evaluation, evaluate_controller
 from .fuzzy_diagnostics import INFLUENCE_MIN, TRACKING_MAX, FuzzyDiagnostics, diagnose
 from .law import ControllerLaw
@@ -291,7 +291,7 @@ def check_claims(study: FuzzyStudy) -> list[Claim]:
        "partly".
     3. "Eq. (9) with the note's K1-K4 suppresses flutter at the maximum dynamic pressure
        point": holds if some frozen Kfuzz gives a decay rate above the tuned design's
-       :data:`~gncbench.flutter.controllers.fuzzy_tuning.STABILITY_MARGIN`.
+       :data:`~gncbench.flutter.controllers.fuzzy_tuning.REQUIRED_DECAY_RATE`.
     4. Model check, beyond the note: "an envelope design with Kfuzz influence >= R was
        found", R = :data:`~gncbench.flutter.fuzzy_diagnostics.INFLUENCE_MIN`: holds if the
        envelope design is stable at every point and its influence is at least R (the row
@@ -335,7 +335,7 @@ def check_claims(study: FuzzyStudy) -> list[Claim]:
            + (f"a decay time constant of {-1 / best:.3g} s" if best < 0
               else "no decay: not stable")
            + ", against the "
-           f"{STABILITY_MARGIN:g} 1/s decay rate required of the tuned design); K1-K3 "
+           f"{REQUIRED_DECAY_RATE:g} 1/s decay rate required of the tuned design); K1-K3 "
            "retuned at that point only")
 
     env = next((d for d in study.designs if d.design == "envelope"), None)
@@ -384,7 +384,7 @@ def check_claims(study: FuzzyStudy) -> list[Claim]:
         Claim("Flutter note, Sec. IV, Eq. (9)",
               "Eq. (9) with K1 = 40.375, K2 = 2697.9, K3 = 2300, K4 = 0.85 "
               "(read in SI) suppresses flutter at the maximum dynamic pressure point.",
-              "holds" if best < -STABILITY_MARGIN else "fails", ev3,
+              "holds" if best < -REQUIRED_DECAY_RATE else "fails", ev3,
               numbers={"best_frozen_max_real": best, "best_k": study.note_best_k}),
         Claim("Model check: fuzzy envelope design (beyond the note)",
               f"An envelope design of the Eq. (9) structure with Kfuzz influence R >= "

@@ -14,7 +14,7 @@ from typing import Any
 import numpy as np
 
 from ..flutter.conditions import DESIGN_POINTS
-from ..flutter.controllers.fuzzy_tuning import RHO_U, STABILITY_MARGIN, shipped_design
+from ..flutter.controllers.fuzzy_tuning import REQUIRED_DECAY_RATE, RHO_U, shipped_design
 from ..flutter.fuzzy_diagnostics import FuzzyDiagnostics
 from ..flutter.fuzzy_study import DesignStudy, FuzzyStudy, check_claims, run_fuzzy_study
 from ..flutter.plant import plant
@@ -143,7 +143,7 @@ def build(ctx: ReportContext) -> Section:
     top = per_design["max-q"]
     results: dict[str, Any] = {
         **{k: top[k] for k in ("gains", "membership", "tuning")},
-        "rho_u": RHO_U, "stability_margin": STABILITY_MARGIN,
+        "rho_u": RHO_U, "required_decay_rate": REQUIRED_DECAY_RATE,
         "observer_poles": [[float(z.real), float(z.imag)] for z in ctrl.observer.poles],
         "note_gains_best_frozen_max_real": note_best, "note_gains_best_k": study.note_best_k,
         "kfuzz_kernel_vs_engine_max_error": _kernel_vs_engine(ctrl),
@@ -198,7 +198,7 @@ def build(ctx: ReportContext) -> Section:
         f"flutter_fuzzy_design): K1 = {g.k1:.4g} 1/s, K2 = {g.k2:.4g} 1/s^2, "
         f"K3 = {g.k3:.4g} s^2, K4 = {g.k4:g}; largest smallest disk margin at max q "
         f"({tuned.record['verification']['disk_margin_min_41_gains']:.3f}) subject to "
-        f"frozen-gain and compensator decay rates above {STABILITY_MARGIN:g} 1/s (seed "
+        f"frozen-gain and compensator decay rates above {REQUIRED_DECAY_RATE:g} 1/s (seed "
         f"{tuned.record['seed']}). The envelope design, beyond the note, has the same "
         "structure and observer, tuned for frozen-gain stability at all 24 points.</p>"
         "<h3>Design checks</h3>"

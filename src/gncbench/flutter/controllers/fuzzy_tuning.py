@@ -40,8 +40,8 @@ __all__ = [
     "DESIGN_FILES",
     "KFUZZ_INPUTS",
     "KFUZZ_OUTPUT",
+    "REQUIRED_DECAY_RATE",
     "RHO_U",
-    "STABILITY_MARGIN",
     "TUNED",
     "TunedFuzzy",
     "build_fuzzy_controller",
@@ -56,7 +56,7 @@ __all__ = [
     "write_tuned_fcl",
 ]
 
-STABILITY_MARGIN: float = 0.05
+REQUIRED_DECAY_RATE: float = 0.05
 """Decay rate the max-q design requires of every frozen-gain closed loop and of its
 compensator at max q (1/s; :data:`.fuzzy_design.COMPENSATOR_MARGIN`)."""
 RHO_U: float = 0.01
