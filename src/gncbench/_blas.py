@@ -1,4 +1,4 @@
-"""The BLAS thread setting of the processes gncbench owns.
+"""The BLAS thread setting of the processes gncbench owns, and the CPUs they may use.
 
 The dense systems of the tether solver (a few hundred unknowns) and the small matrices of a
 sweep case gain nothing from BLAS threads; on a shared machine competing BLAS threads can
@@ -21,9 +21,11 @@ A library user who wants the same setting wraps their own loop::
 
 from __future__ import annotations
 
+import os
+
 from threadpoolctl import threadpool_limits
 
-__all__ = ["BLAS_THREADS", "blas_threads"]
+__all__ = ["BLAS_THREADS", "available_cpus", "blas_threads"]
 
 BLAS_THREADS: int = 1
 """BLAS/OpenMP threads in the processes gncbench owns (command line, sweep workers,
@@ -48,3 +50,19 @@ def blas_threads(threads: int | None = BLAS_THREADS) -> threadpool_limits:
         The applied limit (a context manager).
     """
     return threadpool_limits(limits=threads)
+
+
+def available_cpus() -> int:
+    """Number of CPUs this process may run on (the affinity mask where the OS has one).
+
+    The one CPU count of gncbench: the sweep's default worker count and the compiled fuzzy
+    kernel's threads both take it.
+
+    Returns
+    -------
+    int
+        CPUs, >= 1.
+    """
+    if hasattr(os, "sched_getaffinity"):
+        return max(1, len(os.sched_getaffinity(0)))
+    return max(1, os.cpu_count() or 1)

@@ -45,6 +45,7 @@ __all__ = [
     "atomic_path",
     "atomic_paths",
     "atomic_write",
+    "check_creatable",
     "check_output_dir",
     "check_output_file",
     "check_output_target",
@@ -322,8 +323,24 @@ def _why_not(path: Path, *, folder: bool) -> str:
     return f"{os.fspath(path)}: {why}"
 
 
-def _check_creatable(p: Path, parameter: str, what: str) -> None:
-    """``p`` does not exist: its nearest existing ancestor must be a writable folder."""
+def check_creatable(p: Path, parameter: str, what: str) -> None:
+    """Check that the missing path ``p`` can be created: its nearest existing ancestor must be a
+    writable folder (the one definition of this check in gncbench).
+
+    Parameters
+    ----------
+    p : Path
+        A path that does not exist.
+    parameter : str
+        Option name used in the error message.
+    what : str
+        What the option allows, for the error message.
+
+    Raises
+    ------
+    InputError
+        If the nearest existing ancestor is not a folder or not writable.
+    """
     ancestor = p.parent
     while _lstat(ancestor) is None and ancestor != ancestor.parent:
         ancestor = ancestor.parent
@@ -378,7 +395,7 @@ def check_output_target(
             raise InputError(parameter, text, what, f"it is {describe_file(st.st_mode)}")
     if kind == "dir":
         if st is None:
-            _check_creatable(p, parameter, what)
+            check_creatable(p, parameter, what)
         elif not os.access(p, os.W_OK | os.X_OK):
             raise InputError(parameter, text, what, f"not writable: {_why_not(p, folder=True)}")
         return p

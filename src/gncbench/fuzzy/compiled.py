@@ -16,7 +16,6 @@ from __future__ import annotations
 import contextlib
 import itertools
 import math
-import os
 from collections.abc import Iterator
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
@@ -25,6 +24,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from .._blas import available_cpus
 from .._validate import check_int
 from ..errors import InputError
 from . import _kernel
@@ -158,7 +158,7 @@ class CompiledSystem:
         out = np.empty((xs.shape[0], len(self.system.outputs)))
         n = xs.shape[0]
         if workers is None:
-            workers = _available_cpus() if n >= PARALLEL_MIN_ROWS else 1
+            workers = available_cpus() if n >= PARALLEL_MIN_ROWS else 1
         workers = max(1, min(workers, n))
         if workers == 1:
             with self._named(xs):
@@ -176,13 +176,6 @@ class CompiledSystem:
 PARALLEL_MIN_ROWS: int = 50_000
 """Batches of at least this many rows are split over threads by default (below, the thread
 start-up costs more than it saves)."""
-
-
-def _available_cpus() -> int:
-    try:
-        return len(os.sched_getaffinity(0))
-    except AttributeError:  # pragma: no cover - not on Linux
-        return os.cpu_count() or 1
 
 
 def _flat_rule(rule: Rule) -> tuple[int, dict[str, Clause]]:

@@ -26,6 +26,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from .._blas import available_cpus
 from .._validate import check_int, check_range
 from ..errors import InputError
 
@@ -61,13 +62,6 @@ DEFAULT_CONNECT_TIMEOUT = 10.0
 MAX_CONNECT_TIMEOUT = 600.0
 
 _LOCAL_BACKENDS = ("serial", "processes")
-
-
-def available_cpus() -> int:
-    """Number of CPUs this process may run on (the affinity mask where the OS has one)."""
-    if hasattr(os, "sched_getaffinity"):
-        return max(1, len(os.sched_getaffinity(0)))
-    return max(1, os.cpu_count() or 1)
 
 
 def check_cases(cases: Any) -> list[Any]:
@@ -174,12 +168,9 @@ def check_results_path(
             raise InputError(parameter, os.fspath(path), "a file in an existing writable folder",
                              f"{os.fspath(folder)} is not writable")
         return path
-    ancestor = path.parent
-    while not ancestor.exists() and ancestor != ancestor.parent:
-        ancestor = ancestor.parent
-    if not ancestor.is_dir() or not os.access(ancestor, os.W_OK | os.X_OK):
-        raise InputError(parameter, os.fspath(path), "a path in a writable folder",
-                         f"{os.fspath(ancestor)} is not writable")
+    from .._io import check_creatable  # NumPy: not at the import of a parser
+
+    check_creatable(path, parameter, "a path in a writable folder")
     return path
 
 
