@@ -37,3 +37,38 @@ def test_results_path_uses_the_one_ancestor_check(tmp_path, monkeypatch):
     new = tmp_path / "new" / "deeper" / "results.db"
     assert check_results_path(new) == new
     assert calls == [new]
+
+
+def _retyped_conversions(path) -> list[str]:
+    """Code tokens (not comments or docstrings) that retype a factor of ``gncbench.units``."""
+    import ast
+    import io
+    import tokenize
+
+    toks = [t for t in tokenize.generate_tokens(io.StringIO(path.read_text("utf-8")).readline)
+            if t.type not in (tokenize.COMMENT, tokenize.NL, tokenize.NEWLINE, tokenize.STRING)]
+    found = []
+    for i, t in enumerate(toks):
+        if t.type != tokenize.NUMBER:
+            continue
+        value = ast.literal_eval(t.string)
+        if value in (0.3048, 0.0254):
+            found.append(f"{path.name}:{t.start[0]}: {t.string}")
+        if value == 180:
+            near = "".join(x.string for x in toks[max(0, i - 4):i + 5])
+            if "pi" in near:
+                found.append(f"{path.name}:{t.start[0]}: {near}")
+    return found
+
+
+def test_units_are_not_retyped():
+    """180/pi, 0.3048 and 0.0254 are written once, in ``gncbench.units``."""
+    from pathlib import Path
+
+    import gncbench
+
+    root = Path(gncbench.__file__).parent
+    found = [f for p in sorted(root.rglob("*.py")) if p.name != "units.py"
+             for f in _retyped_conversions(p)]
+    assert found == []
+    assert _retyped_conversions(root / "units.py")  # the scan finds them where they are

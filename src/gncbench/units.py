@@ -8,6 +8,7 @@ from __future__ import annotations
 import math
 
 __all__ = [
+    "DEG",
     "FT",
     "G0",
     "INCH",
@@ -28,6 +29,8 @@ FT: float = 0.3048
 """One international foot in metres (exact)."""
 INCH: float = 0.0254
 """One inch in metres (exact)."""
+DEG: float = math.pi / 180.0
+"""One degree in radians (exact by definition): ``x_rad / DEG`` is ``x_rad`` in degrees."""
 G0: float = 9.80665
 """Standard gravity, m/s^2 (exact)."""
 LB: float = 0.45359237
@@ -101,7 +104,7 @@ def deg_to_rad(x_deg: float) -> float:
     x_deg : float
         Angle [deg].
     """
-    return x_deg * math.pi / 180.0
+    return x_deg * DEG
 
 
 def rad_to_deg(x_rad: float) -> float:
@@ -112,4 +115,4 @@ def rad_to_deg(x_rad: float) -> float:
     x_rad : float
         Angle [rad].
     """
-    return x_rad * 180.0 / math.pi
+    return x_rad / DEG

@@ -25,7 +25,7 @@ import numpy as np
 from threadpoolctl import threadpool_limits
 
 from ..errors import InputError
-from ..units import FT, INCH
+from ..units import DEG, FT, INCH
 from .conditions import DESIGN_POINTS, airspeed
 from .law import (
     INITIAL_PITCH_DEG,
@@ -104,8 +104,8 @@ class ResponseStats:
     peak_u_deg: float
 
 
-_SCALE = {"h": 1.0 / INCH, "theta": 180 / math.pi, "delta": 180 / math.pi,
-          "deltadot": 180 / math.pi, "u": 180 / math.pi}
+_SCALE = {"h": 1.0 / INCH, "theta": 1.0 / DEG, "delta": 1.0 / DEG,
+          "deltadot": 1.0 / DEG, "u": 1.0 / DEG}
 
 
 def _stats(rms_si: Sequence[float], peak_si: Sequence[float]) -> ResponseStats:

@@ -55,6 +55,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from .._validate import check_int, check_positive
 from ..errors import InputError
+from ..units import DEG
 from .conditions import DESIGN_POINTS, airspeed
 from .controllers.fuzzy import (
     FROZEN_GRID,
@@ -125,7 +126,7 @@ MARGIN_FREQUENCIES: int = 2400
 closed-loop poles are added, and the peaks refined (:func:`frozen_disk_margins`)."""
 _W_RANGE = (1e-2, 1e4)
 
-_DEG = 180.0 / math.pi
+_DEG = 1.0 / DEG  # deg per rad
 
 CHECK_KEYS: tuple[str, ...] = (
     "max_q_stable", "compensator_stable", "kfuzz_influence", "disk_margin_max_q",

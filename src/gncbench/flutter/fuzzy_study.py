@@ -21,6 +21,7 @@ import numpy as np
 
 from ..claims import Claim, Verdict
 from ..errors import InputError
+from ..units import DEG
 from .conditions import DESIGN_POINTS
 from .controllers.fuzzy import NOTE_GAINS, FuzzyController
 from .controllers.fuzzy_evaluate import FuzzySweep, sweep
@@ -46,7 +47,7 @@ where both are stable, the fuzzy controller's RMS pitch in turbulence and its pe
 the disturbance response are within this factor of the reduced controller's (either way). The
 note gives no number; a factor of 2 is a generous reading of "resembles"."""
 
-_DEG = 180.0 / math.pi
+_DEG = 1.0 / DEG  # deg per rad
 _TRACKING_KEYS = ("tracking_x2hat_disturbance", "tracking_x4hat_disturbance",
                   "tracking_x2hat_turbulence", "tracking_x4hat_turbulence")
 

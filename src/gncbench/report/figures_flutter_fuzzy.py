@@ -6,7 +6,6 @@ beyond unit conversions.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from typing import Any
 
@@ -15,7 +14,7 @@ import numpy as np
 from matplotlib.figure import Figure
 from numpy.typing import NDArray
 
-from ..units import INCH
+from ..units import DEG, INCH
 
 __all__ = [
     "fig_kfuzz_surface",
@@ -24,7 +23,7 @@ __all__ = [
     "fig_responses",
 ]
 
-_DEG = 180.0 / math.pi
+_DEG = 1.0 / DEG  # deg per rad
 
 
 def fig_kfuzz_surface(surface: Any) -> Any:

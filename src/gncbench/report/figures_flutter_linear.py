@@ -9,6 +9,7 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from ..flutter.linear_study import LINEAR_CONTROLLERS, LinearStudy
+from ..units import DEG, INCH
 
 __all__ = [
     "HATCH",
@@ -48,8 +49,8 @@ def fig_responses(study: LinearStudy, responses: dict[str, Any]) -> Any:
     """
     import matplotlib.pyplot as plt
 
-    rows = (("theta", 1, 180 / math.pi, "pitch (deg)"), ("h", 0, 1 / 0.0254, "plunge (in)"),
-            ("delta", 2, 180 / math.pi, "deflection (deg)"))
+    rows = (("theta", 1, 1.0 / DEG, "pitch (deg)"), ("h", 0, 1.0 / INCH, "plunge (in)"),
+            ("delta", 2, 1.0 / DEG, "deflection (deg)"))
     fig, axes = plt.subplots(len(rows), len(REPRESENTATIVE_POINTS), figsize=(10, 7.5),
                              sharex=True, squeeze=False)
     for j, key in enumerate(REPRESENTATIVE_POINTS):

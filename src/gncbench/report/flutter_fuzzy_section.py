@@ -19,13 +19,14 @@ from ..flutter.fuzzy_diagnostics import FuzzyDiagnostics
 from ..flutter.fuzzy_study import DesignStudy, FuzzyStudy, check_claims, run_fuzzy_study
 from ..flutter.plant import plant
 from ..flutter.simulate import closed_loop, initial_response
+from ..units import DEG
 from . import figures_flutter_fuzzy as ff
 from ._format import num
 from .build import ReportContext, Section, html_table
 
 __all__ = ["build"]
 
-_DEG = 180.0 / math.pi
+_DEG = 1.0 / DEG  # deg per rad
 
 
 def _fmt(x: float, spec: str) -> str:

@@ -26,12 +26,12 @@ the sensitivity table (:mod:`gncbench.flutter.sensitivity`). A variable's scale 
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from types import MappingProxyType
 
 from ...errors import InputError
+from ...units import DEG, FT, INCH
 
 __all__ = [
     "NOTE_UNITS",
@@ -42,9 +42,9 @@ __all__ = [
     "variable_scale",
 ]
 
-_FT_PER_M = 1.0 / 0.3048
-_IN_PER_M = 1.0 / 0.0254
-_DEG_PER_RAD = 180.0 / math.pi
+_FT_PER_M = 1.0 / FT
+_IN_PER_M = 1.0 / INCH
+_DEG_PER_RAD = 1.0 / DEG
 
 
 @dataclass(frozen=True)
