@@ -22,7 +22,7 @@ import time
 import numpy as np
 
 from gncbench.flutter.controllers.fuzzy_rules import Table1Parameters, table1_system
-from gncbench.fuzzy import HAVE_NUMBA, FuzzySystem, eval_point2_ws, make_workspace
+from gncbench.fuzzy import FuzzySystem, eval_point2_ws, make_workspace
 
 TERMS_IN = ("N", "NS", "Z", "PS", "P")
 TERMS_OUT = ("VS", "S", "M", "L", "XL")
@@ -47,8 +47,6 @@ def _best(fn, repeat, clock="cpu"):
 
 
 def _loop_kernel():
-    if not HAVE_NUMBA:
-        return None
     import numba
 
     @numba.njit(cache=False)
@@ -135,7 +133,7 @@ def main(argv: list[str] | None = None) -> int:
     rng = np.random.default_rng(0)
     a2, a4 = 1.2 * p.x2_large, 1.2 * p.x4_large
     xb = rng.uniform(-1, 1, (args.n_batch, 2)) * [a2, a4]
-    res: dict[str, float | int | str | bool | None] = {"numba": HAVE_NUMBA}
+    res: dict[str, float | int | str | bool | None] = {"numba": True}
     if hasattr(os, "getloadavg"):
         res["load_average_1min"] = os.getloadavg()[0]
         res["cpus"] = os.cpu_count()
@@ -152,11 +150,11 @@ def main(argv: list[str] | None = None) -> int:
         res["kernel_in_compiled_loop_us"] = t / args.n_loop * 1e6
         t = _best(lambda: loop(args.n_loop, a2, a4, cs.idata, cs.fdata), args.repeat, "wall")
         res["kernel_in_compiled_loop_us_wall"] = t / args.n_loop * 1e6
-    n_py = 20_000 if HAVE_NUMBA else 200
+    n_py = 20_000
     xs = xb[:n_py]
     t = _best(lambda: [cs.eval2(a, b) for a, b in xs], args.repeat)
     res["python_scalar_eval2_us"] = t / n_py * 1e6
-    nb = args.n_batch if HAVE_NUMBA else 2_000
+    nb = args.n_batch
     t = _best(lambda: cs.batch(xb[:nb], workers=1), args.repeat)
     res["compiled_batch_1thread_evals_per_s"] = nb / t
     t = _best(lambda: cs.batch(xb[:nb], workers=1), args.repeat, "wall")

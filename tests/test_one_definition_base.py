@@ -72,3 +72,31 @@ def test_units_are_not_retyped():
              for f in _retyped_conversions(p)]
     assert found == []
     assert _retyped_conversions(root / "units.py")  # the scan finds them where they are
+
+
+def test_one_jit_decorator():
+    """Numba is imported in one module; every compiled function has its options from there."""
+    from pathlib import Path
+
+    import gncbench
+    from gncbench.flutter import frozen_gain
+    from gncbench.flutter.controllers import fuzzy_simulate
+    from gncbench.fuzzy import _kernel
+
+    root = Path(gncbench.__file__).parent
+    users = sorted(p.relative_to(root).as_posix() for p in root.rglob("*.py")
+                   if "import numba" in p.read_text("utf-8")
+                   or "from numba" in p.read_text("utf-8"))
+    assert users == ["fuzzy/_kernel.py"]
+    assert not hasattr(_kernel, "HAVE_NUMBA")
+    compiled = [getattr(frozen_gain, n) for n in dir(frozen_gain)
+                if type(getattr(frozen_gain, n)).__name__ == "CPUDispatcher"]
+    assert compiled
+    for fn, fast in ((_kernel.eval_point2_ws, False), (fuzzy_simulate._kfuzz, False),
+                     *((f, False) for f in compiled),
+                     (fuzzy_simulate._rhs, True), (fuzzy_simulate.simulate_compiled, True)):
+        opts = fn.targetoptions
+        assert opts["nogil"] is True
+        assert type(fn._cache).__name__ == "FunctionCache"  # cache=True
+        assert (set(opts["fastmath"]) if fast else opts["fastmath"]) == (
+            set(_kernel.FASTMATH) if fast else False)

@@ -16,7 +16,6 @@ from hypothesis import strategies as st
 from gncbench.errors import InputError
 from gncbench.flutter.controllers.fuzzy_rules import Table1Parameters, table1_system
 from gncbench.fuzzy import (
-    HAVE_NUMBA,
     FuzzySystem,
     Gaussian,
     InputVariable,
@@ -64,7 +63,7 @@ def test_random_systems_match_brute_force(accumulation, activation, method):
 @pytest.mark.parametrize("method", ["centroid", "bisector", "mom", "lm", "rm"])
 def test_kernel_equals_numpy_path(accumulation, method):
     rng = np.random.default_rng(7)
-    n = 400 if HAVE_NUMBA else 20
+    n = 400
     for _ in range(3):
         spec = random_spec(rng, accumulation=accumulation, method=method, disjunctions=True)
         fis = to_system(spec, default=0.123)
@@ -81,8 +80,7 @@ def test_kernel_equals_numpy_path(accumulation, method):
 
 @pytest.mark.slow
 def test_kernel_pure_python_equals_compiled(subprocess_env):
-    """The uncompiled kernel (what runs without Numba) gives the compiled kernel's numbers."""
-    assert HAVE_NUMBA  # numba is a dependency of the package
+    """The kernel's Python semantics (``NUMBA_DISABLE_JIT``) give the compiled numbers."""
     import json
     import subprocess
     import sys

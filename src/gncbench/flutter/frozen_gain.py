@@ -70,10 +70,10 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.optimize
-from numba import njit
 from numpy.typing import ArrayLike, NDArray
 
 from ..errors import ConvergenceError, InputError
+from ..fuzzy import jit
 
 __all__ = [
     "CELL_RTOL",
@@ -350,7 +350,7 @@ def _residues(fam: FrozenGainFamily) -> _Residues:
 # --------------------------------------------------------------------------- w > 0 cells
 
 
-@njit(cache=True, nogil=True)
+@jit
 def _dist(zr, zi, v0, v1):  # type: ignore[no-untyped-def]
     if zr < v0:
         return math.hypot(zr - v0, zi)
@@ -359,7 +359,7 @@ def _dist(zr, zi, v0, v1):  # type: ignore[no-untyped-def]
     return abs(zi)
 
 
-@njit(cache=True, nogil=True)
+@jit
 def _cells(mu, rho1, rho2, k4, xr, kr, kmin, kmax, vmax, vfloor, rtol, max_cells,
            first):  # type: ignore[no-untyped-def]
     """Bisection of ``[0, vmax] x [kmin, kmax]``; returns the surviving leaf cells."""

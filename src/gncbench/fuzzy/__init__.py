@@ -8,8 +8,8 @@ See ``docs/fuzzy.md``. The public API:
   :class:`Connective`), :class:`FuzzySystem` (NumPy, batches, exact or sampled);
 * the compiled path: :func:`compile_system` -> :class:`CompiledSystem`, and the raw kernels
   :func:`eval_point`, :func:`eval_point_ws`, :func:`eval_point2`, :func:`eval_point2_ws`,
-  :func:`eval_batch`, :func:`make_workspace` (Numba-compiled when Numba is installed,
-  :data:`HAVE_NUMBA`);
+  :func:`eval_batch`, :func:`make_workspace` (Numba-compiled), and :func:`jit`, the one JIT
+  decorator of the package;
 * interchange: :func:`parse_fcl`, :func:`read_fcl`, :func:`to_fcl`, :func:`write_fcl`
   (IEC 61131-7 FCL), :func:`to_fis`, :func:`write_fis` (MATLAB).
 
@@ -18,12 +18,12 @@ The flutter note's Table 1 rule base is built on it in
 """
 
 from ._kernel import (
-    HAVE_NUMBA,
     eval_batch,
     eval_point,
     eval_point2,
     eval_point2_ws,
     eval_point_ws,
+    jit,
     make_workspace,
 )
 from .compiled import CompiledSystem, compile_system
@@ -50,7 +50,6 @@ __all__ = [
     "ACTIVATIONS",
     "AND_OPS",
     "DEFUZZIFIERS",
-    "HAVE_NUMBA",
     "MAX_RULES",
     "OR_OPS",
     "Clause",
@@ -72,6 +71,7 @@ __all__ = [
     "eval_point2",
     "eval_point2_ws",
     "eval_point_ws",
+    "jit",
     "make_workspace",
     "parse_fcl",
     "read_fcl",

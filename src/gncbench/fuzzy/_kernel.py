@@ -1,8 +1,10 @@
 """Compiled evaluation kernel of a Mamdani system packed into two flat arrays.
 
-Written as plain loops over scalars so that Numba (when installed) compiles it to machine
+Written as plain loops over scalars so that Numba (a dependency) compiles it to machine
 code, and so that a compiled simulation loop can call :func:`eval_point` directly without a
-Python round trip. Without Numba the same functions run as ordinary Python (correct, slow).
+Python round trip. :func:`jit` is the one JIT decorator of gncbench: the kernel here and the
+compiled simulation of the fuzzy flutter loop
+(:mod:`gncbench.flutter.controllers.fuzzy_simulate`) both use it.
 
 The packed layout (see :func:`gncbench.fuzzy.compiled.compile_system`) is two arrays:
 ``fdata`` (float64) and ``idata`` (int64). ``idata[:HEADER]`` holds the dimensions, operator
@@ -19,28 +21,34 @@ evaluations, which stays exact across vertical edges of the membership functions
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
+from types import MappingProxyType
+from typing import Any
 
+import numba
 import numpy as np
 
 from ..errors import InputError
 
-try:  # optional compiled back end
-    import numba as _numba
-
-    HAVE_NUMBA = True
-except ImportError:  # pragma: no cover - exercised only without numba
-    _numba = None
-    HAVE_NUMBA = False
-
 __all__ = [
-    "HAVE_NUMBA",
+    "FASTMATH",
+    "JIT_OPTIONS",
     "eval_batch",
     "eval_point",
     "eval_point2",
     "eval_point2_ws",
     "eval_point_ws",
+    "jit",
     "make_workspace",
 ]
+
+JIT_OPTIONS: MappingProxyType[str, bool] = MappingProxyType({"cache": True, "nogil": True})
+"""Options of every compiled function: machine code cached on disk (keyed on the source
+file), and the GIL released (so that threads evaluate batches in parallel)."""
+FASTMATH: frozenset[str] = frozenset({"reassoc", "contract", "nsz", "arcp"})
+"""Floating-point freedoms of :func:`jit` with ``fastmath=True``: reassociation (so that sums
+vectorise) and fused multiply-adds; not "no NaN/inf", so that a diverging loop still shows as
+inf/NaN. Changes results at the rounding level only."""
 
 # Header of idata.
 H_NIN, H_NOUT, H_NR, H_TMAX, H_P = 0, 1, 2, 3, 4
@@ -73,13 +81,29 @@ system's error, which names the inputs)."""
 MAX_REL_TOL = 1e-12
 
 
-def _jit(fn):  # type: ignore[no-untyped-def]
-    if HAVE_NUMBA:
-        return _numba.njit(cache=True, nogil=True)(fn)
-    return fn
+def jit(fn: Callable[..., Any] | None = None, *, fastmath: bool = False) -> Any:
+    """Compile ``fn`` with Numba in nopython mode, with :data:`JIT_OPTIONS`.
+
+    Parameters
+    ----------
+    fn : callable, optional
+        The function (``@jit``); omitted for ``@jit(fastmath=True)``.
+    fastmath : bool
+        Allow the :data:`FASTMATH` freedoms (for the dense matrix-vector loops of a
+        simulation; the fuzzy kernel is compiled without them, exactly as the NumPy engine).
+
+    Returns
+    -------
+    numba.core.registry.CPUDispatcher or callable
+        The compiled function, or a decorator when ``fn`` is omitted.
+    """
+    options = dict(JIT_OPTIONS, fastmath=set(FASTMATH) if fastmath else False)
+    if fn is None:
+        return numba.njit(**options)
+    return numba.njit(**options)(fn)
 
 
-@_jit
+@jit
 def _pl(fdata, xo, yo, n, y):  # type: ignore[no-untyped-def]
     """Piecewise-linear membership at y (points at fdata[xo:xo+n], fdata[yo:yo+n])."""
     if n == 1 or y < fdata[xo]:
@@ -101,12 +125,12 @@ def _pl(fdata, xo, yo, n, y):  # type: ignore[no-untyped-def]
     return best
 
 
-@_jit
+@jit
 def _act(act, w, m):  # type: ignore[no-untyped-def]
     return min(w, m) if act == ACT_MIN else w * m
 
 
-@_jit
+@jit
 def _defuzz(meth, lo, hi, ya, yb, fa, fb, npc):  # type: ignore[no-untyped-def]
     """Defuzzify npc linear pieces; returns NaN when the area is zero."""
     c = 0.5 * (lo + hi)
@@ -173,7 +197,7 @@ def _defuzz(meth, lo, hi, ya, yb, fa, fb, npc):  # type: ignore[no-untyped-def]
     return 0.5 * (left + right)
 
 
-@_jit
+@jit
 def _insertion_sort(a, n):  # type: ignore[no-untyped-def]
     for i in range(1, n):
         v = a[i]
@@ -184,7 +208,7 @@ def _insertion_sort(a, n):  # type: ignore[no-untyped-def]
         a[j + 1] = v
 
 
-@_jit
+@jit
 def _output(idata, fdata, o, firing, work_w, work_t, pts, vals, fa_s, fb_s, tb, ya, yb, fa,  # type: ignore[no-untyped-def]
             fb):
     nr = idata[H_NR]
@@ -359,7 +383,7 @@ def _output(idata, fdata, o, firing, work_w, work_t, pts, vals, fa_s, fb_s, tb, 
     return _defuzz(meth, lo, hi, ya, yb, fa, fb, npc)
 
 
-@_jit
+@jit
 def _fuzzify_and_fire(x, idata, fdata, firing, mu):  # type: ignore[no-untyped-def]
     nin = idata[H_NIN]
     nr = idata[H_NR]
@@ -430,7 +454,7 @@ def _fuzzify_and_fire(x, idata, fdata, firing, mu):  # type: ignore[no-untyped-d
         firing[r] = v * fdata[f_rw + r]
 
 
-@_jit
+@jit
 def _sizes(idata):  # type: ignore[no-untyped-def]
     nr = idata[H_NR]
     tmax = idata[H_TMAX]
@@ -445,14 +469,14 @@ def _sizes(idata):  # type: ignore[no-untyped-def]
     return nbuf, npmax, npcmax, nf
 
 
-@_jit
+@jit
 def make_workspace(idata):  # type: ignore[no-untyped-def]
     """Scratch arrays ``(fws, iws)`` for :func:`eval_point_ws` (allocate once per loop)."""
     nbuf, _, _, nf = _sizes(idata)
     return np.empty(nf), np.empty(nbuf, dtype=np.int64)
 
 
-@_jit
+@jit
 def eval_point_ws(x, idata, fdata, out, fws, iws):  # type: ignore[no-untyped-def]
     """:func:`eval_point` with caller-owned scratch arrays from :func:`make_workspace`.
 
@@ -497,7 +521,7 @@ def eval_point_ws(x, idata, fdata, out, fws, iws):  # type: ignore[no-untyped-de
         out[o] = v
 
 
-@_jit
+@jit
 def eval_point(x, idata, fdata, out):  # type: ignore[no-untyped-def]
     """Evaluate the packed system at one input vector.
 
@@ -521,14 +545,14 @@ def eval_point(x, idata, fdata, out):  # type: ignore[no-untyped-def]
     eval_point_ws(x, idata, fdata, out, fws, iws)
 
 
-@_jit
+@jit
 def eval_point2(x0, x1, idata, fdata):  # type: ignore[no-untyped-def]
     """Evaluate a two-input packed system at ``(x0, x1)``; return its first output."""
     fws, iws = make_workspace(idata)
     return eval_point2_ws(x0, x1, idata, fdata, fws, iws)
 
 
-@_jit
+@jit
 def eval_point2_ws(x0, x1, idata, fdata, fws, iws):  # type: ignore[no-untyped-def]
     """:func:`eval_point2` with scratch arrays from :func:`make_workspace` (no allocation).
 
@@ -544,7 +568,7 @@ def eval_point2_ws(x0, x1, idata, fdata, fws, iws):  # type: ignore[no-untyped-d
     return out[0]
 
 
-@_jit
+@jit
 def eval_batch(xs, idata, fdata, out):  # type: ignore[no-untyped-def]
     """Evaluate the packed system at each row of ``xs`` (n, n_inputs) into ``out`` (n, n_out)."""
     fws, iws = make_workspace(idata)

@@ -61,8 +61,6 @@ class CompiledSystem:
         Dimensions, operator codes, offsets, rule structure.
     fdata : ndarray of float64
         Ranges, membership-function points, weights, defaults.
-    compiled : bool
-        True when Numba compiled the kernel (else it runs as plain Python).
 
     Notes
     -----
@@ -76,7 +74,6 @@ class CompiledSystem:
     system: FuzzySystem
     idata: NDArray[np.int64]
     fdata: NDArray[np.float64]
-    compiled: bool = _kernel.HAVE_NUMBA
 
     @contextlib.contextmanager
     def _named(self, rows: NDArray[np.float64]) -> Iterator[None]:
@@ -151,10 +148,6 @@ class CompiledSystem:
             raise InputError("x", xs.shape, f"shape (n, {len(self.system.inputs)})")
         for i, var in enumerate(self.system.inputs):
             check_inputs(var, xs[:, i], self.system.out_of_range)
-        if not _kernel.HAVE_NUMBA:
-            # the uncompiled kernel is ~5x slower than the vectorised NumPy path (same numbers)
-            res = self.system.evaluate({v.name: xs[:, i] for i, v in enumerate(self.system.inputs)})
-            return np.column_stack([res[v.name] for v in self.system.outputs])
         out = np.empty((xs.shape[0], len(self.system.outputs)))
         n = xs.shape[0]
         if workers is None:

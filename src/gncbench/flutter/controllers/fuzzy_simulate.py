@@ -37,12 +37,11 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-from numba import njit
 from numpy.typing import ArrayLike, NDArray
 
 from ..._validate import check_int, check_positive
 from ...errors import InputError
-from ...fuzzy import eval_point2_ws, make_workspace
+from ...fuzzy import eval_point2_ws, jit, make_workspace
 from ..simulate import exact_noise_discretisation
 from .fuzzy import ConstantKfuzz, FuzzyController, KfuzzSurface
 from .fuzzy_loop import AffineLoop
@@ -70,10 +69,6 @@ KFUZZ_KERNEL: int = 0
 """Mode code: Kfuzz from the packed Mamdani system (``idata``, ``fdata``)."""
 KFUZZ_CONSTANT: int = 1
 """Mode code: Kfuzz frozen at ``k_const`` (the frozen-gain linear loop)."""
-_FASTMATH = {"reassoc", "contract", "nsz", "arcp"}
-"""Floating-point freedoms of the matrix-vector product: reassociation (so that the row sums
-vectorise, about 3x faster) and fused multiply-adds; not "no NaN/inf", so that a diverging
-loop still shows as inf/NaN. Changes results at the rounding level only."""
 
 
 @dataclass(frozen=True)
@@ -295,7 +290,7 @@ def simulate_batch(
 # --------------------------------------------------------------------------- compiled loop
 
 
-@njit(cache=True, nogil=True)
+@jit
 def _kfuzz(x2, x4, mode, k_const, idata, fdata, fws, iws):  # type: ignore[no-untyped-def]
     if mode == KFUZZ_CONSTANT:
         return k_const
@@ -304,7 +299,7 @@ def _kfuzz(x2, x4, mode, k_const, idata, fdata, fws, iws):  # type: ignore[no-un
     return eval_point2_ws(x2, x4, idata, fdata, fws, iws)
 
 
-@njit(cache=True, nogil=True, fastmath=_FASTMATH)
+@jit(fastmath=True)  # the row sums vectorise (about 3x faster), rounding-level changes
 def _rhs(z, k, a0, m2t, m4t, c2, c4, k1, k2, k4, out):  # type: ignore[no-untyped-def]
     """``out = A(k) z``: dense rows of ``A0``, then the nonzero columns of ``M2``, ``M4``."""
     a2 = k2 * k
@@ -325,7 +320,7 @@ def _rhs(z, k, a0, m2t, m4t, c2, c4, k1, k2, k4, out):  # type: ignore[no-untype
             out[i] += m4t[c, i] * t
 
 
-@njit(cache=True, nogil=True, fastmath=_FASTMATH)
+@jit(fastmath=True)
 def simulate_compiled(  # type: ignore[no-untyped-def]
     a0, m2t, c2, m4t, c4, c_out, z0, i2, i4, k1, k2, k4, mode, k_const, idata, fdata,
     h, substeps, n_steps, record_from, noise, g_start, y_out, k_out, z_out,
