@@ -165,3 +165,54 @@ def test_design_decay_rate_is_not_a_stability_test():
     assert fuzzy_tuning.REQUIRED_DECAY_RATE == 0.05
     assert not hasattr(fuzzy_tuning, "STABILITY_MARGIN")
     assert not hasattr(reduced, "STABILITY_MARGIN_REL")
+
+
+def test_python_control_is_imported_in_one_place():
+    """No function imports python-control itself: they call ``_control.python_control``."""
+    import ast
+    from pathlib import Path
+
+    import gncbench
+
+    root = Path(gncbench.__file__).parent
+    found = []
+    for p in sorted(root.rglob("*.py")):
+        for node in ast.walk(ast.parse(p.read_text("utf-8"))):
+            if isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef):
+                for sub in ast.walk(node):
+                    if (isinstance(sub, ast.Import) and any(a.name == "control"
+                                                            for a in sub.names)) or (
+                            isinstance(sub, ast.ImportFrom) and sub.module == "control"):
+                        found.append(f"{p.relative_to(root)}:{sub.lineno}")
+    assert found == []
+
+
+@pytest.mark.parametrize("solver", ["lqr", "lqe"])
+def test_only_solver_failures_become_convergence_errors(monkeypatch, solver):
+    """A failed Riccati solve is a ConvergenceError; a bug inside the call propagates."""
+    import control
+
+    from gncbench.errors import ConvergenceError
+    from gncbench.flutter.controllers.lqg import kalman_gain, lqr_gain
+
+    a, b, q, r = -np.eye(2), np.ones((2, 1)), np.eye(2), np.eye(1)
+
+    def call():
+        if solver == "lqr":
+            return lqr_gain(a, b, q, r)
+        return kalman_gain(a, b.T, q, r)
+
+    def fail(exc):
+        def f(*_a, **_k):
+            raise exc
+        return f
+
+    monkeypatch.setattr(control, solver, fail(np.linalg.LinAlgError("no stabilising solution")))
+    with pytest.raises(ConvergenceError):
+        call()
+    monkeypatch.setattr(control, solver, fail(KeyError("a bug")))
+    with pytest.raises(KeyError):
+        call()
+    monkeypatch.setattr(control, solver, fail(TypeError("wrong arguments")))
+    with pytest.raises(TypeError):
+        call()

@@ -25,6 +25,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ..errors import InputError
+from ._control import python_control
 from .plant import plant as _plant
 from .simulate import InitialResponse
 
@@ -173,7 +174,7 @@ def siso(plant: control.StateSpace) -> control.StateSpace:
     plant : control.StateSpace
         Plant whose first input is ``delta_cmd`` (rad) and first output the measurement.
     """
-    import control  # lazily: python-control imports matplotlib
+    control = python_control()
     return control.ss(plant.A, np.asarray(plant.B)[:, :1], np.asarray(plant.C)[:1, :],
                       np.asarray(plant.D)[:1, :1], states=list(plant.state_labels),
                       inputs=["delta_cmd"], outputs=[plant.output_labels[0]])

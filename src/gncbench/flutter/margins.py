@@ -25,6 +25,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from ._control import python_control
+
 if TYPE_CHECKING:  # python-control imports matplotlib; imported in the functions
     import control
 
@@ -84,7 +86,7 @@ class Margins:
 
 def _disk_margin(loop: control.StateSpace) -> tuple[float, float]:
     """``(alpha, w_peak)``: ``1 / ||S - 1/2||_inf`` and the frequency (rad/s) of the peak."""
-    import control  # lazily: python-control imports matplotlib
+    control = python_control()
 
     sensitivity = control.feedback(control.ss([], [], [], [[1.0]]), loop)  # 1 / (1 + L)
     peak, w_peak = control.linfnorm(sensitivity - 0.5, tol=DISK_MARGIN_RTOL)
@@ -120,7 +122,7 @@ def loop_margins(plant: control.StateSpace, controller: control.StateSpace) -> M
     >>> m.gain_margin_upper, m.gain_margin_lower
     (inf, 0.0)
     """
-    import control  # lazily: python-control imports matplotlib
+    control = python_control()
 
     loop = -controller * plant
     # The polynomial method's stability-margin part (not used here) may overflow at high

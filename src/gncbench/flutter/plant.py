@@ -57,6 +57,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from .._validate import check_choice
 from ..errors import InputError
+from ._control import python_control
 from .aero_tables import table_for
 from .conditions import FlightCondition
 from .rfa import RogerFit, roger_fit_cached
@@ -332,8 +333,7 @@ def plant(
     >>> sys.nstates, sys.input_labels, sys.output_labels
     (16, ['delta_cmd'], ['accel'])
     """
-    import control
-
+    control = python_control()
     if not isinstance(condition, FlightCondition):
         raise InputError("condition", condition, "a FlightCondition")
     outs = list(outputs)

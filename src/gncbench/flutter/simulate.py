@@ -31,6 +31,7 @@ from numpy.typing import ArrayLike, NDArray
 from .._validate import check_positive
 from ..errors import InputError
 from ..units import FT
+from ._control import python_control
 from .stability import is_stable
 
 if TYPE_CHECKING:  # python-control imports matplotlib; imported in the functions
@@ -117,7 +118,7 @@ def dryden_filter(gust: DrydenGust, airspeed_mps: float) -> control.StateSpace:
     >>> round(float((f.C @ x @ f.C.T)[0, 0]), 10)
     4.0
     """
-    import control  # lazily: python-control imports matplotlib
+    control = python_control()
     v = check_positive("airspeed_mps", airspeed_mps)
     tau = gust.scale_length_m / v
     k = gust.sigma_mps * np.sqrt(tau)

@@ -36,6 +36,7 @@ import scipy.io
 from ..._io import atomic_path, atomic_write
 from ...errors import InputError
 from ...fuzzy import FuzzySystem, to_fcl
+from .._control import python_control
 from .export_linear import SIGN_CONVENTION, controller_struct
 from .fuzzy import Eq9Gains, FuzzyController, KfuzzSurface
 from .fuzzy_tuning import kfuzz_system
@@ -245,7 +246,7 @@ def load_fuzzy_mat(path: str | os.PathLike[str], name: str = "fuzzy") -> LoadedF
     -------
     LoadedFuzzy
     """
-    import control  # lazily: python-control imports matplotlib
+    control = python_control()
 
     raw = scipy.io.loadmat(path, squeeze_me=False, struct_as_record=True)
     field = _field_name(name)

@@ -20,6 +20,7 @@ import scipy.io
 
 from ..._io import atomic_path
 from ...errors import InputError
+from .._control import python_control
 from .lqg import LinearController
 
 if TYPE_CHECKING:  # python-control imports matplotlib; imported in the functions
@@ -43,7 +44,7 @@ def to_statespace(controller: LinearController) -> control.StateSpace:
     control.StateSpace
         Input ``accel`` (m/s^2), output ``delta_cmd`` (rad).
     """
-    import control  # lazily: python-control imports matplotlib
+    control = python_control()
     s = controller.system
     return control.ss(s.A, s.B, s.C, s.D, inputs=["accel"], outputs=["delta_cmd"],
                       states=list(s.state_labels), name=controller.name)
@@ -114,7 +115,7 @@ def load_mat(path: str | os.PathLike[str]) -> dict[str, control.StateSpace]:
     path : str or os.PathLike
         The ``.mat`` file.
     """
-    import control  # lazily: python-control imports matplotlib
+    control = python_control()
     raw = scipy.io.loadmat(path, squeeze_me=False, struct_as_record=True)
     out = {}
     for key, val in raw.items():

@@ -38,6 +38,7 @@ from numpy.typing import ArrayLike, NDArray
 from ..._validate import check_finite, check_int, check_positive
 from ...errors import InputError
 from ...fuzzy import CompiledSystem, FuzzySystem
+from .._control import python_control
 from .observer import Observer
 
 if TYPE_CHECKING:  # python-control imports matplotlib; imported lazily in the functions
@@ -285,7 +286,7 @@ def frozen_controller(obs: Observer, gains: Eq9Gains, k: float) -> control.State
         States ``xhat_h ... xhat_deltadot, x9, x10``; input ``accel`` (m/s^2); output ``u``
         (rad); strictly proper.
     """
-    import control  # lazily: python-control imports matplotlib
+    control = python_control()
 
     k = float(k)
     if not (math.isfinite(k) and k >= 0.0):

@@ -27,6 +27,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from .._control import python_control
 from ..frozen_gain import FrozenGainFamily, RankOneController
 from ..simulate import DrydenGust, closed_loop
 from .fuzzy import Eq9Gains, FuzzyController, controller_matrices
@@ -134,7 +135,7 @@ def affine_closed_loop(
     -------
     AffineLoop
     """
-    import control  # lazily: python-control imports matplotlib
+    control = python_control()
 
     obs, g = ctrl.observer, ctrl.gains
     pl = plant if gust is not None else control.ss(

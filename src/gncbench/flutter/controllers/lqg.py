@@ -40,6 +40,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ...errors import ConvergenceError, InputError
+from .._control import control_errors, python_control
 from ..stability import is_stable
 from .note_units import NOTE_UNITS, UnitSystem, unit_scales
 
@@ -336,10 +337,10 @@ def lqr_gain(a: np.ndarray, b: np.ndarray, q: np.ndarray, r: np.ndarray
     ConvergenceError
         If the Riccati solve fails, its residual is large, or ``A - B K`` is not stable.
     """
-    import control  # lazily: python-control imports matplotlib
+    control = python_control()
     try:
         k, x, _ = control.lqr(a, b, q, r, method=RICCATI_METHOD)
-    except Exception as exc:  # slycot/scipy raise several types for a failed solve
+    except control_errors() as exc:  # a failed solve; any other error is a bug and propagates
         raise ConvergenceError("LQR Riccati solve failed", {"error": str(exc)}) from exc
     k, x = np.asarray(k, dtype=float), np.asarray(x, dtype=float)
     poles = np.linalg.eigvals(a - b @ k)
@@ -377,11 +378,11 @@ def kalman_gain(a: np.ndarray, c: np.ndarray, xi: np.ndarray, theta: np.ndarray
     ConvergenceError
         If the Riccati solve fails, its residual is large, or ``A - L C`` is not stable.
     """
-    import control  # lazily: python-control imports matplotlib
+    control = python_control()
     n = a.shape[0]
     try:
         l_gain, p, _ = control.lqe(a, np.eye(n), c, xi, theta, method=RICCATI_METHOD)
-    except Exception as exc:  # slycot/scipy raise several types for a failed solve
+    except control_errors() as exc:  # a failed solve; any other error is a bug and propagates
         raise ConvergenceError("Kalman filter Riccati solve failed", {"error": str(exc)}) from exc
     l_gain, p = np.asarray(l_gain, dtype=float), np.asarray(p, dtype=float)
     poles = np.linalg.eigvals(a - l_gain @ c)
@@ -412,7 +413,7 @@ def assemble_lqg_controller(a: np.ndarray, b: np.ndarray, c: np.ndarray, d: np.n
     control.StateSpace
         Controller with input ``y`` and output ``u``; its states estimate the plant's states.
     """
-    import control  # lazily: python-control imports matplotlib
+    control = python_control()
     ak = a - b @ k - l_gain @ c + l_gain @ d @ k
     n = a.shape[0]
     return control.ss(ak, l_gain, -k, np.zeros((k.shape[0], l_gain.shape[1])),
@@ -421,7 +422,7 @@ def assemble_lqg_controller(a: np.ndarray, b: np.ndarray, c: np.ndarray, d: np.n
 
 
 def _plant_matrices(plant: control.StateSpace) -> tuple[np.ndarray, ...]:
-    import control  # lazily: python-control imports matplotlib
+    control = python_control()
     if not isinstance(plant, control.StateSpace):
         raise InputError("plant", type(plant).__name__, "a control.StateSpace")
     if plant.ninputs != 1 or plant.noutputs != 1:

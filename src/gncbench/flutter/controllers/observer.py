@@ -36,6 +36,7 @@ from numpy.typing import NDArray
 
 from ..._validate import check_positive, check_range
 from ...errors import ConvergenceError, InputError
+from .._control import python_control
 
 if TYPE_CHECKING:  # python-control imports matplotlib; imported lazily in the functions
     import control
@@ -212,7 +213,7 @@ def design_observer(
     >>> bool(np.all(obs.achieved_poles.real < 0))
     True
     """
-    import control  # lazily: python-control imports matplotlib
+    control = python_control()
 
     if not isinstance(plant, control.StateSpace):
         raise InputError("plant", type(plant).__name__, "a control.StateSpace")

@@ -31,6 +31,7 @@ import scipy.linalg
 
 from ..._validate import check_int
 from ...errors import InputError
+from .._control import python_control
 from ..stability import is_stable
 from .lqg import LinearController, LqgDesign
 
@@ -116,7 +117,7 @@ def stable_unstable_split(sys: control.StateSpace) -> StableUnstableSplit:
     >>> sp.stable.nstates, sp.unstable.nstates
     (1, 1)
     """
-    import control  # lazily: python-control imports matplotlib
+    control = python_control()
     a = np.asarray(sys.A, float)
     b = np.asarray(sys.B, float)
     c = np.asarray(sys.C, float)
@@ -171,7 +172,7 @@ def hankel_singular_values(sys: control.StateSpace) -> np.ndarray:
     ndarray
         The ``n`` Hankel singular values (units of the system's gain), descending.
     """
-    import control  # lazily: python-control imports matplotlib
+    control = python_control()
 
     if int(sys.nstates) == 0:
         return np.zeros(0)
@@ -222,7 +223,7 @@ def balanced_reduction(
     InputError
         If ``order`` is not an integer in ``[max(1, n_unstable), full order]``.
     """
-    import control  # lazily: python-control imports matplotlib
+    control = python_control()
     sys = controller.system if isinstance(controller, LinearController) else controller
     if not isinstance(sys, control.StateSpace):
         raise InputError("controller", type(controller).__name__,
@@ -354,7 +355,7 @@ def lqg_balanced_reduction(design: LqgDesign, order: int, *, name: str | None = 
     InputError
         If ``order`` is out of range or a Riccati solution is singular (no balancing exists).
     """
-    import control  # lazily: python-control imports matplotlib
+    control = python_control()
     sys = design.controller.system
     n = int(sys.nstates)
     order = check_int("order", order, 1, n)
