@@ -11,6 +11,10 @@ largest real part are taken over all of them) and ``simulate_initial`` /
 turns :class:`BuildOptions` into a law; the builders are registered by name in
 :data:`gncbench.flutter.registry.CONTROLLER_BUILDERS`.
 
+The data types exchanged between the controllers and the evaluation are defined here too, below
+both: :class:`LinearController` (a linear compensator ``u = K(s) y``) and :class:`LqgWeights`
+(the weights of an LQG design; :mod:`gncbench.flutter.controllers.lqg` re-exports both).
+
 The constants fix the experiments every law is judged by (the 1 deg initial pitch disturbance
 and its record, the seeded turbulence realisation), so a controller that runs its own
 simulations uses the same ones. Controllers import this module, never the evaluation.
@@ -33,7 +37,6 @@ if TYPE_CHECKING:  # annotations only: python-control imports matplotlib, and th
     # import this module (the protocol sits below them)
     import control
 
-    from .controllers.lqg import LinearController, LqgWeights
 
 __all__ = [
     "INITIAL_PITCH_DEG",
@@ -44,6 +47,8 @@ __all__ = [
     "TURBULENCE_SIM_SECONDS",
     "BuildOptions",
     "ControllerLaw",
+    "LinearController",
+    "LqgWeights",
     "PlantFn",
     "condition_key",
     "default_plant_fn",
@@ -66,6 +71,56 @@ TURBULENCE_SEED: int = 20260
 PlantFn = Callable[..., Any]
 """Plant factory: ``(condition, *, outputs, gust) -> control.StateSpace``
 (:func:`gncbench.flutter.plant.plant`)."""
+
+
+@dataclass(frozen=True)
+class LqgWeights:
+    """Weights and noise intensities of an LQG design (on the plant's SI states).
+
+    Attributes
+    ----------
+    q : ndarray, shape (n, n)
+        State weight of the regulator, symmetric positive semidefinite.
+    r : ndarray, shape (m, m)
+        Control weight (u in rad), symmetric positive definite.
+    xi : ndarray, shape (n, n)
+        Process-noise intensity, noise entering every state (``G = I``), symmetric PSD.
+    theta : ndarray, shape (p, p)
+        Measurement-noise intensity (accelerometer, (m/s^2)^2 s), symmetric positive definite.
+    """
+
+    q: np.ndarray
+    r: np.ndarray
+    xi: np.ndarray
+    theta: np.ndarray
+
+
+@dataclass(frozen=True)
+class LinearController:
+    """A linear output-feedback controller ``u = K(s) y`` (positive sign convention).
+
+    Attributes
+    ----------
+    name : str
+        Short name ("lqg", "reduced-6", ...).
+    system : control.StateSpace
+        Controller from the measurement ``y`` (accelerometer, m/s^2) to the commanded
+        deflection ``u`` (rad). The plant-input loop transfer function is ``-K(s) P(s)``.
+    design_point : tuple of float or None
+        ``(mach, q_psf)`` the controller was designed at.
+    diagnostics : dict
+        Design diagnostics (Riccati residuals, Hankel singular values, ...).
+    """
+
+    name: str
+    system: control.StateSpace
+    design_point: tuple[float, float] | None = None
+    diagnostics: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def order(self) -> int:
+        """Number of controller states."""
+        return int(self.system.nstates)
 
 
 @dataclass(frozen=True)

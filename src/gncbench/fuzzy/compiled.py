@@ -19,7 +19,6 @@ import math
 from collections.abc import Iterator
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -39,11 +38,9 @@ from .model import (
     Antecedent,
     Clause,
     Rule,
+    SystemDefinition,
     check_inputs,
 )
-
-if TYPE_CHECKING:
-    from .system import FuzzySystem
 
 __all__ = ["PARALLEL_MIN_ROWS", "CompiledSystem", "compile_system"]
 
@@ -55,7 +52,7 @@ class CompiledSystem:
 
     Attributes
     ----------
-    system : FuzzySystem
+    system : SystemDefinition
         The source system.
     idata : ndarray of int64
         Dimensions, operator codes, offsets, rule structure.
@@ -71,7 +68,7 @@ class CompiledSystem:
     methods below check first and name the offending variable.
     """
 
-    system: FuzzySystem
+    system: SystemDefinition
     idata: NDArray[np.int64]
     fdata: NDArray[np.float64]
 
@@ -188,7 +185,7 @@ def _flat_rule(rule: Rule) -> tuple[int, dict[str, Clause]]:
     return conn, by_var
 
 
-def compile_system(fis: FuzzySystem) -> CompiledSystem:
+def compile_system(fis: SystemDefinition) -> CompiledSystem:
     """Pack ``fis`` into the flat arrays of the compiled kernel.
 
     The kernel handles every operator and defuzzifier, piecewise-linear and Gaussian input
@@ -197,7 +194,7 @@ def compile_system(fis: FuzzySystem) -> CompiledSystem:
 
     Parameters
     ----------
-    fis : FuzzySystem
+    fis : SystemDefinition
         The system to pack.
 
     Raises

@@ -15,16 +15,12 @@ from __future__ import annotations
 
 import itertools
 from collections.abc import Sequence
-from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import NDArray
 
 from . import _kernel
-from .model import Antecedent, Clause, OutputVariable
-
-if TYPE_CHECKING:
-    from .system import FuzzySystem
+from .model import Antecedent, Clause, OutputVariable, SystemDefinition
 
 __all__ = ["firing", "output"]
 
@@ -46,12 +42,12 @@ def _or(op: str, a: NDArray, b: NDArray) -> NDArray:
     return a + b - a * b
 
 
-def firing(fis: FuzzySystem, xs: Sequence[NDArray]) -> NDArray:
+def firing(fis: SystemDefinition, xs: Sequence[NDArray]) -> NDArray:
     """Degrees of fulfilment of every rule (weights included), shape (n, n_rules).
 
     Parameters
     ----------
-    fis : FuzzySystem
+    fis : SystemDefinition
         The system.
     xs : sequence of ndarray, shape (n,)
         Input values, one array per input variable in the system's order, already clipped
@@ -84,7 +80,7 @@ def firing(fis: FuzzySystem, xs: Sequence[NDArray]) -> NDArray:
     return out
 
 
-def _activated_sets(fis: FuzzySystem, o: int, fire: NDArray) -> tuple[NDArray, list[str]]:
+def _activated_sets(fis: SystemDefinition, o: int, fire: NDArray) -> tuple[NDArray, list[str]]:
     """Activation levels (n, J) and the term of each activated set."""
     var = fis.outputs[o]
     cols: list[NDArray] = []
@@ -106,7 +102,7 @@ def _activated_sets(fis: FuzzySystem, o: int, fire: NDArray) -> tuple[NDArray, l
     return w, terms
 
 
-def _set_values(fis: FuzzySystem, var: OutputVariable, w: NDArray, terms: list[str],
+def _set_values(fis: SystemDefinition, var: OutputVariable, w: NDArray, terms: list[str],
                 y: NDArray) -> NDArray:
     """Activated-set values at points y (n, m); returns (n, m, J)."""
     out = np.empty((*y.shape, len(terms)))
@@ -124,13 +120,13 @@ def _aggregate(accu: str, vals: NDArray) -> NDArray:
     return np.minimum(s, 1.0) if accu == "bsum" else s
 
 
-def output(fis: FuzzySystem, o: int, fire: NDArray, exact: bool) -> NDArray:
+def output(fis: SystemDefinition, o: int, fire: NDArray, exact: bool) -> NDArray:
     """Crisp values of output ``o`` (its unit) for the firing degrees ``fire``; NaN where no
     rule fires.
 
     Parameters
     ----------
-    fis : FuzzySystem
+    fis : SystemDefinition
         The system.
     o : int
         Index of the output variable.
@@ -156,7 +152,7 @@ def output(fis: FuzzySystem, o: int, fire: NDArray, exact: bool) -> NDArray:
     return _defuzzify(var.method, var.lo, var.hi, ya, yb, fa, fb)
 
 
-def _exact_pieces(fis: FuzzySystem, var: OutputVariable, w: NDArray,
+def _exact_pieces(fis: SystemDefinition, var: OutputVariable, w: NDArray,
                   terms: list[str]) -> tuple[NDArray, NDArray, NDArray, NDArray]:
     """Linear pieces (ya, yb, fa, fb), each (n, M), of the aggregated piecewise-linear set."""
     n = w.shape[0]

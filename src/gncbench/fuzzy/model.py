@@ -28,10 +28,10 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Literal
+from typing import Literal, Protocol
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 from .._validate import check_choice
 from ..errors import InputError
@@ -52,6 +52,7 @@ __all__ = [
     "InputVariable",
     "OutputVariable",
     "Rule",
+    "SystemDefinition",
     "Variable",
     "check_inputs",
     "check_name",
@@ -312,3 +313,55 @@ def check_inputs(var: InputVariable, x: NDArray[np.float64], policy: str) -> Non
         if bad.any():
             raise InputError(var.name, float(x[bad][0]), f"{var.lo:g} <= {var.name} <= "
                              f"{var.hi:g}", "input outside its RANGE, out_of_range='error'")
+
+
+class SystemDefinition(Protocol):
+    """What the NumPy engine and the compiler read of a fuzzy system.
+
+    :class:`gncbench.fuzzy.FuzzySystem` is one. The engine (:mod:`gncbench.fuzzy.engine`) and
+    the compiler (:mod:`gncbench.fuzzy.compiled`) are written against this description, so
+    that they sit below the system that uses them.
+
+    Attributes
+    ----------
+    inputs : tuple of InputVariable
+    outputs : tuple of OutputVariable
+    rules : tuple of Rule
+    and_op, or_op, activation, accumulation : str
+        Operators (:data:`AND_OPS`, :data:`OR_OPS`, :data:`ACTIVATIONS`,
+        :data:`ACCUMULATIONS`).
+    name : str
+    out_of_range : str
+        Input range policy (:data:`OUT_OF_RANGE`).
+    samples : int
+        Points of the sampled defuzzification (-).
+    """
+
+    inputs: tuple[InputVariable, ...]
+    outputs: tuple[OutputVariable, ...]
+    rules: tuple[Rule, ...]
+    and_op: str
+    or_op: str
+    activation: str
+    accumulation: str
+    name: str
+    out_of_range: str
+    samples: int
+
+    def evaluate(self, inputs: Mapping[str, ArrayLike], *, sampled: bool | None = None
+                 ) -> dict[str, NDArray[np.float64]]:
+        """Crisp outputs for crisp inputs.
+
+        Parameters
+        ----------
+        inputs : mapping of str to array_like
+            Value(s) of every input variable (its unit).
+        sampled : bool, optional
+            Force the sampled or the exact mode.
+
+        Returns
+        -------
+        dict of str to ndarray
+            One array per output variable (its unit).
+        """
+        ...

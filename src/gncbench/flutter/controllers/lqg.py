@@ -34,13 +34,14 @@ given to :func:`design_lqg` is in).
 from __future__ import annotations
 
 from collections.abc import Callable, Iterable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ...errors import ConvergenceError, InputError
 from .._control import control_errors, python_control
+from ..law import LinearController, LqgWeights
 from ..stability import is_stable
 from .note_units import NOTE_UNITS, UnitSystem, unit_scales
 
@@ -75,28 +76,6 @@ RICCATI_METHOD: str = "scipy"
 
 _PSD_TOL = 1e-10
 """Relative tolerance on the smallest eigenvalue of a weight that must be >= 0 (PSD)."""
-
-
-@dataclass(frozen=True)
-class LqgWeights:
-    """Weights and noise intensities of an LQG design (on the plant's SI states).
-
-    Attributes
-    ----------
-    q : ndarray, shape (n, n)
-        State weight of the regulator, symmetric positive semidefinite.
-    r : ndarray, shape (m, m)
-        Control weight (u in rad), symmetric positive definite.
-    xi : ndarray, shape (n, n)
-        Process-noise intensity, noise entering every state (``G = I``), symmetric PSD.
-    theta : ndarray, shape (p, p)
-        Measurement-noise intensity (accelerometer, (m/s^2)^2 s), symmetric positive definite.
-    """
-
-    q: np.ndarray
-    r: np.ndarray
-    xi: np.ndarray
-    theta: np.ndarray
 
 
 def note_weights(n_states: int = 8, n_inputs: int = 1, n_outputs: int = 1) -> LqgWeights:
@@ -198,34 +177,6 @@ def nominal_note_weights(plant: control.StateSpace, units: UnitSystem = NOTE_UNI
     outputs = [str(n) for n in plant.output_labels]
     sx, su, sy = unit_scales(states, units, input_names=inputs, output_names=outputs)
     return weights_in_si(note_weights(len(sx), len(su), len(sy)), sx, su, sy)
-
-
-@dataclass(frozen=True)
-class LinearController:
-    """A linear output-feedback controller ``u = K(s) y`` (positive sign convention).
-
-    Attributes
-    ----------
-    name : str
-        Short name ("lqg", "reduced-6", ...).
-    system : control.StateSpace
-        Controller from the measurement ``y`` (accelerometer, m/s^2) to the commanded
-        deflection ``u`` (rad). The plant-input loop transfer function is ``-K(s) P(s)``.
-    design_point : tuple of float or None
-        ``(mach, q_psf)`` the controller was designed at.
-    diagnostics : dict
-        Design diagnostics (Riccati residuals, Hankel singular values, ...).
-    """
-
-    name: str
-    system: control.StateSpace
-    design_point: tuple[float, float] | None = None
-    diagnostics: dict[str, Any] = field(default_factory=dict)
-
-    @property
-    def order(self) -> int:
-        """Number of controller states."""
-        return int(self.system.nstates)
 
 
 @dataclass(frozen=True)

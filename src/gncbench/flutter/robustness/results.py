@@ -14,7 +14,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -24,10 +24,8 @@ from ...errors import ConvergenceError
 from ...sweep import wilson_interval
 from ..conditions import FlightCondition
 from ..stability import STABILITY_TOL, is_stable
+from .setup import RobustnessSetup
 from .uncertainty import UncertaintyModel
-
-if TYPE_CHECKING:  # the study imports this module; the setup is only an annotation here
-    from .study import RobustnessSetup
 
 __all__ = [
     "DEFAULT_N_WORST",

@@ -37,14 +37,12 @@ import hashlib
 import math
 import time
 from collections.abc import Iterable, Sequence
-from dataclasses import dataclass, field
 from functools import partial
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
-from ..._io import dumps_json, to_jsonable
 from ..._validate import check_int
 from ...errors import ConvergenceError, InputError
 from ...sweep import MAX_CASES, run_sweep
@@ -58,8 +56,9 @@ from ..plant import plant
 from ..registry import CONTROLLER_NAMES, build_controller
 from ..simulate import closed_loop_matrices
 from ..wing import DEFAULT_WING, Wing
-from .data_filter import FlutterDataFilter, matches_flutter_data, measured_flutter_points
+from .data_filter import FlutterDataFilter, matches_flutter_data
 from .results import DEFAULT_N_WORST, RobustnessResult, summarise
+from .setup import STUDY_VERSION, ControllerSystems, RobustnessSetup
 from .uncertainty import (
     Perturbation,
     UncertaintyModel,
@@ -83,87 +82,12 @@ __all__ = [
     "run_robustness",
 ]
 
-STUDY_VERSION: str = "4"
-"""Version of the case function's computation; part of the results-file fingerprint, so a
-results file of an older computation is never resumed by a newer one."""
-
 MAX_SAMPLES: int = MAX_CASES
 """Largest number of samples of one study (the sweep engine's limit)."""
 
 NOTE_CONTROLLERS: tuple[str, ...] = ("lqg", "reduced", "fuzzy")
 """The three controllers of the note: full-order LQG designed at max q, the sixth-order
 controller reduced from it, and the fuzzy gain-scheduled controller."""
-
-
-@dataclass(frozen=True)
-class ControllerSystems:
-    """The nominal controller(s) of one law at every study point, as stacked matrices.
-
-    Attributes
-    ----------
-    name : str
-        Controller name (a key of ``registry.CONTROLLER_BUILDERS``).
-    order : int
-        Controller states.
-    systems : tuple
-        Per point: ``None`` (open loop) or ``(A, B, C, D)`` stacks of shapes ``(k, n, n)``,
-        ``(k, n, 1)``, ``(k, 1, n)``, ``(k, 1, 1)`` over the ``k`` systems that decide
-        stability (1 for a linear law, the frozen-gain grid for the fuzzy law).
-    frozen : bool
-        The law is judged on frozen-gain systems.
-    rank_one : RankOneController or None
-        For an Eq. (9) law: its rank-one form, judged by the exact frozen-gain test over the
-        continuous gain interval instead of ``systems``.
-    """
-
-    name: str
-    order: int
-    systems: tuple[tuple[NDArray[np.float64], ...] | None, ...]
-    frozen: bool
-    rank_one: RankOneController | None = None
-
-
-@dataclass(frozen=True)
-class RobustnessSetup:
-    """Everything a sample needs: the uncertainty, the points, the nominal controllers.
-
-    Attributes
-    ----------
-    model : UncertaintyModel
-    points : tuple of FlightCondition
-    controllers : tuple of ControllerSystems
-    wing : Wing
-        Nominal parameter set (the one the controllers were designed on).
-    data_filter : FlutterDataFilter or None
-        Condition the draws on the measured flutter data (None: unconditioned).
-    measured : tuple of (mach, speed_of_sound_ftps, q_psf)
-        The measured flutter points the filter uses (empty without a filter; with a filter,
-        an empty tuple means the packaged measured points).
-    digest : str
-        SHA-256 of the JSON form of all the above and :data:`STUDY_VERSION`; names the case
-        function in the results file. Computed, never passed: a setup changed with
-        :func:`dataclasses.replace` gets its own digest, so a results file of the old study
-        is refused rather than resumed.
-    """
-
-    model: UncertaintyModel
-    points: tuple[FlightCondition, ...]
-    controllers: tuple[ControllerSystems, ...]
-    wing: Wing
-    data_filter: FlutterDataFilter | None = None
-    measured: tuple[tuple[float, float, float], ...] = ()
-    digest: str = field(init=False, default="")
-
-    def __post_init__(self) -> None:
-        if self.data_filter is not None and not self.measured:
-            object.__setattr__(self, "measured", measured_flutter_points())
-        object.__setattr__(self, "digest", "")
-        object.__setattr__(self, "digest", _digest([STUDY_VERSION, to_jsonable(self)]))
-
-    @property
-    def controller_names(self) -> tuple[str, ...]:
-        """Names of the controllers, in study order."""
-        return tuple(c.name for c in self.controllers)
 
 
 def available_controllers() -> tuple[str, ...]:
@@ -243,10 +167,6 @@ def _eq9_form(name: str, law: ControllerLaw, plant_fn: Any, stacks: Sequence[Any
                          "shipped Eq. (9) controller's (or that carries it as "
                          "diagnostics['controller'])")
     return rank_one_controller(ctrl)
-
-
-def _digest(obj: Any) -> str:
-    return hashlib.sha256(dumps_json(obj, indent=None).encode("utf-8")).hexdigest()
 
 
 def prepare_study(
