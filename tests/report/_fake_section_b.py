@@ -2,14 +2,15 @@
 
 from __future__ import annotations
 
-import matplotlib.pyplot as plt
+from matplotlib.figure import Figure
 
 from gncbench.claims import Claim
 from gncbench.report.build import ReportContext, Section, html_table
 
 
 def build(ctx: ReportContext) -> Section:
-    fig, ax = plt.subplots()
+    fig = Figure()
+    ax = fig.subplots()
     ax.plot([0, 1], [1, 0])
     f = ctx.save_figure(fig, "fake_b_line", "A falling line.")
     results = {"slope": -1.0}

@@ -136,11 +136,8 @@ def _solve(args: argparse.Namespace) -> int:
 
 
 def _figures() -> ModuleType:
-    """The tether figures module, on the non-interactive backend (matplotlib is imported only
-    when a command writes a figure)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
+    """The tether figures module (matplotlib is imported only when a command writes a figure;
+    the figures are drawn on :class:`matplotlib.figure.Figure`, whatever the backend)."""
     from ..report import figures_tether
 
     return figures_tether

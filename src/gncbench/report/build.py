@@ -22,7 +22,7 @@ import sys
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from importlib.metadata import version
+from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
 from typing import Any
 
@@ -147,23 +147,20 @@ class ReportContext:
         return d
 
     def save_figure(self, fig: Any, name: str, caption: str) -> Figure:
-        """Write a matplotlib figure to ``figures/<name>.png`` atomically and close it.
+        """Write a matplotlib figure to ``figures/<name>.png`` atomically.
 
         Parameters
         ----------
         fig : matplotlib.figure.Figure
-            The figure (closed afterwards).
+            The figure (a :class:`matplotlib.figure.Figure`: nothing to close).
         name : str
             File stem of the PNG, also the figure's name in the report.
         caption : str
             Caption printed under the figure (plain text).
         """
-        import matplotlib.pyplot as plt
-
         target = self.fig_dir / f"{name}.png"
         with atomic_path(target) as tmp:
             fig.savefig(tmp, format="png", dpi=110, bbox_inches="tight")
-        plt.close(fig)
         return Figure(name=name, caption=caption, relpath=f"figures/{name}.png")
 
 
@@ -285,7 +282,7 @@ def _versions() -> dict[str, str]:
     for mod in ("gncbench", "numpy", "scipy", "control", "slycot", "matplotlib"):
         try:
             out[mod] = version(mod)
-        except Exception:
+        except PackageNotFoundError:
             out[mod] = "not installed"
     return out
 
@@ -388,9 +385,6 @@ def reproduce(
     -------
     ReproduceResult
     """
-    import matplotlib
-
-    matplotlib.use("Agg")
     # Checked before any work: "" (it would be the current folder), a file or a link in place
     # of the folder, the wrong kind of file under a report's name, a linked .versions, a file
     # gncbench did not write in the report (it is refused, never discarded).

@@ -9,7 +9,6 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import Any
 
-import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.figure import Figure
 from numpy.typing import NDArray
@@ -34,7 +33,8 @@ def fig_kfuzz_surface(surface: Any) -> Any:
     surface : KfuzzSurface
         ``Kfuzz(x2hat, x4hat)`` (rad, rad/s -> -), plotted over its input universes.
     """
-    fig, ax = plt.subplots(figsize=(6.0, 4.5))
+    fig = Figure(figsize=(6.0, 4.5))
+    ax = fig.subplots()
     x2 = np.linspace(*surface.x2_range, 241)
     x4 = np.linspace(*surface.x4_range, 241)
     m2, m4 = np.meshgrid(x2, x4, indexing="ij")
@@ -91,7 +91,8 @@ def fig_responses(t: NDArray[np.float64], curves: Sequence[tuple[str, NDArray[np
     title : str
         Title of the figure.
     """
-    fig, axes = plt.subplots(2, 2, figsize=(10.0, 6.0), sharex=True)
+    fig = Figure(figsize=(10.0, 6.0))
+    axes = fig.subplots(2, 2, sharex=True)
     spec = ((1, _DEG, "pitch (deg)"), (0, 1.0 / INCH, "plunge (in)"),
             (2, _DEG, "deflection (deg)"), (4, _DEG, "command u (deg)"))
     for ax, (row, sc, lab) in zip(axes.ravel(), spec, strict=True):
@@ -120,7 +121,8 @@ def fig_kfuzz_time(t: NDArray[np.float64], curves: Sequence[tuple[str, NDArray[n
     k_range : tuple of float
         ``(k_min, k_max)``, the output range of the Kfuzz system (-), drawn dotted.
     """
-    fig, ax = plt.subplots(figsize=(8.0, 3.5))
+    fig = Figure(figsize=(8.0, 3.5))
+    ax = fig.subplots()
     for name, k in curves:
         ax.plot(t, k, label=name, lw=1.0)
     ax.axhline(k_range[0], color="k", ls=":", lw=0.8)

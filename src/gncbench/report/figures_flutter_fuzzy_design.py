@@ -5,6 +5,8 @@ from __future__ import annotations
 
 from typing import Any
 
+from matplotlib.figure import Figure
+
 __all__ = ["fig_frontier"]
 
 
@@ -21,10 +23,9 @@ def fig_frontier(frontier: dict[str, Any]) -> Any:
     -------
     matplotlib.figure.Figure
     """
-    import matplotlib.pyplot as plt
-
     rows = frontier["rows"]
-    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(10.5, 4.0))
+    fig = Figure(figsize=(10.5, 4.0))
+    ax1, ax2 = fig.subplots(1, 2)
     r = [row["r_min"] for row in rows]
     ax1.plot(r, [row["worst_real_dense"] for row in rows], "o-", color="C0",
              label=f"best seed, {frontier['dense_gains']} gains x 24 points")

@@ -47,12 +47,10 @@ def fig_responses(study: LinearStudy, responses: dict[str, Any]) -> Any:
         :class:`~gncbench.flutter.simulate.InitialResponse` (time in s; rows ``h`` in m,
         ``theta`` and ``delta`` in rad).
     """
-    import matplotlib.pyplot as plt
-
     rows = (("theta", 1, 1.0 / DEG, "pitch (deg)"), ("h", 0, 1.0 / INCH, "plunge (in)"),
             ("delta", 2, 1.0 / DEG, "deflection (deg)"))
-    fig, axes = plt.subplots(len(rows), len(REPRESENTATIVE_POINTS), figsize=(10, 7.5),
-                             sharex=True, squeeze=False)
+    fig = Figure(figsize=(10, 7.5))
+    axes = fig.subplots(len(rows), len(REPRESENTATIVE_POINTS), sharex=True, squeeze=False)
     for j, key in enumerate(REPRESENTATIVE_POINTS):
         for name, ir in responses[key].items():
             color, ls = _STYLE[name]

@@ -118,10 +118,8 @@ def derivatives_figure(derivs: Sequence[Any]) -> Any:
         :func:`gncbench.flutter.diagnostics.control_derivatives` at ascending Mach numbers
         (``cl_delta`` and ``cm_delta`` in 1/rad).
     """
-    import matplotlib.pyplot as plt
-
-    fig, (ax_l, ax_m) = plt.subplots(2, 1, figsize=(6.4, 5.2), sharex=True,
-                                     constrained_layout=True)
+    fig = Figure(figsize=(6.4, 5.2), constrained_layout=True)
+    ax_l, ax_m = fig.subplots(2, 1, sharex=True)
     m = [d.mach for d in derivs]
     ax_l.plot(m, [d.cl_delta for d in derivs], "-o", ms=3, color="C0")
     ax_l.set_ylabel(r"$C_{L\delta}$ (1/rad)")
@@ -145,9 +143,8 @@ def residue_figure(residues: Sequence[Any]) -> Any:
         (``q_psf`` in psf, ``magnitude`` in the sensor's SI unit per rad per s, ``phase_deg``
         in deg), one curve per Mach number.
     """
-    import matplotlib.pyplot as plt
-
-    fig, (ax_a, ax_p) = plt.subplots(1, 2, figsize=(9.0, 3.6), constrained_layout=True)
+    fig = Figure(figsize=(9.0, 3.6), constrained_layout=True)
+    ax_a, ax_p = fig.subplots(1, 2)
     machs = sorted({r.mach for r in residues})
     for i, mach in enumerate(machs):
         rr = [r for r in residues if r.mach == mach]

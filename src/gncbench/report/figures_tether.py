@@ -12,7 +12,6 @@ import os
 from collections.abc import Sequence
 from typing import Any
 
-import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.figure import Figure
 
@@ -87,7 +86,8 @@ def orbital_plane(results: Sequence[Any]) -> Figure:
         The trajectories (:func:`gncbench.tether.solve_geodesic`), lengths in the unit L of
         each problem, time in t* = Omega t (-).
     """
-    fig, ax = plt.subplots(figsize=(4.5, 5.5))
+    fig = Figure(figsize=(4.5, 5.5))
+    ax = fig.subplots()
     for i, r in enumerate(results):
         x = r.length * np.cos(r.q) / _longest(r)
         y = r.length * np.sin(r.q) / _longest(r)
@@ -141,7 +141,8 @@ def law_comparison(geodesic: Any, law: Any) -> Figure:
     law : LawResult
         The tension-law simulation of the same manoeuvre (:func:`gncbench.tether.simulate_law`).
     """
-    fig, axs = plt.subplots(2, 1, figsize=(6.5, 5.5), sharex=True)
+    fig = Figure(figsize=(6.5, 5.5))
+    axs = fig.subplots(2, 1, sharex=True)
     axs[0].plot(geodesic.t_star, np.degrees(geodesic.q), label="geodesic (note)")
     axs[0].plot(law.t_star, np.degrees(law.theta), "--", label="Rupp-type tension law")
     l0 = geodesic.problem.l0
@@ -204,12 +205,12 @@ def design_map_figure(dm: Any) -> Figure:
 
 
 def save(fig: Figure, target: str | os.PathLike[str], dpi: int = 110) -> None:
-    """Write ``fig`` as PNG atomically and close it.
+    """Write ``fig`` as PNG atomically.
 
     Parameters
     ----------
     fig : Figure
-        The figure (closed afterwards).
+        The figure (a :class:`matplotlib.figure.Figure`: nothing to close).
     target : str or os.PathLike
         Output PNG file.
     dpi : int
@@ -217,4 +218,3 @@ def save(fig: Figure, target: str | os.PathLike[str], dpi: int = 110) -> None:
     """
     with atomic_path(target) as tmp:
         fig.savefig(tmp, format="png", dpi=dpi, bbox_inches="tight")
-    plt.close(fig)
