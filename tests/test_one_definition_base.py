@@ -100,3 +100,53 @@ def test_one_jit_decorator():
         assert type(fn._cache).__name__ == "FunctionCache"  # cache=True
         assert (set(opts["fastmath"]) if fast else opts["fastmath"]) == (
             set(_kernel.FASTMATH) if fast else False)
+
+
+def _mutable(value) -> bool:
+    import types
+
+    import numpy as np
+
+    if isinstance(value, dict | list | set | bytearray):
+        return True
+    if isinstance(value, np.ndarray):
+        return bool(value.flags.writeable)
+    if isinstance(value, tuple | frozenset):
+        return any(_mutable(v) for v in value)
+    if isinstance(value, types.MappingProxyType):
+        return any(_mutable(v) for v in value.values())
+    return False
+
+
+def test_public_module_constants_are_read_only():
+    """Every public UPPER_CASE constant of every module is immutable, containers included
+    (``MappingProxyType``, tuples, arrays with ``setflags(write=False)``)."""
+    import importlib
+    import pkgutil
+
+    import gncbench
+
+    bad = []
+    for info in pkgutil.walk_packages(gncbench.__path__, "gncbench."):
+        if info.name.endswith("__main__"):
+            continue
+        mod = importlib.import_module(info.name)
+        bad += [f"{info.name}.{n}" for n, v in vars(mod).items()
+                if n.isupper() and not n.startswith("_") and _mutable(v)]
+    assert bad == []
+
+
+def test_read_only_constants_refuse_writes():
+    from gncbench.flutter.conditions import MEDIA
+    from gncbench.flutter.controllers.fuzzy_rules import TABLE1
+    from gncbench.flutter.plant import SENSORS
+    from gncbench.tether.problem import SCALE_POWERS
+
+    with pytest.raises(TypeError):
+        MEDIA["vacuum"] = MEDIA["air"]  # type: ignore[index]
+    with pytest.raises(TypeError):
+        TABLE1["Z"]["Z"] = "VS"  # type: ignore[index]
+    with pytest.raises(TypeError):
+        SENSORS["accel"] = 0.0  # type: ignore[index]
+    with pytest.raises(ValueError, match="read-only"):
+        SCALE_POWERS[0] = 5.0

@@ -19,7 +19,8 @@ import contextlib
 import importlib
 import re
 import sys
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Mapping, Sequence
+from types import MappingProxyType
 from typing import Any
 
 import gncbench
@@ -34,12 +35,12 @@ EXIT_OK = 0
 EXIT_INPUT = 2
 EXIT_NOT_CONVERGED = 3
 
-GROUPS: dict[str, tuple[str, str]] = {
+GROUPS: Mapping[str, tuple[str, str]] = MappingProxyType({
     "reproduce": ("gncbench.cli.reproduce", "reproduce every figure and table of both notes"),
     "tether": ("gncbench.cli.tether", "geodesic deployment/retrieval of a tethered subsatellite"),
     "flutter": ("gncbench.cli.flutter", "BACT flutter suppression: plant, boundary, controllers"),
     "fuzzy": ("gncbench.cli.fuzzy", "fuzzy-inference engine (IEC 61131-7 FCL)"),
-}
+})
 """Command group -> (module with ``configure(parser)``, one-line help)."""
 
 

@@ -17,8 +17,9 @@ benchmark; no package holds them.
 from __future__ import annotations
 
 import math
-from collections.abc import Iterator
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
+from types import MappingProxyType
 
 from .._validate import check_choice, check_range
 from ..errors import InputError
@@ -102,7 +103,7 @@ R12 = Medium(
     "Dynamics Tunnel: a of about 500 ft/s (flutter spec), gamma of about 1.13 (flutter brief; "
     "a heavy polyatomic vapour near room temperature has cp/cv well below air's 1.4)",
 )
-MEDIA: dict[str, Medium] = {AIR.name: AIR, R12.name: R12}
+MEDIA: Mapping[str, Medium] = MappingProxyType({AIR.name: AIR, R12.name: R12})
 """Test media by name."""
 
 

@@ -12,8 +12,9 @@ from __future__ import annotations
 import math
 import statistics
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
+from types import MappingProxyType
 from typing import Any
 
 from ..claims import Claim
@@ -49,8 +50,8 @@ __all__ = [
 LINEAR_CONTROLLERS: tuple[str, ...] = ("open-loop", "lqg", "lqg-scheduled", "reduced")
 """Controllers of the linear study, in report order."""
 
-UNIT_VARIANTS: dict[str, tuple[float, float]] = {
-    label: (u.length_per_m, u.angle_per_rad) for label, u in UNIT_SYSTEMS.items()}
+UNIT_VARIANTS: Mapping[str, tuple[float, float]] = MappingProxyType({
+    label: (u.length_per_m, u.angle_per_rad) for label, u in UNIT_SYSTEMS.items()})
 """Eq. 8 read on each unit system of
 :data:`~gncbench.flutter.controllers.note_units.UNIT_SYSTEMS`: (length scale, angle scale)
 from SI, applied by :func:`unit_scales`. The first, ft and rad, is the nominal reading (the

@@ -48,8 +48,9 @@ few dozen lines of algebra, must be fast (< 1 ms per plant) and exists in no lib
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from types import MappingProxyType
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -114,9 +115,9 @@ STATE_UNITS: tuple[str, ...] = state_units(DEFAULT_WING.aero.n_lags)
 """Their units."""
 INPUT_NAMES: tuple[str, ...] = ("delta_cmd", "w_gust")
 INPUT_UNITS: tuple[str, ...] = ("rad", "m/s")
-SENSORS: dict[str, float | None] = {
+SENSORS: Mapping[str, float | None] = MappingProxyType({
     "accel": None, "accel_le": 0.0, "accel_3c4": 0.75, "accel_te": 1.0,
-}
+})
 """Accelerometer outputs and their chordwise positions (fraction of chord from the leading
 edge); ``accel`` is at ``WingAssumptions.accelerometer_chord_fraction``."""
 OUTPUT_NAMES: tuple[str, ...] = (

@@ -20,10 +20,11 @@ import platform
 import re
 import sys
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
+from types import MappingProxyType
 from typing import Any
 
 from tqdm import tqdm
@@ -72,7 +73,7 @@ class Figure:
     relpath: str
 
 
-VERDICT_MEANINGS: dict[str, str] = {
+VERDICT_MEANINGS: Mapping[str, str] = MappingProxyType({
     "holds": "the package's result agrees with the claim everywhere the claim applies, by the "
              "criterion stated in the evidence.",
     "partly": "part of the claim agrees and part does not, or it agrees only with the "
@@ -81,7 +82,7 @@ VERDICT_MEANINGS: dict[str, str] = {
     "fails": "the package's result contradicts the claim; the evidence says where and, when "
              "known, why.",
     "not checked": "this run did not compute what the claim needs.",
-}
+})
 """What each verdict of the claims table means (the report's "How to read this report")."""
 
 

@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
+from types import MappingProxyType
 from typing import Any
 
 import numpy as np
@@ -28,8 +30,8 @@ shows representative responses without naming the point)."""
 
 _STYLE = {"open-loop": ("0.5", ":"), "lqg": ("C0", "-"), "lqg-scheduled": ("C2", "-."),
           "reduced": ("C3", "--")}
-HATCH: dict[str, str] = {"open-loop": "..", "lqg": "//", "lqg-scheduled": "\\\\",
-                         "reduced": "xx"}
+HATCH: Mapping[str, str] = MappingProxyType({"open-loop": "..", "lqg": "//",
+                                             "lqg-scheduled": "\\\\", "reduced": "xx"})
 """Hatch of each controller's bars in the boundary figure: the bands differ by more than
 colour (readable in grey and with colour-vision deficiency)."""
 

@@ -136,6 +136,7 @@ def check_tol(tol: Any) -> float:
 # nondimensional scaling: value = nondimensional value * L**power, L the reference length
 # (tau = tau_nd / L, so p = dq/dtau = L p_nd; costates follow from J = L^2 J_nd)
 SCALE_POWERS = np.array([0.0, 1.0, 1.0, 0.0, 2.0, 1.0, 1.0])
+SCALE_POWERS.setflags(write=False)
 
 
 def dimensional(y_nd: FloatArray, scale: float) -> FloatArray:

@@ -28,7 +28,9 @@ from __future__ import annotations
 
 import itertools
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, fields
+from types import MappingProxyType
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -58,13 +60,13 @@ INPUT_TERMS: tuple[str, ...] = ("N", "NS", "Z", "PS", "P")
 OUTPUT_TERMS: tuple[str, ...] = ("VS", "S", "M", "L", "XL")
 
 # Table 1 as reconstructed on the spec page: TABLE1[x4hat term][x2hat term] -> kfuzz term.
-TABLE1: dict[str, dict[str, str]] = {
-    "P": dict(zip(INPUT_TERMS, ("VS", "S", "M", "S", "VS"), strict=True)),
-    "PS": dict(zip(INPUT_TERMS, ("VS", "M", "L", "M", "VS"), strict=True)),
-    "Z": dict(zip(INPUT_TERMS, ("M", "L", "XL", "L", "M"), strict=True)),
-    "NS": dict(zip(INPUT_TERMS, ("VS", "M", "L", "M", "VS"), strict=True)),
-    "N": dict(zip(INPUT_TERMS, ("VS", "S", "M", "S", "VS"), strict=True)),
-}
+TABLE1: Mapping[str, Mapping[str, str]] = MappingProxyType({
+    "P": MappingProxyType(dict(zip(INPUT_TERMS, ("VS", "S", "M", "S", "VS"), strict=True))),
+    "PS": MappingProxyType(dict(zip(INPUT_TERMS, ("VS", "M", "L", "M", "VS"), strict=True))),
+    "Z": MappingProxyType(dict(zip(INPUT_TERMS, ("M", "L", "XL", "L", "M"), strict=True))),
+    "NS": MappingProxyType(dict(zip(INPUT_TERMS, ("VS", "M", "L", "M", "VS"), strict=True))),
+    "N": MappingProxyType(dict(zip(INPUT_TERMS, ("VS", "S", "M", "S", "VS"), strict=True))),
+})
 
 CENTRE_OF_AREA_IS_CENTROID = True
 """The note's "centre of area" defuzzification is taken as the centroid (see module doc)."""

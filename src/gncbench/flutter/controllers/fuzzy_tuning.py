@@ -18,9 +18,11 @@ import functools
 import json
 import math
 import os
+from collections.abc import Mapping
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
+from types import MappingProxyType
 from typing import TYPE_CHECKING, Any
 
 from ..._io import atomic_write, dumps_json
@@ -65,7 +67,8 @@ that prints it."""
 
 DESIGNS: tuple[str, ...] = ("max-q", "envelope")
 """Names of the shipped fuzzy designs: the note's max-q design and the envelope design."""
-DESIGN_FILES: dict[str, str] = {"max-q": "fuzzy_maxq", "envelope": "fuzzy_envelope"}
+DESIGN_FILES: Mapping[str, str] = MappingProxyType(
+    {"max-q": "fuzzy_maxq", "envelope": "fuzzy_envelope"})
 """Stem of each design's files in ``gncbench/data`` (``.json`` and ``.fcl``)."""
 
 

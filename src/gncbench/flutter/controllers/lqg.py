@@ -33,8 +33,9 @@ given to :func:`design_lqg` is in).
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass
+from types import MappingProxyType
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -65,7 +66,8 @@ __all__ = [
     "weights_in_si",
 ]
 
-NOTE_WEIGHTS_SCALARS: dict[str, float] = {"R": 1.0, "Q": 100.0, "Theta": 1.0, "Xi": 1.0}
+NOTE_WEIGHTS_SCALARS: Mapping[str, float] = MappingProxyType(
+    {"R": 1.0, "Q": 100.0, "Theta": 1.0, "Xi": 1.0})
 """The note's Eq. (8): R = 1, Q = 100 I, Theta = 1, Xi = I."""
 
 _RICCATI_RESIDUAL_TOL = 1e-6
