@@ -216,3 +216,15 @@ def test_only_solver_failures_become_convergence_errors(monkeypatch, solver):
     monkeypatch.setattr(control, solver, fail(TypeError("wrong arguments")))
     with pytest.raises(TypeError):
         call()
+
+
+def test_thickness_ratio_is_not_an_input():
+    """No field that changes nothing: a wing file's ``thickness_ratio`` is an unknown key."""
+    from gncbench.errors import InputError
+    from gncbench.flutter.wing_file import wing_from_mapping
+
+    assert not hasattr(PUBLISHED, "thickness_ratio")
+    with pytest.raises(InputError) as exc:
+        wing_from_mapping({"data": {"thickness_ratio": 0.10}}, source="w.toml")
+    assert exc.value.parameter == "w.toml [data] key"
+    assert exc.value.value == "thickness_ratio"

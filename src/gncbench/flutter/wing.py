@@ -81,8 +81,14 @@ class PublishedWingData:
         Measured wind-off plunge frequency, Hz (published 3.36 Hz).
     freq_pitch_measured_hz : float
         Measured wind-off pitch frequency, Hz (published 5.20 Hz).
-    thickness_ratio : float
-        Section thickness ratio (NACA 0012: 0.12).
+
+    Notes
+    -----
+    The section's thickness (12 % of the chord, NACA 0012) is not a field: the doublet-lattice
+    forces are those of a thin lifting surface, and thickness (with viscosity) enters the model
+    only through the one factor fitted on the flutter data,
+    :attr:`AeroModel.section_factor`, as the flutter spec allows ("at most one physically
+    interpretable factor"). A thickness field would drive no correction.
     """
 
     chord: float = 16.0 * INCH
@@ -94,14 +100,12 @@ class PublishedWingData:
     stiffness_pitch: float = 2897.0 * LBF * FT
     freq_plunge_measured_hz: float = 3.36
     freq_pitch_measured_hz: float = 5.20
-    thickness_ratio: float = 0.12
 
     def __post_init__(self) -> None:
         for name in ("chord", "span", "mass", "inertia_pitch", "stiffness_plunge",
                      "stiffness_pitch", "freq_plunge_measured_hz", "freq_pitch_measured_hz"):
             check_positive(name, getattr(self, name))
         check_range("pitch_axis_fraction", self.pitch_axis_fraction, 0.0, 1.0)
-        check_range("thickness_ratio", self.thickness_ratio, 0.0, 0.5)
 
     @property
     def area(self) -> float:
