@@ -24,6 +24,7 @@ STATES = ["h", "theta", "hdot", "thetadot", "lag1", "lag2", "delta", "deltadot"]
 class Cond:
     mach: float
     q_psf: float
+    speed_of_sound_ftps: float = 1100.0  # the design points' air (airspeed() assumes none)
 
 
 POINTS = tuple(

@@ -228,3 +228,19 @@ def test_thickness_ratio_is_not_an_input():
         wing_from_mapping({"data": {"thickness_ratio": 0.10}}, source="w.toml")
     assert exc.value.parameter == "w.toml [data] key"
     assert exc.value.value == "thickness_ratio"
+
+
+def test_airspeed_requires_its_speed_of_sound():
+    from types import SimpleNamespace
+
+    from gncbench.errors import InputError
+    from gncbench.flutter.conditions import FlightCondition, airspeed
+
+    assert airspeed(SimpleNamespace(mach=0.5, speed_of_sound_ftps=1000.0)) == pytest.approx(
+        0.5 * 1000.0 * FT, rel=1e-15)
+    fc = FlightCondition(0.5, 150.0, "r12")
+    assert airspeed(fc) == pytest.approx(0.5 * fc.speed_of_sound_ftps * FT, rel=1e-15)
+    with pytest.raises(InputError) as exc:
+        airspeed(SimpleNamespace(mach=0.5, q_psf=150.0))  # no default speed of sound
+    assert exc.value.parameter == "condition"
+    assert "speed_of_sound_ftps" in str(exc.value)

@@ -314,21 +314,31 @@ def airspeed(condition: object) -> float:
 
     The one definition used by the evaluations: the condition's ``velocity`` (a
     :class:`FlightCondition`) or ``airspeed_mps``, else ``mach`` times its
-    ``speed_of_sound_ftps`` (default 1100 ft/s, the design points' air).
+    ``speed_of_sound_ftps``. No speed of sound is assumed: a condition without one is refused.
 
     Parameters
     ----------
     condition : FlightCondition or object
         A condition with ``velocity`` (m/s), or ``airspeed_mps`` (m/s), or ``mach`` (-) and
-        optionally ``speed_of_sound_ftps`` (ft/s).
+        ``speed_of_sound_ftps`` (ft/s).
 
     Returns
     -------
     float
         Airspeed, m/s.
+
+    Raises
+    ------
+    InputError
+        If the condition gives neither an airspeed nor a Mach number and a speed of sound.
     """
     for attr in ("velocity", "airspeed_mps"):
         if hasattr(condition, attr):
             return float(getattr(condition, attr))
-    a_ftps = float(getattr(condition, "speed_of_sound_ftps", 1100.0))
-    return float(condition.mach) * a_ftps * FT  # type: ignore[attr-defined]
+    a_ftps = getattr(condition, "speed_of_sound_ftps", None)
+    mach = getattr(condition, "mach", None)
+    if a_ftps is None or mach is None:
+        raise InputError("condition", condition,
+                         "a condition with velocity or airspeed_mps (m/s), or with mach and "
+                         "speed_of_sound_ftps (ft/s)", "no speed of sound is assumed")
+    return float(mach) * float(a_ftps) * FT
