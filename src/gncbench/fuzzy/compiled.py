@@ -124,8 +124,7 @@ class CompiledSystem:
     def batch(self, x: ArrayLike, *, workers: int | None = None) -> NDArray[np.float64]:
         """Outputs at each row of ``x`` (n, n_inputs); returns (n, n_outputs).
 
-        Uses the compiled kernel, or the NumPy path of :meth:`FuzzySystem.evaluate` when Numba
-        is not installed (faster than the uncompiled kernel; equal to 1e-12).
+        Uses the compiled kernel (equal to :meth:`FuzzySystem.evaluate` to 1e-12).
 
         Parameters
         ----------
