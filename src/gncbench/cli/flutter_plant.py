@@ -136,6 +136,7 @@ def _plant(args: argparse.Namespace) -> int:
         state_names,
         state_units,
     )
+    from ..flutter.stability import is_stable
 
     with _options():
         fc = FlightCondition(args.mach, args.q_psf, args.medium, args.speed_of_sound)
@@ -156,7 +157,7 @@ def _plant(args: argparse.Namespace) -> int:
                     for n, u in zip(OUTPUT_NAMES, OUTPUT_UNITS, strict=True)],
         "A": pm.A, "B": pm.B, "C": pm.C, "D": pm.D,
         "eigenvalues": [{"re": float(e.real), "im": float(e.imag)} for e in eig],
-        "stable": bool(np.all(eig.real < 0.0)),
+        "stable": is_stable(eig),
     }
     with np.printoptions(precision=5, suppress=False, linewidth=120):
         text = (

@@ -21,6 +21,7 @@ from ..flutter.diagnostics import control_derivatives, flutter_mode_residue
 from ..flutter.pk import pk_flutter
 from ..flutter.plant import plant_matrices, rational_fit
 from ..flutter.sensitivity import run_variants
+from ..flutter.stability import is_stable
 from ..flutter.wing import DEFAULT_WING, SECTION_FACTOR
 from .build import ReportContext, Section, html_table
 from .figures_flutter_plant import (
@@ -178,7 +179,7 @@ def build(ctx: ReportContext) -> Section:
         eig = np.linalg.eigvals(plant_matrices(fc.mach, fc.q_pa, fc.speed_of_sound).A)
         design.append({"mach": fc.mach, "q_psf": fc.q_psf,
                        "max_real_eig": float(eig.real.max()),
-                       "stable": bool(eig.real.max() < 0),
+                       "stable": is_stable(eig),
                        "below_boundary": fc.q_psf < qf[fc.mach].q_psf})
     consistent = all(d["stable"] == d["below_boundary"] for d in design)
     n_stable = sum(d["stable"] for d in design)
