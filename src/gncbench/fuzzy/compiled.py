@@ -16,15 +16,14 @@ from __future__ import annotations
 import contextlib
 import itertools
 import math
-import os
 from collections.abc import Iterator
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from .._blas import available_cpus
 from .._validate import check_int
 from ..errors import InputError
 from . import _kernel
@@ -39,11 +38,9 @@ from .model import (
     Antecedent,
     Clause,
     Rule,
+    SystemDefinition,
     check_inputs,
 )
-
-if TYPE_CHECKING:
-    from .system import FuzzySystem
 
 __all__ = ["PARALLEL_MIN_ROWS", "CompiledSystem", "compile_system"]
 
@@ -55,14 +52,12 @@ class CompiledSystem:
 
     Attributes
     ----------
-    system : FuzzySystem
+    system : SystemDefinition
         The source system.
     idata : ndarray of int64
         Dimensions, operator codes, offsets, rule structure.
     fdata : ndarray of float64
         Ranges, membership-function points, weights, defaults.
-    compiled : bool
-        True when Numba compiled the kernel (else it runs as plain Python).
 
     Notes
     -----
@@ -73,10 +68,9 @@ class CompiledSystem:
     methods below check first and name the offending variable.
     """
 
-    system: FuzzySystem
+    system: SystemDefinition
     idata: NDArray[np.int64]
     fdata: NDArray[np.float64]
-    compiled: bool = _kernel.HAVE_NUMBA
 
     @contextlib.contextmanager
     def _named(self, rows: NDArray[np.float64]) -> Iterator[None]:
@@ -141,8 +135,7 @@ class CompiledSystem:
     def batch(self, x: ArrayLike, *, workers: int | None = None) -> NDArray[np.float64]:
         """Outputs at each row of ``x`` (n, n_inputs); returns (n, n_outputs).
 
-        Uses the compiled kernel, or the NumPy path of :meth:`FuzzySystem.evaluate` when Numba
-        is not installed (faster than the uncompiled kernel; equal to 1e-12).
+        Uses the compiled kernel (equal to :meth:`FuzzySystem.evaluate` to 1e-12).
 
         Parameters
         ----------
@@ -168,14 +161,10 @@ class CompiledSystem:
             raise InputError("x", xs.shape, f"shape (n, {len(self.system.inputs)})")
         for i, var in enumerate(self.system.inputs):
             check_inputs(var, xs[:, i], self.system.out_of_range)
-        if not _kernel.HAVE_NUMBA:
-            # the uncompiled kernel is ~5x slower than the vectorised NumPy path (same numbers)
-            res = self.system.evaluate({v.name: xs[:, i] for i, v in enumerate(self.system.inputs)})
-            return np.column_stack([res[v.name] for v in self.system.outputs])
         out = np.empty((xs.shape[0], len(self.system.outputs)))
         n = xs.shape[0]
         if workers is None:
-            workers = _available_cpus() if n >= PARALLEL_MIN_ROWS else 1
+            workers = available_cpus() if n >= PARALLEL_MIN_ROWS else 1
         workers = max(1, min(workers, n))
         if workers == 1:
             with self._named(xs):
@@ -195,13 +184,6 @@ PARALLEL_MIN_ROWS: int = 50_000
 start-up costs more than it saves)."""
 
 
-def _available_cpus() -> int:
-    try:
-        return len(os.sched_getaffinity(0))
-    except AttributeError:  # pragma: no cover - not on Linux
-        return os.cpu_count() or 1
-
-
 def _flat_rule(rule: Rule) -> tuple[int, dict[str, Clause]]:
     ant = rule.antecedent
     if isinstance(ant, Clause):
@@ -219,7 +201,7 @@ def _flat_rule(rule: Rule) -> tuple[int, dict[str, Clause]]:
     return conn, by_var
 
 
-def compile_system(fis: FuzzySystem) -> CompiledSystem:
+def compile_system(fis: SystemDefinition) -> CompiledSystem:
     """Pack ``fis`` into the flat arrays of the compiled kernel.
 
     The kernel handles every operator and defuzzifier, piecewise-linear and Gaussian input
@@ -228,7 +210,7 @@ def compile_system(fis: FuzzySystem) -> CompiledSystem:
 
     Parameters
     ----------
-    fis : FuzzySystem
+    fis : SystemDefinition
         The system to pack.
 
     Returns

@@ -20,10 +20,11 @@ import platform
 import re
 import sys
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
-from importlib.metadata import version
+from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
+from types import MappingProxyType
 from typing import Any
 
 from tqdm import tqdm
@@ -72,7 +73,7 @@ class Figure:
     relpath: str
 
 
-VERDICT_MEANINGS: dict[str, str] = {
+VERDICT_MEANINGS: Mapping[str, str] = MappingProxyType({
     "holds": "the package's result agrees with the claim everywhere the claim applies, by the "
              "criterion stated in the evidence.",
     "partly": "part of the claim agrees and part does not, or it agrees only with the "
@@ -81,7 +82,7 @@ VERDICT_MEANINGS: dict[str, str] = {
     "fails": "the package's result contradicts the claim; the evidence says where and, when "
              "known, why.",
     "not checked": "this run did not compute what the claim needs.",
-}
+})
 """What each verdict of the claims table means (the report's "How to read this report")."""
 
 
@@ -147,12 +148,12 @@ class ReportContext:
         return d
 
     def save_figure(self, fig: Any, name: str, caption: str) -> Figure:
-        """Write a matplotlib figure to ``figures/<name>.png`` atomically and close it.
+        """Write a matplotlib figure to ``figures/<name>.png`` atomically.
 
         Parameters
         ----------
         fig : matplotlib.figure.Figure
-            The figure (closed afterwards).
+            The figure (a :class:`matplotlib.figure.Figure`: nothing to close).
         name : str
             File stem of the PNG, also the figure's name in the report.
         caption : str
@@ -164,12 +165,9 @@ class ReportContext:
             The report's record of it: ``name``, ``caption`` and ``relpath``
             (``figures/<name>.png``).
         """
-        import matplotlib.pyplot as plt
-
         target = self.fig_dir / f"{name}.png"
         with atomic_path(target) as tmp:
             fig.savefig(tmp, format="png", dpi=110, bbox_inches="tight")
-        plt.close(fig)
         return Figure(name=name, caption=caption, relpath=f"figures/{name}.png")
 
 
@@ -296,7 +294,7 @@ def _versions() -> dict[str, str]:
     for mod in ("gncbench", "numpy", "scipy", "control", "slycot", "matplotlib"):
         try:
             out[mod] = version(mod)
-        except Exception:
+        except PackageNotFoundError:
             out[mod] = "not installed"
     return out
 
@@ -399,9 +397,6 @@ def reproduce(
     -------
     ReproduceResult
     """
-    import matplotlib
-
-    matplotlib.use("Agg")
     # Checked before any work: "" (it would be the current folder), a file or a link in place
     # of the folder, the wrong kind of file under a report's name, a linked .versions, a file
     # gncbench did not write in the report (it is refused, never discarded).

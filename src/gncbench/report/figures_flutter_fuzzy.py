@@ -6,16 +6,14 @@ beyond unit conversions.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from typing import Any
 
-import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.figure import Figure
 from numpy.typing import NDArray
 
-from ..units import INCH
+from ..units import DEG, INCH
 
 __all__ = [
     "fig_kfuzz_surface",
@@ -24,7 +22,7 @@ __all__ = [
     "fig_responses",
 ]
 
-_DEG = 180.0 / math.pi
+_DEG = 1.0 / DEG  # deg per rad
 
 
 def fig_kfuzz_surface(surface: Any) -> Any:
@@ -40,7 +38,8 @@ def fig_kfuzz_surface(surface: Any) -> Any:
     matplotlib.figure.Figure
         The figure (not saved; the caller saves and closes it).
     """
-    fig, ax = plt.subplots(figsize=(6.0, 4.5))
+    fig = Figure(figsize=(6.0, 4.5))
+    ax = fig.subplots()
     x2 = np.linspace(*surface.x2_range, 241)
     x4 = np.linspace(*surface.x4_range, 241)
     m2, m4 = np.meshgrid(x2, x4, indexing="ij")
@@ -107,7 +106,8 @@ def fig_responses(t: NDArray[np.float64], curves: Sequence[tuple[str, NDArray[np
     matplotlib.figure.Figure
         The figure (not saved; the caller saves and closes it).
     """
-    fig, axes = plt.subplots(2, 2, figsize=(10.0, 6.0), sharex=True)
+    fig = Figure(figsize=(10.0, 6.0))
+    axes = fig.subplots(2, 2, sharex=True)
     spec = ((1, _DEG, "pitch (deg)"), (0, 1.0 / INCH, "plunge (in)"),
             (2, _DEG, "deflection (deg)"), (4, _DEG, "command u (deg)"))
     for ax, (row, sc, lab) in zip(axes.ravel(), spec, strict=True):
@@ -141,7 +141,8 @@ def fig_kfuzz_time(t: NDArray[np.float64], curves: Sequence[tuple[str, NDArray[n
     matplotlib.figure.Figure
         The figure (not saved; the caller saves and closes it).
     """
-    fig, ax = plt.subplots(figsize=(8.0, 3.5))
+    fig = Figure(figsize=(8.0, 3.5))
+    ax = fig.subplots()
     for name, k in curves:
         ax.plot(t, k, label=name, lw=1.0)
     ax.axhline(k_range[0], color="k", ls=":", lw=0.8)

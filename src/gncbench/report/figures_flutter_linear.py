@@ -3,12 +3,15 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
+from types import MappingProxyType
 from typing import Any
 
 import numpy as np
 from matplotlib.figure import Figure
 
 from ..flutter.studies.linear import LINEAR_CONTROLLERS, LinearStudy
+from ..units import DEG, INCH
 
 __all__ = [
     "HATCH",
@@ -27,8 +30,8 @@ shows representative responses without naming the point)."""
 
 _STYLE = {"open-loop": ("0.5", ":"), "lqg": ("C0", "-"), "lqg-scheduled": ("C2", "-."),
           "reduced": ("C3", "--")}
-HATCH: dict[str, str] = {"open-loop": "..", "lqg": "//", "lqg-scheduled": "\\\\",
-                         "reduced": "xx"}
+HATCH: Mapping[str, str] = MappingProxyType({"open-loop": "..", "lqg": "//",
+                                             "lqg-scheduled": "\\\\", "reduced": "xx"})
 """Hatch of each controller's bars in the boundary figure: the bands differ by more than
 colour (readable in grey and with colour-vision deficiency)."""
 
@@ -51,12 +54,10 @@ def fig_responses(study: LinearStudy, responses: dict[str, Any]) -> Any:
     matplotlib.figure.Figure
         The figure (not saved; the caller saves and closes it).
     """
-    import matplotlib.pyplot as plt
-
-    rows = (("theta", 1, 180 / math.pi, "pitch (deg)"), ("h", 0, 1 / 0.0254, "plunge (in)"),
-            ("delta", 2, 180 / math.pi, "deflection (deg)"))
-    fig, axes = plt.subplots(len(rows), len(REPRESENTATIVE_POINTS), figsize=(10, 7.5),
-                             sharex=True, squeeze=False)
+    rows = (("theta", 1, 1.0 / DEG, "pitch (deg)"), ("h", 0, 1.0 / INCH, "plunge (in)"),
+            ("delta", 2, 1.0 / DEG, "deflection (deg)"))
+    fig = Figure(figsize=(10, 7.5))
+    axes = fig.subplots(len(rows), len(REPRESENTATIVE_POINTS), sharex=True, squeeze=False)
     for j, key in enumerate(REPRESENTATIVE_POINTS):
         for name, ir in responses[key].items():
             color, ls = _STYLE[name]

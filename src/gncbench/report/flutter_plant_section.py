@@ -20,6 +20,7 @@ from ..flutter.model.aero_tables import shipped_table
 from ..flutter.model.conditions import AIR, DESIGN_POINTS, R12
 from ..flutter.model.plant import plant_matrices, rational_fit
 from ..flutter.model.wing import DEFAULT_WING, SECTION_FACTOR
+from ..flutter.stability import is_stable
 from ..flutter.studies.plant import plant_claims
 from ..flutter.studies.sensitivity import run_variants
 from .build import ReportContext, Section, html_table
@@ -190,7 +191,7 @@ def build(ctx: ReportContext) -> Section:
         eig = np.linalg.eigvals(plant_matrices(fc.mach, fc.q_pa, fc.speed_of_sound).A)
         design.append({"mach": fc.mach, "q_psf": fc.q_psf,
                        "max_real_eig": float(eig.real.max()),
-                       "stable": bool(eig.real.max() < 0),
+                       "stable": is_stable(eig),
                        "below_boundary": fc.q_psf < qf[fc.mach].q_psf})
     consistent = all(d["stable"] == d["below_boundary"] for d in design)
     n_stable = sum(d["stable"] for d in design)

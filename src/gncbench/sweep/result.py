@@ -211,8 +211,13 @@ class SweepSummary:
         return self.n_failed == 0
 
     def summary(self) -> dict[str, Any]:
-        """Return counts and provenance as a JSON-serialisable dict: the same keys and values
-        as :meth:`SweepResult.summary` of the same sweep."""
+        """Return counts and provenance as a JSON-serialisable dict.
+
+        Returns
+        -------
+        dict of str to object
+            The same keys and values as :meth:`SweepResult.summary` of the same sweep.
+        """
         return {
             "n_cases": self.n_cases,
             "n_ok": self.n_ok,

@@ -312,6 +312,11 @@ class IndexSet:
         ----------
         index : int
             A case index, ``0 <= index < n``.
+
+        Returns
+        -------
+        bool
+            True if ``index`` was added, False if it was a member already.
         """
         byte, bit = index >> 3, 1 << (index & 7)
         if self._bits[byte] & bit:
@@ -342,7 +347,13 @@ class IndexSet:
         return self._count
 
     def missing(self) -> Iterator[int]:
-        """The indices ``0 <= i < n`` that are not members, in increasing order."""
+        """The indices ``0 <= i < n`` that are not members, in increasing order.
+
+        Yields
+        ------
+        int
+            Each index that is not a member.
+        """
         if self._count == 0:
             yield from range(self._n)
             return

@@ -33,14 +33,18 @@ given to :func:`design_lqg` is in).
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterable
-from dataclasses import dataclass, field
+from collections.abc import Callable, Iterable, Mapping
+from dataclasses import dataclass
+from types import MappingProxyType
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from gncbench.errors import ConvergenceError, InputError
+from gncbench.flutter._control import control_errors, python_control
+from gncbench.flutter.controllers.law import LinearController, LqgWeights
 from gncbench.flutter.controllers.note_units import NOTE_UNITS, UnitSystem, unit_scales
+from gncbench.flutter.stability import is_stable
 
 if TYPE_CHECKING:  # python-control imports matplotlib; imported in the functions
     import control
@@ -62,7 +66,8 @@ __all__ = [
     "weights_in_si",
 ]
 
-NOTE_WEIGHTS_SCALARS: dict[str, float] = {"R": 1.0, "Q": 100.0, "Theta": 1.0, "Xi": 1.0}
+NOTE_WEIGHTS_SCALARS: Mapping[str, float] = MappingProxyType(
+    {"R": 1.0, "Q": 100.0, "Theta": 1.0, "Xi": 1.0})
 """The note's Eq. (8): R = 1, Q = 100 I, Theta = 1, Xi = I."""
 
 _RICCATI_RESIDUAL_TOL = 1e-6
@@ -73,28 +78,6 @@ RICCATI_METHOD: str = "scipy"
 
 _PSD_TOL = 1e-10
 """Relative tolerance on the smallest eigenvalue of a weight that must be >= 0 (PSD)."""
-
-
-@dataclass(frozen=True)
-class LqgWeights:
-    """Weights and noise intensities of an LQG design (on the plant's SI states).
-
-    Attributes
-    ----------
-    q : ndarray, shape (n, n)
-        State weight of the regulator, symmetric positive semidefinite.
-    r : ndarray, shape (m, m)
-        Control weight (u in rad), symmetric positive definite.
-    xi : ndarray, shape (n, n)
-        Process-noise intensity, noise entering every state (``G = I``), symmetric PSD.
-    theta : ndarray, shape (p, p)
-        Measurement-noise intensity (accelerometer, (m/s^2)^2 s), symmetric positive definite.
-    """
-
-    q: np.ndarray
-    r: np.ndarray
-    xi: np.ndarray
-    theta: np.ndarray
 
 
 def note_weights(n_states: int = 8, n_inputs: int = 1, n_outputs: int = 1) -> LqgWeights:
@@ -196,34 +179,6 @@ def nominal_note_weights(plant: control.StateSpace, units: UnitSystem = NOTE_UNI
     outputs = [str(n) for n in plant.output_labels]
     sx, su, sy = unit_scales(states, units, input_names=inputs, output_names=outputs)
     return weights_in_si(note_weights(len(sx), len(su), len(sy)), sx, su, sy)
-
-
-@dataclass(frozen=True)
-class LinearController:
-    """A linear output-feedback controller ``u = K(s) y`` (positive sign convention).
-
-    Attributes
-    ----------
-    name : str
-        Short name ("lqg", "reduced-6", ...).
-    system : control.StateSpace
-        Controller from the measurement ``y`` (accelerometer, m/s^2) to the commanded
-        deflection ``u`` (rad). The plant-input loop transfer function is ``-K(s) P(s)``.
-    design_point : tuple of float or None
-        ``(mach, q_psf)`` the controller was designed at.
-    diagnostics : dict
-        Design diagnostics (Riccati residuals, Hankel singular values, ...).
-    """
-
-    name: str
-    system: control.StateSpace
-    design_point: tuple[float, float] | None = None
-    diagnostics: dict[str, Any] = field(default_factory=dict)
-
-    @property
-    def order(self) -> int:
-        """Number of controller states."""
-        return int(self.system.nstates)
 
 
 @dataclass(frozen=True)
@@ -335,15 +290,15 @@ def lqr_gain(a: np.ndarray, b: np.ndarray, q: np.ndarray, r: np.ndarray
     ConvergenceError
         If the Riccati solve fails, its residual is large, or ``A - B K`` is not stable.
     """
-    import control  # lazily: python-control imports matplotlib
+    control = python_control()
     try:
         k, x, _ = control.lqr(a, b, q, r, method=RICCATI_METHOD)
-    except Exception as exc:  # slycot/scipy raise several types for a failed solve
+    except control_errors() as exc:  # a failed solve; any other error is a bug and propagates
         raise ConvergenceError("LQR Riccati solve failed", {"error": str(exc)}) from exc
     k, x = np.asarray(k, dtype=float), np.asarray(x, dtype=float)
     poles = np.linalg.eigvals(a - b @ k)
     res = _care_residual(a, b, q, r, x)
-    if not np.all(np.isfinite(k)) or res > _RICCATI_RESIDUAL_TOL or poles.real.max() >= 0:
+    if not np.all(np.isfinite(k)) or res > _RICCATI_RESIDUAL_TOL or not is_stable(poles):
         raise ConvergenceError("LQR Riccati solution not stabilising",
                                {"residual": res, "max_real_pole": float(poles.real.max())})
     return k, x, poles
@@ -376,16 +331,17 @@ def kalman_gain(a: np.ndarray, c: np.ndarray, xi: np.ndarray, theta: np.ndarray
     ConvergenceError
         If the Riccati solve fails, its residual is large, or ``A - L C`` is not stable.
     """
-    import control  # lazily: python-control imports matplotlib
+    control = python_control()
     n = a.shape[0]
     try:
         l_gain, p, _ = control.lqe(a, np.eye(n), c, xi, theta, method=RICCATI_METHOD)
-    except Exception as exc:  # slycot/scipy raise several types for a failed solve
+    except control_errors() as exc:  # a failed solve; any other error is a bug and propagates
         raise ConvergenceError("Kalman filter Riccati solve failed", {"error": str(exc)}) from exc
     l_gain, p = np.asarray(l_gain, dtype=float), np.asarray(p, dtype=float)
     poles = np.linalg.eigvals(a - l_gain @ c)
     res = _care_residual(a.T, c.T, xi, theta, p)
-    if not np.all(np.isfinite(l_gain)) or res > _RICCATI_RESIDUAL_TOL or poles.real.max() >= 0:
+    if (not np.all(np.isfinite(l_gain)) or res > _RICCATI_RESIDUAL_TOL
+            or not is_stable(poles)):
         raise ConvergenceError("Kalman filter Riccati solution not stabilising",
                                {"residual": res, "max_real_pole": float(poles.real.max())})
     return l_gain, p, poles
@@ -411,7 +367,7 @@ def assemble_lqg_controller(a: np.ndarray, b: np.ndarray, c: np.ndarray, d: np.n
     control.StateSpace
         Controller with input ``y`` and output ``u``; its states estimate the plant's states.
     """
-    import control  # lazily: python-control imports matplotlib
+    control = python_control()
     ak = a - b @ k - l_gain @ c + l_gain @ d @ k
     n = a.shape[0]
     return control.ss(ak, l_gain, -k, np.zeros((k.shape[0], l_gain.shape[1])),
@@ -420,7 +376,7 @@ def assemble_lqg_controller(a: np.ndarray, b: np.ndarray, c: np.ndarray, d: np.n
 
 
 def _plant_matrices(plant: control.StateSpace) -> tuple[np.ndarray, ...]:
-    import control  # lazily: python-control imports matplotlib
+    control = python_control()
     if not isinstance(plant, control.StateSpace):
         raise InputError("plant", type(plant).__name__, "a control.StateSpace")
     if plant.ninputs != 1 or plant.noutputs != 1:

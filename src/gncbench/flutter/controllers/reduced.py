@@ -31,7 +31,9 @@ import scipy.linalg
 
 from gncbench._validate import check_int
 from gncbench.errors import InputError
+from gncbench.flutter._control import python_control
 from gncbench.flutter.controllers.lqg import LinearController, LqgDesign
+from gncbench.flutter.stability import is_stable
 
 if TYPE_CHECKING:  # python-control imports matplotlib; imported in the functions
     import control
@@ -48,10 +50,6 @@ __all__ = [
     "smallest_stabilising_order",
     "stable_unstable_split",
 ]
-
-STABILITY_MARGIN_REL = 1e-9
-"""A mode counts as stable when Re(lambda) < -STABILITY_MARGIN_REL * max(1, |lambda|)."""
-
 
 @dataclass(frozen=True)
 class StableUnstableSplit:
@@ -119,21 +117,18 @@ def stable_unstable_split(sys: control.StateSpace) -> StableUnstableSplit:
     >>> sp.stable.nstates, sp.unstable.nstates
     (1, 1)
     """
-    import control  # lazily: python-control imports matplotlib
+    control = python_control()
     a = np.asarray(sys.A, float)
     b = np.asarray(sys.B, float)
     c = np.asarray(sys.C, float)
     d = np.asarray(sys.D, float)
     n = a.shape[0]
 
-    def is_stable(re: float, im: float) -> bool:
-        return re < -STABILITY_MARGIN_REL * max(1.0, float(np.hypot(re, im)))
-
     if n == 0:
         empty = control.ss(np.zeros((0, 0)), np.zeros((0, b.shape[1])),
                            np.zeros((c.shape[0], 0)), np.zeros_like(d))
         return StableUnstableSplit(empty, empty, d, 0.0)
-    t, z, ns = scipy.linalg.schur(a, output="real", sort=lambda re, im: is_stable(re, im))
+    t, z, ns = scipy.linalg.schur(a, output="real", sort=lambda re, im: is_stable(re))
     a11, a12, a22 = t[:ns, :ns], t[:ns, ns:], t[ns:, ns:]
     # W = [[I, X], [0, I]] decouples the blocks when A11 X - X A22 + A12 = 0.
     x = scipy.linalg.solve_sylvester(a11, -a22, -a12) if 0 < ns < n else np.zeros((ns, n - ns))
@@ -177,7 +172,7 @@ def hankel_singular_values(sys: control.StateSpace) -> np.ndarray:
     ndarray
         The ``n`` Hankel singular values (units of the system's gain), descending.
     """
-    import control  # lazily: python-control imports matplotlib
+    control = python_control()
 
     if int(sys.nstates) == 0:
         return np.zeros(0)
@@ -228,7 +223,7 @@ def balanced_reduction(
     InputError
         If ``order`` is not an integer in ``[max(1, n_unstable), full order]``.
     """
-    import control  # lazily: python-control imports matplotlib
+    control = python_control()
     sys = controller.system if isinstance(controller, LinearController) else controller
     if not isinstance(sys, control.StateSpace):
         raise InputError("controller", type(controller).__name__,
@@ -360,7 +355,7 @@ def lqg_balanced_reduction(design: LqgDesign, order: int, *, name: str | None = 
     InputError
         If ``order`` is out of range or a Riccati solution is singular (no balancing exists).
     """
-    import control  # lazily: python-control imports matplotlib
+    control = python_control()
     sys = design.controller.system
     n = int(sys.nstates)
     order = check_int("order", order, 1, n)

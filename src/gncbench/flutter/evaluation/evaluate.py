@@ -52,7 +52,8 @@ from gncbench.flutter.controllers.law import (
     siso,
 )
 from gncbench.flutter.model.conditions import DESIGN_POINTS, airspeed
-from gncbench.units import FT, INCH
+from gncbench.flutter.stability import is_stable
+from gncbench.units import DEG, FT, INCH
 
 if TYPE_CHECKING:  # python-control imports matplotlib; imported in the functions
     import control
@@ -112,8 +113,8 @@ class ResponseStats:
     peak_u_deg: float
 
 
-_SCALE = {"h": 1.0 / INCH, "theta": 180 / math.pi, "delta": 180 / math.pi,
-          "deltadot": 180 / math.pi, "u": 180 / math.pi}
+_SCALE = {"h": 1.0 / INCH, "theta": 1.0 / DEG, "delta": 1.0 / DEG,
+          "deltadot": 1.0 / DEG, "u": 1.0 / DEG}
 
 
 def _stats(rms_si: Sequence[float], peak_si: Sequence[float]) -> ResponseStats:
@@ -314,7 +315,7 @@ def evaluate_point(
     systems = law.systems_at(condition, plant)
     eig_sets = [closed_loop(plant, k).eigenvalues for k in systems]
     max_re = max(float(e.real.max()) for e in eig_sets)
-    stable = bool(max_re < 0.0)
+    stable = all(is_stable(e) for e in eig_sets)
     v = airspeed(condition)
     kmain = systems[0]
     m = None

@@ -74,6 +74,7 @@ from gncbench.flutter.evaluation.fuzzy_sweep import (
 )
 from gncbench.flutter.model.conditions import DESIGN_POINTS, airspeed
 from gncbench.flutter.model.plant import plant as _default_plant
+from gncbench.units import DEG
 
 if TYPE_CHECKING:  # python-control imports matplotlib; imported lazily in the functions
     import control
@@ -125,7 +126,7 @@ MARGIN_FREQUENCIES: int = 2400
 closed-loop poles are added, and the peaks refined (:func:`frozen_disk_margins`)."""
 _W_RANGE = (1e-2, 1e4)
 
-_DEG = 180.0 / math.pi
+_DEG = 1.0 / DEG  # deg per rad
 
 CHECK_KEYS: tuple[str, ...] = (
     "max_q_stable", "compensator_stable", "kfuzz_influence", "disk_margin_max_q",

@@ -17,8 +17,9 @@ benchmark; no package holds them.
 from __future__ import annotations
 
 import math
-from collections.abc import Iterator
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
+from types import MappingProxyType
 
 from gncbench._validate import check_choice, check_range
 from gncbench.errors import InputError
@@ -102,7 +103,7 @@ R12 = Medium(
     "Dynamics Tunnel: a of about 500 ft/s (flutter spec), gamma of about 1.13 (flutter brief; "
     "a heavy polyatomic vapour near room temperature has cp/cv well below air's 1.4)",
 )
-MEDIA: dict[str, Medium] = {AIR.name: AIR, R12.name: R12}
+MEDIA: Mapping[str, Medium] = MappingProxyType({AIR.name: AIR, R12.name: R12})
 """Test media by name."""
 
 
@@ -328,21 +329,31 @@ def airspeed(condition: object) -> float:
 
     The one definition used by the evaluations: the condition's ``velocity`` (a
     :class:`FlightCondition`) or ``airspeed_mps``, else ``mach`` times its
-    ``speed_of_sound_ftps`` (default 1100 ft/s, the design points' air).
+    ``speed_of_sound_ftps``. No speed of sound is assumed: a condition without one is refused.
 
     Parameters
     ----------
     condition : FlightCondition or object
         A condition with ``velocity`` (m/s), or ``airspeed_mps`` (m/s), or ``mach`` (-) and
-        optionally ``speed_of_sound_ftps`` (ft/s).
+        ``speed_of_sound_ftps`` (ft/s).
 
     Returns
     -------
     float
         Airspeed, m/s.
+
+    Raises
+    ------
+    InputError
+        If the condition gives neither an airspeed nor a Mach number and a speed of sound.
     """
     for attr in ("velocity", "airspeed_mps"):
         if hasattr(condition, attr):
             return float(getattr(condition, attr))
-    a_ftps = float(getattr(condition, "speed_of_sound_ftps", 1100.0))
-    return float(condition.mach) * a_ftps * FT  # type: ignore[attr-defined]
+    a_ftps = getattr(condition, "speed_of_sound_ftps", None)
+    mach = getattr(condition, "mach", None)
+    if a_ftps is None or mach is None:
+        raise InputError("condition", condition,
+                         "a condition with velocity or airspeed_mps (m/s), or with mach and "
+                         "speed_of_sound_ftps (ft/s)", "no speed of sound is assumed")
+    return float(mach) * float(a_ftps) * FT

@@ -48,8 +48,9 @@ few dozen lines of algebra, must be fast (< 1 ms per plant) and exists in no lib
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from types import MappingProxyType
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -57,6 +58,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from gncbench._validate import check_choice
 from gncbench.errors import InputError, InputTypeError
+from gncbench.flutter._control import python_control
 from gncbench.flutter.model.aero_tables import table_for
 from gncbench.flutter.model.conditions import FlightCondition
 from gncbench.flutter.model.rfa import RogerFit, roger_fit_cached
@@ -124,9 +126,9 @@ STATE_UNITS: tuple[str, ...] = state_units(DEFAULT_WING.aero.n_lags)
 """Their units."""
 INPUT_NAMES: tuple[str, ...] = ("delta_cmd", "w_gust")
 INPUT_UNITS: tuple[str, ...] = ("rad", "m/s")
-SENSORS: dict[str, float | None] = {
+SENSORS: Mapping[str, float | None] = MappingProxyType({
     "accel": None, "accel_le": 0.0, "accel_3c4": 0.75, "accel_te": 1.0,
-}
+})
 """Accelerometer outputs and their chordwise positions (fraction of chord from the leading
 edge); ``accel`` is at ``WingAssumptions.accelerometer_chord_fraction``."""
 OUTPUT_NAMES: tuple[str, ...] = (
@@ -244,18 +246,13 @@ def plant_matrices(
     ns = 6 + 2 * nl
     iv = ns - 2  # index of delta
     V = float(mach) * float(speed_of_sound)
-    b = d.semichord
+    b = wing.geometry().semichord
     w = V / b
     wa = s.actuator_natural_frequency
     za = s.actuator_damping_ratio
 
     # Structure.
-    m, ia, sth = d.mass, d.inertia_pitch, s.static_unbalance
-    kh, kt = wing.stiffnesses()
-    ms = np.array([[m, sth], [sth, ia]])
-    ks = np.diag([kh, kt])
-    cs = np.diag([2.0 * s.damping_ratio_plunge * np.sqrt(kh * m),
-                  2.0 * s.damping_ratio_pitch * np.sqrt(kt * ia)])
+    ms, cs, ks = wing.structural_matrices()
 
     qq = q[:, None, None]
     a0, a1, a2 = c[0, :2], c[1, :2], c[2, :2]  # rows h, theta: (2, 3)
@@ -353,8 +350,7 @@ def plant(
     >>> sys.nstates, sys.input_labels, sys.output_labels
     (16, ['delta_cmd'], ['accel'])
     """
-    import control
-
+    control = python_control()
     if not isinstance(condition, FlightCondition):
         raise InputTypeError("condition", condition, "a FlightCondition")
     outs = list(outputs)

@@ -32,9 +32,11 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
+import numpy as np
+
 from gncbench._validate import check_choice, check_finite, check_int, check_positive, check_range
 from gncbench.errors import InputError
-from gncbench.flutter.model.geometry import PlanformGeometry
+from gncbench.flutter.model.dlm import PlanformGeometry
 from gncbench.units import FT, INCH, LBF, SLUG, SLUG_FT2
 
 __all__ = [
@@ -79,8 +81,14 @@ class PublishedWingData:
         Measured wind-off plunge frequency, Hz (published 3.36 Hz).
     freq_pitch_measured_hz : float
         Measured wind-off pitch frequency, Hz (published 5.20 Hz).
-    thickness_ratio : float
-        Section thickness ratio (NACA 0012: 0.12).
+
+    Notes
+    -----
+    The section's thickness (12 % of the chord, NACA 0012) is not a field: the doublet-lattice
+    forces are those of a thin lifting surface, and thickness (with viscosity) enters the model
+    only through the one factor fitted on the flutter data,
+    :attr:`AeroModel.section_factor`, as the flutter spec allows ("at most one physically
+    interpretable factor"). A thickness field would drive no correction.
     """
 
     chord: float = 16.0 * INCH
@@ -92,19 +100,12 @@ class PublishedWingData:
     stiffness_pitch: float = 2897.0 * LBF * FT
     freq_plunge_measured_hz: float = 3.36
     freq_pitch_measured_hz: float = 5.20
-    thickness_ratio: float = 0.12
 
     def __post_init__(self) -> None:
         for name in ("chord", "span", "mass", "inertia_pitch", "stiffness_plunge",
                      "stiffness_pitch", "freq_plunge_measured_hz", "freq_pitch_measured_hz"):
             check_positive(name, getattr(self, name))
         check_range("pitch_axis_fraction", self.pitch_axis_fraction, 0.0, 1.0)
-        check_range("thickness_ratio", self.thickness_ratio, 0.0, 0.5)
-
-    @property
-    def semichord(self) -> float:
-        """Semichord ``b = c / 2``, m."""
-        return 0.5 * self.chord
 
     @property
     def area(self) -> float:
@@ -352,6 +353,37 @@ class Wing:
             return d.stiffness_plunge, d.stiffness_pitch
         return (d.mass * (2.0 * math.pi * d.freq_plunge_measured_hz) ** 2,
                 d.inertia_pitch * (2.0 * math.pi * d.freq_pitch_measured_hz) ** 2)
+
+    def structural_matrices(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Mass, damping and stiffness matrices of the two-degree-of-freedom structure.
+
+        Coordinates ``(h, theta)``: plunge (m, positive down) and pitch (rad). The mass matrix
+        couples the two through the static unbalance; the damping is viscous,
+        ``c_i = 2 zeta_i sqrt(k_i m_i)`` on each uncoupled mode; the stiffness comes from
+        :meth:`stiffnesses`.
+
+        Returns
+        -------
+        m : numpy.ndarray, shape (2, 2)
+            Mass matrix, ``[[m, S], [S, I]]`` [kg, kg m; kg m, kg m^2].
+        c : numpy.ndarray, shape (2, 2)
+            Damping matrix, diagonal [N s/m, N m s/rad].
+        k : numpy.ndarray, shape (2, 2)
+            Stiffness matrix, diagonal [N/m, N m/rad].
+
+        Examples
+        --------
+        >>> m, c, k = DEFAULT_WING.structural_matrices()
+        >>> bool(k[0, 0] == DEFAULT_WING.stiffnesses()[0] and m[0, 1] == 0.0)
+        True
+        """
+        d, s = self.data, self.assumptions
+        kh, kt = self.stiffnesses()
+        m = np.array([[d.mass, s.static_unbalance], [s.static_unbalance, d.inertia_pitch]])
+        c = np.diag([2.0 * s.damping_ratio_plunge * math.sqrt(kh * d.mass),
+                     2.0 * s.damping_ratio_pitch * math.sqrt(kt * d.inertia_pitch)])
+        k = np.diag([kh, kt])
+        return m, c, k
 
 
 DEFAULT_WING = Wing()

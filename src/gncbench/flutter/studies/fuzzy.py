@@ -23,7 +23,7 @@ from gncbench.claims import Claim, Verdict
 from gncbench.errors import InputError
 from gncbench.flutter.controllers.fuzzy.controller import NOTE_GAINS, FuzzyController
 from gncbench.flutter.controllers.fuzzy.loop import affine_closed_loop, frozen_gain_scan
-from gncbench.flutter.controllers.fuzzy.tuning import DESIGNS, STABILITY_MARGIN, tuned_controller
+from gncbench.flutter.controllers.fuzzy.tuning import DESIGNS, REQUIRED_DECAY_RATE, tuned_controller
 from gncbench.flutter.controllers.law import ControllerLaw
 from gncbench.flutter.evaluation.evaluate import Evaluation, evaluate_controller
 from gncbench.flutter.evaluation.fuzzy_diagnostics import (
@@ -36,6 +36,7 @@ from gncbench.flutter.evaluation.fuzzy_sweep import FuzzySweep, sweep
 from gncbench.flutter.evaluation.registry import build_controller
 from gncbench.flutter.model.conditions import DESIGN_POINTS
 from gncbench.flutter.model.plant import plant
+from gncbench.units import DEG
 
 __all__ = [
     "RESEMBLANCE_FACTOR",
@@ -51,7 +52,7 @@ where both are stable, the fuzzy controller's RMS pitch in turbulence and its pe
 the disturbance response are within this factor of the reduced controller's (either way). The
 note gives no number; a factor of 2 is a generous reading of "resembles"."""
 
-_DEG = 180.0 / math.pi
+_DEG = 1.0 / DEG  # deg per rad
 _TRACKING_KEYS = ("tracking_x2hat_disturbance", "tracking_x4hat_disturbance",
                   "tracking_x2hat_turbulence", "tracking_x4hat_turbulence")
 
@@ -307,7 +308,7 @@ def check_claims(study: FuzzyStudy) -> list[Claim]:
        "partly".
     3. "Eq. (9) with the note's K1-K4 suppresses flutter at the maximum dynamic pressure
        point": holds if some frozen Kfuzz gives a decay rate above the tuned design's
-       :data:`~gncbench.flutter.controllers.fuzzy.tuning.STABILITY_MARGIN`.
+       :data:`~gncbench.flutter.controllers.fuzzy.tuning.REQUIRED_DECAY_RATE`.
     4. Model check, beyond the note: "an envelope design with Kfuzz influence >= R was
        found", R = :data:`~gncbench.flutter.evaluation.fuzzy_diagnostics.INFLUENCE_MIN`: holds if
        the
@@ -352,7 +353,7 @@ def check_claims(study: FuzzyStudy) -> list[Claim]:
            + (f"a decay time constant of {-1 / best:.3g} s" if best < 0
               else "no decay: not stable")
            + ", against the "
-           f"{STABILITY_MARGIN:g} 1/s decay rate required of the tuned design); K1-K3 "
+           f"{REQUIRED_DECAY_RATE:g} 1/s decay rate required of the tuned design); K1-K3 "
            "retuned at that point only")
 
     env = next((d for d in study.designs if d.design == "envelope"), None)
@@ -401,7 +402,7 @@ def check_claims(study: FuzzyStudy) -> list[Claim]:
         Claim("Flutter note, Sec. IV, Eq. (9)",
               "Eq. (9) with K1 = 40.375, K2 = 2697.9, K3 = 2300, K4 = 0.85 "
               "(read in SI) suppresses flutter at the maximum dynamic pressure point.",
-              "holds" if best < -STABILITY_MARGIN else "fails", ev3,
+              "holds" if best < -REQUIRED_DECAY_RATE else "fails", ev3,
               numbers={"best_frozen_max_real": best, "best_k": study.note_best_k}),
         Claim("Model check: fuzzy envelope design (beyond the note)",
               f"An envelope design of the Eq. (9) structure with Kfuzz influence R >= "

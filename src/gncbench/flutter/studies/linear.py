@@ -12,8 +12,9 @@ from __future__ import annotations
 import math
 import statistics
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
+from types import MappingProxyType
 from typing import Any
 
 from gncbench.claims import Claim
@@ -41,6 +42,7 @@ from gncbench.flutter.evaluation.evaluate import (
 )
 from gncbench.flutter.evaluation.registry import REDUCED_DEFAULT_ORDER, build_controller
 from gncbench.flutter.model.conditions import DESIGN_POINTS
+from gncbench.flutter.stability import is_stable
 
 __all__ = [
     "EFFORT_SIGNIFICANT_RATIO",
@@ -58,8 +60,8 @@ __all__ = [
 LINEAR_CONTROLLERS: tuple[str, ...] = ("open-loop", "lqg", "lqg-scheduled", "reduced")
 """Controllers of the linear study, in report order."""
 
-UNIT_VARIANTS: dict[str, tuple[float, float]] = {
-    label: (u.length_per_m, u.angle_per_rad) for label, u in UNIT_SYSTEMS.items()}
+UNIT_VARIANTS: Mapping[str, tuple[float, float]] = MappingProxyType({
+    label: (u.length_per_m, u.angle_per_rad) for label, u in UNIT_SYSTEMS.items()})
 """Eq. 8 read on each unit system of
 :data:`~gncbench.flutter.controllers.note_units.UNIT_SYSTEMS`: (length scale, angle scale)
 from SI, applied by :func:`unit_scales`. The first, ft and rad, is the nominal reading (the
@@ -284,7 +286,7 @@ def run_linear_study(
 
     def stable(ctrl: Any, cond: Any) -> bool:
         plant = siso(plants[(float(cond.mach), float(cond.q_psf))])
-        return closed_loop_max_real_eig(plant, ctrl.system) < 0
+        return is_stable(closed_loop_max_real_eig(plant, ctrl.system))
 
     best, failures = smallest_stabilising_order(lqg.controller, pts, stable)
     full_bad = set(failures.get(lqg.controller.order, []))

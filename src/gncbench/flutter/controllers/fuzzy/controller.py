@@ -37,6 +37,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from gncbench._validate import check_finite, check_int, check_positive
 from gncbench.errors import InputError
+from gncbench.flutter._control import python_control
 from gncbench.flutter.controllers.fuzzy.observer import Observer
 from gncbench.fuzzy import CompiledSystem, FuzzySystem
 
@@ -307,7 +308,7 @@ def frozen_controller(obs: Observer, gains: Eq9Gains, k: float) -> control.State
         States ``xhat_h ... xhat_deltadot, x9, x10``; input ``accel`` (m/s^2); output ``u``
         (rad); strictly proper.
     """
-    import control  # lazily: python-control imports matplotlib
+    control = python_control()
 
     k = float(k)
     if not (math.isfinite(k) and k >= 0.0):

@@ -35,6 +35,7 @@ import scipy.io
 
 from gncbench._io import atomic_path, atomic_write
 from gncbench.errors import InputError
+from gncbench.flutter._control import python_control
 from gncbench.flutter.controllers.export_linear import SIGN_CONVENTION, controller_struct
 from gncbench.flutter.controllers.fuzzy.controller import Eq9Gains, FuzzyController, KfuzzSurface
 from gncbench.flutter.controllers.fuzzy.observer import Observer
@@ -264,7 +265,7 @@ def load_fuzzy_mat(path: str | os.PathLike[str], name: str = "fuzzy") -> LoadedF
     -------
     LoadedFuzzy
     """
-    import control  # lazily: python-control imports matplotlib
+    control = python_control()
 
     raw = scipy.io.loadmat(path, squeeze_me=False, struct_as_record=True)
     field = _field_name(name)

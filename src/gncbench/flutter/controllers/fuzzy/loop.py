@@ -28,6 +28,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from gncbench.flutter._control import python_control
 from gncbench.flutter.analysis.frozen_gain import FrozenGainFamily, RankOneController
 from gncbench.flutter.analysis.simulate import DrydenGust, closed_loop
 from gncbench.flutter.controllers.fuzzy.controller import (
@@ -155,7 +156,7 @@ def affine_closed_loop(
     -------
     AffineLoop
     """
-    import control  # lazily: python-control imports matplotlib
+    control = python_control()
 
     obs, g = ctrl.observer, ctrl.gains
     pl = plant if gust is not None else control.ss(

@@ -18,9 +18,11 @@ import functools
 import json
 import math
 import os
+from collections.abc import Mapping
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
+from types import MappingProxyType
 from typing import TYPE_CHECKING, Any
 
 from gncbench._io import atomic_write, dumps_json
@@ -40,8 +42,8 @@ __all__ = [
     "DESIGN_FILES",
     "KFUZZ_INPUTS",
     "KFUZZ_OUTPUT",
+    "REQUIRED_DECAY_RATE",
     "RHO_U",
-    "STABILITY_MARGIN",
     "TUNED",
     "TunedFuzzy",
     "build_fuzzy_controller",
@@ -56,7 +58,7 @@ __all__ = [
     "write_tuned_fcl",
 ]
 
-STABILITY_MARGIN: float = 0.05
+REQUIRED_DECAY_RATE: float = 0.05
 """Decay rate the max-q design requires of every frozen-gain closed loop and of its
 compensator at max q (1/s; :data:`.fuzzy_design.COMPENSATOR_MARGIN`)."""
 RHO_U: float = 0.01
@@ -65,7 +67,8 @@ that prints it."""
 
 DESIGNS: tuple[str, ...] = ("max-q", "envelope")
 """Names of the shipped fuzzy designs: the note's max-q design and the envelope design."""
-DESIGN_FILES: dict[str, str] = {"max-q": "fuzzy_maxq", "envelope": "fuzzy_envelope"}
+DESIGN_FILES: Mapping[str, str] = MappingProxyType(
+    {"max-q": "fuzzy_maxq", "envelope": "fuzzy_envelope"})
 """Stem of each design's files in ``gncbench/data`` (``.json`` and ``.fcl``)."""
 
 

@@ -16,7 +16,7 @@ import math
 from array import array
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -24,11 +24,10 @@ from numpy.typing import NDArray
 from gncbench._io import to_jsonable
 from gncbench.errors import ConvergenceError
 from gncbench.flutter.model.conditions import FlightCondition
+from gncbench.flutter.stability import STABILITY_TOL, is_stable
+from gncbench.flutter.studies.robustness.setup import RobustnessSetup
 from gncbench.flutter.studies.robustness.uncertainty import UncertaintyModel
 from gncbench.sweep import wilson_interval
-
-if TYPE_CHECKING:  # the study imports this module; the setup is only an annotation here
-    from gncbench.flutter.studies.robustness.study import RobustnessSetup
 
 __all__ = [
     "DEFAULT_N_WORST",
@@ -47,7 +46,8 @@ DEFAULT_N_WORST: int = 5
 
 STABILITY_CRITERION: str = (
     "linear controllers: every closed-loop eigenvalue of perturbed plant and nominal "
-    "controller has Re < 0; fuzzy: the same for the frozen-gain controller at every Kfuzz of "
+    f"controller has Re < -{STABILITY_TOL:g} 1/s; fuzzy: the same for the frozen-gain "
+    "controller at every Kfuzz of "
     "its continuous output range, decided exactly (imaginary-axis crossings of the rank-one "
     "loop, no gain grid), its largest real part taken on a coarse gain grid refined at its "
     "maximum (necessary, not sufficient, for the nonlinear loop)"
@@ -273,7 +273,7 @@ class _ControllerTally:
 
     def __init__(self, nominal: Sequence[float], n_points: int, k: int) -> None:
         self.nominal = [float(x) for x in nominal]
-        self.nominal_ok = [x < 0.0 for x in nominal]
+        self.nominal_ok = [is_stable(x) for x in nominal]
         self.stable = [0] * n_points
         self.cols_all = list(range(n_points))
         self.cols_ns = [j for j, m in enumerate(self.nominal_ok) if m]
@@ -284,8 +284,8 @@ class _ControllerTally:
         """Count one sample; return the number of nominally stable points it destabilises."""
         lost = 0
         for j, v in enumerate(vals):
-            # a non-finite value is None in the JSON form: not stable (NaN < 0 is false)
-            ok = v is not None and float(v) < 0.0
+            # a non-finite value is None in the JSON form: not stable
+            ok = v is not None and is_stable(float(v))
             if ok:
                 self.stable[j] += 1
             elif self.nominal_ok[j]:
@@ -403,9 +403,14 @@ class RobustnessAccumulator:
         samples, seed : int
             Monte Carlo samples and the sweep's seed (reported).
         confidence : float
-            Confidence level of the Wilson intervals.
+            Confidence level of the Wilson intervals [-].
         sweep, seconds : mapping, optional
             Provenance copied into the result.
+
+        Returns
+        -------
+        RobustnessResult
+            The estimates, sensitivities, worst cases and diagnostics of every sample added.
 
         Raises
         ------
