@@ -11,9 +11,11 @@ lqg, reduced, fuzzy). The controllers are designed once, before timing (``design
 Rows, all in one run:
 
 * ``exact vs grid`` (on the first ``--compare-samples`` samples of the study's seed): per
-  point, the fuzzy controller judged by the exact test
-  (:func:`gncbench.flutter.frozen_gain.stable_everywhere`) plus its reported worst real part
-  (:func:`gncbench.flutter.frozen_gain.worst_real_part`: coarse grid refined at its maximum),
+  point, the fuzzy controller judged by the exact test plus its reported worst real part,
+  both from :func:`gncbench.flutter.frozen_gain.judge` (the verdict of
+  :func:`~gncbench.flutter.frozen_gain.stable_everywhere`, and the worst real part of
+  :func:`~gncbench.flutter.frozen_gain.worst_real_part`, a coarse grid refined at its maximum,
+  from one eigendecomposition of the loop at ``kmax``),
   against the 41-gain grid the study used before (the closed loops of the 41 frozen-gain
   controllers, :func:`gncbench.flutter.simulate.closed_loop_matrices`, and their
   ``np.linalg.eigvals``): time per point and per sample, their ratio, and how often the two
@@ -36,7 +38,7 @@ import time
 
 import numpy as np
 
-from gncbench.flutter.frozen_gain import stable_everywhere, worst_real_part
+from gncbench.flutter.frozen_gain import judge
 from gncbench.flutter.robustness import (
     perturbed_plants,
     prepare_study,
@@ -74,8 +76,7 @@ def compare(setup, samples: int) -> dict[str, float]:
         for i, (ap, bu, cy, dyu) in enumerate(plants):
             t0 = time.perf_counter()
             fam = fz.rank_one.family(ap, bu, cy, dyu)
-            ok, top = stable_everywhere(fam)
-            worst_real_part(fam, stable=ok, top=top)
+            ok = judge(fam).stable
             t1 = time.perf_counter()
             a = closed_loop_matrices(ap, bu, cy, dyu, *fz.systems[i])[0]
             grid_ok = bool(np.linalg.eigvals(a).real.max() < 0.0)

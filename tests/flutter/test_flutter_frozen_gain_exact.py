@@ -8,7 +8,9 @@ import dataclasses
 
 import numpy as np
 import pytest
+import scipy.optimize
 
+import gncbench.flutter.frozen_gain as fg
 from gncbench.errors import InputError
 from gncbench.flutter.conditions import DESIGN_POINTS
 from gncbench.flutter.controllers.fuzzy import controller_matrices
@@ -318,3 +320,71 @@ def _plant_mats(pt):
     p = plant(pt, outputs=("accel",), gust=False)
     a, b, c, d = (np.asarray(getattr(p, m), float) for m in "ABCD")
     return a, b[:, :1], c[:1], float(d[0, 0])
+
+
+# --------------------------------------------------------------------------- judge
+
+
+def _judge_matches_eigvals_path(fam: FrozenGainFamily) -> object:
+    """judge against the eigvals path (stable_everywhere + worst_real_part): same verdict,
+    and the same worst real part to rounding (every spectrum of judge is a secular root set,
+    the other one numpy's)."""
+    j = fg.judge(fam)
+    ok, top = stable_everywhere(fam)
+    val, k = worst_real_part(fam, stable=ok, top=top)
+    assert j.stable == ok
+    assert j.worst_real_part == pytest.approx(val, rel=1e-9, abs=1e-9)
+    assert j.worst_gain == pytest.approx(k, rel=1e-6, abs=1e-6 * fam.k_range[1])
+    assert (j.worst_real_part < 0.0) == j.stable
+    return j
+
+
+def test_judge_agrees_with_the_eigvals_path_nominal_and_perturbed(nominal):
+    for _, _, fam in nominal:
+        _judge_matches_eigvals_path(fam)
+    setup = prepare_study(["fuzzy"])
+    fz = setup.controllers[0]
+    for s in range(2):
+        for mats in perturbed_plants(setup, sample_perturbation(setup.model, case_rng(7, s))):
+            _judge_matches_eigvals_path(fz.rank_one.family(*mats))
+
+
+def test_judge_finds_the_narrow_band_the_grid_misses():
+    fam = _companion(1.0, 2.9999, (0.0, -3.0), (0.0, 6.0), 0.5, (0.05, 2.0))
+    j = fg.judge(fam)
+    half = np.sqrt(1e-4 / 3.0)
+    assert not j.stable and j.worst_real_part > 0.0
+    assert (1.0 - half) ** 2 < j.worst_gain < (1.0 + half) ** 2
+
+
+def test_secular_spectra_are_the_eigenvalues(nominal):
+    """The Ehrlich-Aberth roots of the secular equation against numpy's eigenvalues of the
+    assembled A(k), matched one to one, at gains across the range (warm-started along the
+    coarse grid as judge walks it); no fallback to eigvals is needed on these loops."""
+    for _, _, fam in nominal[::3]:
+        res = fg._residues(fam)
+        tr = fg._Traces.of(fam)
+        start = None
+        for k in np.linspace(*fam.k_range, 9)[::-1][1:]:
+            rho = (k**fam.k4 - res.xr) * res.rho1 + (k - res.kr) * res.rho2
+            z0 = res.mu + rho if start is None else start
+            z, sweeps = fg._aberth(res.mu, rho, z0, fg.ABERTH_RTOL, fg.ABERTH_MAX_ITER)
+            assert sweeps > 0
+            lam = np.linalg.eigvals(fam.a(k))
+            scale = np.abs(lam).max()
+            cost = np.abs(z[:, None] - lam[None, :])
+            rows, cols = scipy.optimize.linear_sum_assignment(cost)
+            assert cost[rows, cols].max() <= 1e-8 * scale, (k, cost[rows, cols].max())
+            start = fg._spectrum(res, fam, k, start, tr)
+            assert np.array_equal(start, z)  # accepted by the trace checks
+
+
+def test_a_wrong_spectrum_fails_the_trace_check_and_falls_back(nominal):
+    """Residues off by a factor: the roots are not A(k)'s, the trace check refuses them and
+    the spectrum comes from eigvals."""
+    fam = nominal[0][2]
+    res = fg._residues(fam)
+    bad = dataclasses.replace(res, rho1=1.5 * res.rho1)
+    k = 0.5 * sum(fam.k_range)
+    got = fg._spectrum(bad, fam, k, None, fg._Traces.of(fam))
+    assert np.array_equal(np.sort_complex(got), np.sort_complex(np.linalg.eigvals(fam.a(k))))

@@ -54,7 +54,20 @@ number, the largest real part of the eigenvalues of ``A(k)`` over the interval: 
 a coarse gain grid (:data:`COARSE_GAINS`) refined by a bounded scalar search at its maximum, so
 it is a lower bound of the true maximum, not exact; its sign is made to agree with the exact
 verdict (if the grid misses a narrow unstable band, the band midpoints of :func:`stable_set`
-are sampled too).
+are sampled too). :func:`judge` gives both from one eigendecomposition.
+
+Spectra at other gains (for the worst real part). With the residues of step 1, the
+eigenvalues of ``A(k)`` are the roots of the secular equation
+``1 = sum_j rho_j(k) / (lambda - mu_j)``, ``rho_j(k) = X(k) rho_1j + Y(k) rho_2j`` (the same
+determinant lemma), i.e. of the degree-``n`` polynomial ``prod_j (lambda - mu_j) (1 - ...)``.
+All ``n`` roots are found at once by the Ehrlich-Aberth iteration (O(n^2) a step), started
+from the first-order eigenvalues ``mu_j + rho_j(k)`` or from the roots at a nearby gain
+already solved (the coarse grid is walked from ``kmax`` down). A spectrum is accepted only if
+every root converged (:data:`ABERTH_RTOL`) and the roots reproduce ``trace A(k)`` and
+``trace A(k)^2`` computed from the matrix itself (:data:`SPECTRUM_RTOL`: a lost or doubled
+root fails it); otherwise that gain falls back to ``numpy.linalg.eigvals``. A value that would
+contradict the exact verdict is recomputed by ``numpy.linalg.eigvals`` before it is reported
+(or raised as a disagreement).
 
 Limits: the reference ``A(kmax)`` must be diagonalisable and nonsingular (checked; a
 :class:`ConvergenceError` otherwise), and a crossing is located to :data:`CELL_RTOL` of the
@@ -76,13 +89,17 @@ from numpy.typing import ArrayLike, NDArray
 from ..errors import ConvergenceError, InputError
 
 __all__ = [
+    "ABERTH_RTOL",
     "CELL_RTOL",
     "COARSE_GAINS",
     "RESIDUE_RTOL",
+    "SPECTRUM_RTOL",
     "FrozenGainFamily",
+    "Judgement",
     "RankOneController",
     "StableSet",
     "crossings",
+    "judge",
     "stable_everywhere",
     "stable_set",
     "worst_real_part",
@@ -100,6 +117,13 @@ REFINE_EVALUATIONS: int = 6
 REFINE_STEP: float = 1e-3
 """Resolution of the refinement, relative to the gain interval (-): a maximum at an end of the
 interval is refined only if the abscissa this far inside is larger."""
+ABERTH_RTOL: float = 1e-14
+"""Relative size of the last Ehrlich-Aberth correction at which a root has converged (-)."""
+ABERTH_MAX_ITER: int = 80
+"""Most Ehrlich-Aberth sweeps for one spectrum before it falls back to ``eigvals``."""
+SPECTRUM_RTOL: float = 1e-9
+"""Accepted relative error of the roots' sum and sum of squares against ``trace A(k)`` and
+``trace A(k)^2`` (-)."""
 MAX_CELLS: int = 2_000_000
 """Most cells the subdivision may examine before it is declared non-converged."""
 _NEWTON_STEPS: int = 30
@@ -360,9 +384,11 @@ def _dist(zr, zi, v0, v1):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True, nogil=True)
-def _cells(mu, rho1, rho2, k4, xr, kr, kmin, kmax, vmax, vfloor, rtol, max_cells,
+def _cells(mu, rho1, rho2, wt, k4, xr, kr, kmin, kmax, vmax, vfloor, rtol, max_cells,
            first):  # type: ignore[no-untyped-def]
-    """Bisection of ``[0, vmax] x [kmin, kmax]``; returns the surviving leaf cells."""
+    """Bisection of ``[0, vmax] x [kmin, kmax]``; returns the surviving leaf cells. Term ``j``
+    counts ``wt[j]`` times (2 for one of a conjugate pair whose partner is left out: the
+    terms are real parts, equal for the two)."""
     n = mu.shape[0]
     zr = np.empty(n)
     zi = np.empty(n)
@@ -374,10 +400,10 @@ def _cells(mu, rho1, rho2, k4, xr, kr, kmin, kmax, vmax, vfloor, rtol, max_cells
         m2 = mu[j] * mu[j]
         zr[j] = -m2.real
         zi[j] = -m2.imag
-        a1[j] = abs(rho1[j] * mu[j])
-        a2[j] = abs(rho2[j] * mu[j])
-        b1[j] = abs(rho1[j])
-        b2[j] = abs(rho2[j])
+        a1[j] = wt[j] * abs(rho1[j] * mu[j])
+        a2[j] = wt[j] * abs(rho2[j] * mu[j])
+        b1[j] = wt[j] * abs(rho1[j])
+        b2[j] = wt[j] * abs(rho2[j])
     dk_min = rtol * (kmax - kmin)
     cap = 4096
     stack = np.empty((cap, 4))
@@ -427,10 +453,10 @@ def _cells(mu, rho1, rho2, k4, xr, kr, kmin, kmax, vmax, vfloor, rtol, max_cells
             t = 1.0 / (vc + mu[j] * mu[j])
             rm1 = rho1[j] * mu[j]
             rm2 = rho2[j] * mu[j]
-            p1 -= (rm1 * t).real
-            p2 -= (rm2 * t).real
-            q1 -= (rho1[j] * t).real
-            q2 -= (rho2[j] * t).real
+            p1 -= wt[j] * (rm1 * t).real
+            p2 -= wt[j] * (rm2 * t).real
+            q1 -= wt[j] * (rho1[j] * t).real
+            q2 -= wt[j] * (rho2[j] * t).real
             dd = 1.0 / (d * d)
             s1 += a1[j] * dd
             s2 += a2[j] * dd
@@ -533,6 +559,27 @@ def _w_bound(res: _Residues, fam: FrozenGainFamily) -> float:
                  + (xs * np.abs(res.rho1) + ys * np.abs(res.rho2)).sum())
 
 
+def _half(res: _Residues) -> tuple[NDArray[np.complex128], NDArray[np.complex128],
+                                    NDArray[np.complex128], NDArray[np.float64]]:
+    """The terms of the cell search with each conjugate pair ``(mu, rho)`` as one term of
+    weight 2: LAPACK gives a pair as neighbours, ``mu[i + 1] = conj(mu[i])``; if any pair is
+    not so (or its residues are not conjugate to rounding), every term is kept."""
+    mu, r1, r2 = res.mu, res.rho1, res.rho2
+    up = np.flatnonzero(mu.imag > 0.0)
+    ok = (up.size * 2 + np.count_nonzero(mu.imag == 0.0) == mu.size
+          and np.all(up + 1 < mu.size))
+    if ok:
+        lo = up + 1
+        scale = np.abs(r1).max() + np.abs(r2).max() + 1e-300
+        ok = bool(np.all(mu[lo] == np.conj(mu[up]))
+                  and np.abs(r1[lo] - np.conj(r1[up])).max(initial=0.0) <= 1e-12 * scale
+                  and np.abs(r2[lo] - np.conj(r2[up])).max(initial=0.0) <= 1e-12 * scale)
+    if not ok:
+        return mu, r1, r2, np.ones(mu.size)
+    keep = np.flatnonzero(mu.imag >= 0.0)
+    return mu[keep], r1[keep], r2[keep], np.where(mu[keep].imag > 0.0, 2.0, 1.0)
+
+
 def _oscillatory_crossings(res: _Residues, fam: FrozenGainFamily, first: bool = False
                            ) -> list[tuple[float, float]]:
     lo, hi = fam.k_range
@@ -540,7 +587,8 @@ def _oscillatory_crossings(res: _Residues, fam: FrozenGainFamily, first: bool = 
     # v resolution near v = 0: below the smallest |mu|^2, so that a reference eigenvalue
     # near 0 (a pole of g near v = 0) is resolved rather than taken for a crossing
     vfloor = max(min(1.0, float(np.min(np.abs(res.mu)) ** 2)), 1e-300)
-    leaves, count = _cells(res.mu, res.rho1, res.rho2, fam.k4, res.xr, res.kr, lo, hi,
+    mu, rho1, rho2, wt = _half(res)
+    leaves, count = _cells(mu, rho1, rho2, wt, fam.k4, res.xr, res.kr, lo, hi,
                            wmax * wmax, vfloor, CELL_RTOL, MAX_CELLS, first)
     if count > MAX_CELLS:
         raise ConvergenceError("the crossing search did not converge",
@@ -693,17 +741,202 @@ def stable_set(family: FrozenGainFamily) -> StableSet:
                      reference_abscissa=res.abscissa, seconds=time.perf_counter() - t0)
 
 
+@dataclass(frozen=True)
+class Judgement:
+    """The exact verdict and the worst real part of one family, from one eigendecomposition.
+
+    Attributes
+    ----------
+    stable : bool
+        ``A(k)`` is Hurwitz at every ``k`` of the closed interval (exact).
+    worst_real_part : float
+        Largest real part of the eigenvalues over the interval (1/s), a lower bound from the
+        coarse grid refined at its maximum (:func:`worst_real_part`); negative iff ``stable``.
+    worst_gain : float
+        Gain where it was found (-).
+    reference_abscissa : float
+        Largest real part at ``kmax`` (1/s).
+    """
+
+    stable: bool
+    worst_real_part: float
+    worst_gain: float
+    reference_abscissa: float
+
+
+@njit(cache=True, nogil=True)
+def _aberth(mu, rho, z0, tol, max_iter):  # type: ignore[no-untyped-def]
+    """All roots of ``prod_j (z - mu_j) (1 - sum_j rho_j / (z - mu_j))`` by Ehrlich-Aberth
+    sweeps from ``z0``; returns ``(roots, sweeps)``, sweeps -1 if not converged."""
+    n = mu.shape[0]
+    z = z0.copy()
+    done = np.zeros(n, np.bool_)
+    for sweep in range(max_iter):
+        converged = True
+        for i in range(n):
+            if done[i]:
+                continue
+            zr = z[i].real
+            zi = z[i].imag
+            s0 = 0j
+            f = 1.0 + 0j
+            fp = 0j
+            rep = 0j
+            for j in range(n):
+                dr = zr - mu[j].real
+                di = zi - mu[j].imag
+                q = 1.0 / (dr * dr + di * di)
+                t = complex(dr * q, -di * q)
+                s0 += t
+                rt = rho[j] * t
+                f -= rt
+                fp += rt * t
+                if j != i:
+                    dr = zr - z[j].real
+                    di = zi - z[j].imag
+                    q = 1.0 / (dr * dr + di * di)
+                    rep += complex(dr * q, -di * q)
+            newton = 1.0 / (s0 + fp / f)  # p / p' with p'/p = sum 1/(z - mu) + f'/f
+            step = newton / (1.0 - newton * rep)
+            zn = z[i] - step
+            z[i] = zn
+            if abs(step) <= tol * abs(zn):
+                done[i] = True
+            else:
+                converged = False
+        if converged:
+            return z, sweep + 1
+    return z, -1
+
+
+@dataclass(frozen=True)
+class _Traces:
+    """``trace A(k) = t1 + r(k).c`` and ``trace A(k)^2 = t2 + 2 r(k).(a0 c) + (r(k).c)^2``."""
+
+    t1: float
+    t2: float
+    a0c: NDArray[np.float64]
+
+    @classmethod
+    def of(cls, fam: FrozenGainFamily) -> _Traces:
+        return cls(t1=float(np.trace(fam.a0)), t2=float(np.sum(fam.a0 * fam.a0.T)),
+                   a0c=fam.a0 @ fam.c)
+
+    def at(self, fam: FrozenGainFamily, k: float) -> tuple[float, float]:
+        r = fam.r(k)
+        rc = float(r @ fam.c)
+        return self.t1 + rc, self.t2 + 2.0 * float(r @ self.a0c) + rc * rc
+
+
+def _spectrum(res: _Residues, fam: FrozenGainFamily, k: float,
+              start: NDArray[np.complex128] | None, traces: _Traces
+              ) -> NDArray[np.complex128]:
+    """Eigenvalues of ``A(k)`` (1/s): secular roots (see the module), checked, or eigvals."""
+    rho = (k**fam.k4 - res.xr) * res.rho1 + (k - res.kr) * res.rho2
+    z0 = res.mu + rho if start is None else start
+    with np.errstate(all="ignore"):
+        z, sweeps = _aberth(res.mu, rho, z0, ABERTH_RTOL, ABERTH_MAX_ITER)
+    if sweeps > 0 and np.all(np.isfinite(z)):
+        t1, t2 = traces.at(fam, k)
+        e1 = abs(complex(z.sum()) - t1) / (float(np.abs(z).sum()) + abs(t1) + 1e-300)
+        e2 = abs(complex((z * z).sum()) - t2) / (float((np.abs(z) ** 2).sum()) + abs(t2)
+                                                  + 1e-300)
+        if e1 <= SPECTRUM_RTOL and e2 <= SPECTRUM_RTOL:
+            return z
+    return np.linalg.eigvals(fam.a(k))
+
+
+class _Abscissa:
+    """Largest real part of ``A(k)`` at gains, by secular roots warm-started from the nearest
+    gain solved (or by ``eigvals`` without residues). Local to one call: not shared."""
+
+    def __init__(self, fam: FrozenGainFamily, res: _Residues | None) -> None:
+        self.fam = fam
+        self.res = res
+        self.known: dict[float, NDArray[np.complex128]] = {}
+        self.traces = _Traces.of(fam)
+        if res is not None:
+            self.known[res.kr] = res.mu
+
+    def spectrum(self, k: float) -> NDArray[np.complex128]:
+        if k in self.known:
+            return self.known[k]
+        if self.res is None:
+            lam = np.linalg.eigvals(self.fam.a(k))
+        else:
+            near = min(self.known, key=lambda kk: abs(kk - k))
+            start = None if near == self.res.kr else self.known[near]  # first order at kr
+            lam = _spectrum(self.res, self.fam, k, start, self.traces)
+        self.known[k] = lam
+        return lam
+
+    def __call__(self, k: float) -> float:
+        return float(self.spectrum(float(k)).real.max())
+
+
+def _worst(family: FrozenGainFamily, stable: bool, top: float | None, n_coarse: int,
+           res: _Residues | None) -> tuple[float, float]:
+    lo, hi = family.k_range
+    grid = np.linspace(lo, hi, max(2, int(n_coarse)))
+    if res is None:  # eigvals throughout, the coarse grid in one stacked call
+        ab = _Abscissa(family, None)
+        stack = family.a0[None] + np.einsum("i,kj->kij", family.c,
+                                            np.stack([family.r(float(k)) for k in grid[:-1]]))
+        for k, lam in zip(grid[:-1], np.linalg.eigvals(stack), strict=True):
+            ab.known[float(k)] = lam
+        vals = [ab(float(k)) for k in grid[:-1]]
+        vals.append(ab(hi) if top is None else float(top))
+    else:
+        ab = _Abscissa(family, res)
+        vals = [ab(float(k)) for k in grid[::-1]][::-1]  # walked down from the reference
+        if top is not None:
+            vals[-1] = float(top)
+    i = int(np.argmax(vals))
+    best_k, best = float(grid[i]), float(vals[i])
+    refine = True
+    if i in (0, grid.size - 1):  # at an end: refine only if the abscissa rises inwards
+        step = REFINE_STEP * (hi - lo)
+        inner = ab(best_k + step if i == 0 else best_k - step)
+        refine = inner > best
+    if refine:
+        a, b = grid[max(i - 1, 0)], grid[min(i + 1, grid.size - 1)]
+        opt = scipy.optimize.minimize_scalar(lambda k: -ab(float(k)),
+                                             bounds=(a, b), method="bounded",
+                                             options={"xatol": REFINE_STEP * (hi - lo),
+                                                      "maxiter": REFINE_EVALUATIONS})
+        if -float(opt.fun) > best:
+            best, best_k = -float(opt.fun), float(opt.x)
+    if stable and best >= 0.0 and res is not None:  # confirm on the matrices themselves
+        return _worst(family, stable, top, n_coarse, None)
+    if stable and best >= 0.0:
+        raise ConvergenceError("the exact frozen-gain test and the sampled gains disagree",
+                               {"k": best_k, "max_real": best})
+    if not stable and best < 0.0:
+        st = stable_set(family)
+        for k_lo, k_hi, ok in st.bands:
+            if not ok:
+                km = 0.5 * (k_lo + k_hi)
+                v = family.abscissa(km)
+                if v > best:
+                    best, best_k = v, km
+        if best < 0.0:
+            return 0.0, float(st.crossings[0][0]) if st.crossings else best_k
+    return best, best_k
+
+
 def worst_real_part(family: FrozenGainFamily, *, stable: bool | None = None,
                     top: float | None = None, n_coarse: int = COARSE_GAINS
                     ) -> tuple[float, float]:
     """Largest real part of the eigenvalues over the interval, from a coarse gain grid
     refined at its maximum (not exact: a lower bound of the true maximum).
 
-    Its sign is made to agree with the exact verdict (:func:`stable_everywhere`): if the loop
-    is not Hurwitz everywhere and every sampled value is negative (a narrow unstable band that
-    the grid misses, or an eigenvalue that touches the axis), the midpoints of the unstable
-    bands of :func:`stable_set` are sampled too, and if all are still negative (a touching
-    crossing) the value returned is 0.0.
+    Every value is an eigenvalue of ``A(k)`` at a sampled gain, from ``numpy.linalg.eigvals``
+    (:func:`judge` takes the spectra from the secular roots instead, see the module). Its sign
+    is made to agree with the exact verdict (:func:`stable_everywhere`): if the loop is not
+    Hurwitz everywhere and every sampled value is negative (a narrow unstable band that the
+    grid misses, or an eigenvalue that touches the axis), the midpoints of the unstable bands
+    of :func:`stable_set` are sampled too, and if all are still negative (a touching crossing)
+    the value returned is 0.0.
 
     Parameters
     ----------
@@ -728,38 +961,49 @@ def worst_real_part(family: FrozenGainFamily, *, stable: bool | None = None,
     """
     if stable is None:
         stable, top = stable_everywhere(family)
-    lo, hi = family.k_range
-    grid = np.linspace(lo, hi, max(2, int(n_coarse)))
-    stack = family.a0[None] + np.einsum("i,kj->kij", family.c,
-                                        np.stack([family.r(float(k)) for k in grid[:-1]]))
-    vals = list(np.linalg.eigvals(stack).real.max(axis=1))
-    vals.append(family.abscissa(hi) if top is None else float(top))
-    i = int(np.argmax(vals))
-    best_k, best = float(grid[i]), float(vals[i])
-    refine = True
-    if i in (0, grid.size - 1):  # at an end: refine only if the abscissa rises inwards
-        step = REFINE_STEP * (hi - lo)
-        inner = family.abscissa(best_k + step if i == 0 else best_k - step)
-        refine = inner > best
-    if refine:
-        a, b = grid[max(i - 1, 0)], grid[min(i + 1, grid.size - 1)]
-        opt = scipy.optimize.minimize_scalar(lambda k: -family.abscissa(float(k)),
-                                             bounds=(a, b), method="bounded",
-                                             options={"xatol": REFINE_STEP * (hi - lo),
-                                                      "maxiter": REFINE_EVALUATIONS})
-        if -float(opt.fun) > best:
-            best, best_k = -float(opt.fun), float(opt.x)
-    if stable and best >= 0.0:
-        raise ConvergenceError("the exact frozen-gain test and the sampled gains disagree",
-                               {"k": best_k, "max_real": best})
-    if not stable and best < 0.0:
-        st = stable_set(family)
-        for k_lo, k_hi, ok in st.bands:
-            if not ok:
-                km = 0.5 * (k_lo + k_hi)
-                v = family.abscissa(km)
-                if v > best:
-                    best, best_k = v, km
-        if best < 0.0:
-            return 0.0, float(st.crossings[0][0]) if st.crossings else best_k
-    return best, best_k
+    return _worst(family, stable, top, n_coarse, None)
+
+
+def judge(family: FrozenGainFamily, *, n_coarse: int = COARSE_GAINS) -> Judgement:
+    """The exact verdict (:func:`stable_everywhere`) and the worst real part
+    (:func:`worst_real_part`) from one eigendecomposition of ``A(kmax)``.
+
+    The spectra of the coarse grid and of its refinement are the secular roots of the module
+    (each checked against the traces of ``A(k)``, else ``eigvals``), so the values agree with
+    :func:`worst_real_part` to rounding.
+
+    Parameters
+    ----------
+    family : FrozenGainFamily
+    n_coarse : int
+        Gains of the coarse grid (-), >= 2, ends included.
+
+    Returns
+    -------
+    Judgement
+
+    Raises
+    ------
+    ConvergenceError
+        A defective or singular reference when ``A(kmax)`` is Hurwitz (the exact test needs
+        it), a crossing search that did not converge, or a disagreement of the exact verdict
+        and a sampled gain.
+    """
+    try:
+        res: _Residues | None = _residues(family)
+    except ConvergenceError:
+        top = family.abscissa(family.k_range[1])
+        if top < 0.0:
+            raise
+        res = None  # unstable at kmax: the verdict needs no residues, the grid uses eigvals
+    else:
+        top = res.abscissa
+    if top >= 0.0:
+        stable = False
+    else:
+        assert res is not None
+        stable = not _real_crossings(res, family) and not _oscillatory_crossings(
+            res, family, first=True)
+    best, best_k = _worst(family, stable, top, n_coarse, res)
+    return Judgement(stable=stable, worst_real_part=best, worst_gain=best_k,
+                     reference_abscissa=top)

@@ -20,7 +20,8 @@ the loop's rank-one form ``A(k) = A0 + c r(k)^T``
 (:func:`gncbench.flutter.controllers.fuzzy_loop.rank_one_controller`). The value recorded for
 it is the largest real part over the interval from a coarse gain grid refined at its maximum
 (:func:`gncbench.flutter.frozen_gain.worst_real_part`): a lower bound of the true maximum
-whose sign agrees with the exact verdict. A frozen-gain law that is not an Eq. (9) controller
+whose sign agrees with the exact verdict (both from one eigendecomposition,
+:func:`gncbench.flutter.frozen_gain.judge`). A frozen-gain law that is not an Eq. (9) controller
 keeps the grid of its ``frozen_at`` systems. Frozen-gain stability is *necessary* for the
 nonlinear loop to be stable near every operating gain, not sufficient (a slowly varying gain
 between stable frozen systems can still destabilise); the study does not run the nonlinear
@@ -52,7 +53,7 @@ from ..conditions import DESIGN_POINTS, FlightCondition
 from ..controllers.fuzzy import FuzzyController, controller_matrices
 from ..controllers.fuzzy_loop import rank_one_controller
 from ..controllers.fuzzy_tuning import tuned_controller
-from ..frozen_gain import RankOneController, stable_everywhere, worst_real_part
+from ..frozen_gain import RankOneController, judge
 from ..law import ControllerLaw, siso
 from ..plant import plant
 from ..registry import CONTROLLER_NAMES, build_controller
@@ -404,8 +405,7 @@ def evaluate_perturbation(setup: RobustnessSetup, p: Perturbation) -> dict[str, 
         for i, (ap, bu, cy, dyu) in enumerate(plants):
             if c.rank_one is not None:
                 fam = c.rank_one.family(ap, bu, cy, dyu)
-                ok, top = stable_everywhere(fam)
-                vals.append(float(worst_real_part(fam, stable=ok, top=top)[0]))
+                vals.append(float(judge(fam).worst_real_part))
                 continue
             k = c.systems[i]
             a = ap[None] if k is None else closed_loop_matrices(ap, bu, cy, dyu, *k)[0]
