@@ -764,7 +764,7 @@ class Judgement:
     reference_abscissa: float
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def _aberth(mu, rho, z0, tol, max_iter):  # type: ignore[no-untyped-def]
     """All roots of ``prod_j (z - mu_j) (1 - sum_j rho_j / (z - mu_j))`` by Ehrlich-Aberth
     sweeps from ``z0``; returns ``(roots, sweeps)``, sweeps -1 if not converged."""
@@ -782,9 +782,13 @@ def _aberth(mu, rho, z0, tol, max_iter):  # type: ignore[no-untyped-def]
             f = 1.0 + 0j
             fp = 0j
             rep = 0j
+            hit = False
             for j in range(n):
                 dr = zr - mu[j].real
                 di = zi - mu[j].imag
+                if dr == 0.0 and di == 0.0:  # landed on a pole: a mode with rho_j ~ 0
+                    hit = True
+                    break
                 q = 1.0 / (dr * dr + di * di)
                 t = complex(dr * q, -di * q)
                 s0 += t
@@ -796,6 +800,9 @@ def _aberth(mu, rho, z0, tol, max_iter):  # type: ignore[no-untyped-def]
                     di = zi - z[j].imag
                     q = 1.0 / (dr * dr + di * di)
                     rep += complex(dr * q, -di * q)
+            if hit:  # the root is mu_j to rounding (the trace checks judge the whole set)
+                done[i] = True
+                continue
             newton = 1.0 / (s0 + fp / f)  # p / p' with p'/p = sum 1/(z - mu) + f'/f
             step = newton / (1.0 - newton * rep)
             zn = z[i] - step
@@ -834,6 +841,10 @@ def _spectrum(res: _Residues, fam: FrozenGainFamily, k: float,
     """Eigenvalues of ``A(k)`` (1/s): secular roots (see the module), checked, or eigvals."""
     rho = (k**fam.k4 - res.xr) * res.rho1 + (k - res.kr) * res.rho2
     z0 = res.mu + rho if start is None else start
+    # a start on a pole (a mode the rank-one term does not move: rho_j = 0) is nudged off it
+    on = np.isin(z0, res.mu)
+    if on.any():
+        z0 = np.where(on, z0 * (1.0 + 1e-9) + 1e-9, z0)
     with np.errstate(all="ignore"):
         z, sweeps = _aberth(res.mu, rho, z0, ABERTH_RTOL, ABERTH_MAX_ITER)
     if sweeps > 0 and np.all(np.isfinite(z)):
