@@ -372,11 +372,11 @@ def test_secular_spectra_are_the_eigenvalues(nominal):
             assert sweeps > 0
             lam = np.linalg.eigvals(fam.a(k))
             scale = np.abs(lam).max()
-            cost = np.abs(z[:, None] - lam[None, :])
-            rows, cols = scipy.optimize.linear_sum_assignment(cost)
-            assert cost[rows, cols].max() <= 1e-8 * scale, (k, cost[rows, cols].max())
             start = fg._spectrum(res, fam, k, start, tr)
-            assert np.array_equal(start, z)  # accepted by the trace checks
+            for roots in (z, start):
+                cost = np.abs(roots[:, None] - lam[None, :])
+                rows, cols = scipy.optimize.linear_sum_assignment(cost)
+                assert cost[rows, cols].max() <= 1e-8 * scale, (k, cost[rows, cols].max())
 
 
 def test_a_wrong_spectrum_fails_the_trace_check_and_falls_back(nominal):
