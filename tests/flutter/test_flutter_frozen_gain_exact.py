@@ -344,7 +344,8 @@ def test_judge_agrees_with_the_eigvals_path_nominal_and_perturbed(nominal):
         _judge_matches_eigvals_path(fam)
     setup = prepare_study(["fuzzy"])
     fz = setup.controllers[0]
-    for s in range(2):
+    # sample 341 of the benchmark's seed 7: a secular sweep met an exact zero divisor there
+    for s in (0, 1, 341):
         for mats in perturbed_plants(setup, sample_perturbation(setup.model, case_rng(7, s))):
             _judge_matches_eigvals_path(fz.rank_one.family(*mats))
 

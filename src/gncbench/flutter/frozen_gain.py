@@ -765,6 +765,13 @@ class Judgement:
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
+def _inv(z):  # type: ignore[no-untyped-def]
+    """``1 / z`` by real arithmetic (inf or nan at 0, no exception)."""
+    q = z.real * z.real + z.imag * z.imag
+    return complex(z.real / q, -z.imag / q)
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
 def _aberth(mu, rho, z0, tol, max_iter):  # type: ignore[no-untyped-def]
     """All roots of ``prod_j (z - mu_j) (1 - sum_j rho_j / (z - mu_j))`` by Ehrlich-Aberth
     sweeps from ``z0``; returns ``(roots, sweeps)``, sweeps -1 if not converged."""
@@ -803,8 +810,10 @@ def _aberth(mu, rho, z0, tol, max_iter):  # type: ignore[no-untyped-def]
             if hit:  # the root is mu_j to rounding (the trace checks judge the whole set)
                 done[i] = True
                 continue
-            newton = 1.0 / (s0 + fp / f)  # p / p' with p'/p = sum 1/(z - mu) + f'/f
-            step = newton / (1.0 - newton * rep)
+            # p / p' with p'/p = sum 1/(z - mu) + f'/f; a zero divisor gives inf or nan (not
+            # an exception: numba's complex division raises), so the set fails its checks
+            newton = _inv(s0 + fp * _inv(f))
+            step = newton * _inv(1.0 - newton * rep)
             zn = z[i] - step
             z[i] = zn
             if abs(step) <= tol * abs(zn):
