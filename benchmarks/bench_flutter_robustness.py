@@ -69,6 +69,9 @@ def _cpu() -> float:
 def compare(setup, samples: int) -> dict[str, float]:
     """Exact test against the 41-gain grid for the fuzzy controller, same plants."""
     fz = next(c for c in setup.controllers if c.rank_one is not None)
+    # compile (or load from Numba's cache) the exact test's kernels before timing
+    judge(fz.rank_one.family(*perturbed_plants(setup, sample_perturbation(
+        setup.model, case_rng(SEED, 0)))[0]))
     t_exact = t_grid = 0.0
     n = agree = exact_unstable_grid_stable = 0
     for s in range(samples):
