@@ -11,11 +11,11 @@ lqg, reduced, fuzzy). The controllers are designed once, before timing (``design
 Rows, all in one run:
 
 * ``exact vs grid`` (on the first ``--compare-samples`` samples of the study's seed): per
-  point, the fuzzy controller judged by the exact test
-  (:func:`gncbench.flutter.analysis.frozen_gain.stable_everywhere`) plus its reported worst real
-  part
-  (:func:`gncbench.flutter.analysis.frozen_gain.worst_real_part`: coarse grid refined at its
-  maximum),
+  point, the fuzzy controller judged by the exact test plus its reported worst real part,
+  both from :func:`gncbench.flutter.analysis.frozen_gain.judge` (the verdict of
+  :func:`~gncbench.flutter.analysis.frozen_gain.stable_everywhere`, and the worst real part of
+  :func:`~gncbench.flutter.analysis.frozen_gain.worst_real_part`, a coarse grid refined at its
+  maximum, from one eigendecomposition of the loop at ``kmax``),
   against the 41-gain grid the study used before (the closed loops of the 41 frozen-gain
   controllers, :func:`gncbench.flutter.analysis.simulate.closed_loop_matrices`, and their
   ``np.linalg.eigvals``): time per point and per sample, their ratio, and how often the two
@@ -38,7 +38,7 @@ import time
 
 import numpy as np
 
-from gncbench.flutter.analysis.frozen_gain import stable_everywhere, worst_real_part
+from gncbench.flutter.analysis.frozen_gain import judge
 from gncbench.flutter.analysis.simulate import closed_loop_matrices
 from gncbench.flutter.studies.robustness import (
     perturbed_plants,
@@ -69,6 +69,9 @@ def _cpu() -> float:
 def compare(setup, samples: int) -> dict[str, float]:
     """Exact test against the 41-gain grid for the fuzzy controller, same plants."""
     fz = next(c for c in setup.controllers if c.rank_one is not None)
+    # compile (or load from Numba's cache) the exact test's kernels before timing
+    judge(fz.rank_one.family(*perturbed_plants(setup, sample_perturbation(
+        setup.model, case_rng(SEED, 0)))[0]))
     t_exact = t_grid = 0.0
     n = agree = exact_unstable_grid_stable = 0
     for s in range(samples):
@@ -76,8 +79,7 @@ def compare(setup, samples: int) -> dict[str, float]:
         for i, (ap, bu, cy, dyu) in enumerate(plants):
             t0 = time.perf_counter()
             fam = fz.rank_one.family(ap, bu, cy, dyu)
-            ok, top = stable_everywhere(fam)
-            worst_real_part(fam, stable=ok, top=top)
+            ok = judge(fam).stable
             t1 = time.perf_counter()
             a = closed_loop_matrices(ap, bu, cy, dyu, *fz.systems[i])[0]
             grid_ok = bool(np.linalg.eigvals(a).real.max() < 0.0)

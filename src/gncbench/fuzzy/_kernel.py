@@ -81,7 +81,8 @@ system's error, which names the inputs)."""
 MAX_REL_TOL = 1e-12
 
 
-def jit(fn: Callable[..., Any] | None = None, *, fastmath: bool = False) -> Any:
+def jit(fn: Callable[..., Any] | None = None, *, fastmath: bool = False,
+        numpy_errors: bool = False) -> Any:
     """Compile ``fn`` with Numba in nopython mode, with :data:`JIT_OPTIONS`.
 
     Parameters
@@ -91,13 +92,18 @@ def jit(fn: Callable[..., Any] | None = None, *, fastmath: bool = False) -> Any:
     fastmath : bool
         Allow the :data:`FASTMATH` freedoms (for the dense matrix-vector loops of a
         simulation; the fuzzy kernel is compiled without them, exactly as the NumPy engine).
+    numpy_errors : bool
+        Floating-point division by zero gives inf or nan as in NumPy (Numba's
+        ``error_model="numpy"``) instead of raising ``ZeroDivisionError``.
 
     Returns
     -------
     numba.core.registry.CPUDispatcher or callable
         The compiled function, or a decorator when ``fn`` is omitted.
     """
-    options = dict(JIT_OPTIONS, fastmath=set(FASTMATH) if fastmath else False)
+    options: dict[str, Any] = dict(JIT_OPTIONS, fastmath=set(FASTMATH) if fastmath else False)
+    if numpy_errors:
+        options["error_model"] = "numpy"
     if fn is None:
         return numba.njit(**options)
     return numba.njit(**options)(fn)

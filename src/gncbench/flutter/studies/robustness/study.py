@@ -26,8 +26,9 @@ the loop's rank-one form ``A(k) = A0 + c r(k)^T``
 (:func:`gncbench.flutter.controllers.fuzzy.loop.rank_one_controller`). The value recorded for
 it is the largest real part over the interval from a coarse gain grid refined at its maximum
 (:func:`gncbench.flutter.analysis.frozen_gain.worst_real_part`): a lower bound of the true maximum
-whose sign agrees with the exact verdict. A frozen-gain law that is not an Eq. (9) controller
-keeps the grid of its ``frozen_at`` systems. Frozen-gain stability is *necessary* for the
+whose sign agrees with the exact verdict (both from one eigendecomposition,
+:func:`gncbench.flutter.analysis.frozen_gain.judge`). A frozen-gain law that is not an Eq. (9)
+controller keeps the grid of its ``frozen_at`` systems. Frozen-gain stability is *necessary* for the
 nonlinear loop to be stable near every operating gain, not sufficient (a slowly varying gain
 between stable frozen systems can still destabilise); the study does not run the nonlinear
 simulation per sample.
@@ -51,11 +52,7 @@ from numpy.typing import NDArray
 
 from gncbench._validate import check_int
 from gncbench.errors import ConvergenceError, InputError
-from gncbench.flutter.analysis.frozen_gain import (
-    RankOneController,
-    stable_everywhere,
-    worst_real_part,
-)
+from gncbench.flutter.analysis.frozen_gain import RankOneController, judge
 from gncbench.flutter.analysis.simulate import closed_loop_matrices
 from gncbench.flutter.controllers.fuzzy.controller import FuzzyController, controller_matrices
 from gncbench.flutter.controllers.fuzzy.loop import rank_one_controller
@@ -350,8 +347,7 @@ def evaluate_perturbation(setup: RobustnessSetup, p: Perturbation) -> dict[str, 
         for i, (ap, bu, cy, dyu) in enumerate(plants):
             if c.rank_one is not None:
                 fam = c.rank_one.family(ap, bu, cy, dyu)
-                ok, top = stable_everywhere(fam)
-                vals.append(float(worst_real_part(fam, stable=ok, top=top)[0]))
+                vals.append(float(judge(fam).worst_real_part))
                 continue
             k = c.systems[i]
             a = ap[None] if k is None else closed_loop_matrices(ap, bu, cy, dyu, *k)[0]
