@@ -29,7 +29,7 @@ from gncbench.flutter.controllers.fuzzy.controller import (
     flutter_frequency,
     kfuzz_influence,
 )
-from gncbench.flutter.controllers.fuzzy.controller import design as fd
+from gncbench.flutter.controllers.fuzzy import design as fd
 from gncbench.flutter.controllers.fuzzy.loop import affine_closed_loop, frozen_gain_scan
 from gncbench.flutter.controllers.fuzzy.simulate import simulate_batch
 from gncbench.flutter.controllers.fuzzy.tuning import (

@@ -10,7 +10,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from gncbench.errors import InputError
-from gncbench.flutter.controllers.fuzzy.controller import rules as fuzzy_rules
+from gncbench.flutter.controllers.fuzzy import rules as fuzzy_rules
 from gncbench.flutter.controllers.fuzzy.rules import Table1Parameters, table1_system
 
 
