@@ -229,9 +229,13 @@ def test_frozen_gain_turbulence_matches_exact_recurrence(ctrl, loop) -> None:
 @pytest.mark.parametrize("mach, q_psf", [(0.77, 225.0), (0.6, 125.0)])
 def test_nonlinear_simulation_matches_solve_ivp(ctrl, mach: float, q_psf: float) -> None:
     """Compiled RK4 + kernel against DOP853 (rtol 1e-10) on the continuous nonlinear right-hand
-    side calling the Python engine FuzzySystem.evaluate (not the kernel), over the first
-    0.1 s of the 1 deg disturbance, where Kfuzz varies most (it sweeps 0.116-0.920, its whole
-    range met in the first 0.25 s, already in the first 0.1 s). On the 8-state plant, over
+    side, over the first 0.1 s of the 1 deg disturbance, where Kfuzz varies most (it sweeps
+    0.116-0.920, its whole range met in the first 0.25 s, already in the first 0.1 s). Kfuzz
+    in the reference right-hand side is the compiled surface, which equals the Python engine
+    FuzzySystem.evaluate to 1e-12 (``test_kfuzz_surface_is_the_exact_engine``,
+    ``test_kfuzz_along_trajectory_equals_python_engine``): the engine at each of DOP853's
+    7000 stage evaluations took 35-200 s per case. Along the reference solution Kfuzz is
+    re-evaluated by the Python engine. On the 8-state plant, over
     0.25 s at the 1 ms step (max q; Mach 0.6, 125 psf): pitch 6.1e-6, 9.9e-7, command 8.7e-5,
     1.5e-4, deflection rate 2.6e-4, 4.6e-4 of their peaks, Kfuzz 1.3e-5, 2.5e-5; pitch error
     ratio for half the step 3.1, 5.2.
@@ -250,7 +254,7 @@ def test_nonlinear_simulation_matches_solve_ivp(ctrl, mach: float, q_psf: float)
                               record_states=True) for h in (1e-3, 2.5e-4)}
     sim = sims[RK4_MAX_STEP_S]
     exact = _engine(ctrl)
-    f = nonlinear_rhs(lp, exact)
+    f = nonlinear_rhs(lp, ctrl.kfuzz)
     sol = scipy.integrate.solve_ivp(f, (0, t_end), z0, method="DOP853", rtol=1e-10,
                                     atol=1e-14, t_eval=sim.t)
     assert sol.success

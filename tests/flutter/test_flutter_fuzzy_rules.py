@@ -15,9 +15,8 @@ from gncbench.flutter.controllers.fuzzy_rules import Table1Parameters, table1_sy
 
 
 def test_docstring_examples():
-    result = doctest.testmod(fuzzy_rules, optionflags=doctest.ELLIPSIS)
-    assert result.failed == 0
-    assert result.attempted > 0
+    """The module has examples; tests/test_docs_examples.py runs them (once, every module)."""
+    assert sum(len(t.examples) for t in doctest.DocTestFinder().find(fuzzy_rules)) > 0
 
 
 @given(a=st.floats(-0.05, 0.05), b=st.floats(-0.6, 0.6))

@@ -82,9 +82,10 @@ def test_core_import_does_not_load_matplotlib(subprocess_env):
     "gncbench.flutter.evaluate",
     "gncbench.flutter.margins",
 ])
-def test_docstring_examples_run(module):
+def test_modules_have_docstring_examples(module):
+    """Each module has examples; tests/test_docs_examples.py runs them (once, every module)."""
     import doctest
     import importlib
 
-    res = doctest.testmod(importlib.import_module(module))
-    assert res.failed == 0
+    found = doctest.DocTestFinder().find(importlib.import_module(module))
+    assert sum(len(t.examples) for t in found) > 0

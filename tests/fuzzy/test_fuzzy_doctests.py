@@ -1,4 +1,4 @@
-"""The docstring examples of gncbench.fuzzy run and give the numbers they show."""
+"""The modules of gncbench.fuzzy have docstring examples (run by tests/test_docs_examples.py)."""
 
 from __future__ import annotations
 
@@ -12,10 +12,10 @@ MODULES = ["membership", "model", "system", "fcl", "fis"]
 
 @pytest.mark.parametrize("name", MODULES)
 def test_docstring_examples(name):
+    """Each module has examples; tests/test_docs_examples.py runs them (once, every module)."""
     mod = importlib.import_module(f"gncbench.fuzzy.{name}")
-    result = doctest.testmod(mod, optionflags=doctest.ELLIPSIS)
-    assert result.failed == 0
-    assert result.attempted > 0
+    examples = sum(len(t.examples) for t in doctest.DocTestFinder().find(mod))
+    assert examples > 0
 
 
 def test_public_api_documented():

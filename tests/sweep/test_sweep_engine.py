@@ -215,7 +215,7 @@ def test_lambda_needs_a_name_for_a_results_file(tmp_path):
     assert res.values == (1, 1)
 
 
-def test_docstring_examples_run_and_every_parameter_is_documented():
+def test_docstring_examples_exist_and_every_parameter_is_documented():
     import doctest
     import inspect
 
@@ -226,8 +226,9 @@ def test_docstring_examples_run_and_every_parameter_is_documented():
 
     for module in (gncbench.sweep.seeding, gncbench.sweep.engine, gncbench.sweep.arguments,
                    gncbench.sweep.stats):
-        failed, attempted = doctest.testmod(module, verbose=False)
-        assert failed == 0 and attempted > 0, module.__name__
+        # examples exist; tests/test_docs_examples.py runs them (once, every module)
+        examples = sum(len(t.examples) for t in doctest.DocTestFinder().find(module))
+        assert examples > 0, module.__name__
     import gncbench.sweep as api
 
     functions = [getattr(api, n) for n in api.__all__ if inspect.isfunction(getattr(api, n))]
