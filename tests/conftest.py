@@ -2,7 +2,12 @@
 
 from __future__ import annotations
 
+import dataclasses
+import importlib
 import os
+import time
+from pathlib import Path
+from typing import Any
 
 import matplotlib
 import pytest
@@ -30,6 +35,54 @@ def run_cli(capsys):
         return status, out, err
 
     return _run
+
+
+@dataclasses.dataclass(frozen=True)
+class BuiltSection:
+    """A report section as its builder returned it in the session's quick reproduction."""
+
+    section: Any  # gncbench.report.build.Section
+    seconds: float  # wall time of the builder
+
+
+@pytest.fixture(scope="session")
+def _quick_run(tmp_path_factory) -> tuple[Path, dict[str, BuiltSection]]:
+    """One ``gncbench reproduce --quick`` run (in-process, ~100 s of CPU) for the session,
+    recording what each section builder returned."""
+    from gncbench.cli import main
+    from gncbench.report.build import SECTION_BUILDERS
+
+    built: dict[str, BuiltSection] = {}
+    out = tmp_path_factory.mktemp("reproduce-quick") / "out"
+    with pytest.MonkeyPatch.context() as mp:
+        for name in SECTION_BUILDERS:
+            module = importlib.import_module(name)
+
+            def record(ctx, _build=module.build):
+                t0 = time.perf_counter()
+                sec = _build(ctx)
+                built[sec.key] = BuiltSection(sec, time.perf_counter() - t0)
+                return sec
+
+            mp.setattr(module, "build", record)
+        status = main(["reproduce", "--quick", "--no-progress", "--out", str(out)])
+    assert status == 0
+    assert len(built) == len(SECTION_BUILDERS)
+    return out, built
+
+
+@pytest.fixture(scope="session")
+def quick_report(_quick_run) -> Path:
+    """The folder of the session's ``gncbench reproduce --quick`` (``report.html``,
+    ``results.json``, ``assumptions.md``, ``figures/``). Tests must not modify it."""
+    return _quick_run[0]
+
+
+@pytest.fixture(scope="session")
+def quick_sections(_quick_run) -> dict[str, BuiltSection]:
+    """The sections of the session's quick reproduction by key (``flutter_plant``, ...):
+    their claims, assumptions and figures, as each builder returned them."""
+    return _quick_run[1]
 
 
 @pytest.fixture(scope="session")

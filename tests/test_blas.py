@@ -5,6 +5,7 @@ from __future__ import annotations
 import sys
 import threading
 
+import pytest
 from threadpoolctl import threadpool_info
 
 from gncbench._blas import BLAS_THREADS, blas_threads
@@ -15,6 +16,7 @@ def _pools() -> list[tuple[str, str, int]]:
     return sorted((p["user_api"], p["filepath"], p["num_threads"]) for p in threadpool_info())
 
 
+@pytest.mark.slow
 def test_two_threads_solving_concurrently_leave_the_blas_pools_as_they_found_them():
     # a limit entered and left inside the solver by two threads at once restored the wrong
     # count (the pools stayed at 1 thread); frequent thread switches make the overlap certain

@@ -107,6 +107,7 @@ def test_python_dash_m_entry_point(subprocess_env):
     assert r.returncode == 0 and "reproduce" in r.stdout
 
 
+@pytest.mark.slow
 def test_core_import_does_not_import_matplotlib(subprocess_env):
     code = ("import sys, gncbench, gncbench.units, gncbench._io, gncbench.cli; "
             "print('matplotlib' in sys.modules, 'dask' in sys.modules)")

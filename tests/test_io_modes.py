@@ -35,6 +35,7 @@ def test_atomic_writers_give_the_umask_mode(tmp_path):
 
 
 @pytest.mark.parametrize("umask", [0o022, 0o027, 0o002])
+@pytest.mark.slow
 def test_files_follow_the_umask_of_the_process(tmp_path, subprocess_env, umask):
     script = textwrap.dedent(f"""
         import os, sys

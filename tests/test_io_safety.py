@@ -277,6 +277,7 @@ def _fcl_with_rules(n: int) -> str:
     return head + rules + tail
 
 
+@pytest.mark.slow
 def test_an_fcl_beyond_the_rule_limit_is_refused_with_one_line(tmp_path, run_cli):
     from gncbench.fuzzy import MAX_RULES, parse_fcl
 

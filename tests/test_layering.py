@@ -12,6 +12,7 @@ import contextlib
 import io
 from pathlib import Path
 
+import pytest
 from importlinter import cli as importlinter_cli
 
 import gncbench
@@ -60,6 +61,7 @@ def private_name_imports(src: Path = SRC) -> list[str]:
     return found
 
 
+@pytest.mark.slow
 def test_no_private_name_is_imported_across_modules():
     assert private_name_imports() == []
 

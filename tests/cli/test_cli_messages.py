@@ -93,6 +93,7 @@ def test_no_rule_fires_names_the_inputs_and_the_row(run_cli, tmp_path):
     assert out == ""
 
 
+@pytest.mark.slow
 def test_compiled_system_names_the_inputs_where_no_rule_fires():
     import numpy as np
 

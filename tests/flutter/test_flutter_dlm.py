@@ -63,6 +63,7 @@ def _direct_full_span(geom: PlanformGeometry, mesh: Mesh, mach: float, k_arg: fl
 # --------------------------------------------------------------------------------------------
 
 
+@pytest.mark.slow
 def test_dlm_import_leaves_numpy_error_state_unchanged(subprocess_env):
     """(a) ``dlm._panelaero()`` restores NumPy's floating-point error state; a bare
     ``import panelaero.DLM`` does not (it calls ``np.seterr(all="ignore")``), so the first

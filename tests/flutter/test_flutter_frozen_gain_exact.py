@@ -126,6 +126,7 @@ def _companion(p0, p1, q0, q1, k4, k_range, extra=None):
     # an exponent above 1: damping 2 - (6 k - 3 k**1.6)
     (1.0, (0.0, -3.0), (0.0, 6.0), 1.6),
 ])
+@pytest.mark.slow
 def test_stable_set_of_a_second_order_family_is_the_closed_form(p0, q1, q0, k4):
     p1 = 2.0
     fam = _companion(p0, p1, q0, q1, k4, (0.05, 3.0))
@@ -158,6 +159,7 @@ def _random_family(seed: int, n: int = 8) -> FrozenGainFamily:
                             rng.normal(size=n), float(rng.uniform(0.5, 1.5)), (0.02, 3.0))
 
 
+@pytest.mark.slow
 def test_random_families_agree_with_a_dense_grid():
     """Families of order 8 with random entries (both verdicts occur inside the interval in
     several of them): the exact set agrees with a 2001-gain grid everywhere."""
@@ -171,6 +173,7 @@ def test_random_families_agree_with_a_dense_grid():
 # --------------------------------------------------------------------------- the flutter loop
 
 
+@pytest.mark.slow
 def test_nominal_plant_agrees_with_the_401_gain_grid(nominal):
     """The shipped controller at the 24 design points: exact stable set against 401 gains."""
     sets = [_assert_agrees_with_grid(fam) for _, _, fam in nominal]
@@ -182,6 +185,7 @@ def test_nominal_plant_agrees_with_the_401_gain_grid(nominal):
 
 
 @pytest.mark.parametrize("scale", [0.25, 0.5, 2.0])
+@pytest.mark.slow
 def test_scaled_designs_agree_with_the_401_gain_grid(ctrl, nominal, scale):
     """The same structure with K3 scaled (other designs, other band structures) at a third of
     the points, and the shipped one with its range cut to where it is stable at one point:
@@ -192,6 +196,7 @@ def test_scaled_designs_agree_with_the_401_gain_grid(ctrl, nominal, scale):
         _assert_agrees_with_grid(rank_one_family(c2, *mats))
 
 
+@pytest.mark.slow
 def test_a_stable_band_cut_out_of_the_range_is_stable_everywhere(ctrl, nominal):
     """Deliberately stable: restrict the range to the middle of a Hurwitz band of the exact
     set; the test then says stable everywhere, and so does the grid."""
@@ -252,6 +257,7 @@ def _perturbed_agreement(samples):
     return checked
 
 
+@pytest.mark.slow
 def test_perturbed_samples_agree_with_the_401_gain_grid():
     assert _perturbed_agreement(range(2)) == 48
 
@@ -261,6 +267,7 @@ def test_fifty_perturbed_samples_agree_with_the_401_gain_grid():
     assert _perturbed_agreement(range(50)) == 50 * 24
 
 
+@pytest.mark.slow
 def test_linear_controllers_keep_their_closed_loop_eigenvalues():
     """The study's linear values are the bare eigenvalues of the closed loops, bit for bit."""
     setup = prepare_study(["open-loop", "lqg", "reduced"])
@@ -270,6 +277,7 @@ def test_linear_controllers_keep_their_closed_loop_eigenvalues():
             assert got[name] == [float(np.linalg.eigvals(a).real.max()) for a in stacks]
 
 
+@pytest.mark.slow
 def test_a_narrow_unstable_band_between_grid_gains_is_found():
     """Damping 2.9999 - (6 k**0.5 - 3 k) < 0 only for |k**0.5 - 1| < sqrt(1e-4 / 3): a band
     of width 0.023 that falls between two gains of a 41-gain grid on [0.05, 2]. The grid calls

@@ -309,6 +309,7 @@ def test_nonlinear_turbulence_matches_solve_ivp(ctrl, loop) -> None:
     assert np.abs(sim.z[0, :, -2:] - zs[:, -2:]).max() < 1e-9 * scale[-2:].max()
 
 
+@pytest.mark.slow
 def test_kfuzz_along_trajectory_equals_python_engine(ctrl, loop) -> None:
     """Kfuzz recorded inside the compiled loop equals the Python engine at the recorded
     (x2hat, x4hat), to 1e-12, along a disturbance and a turbulence trajectory."""

@@ -92,6 +92,7 @@ def test_compensator_stable_at_every_frozen_gain(shipped) -> None:
                                   rel=1e-6, abs=1e-9)
 
 
+@pytest.mark.slow
 def test_maxq_constraints_hold(maxq_plant) -> None:
     """C1, C3, C4 and the disk margin at max q, recomputed independently."""
     ctrl = tuned_controller(maxq_plant)
@@ -143,6 +144,7 @@ def test_memberships_scaled_to_the_estimates(shipped) -> None:
         assert 0.0 <= ver[key] < 0.05
 
 
+@pytest.mark.slow
 def test_envelope_design_meets_its_objective(maxq_plant) -> None:
     """R >= R_min, and stable with the stated margin at all 24 points (41 gains here; the
     401-gain record checked by the slow test)."""
@@ -309,6 +311,7 @@ def test_observer_speed_2_gives_an_unstable_compensator(maxq_plant) -> None:
     assert max(compensator_abscissa(ctrl, float(k)) for k in ks) < 0.0
 
 
+@pytest.mark.slow
 def test_report_section_prints_the_shipped_files(tmp_path) -> None:
     from gncbench.report.build import SECTION_BUILDERS, ReportContext
     from gncbench.report.flutter_fuzzy_design_section import build

@@ -128,6 +128,7 @@ def test_design_check_judges_each_relation():
 # --------------------------------------------------------------------------- disk margins
 
 
+@pytest.mark.slow
 def test_frozen_disk_margins_agree_with_slicot(degenerate):
     """Against margins.loop_margins (python-control's linfnorm, SLICOT AB13DD, rtol 1e-10) on
     the frozen controllers as python-control objects: at max q over the whole range, and at
@@ -163,6 +164,7 @@ def test_frozen_disk_margins_on_a_stable_loop_everywhere():
 # --------------------------------------------------------------------------- diagnose
 
 
+@pytest.mark.slow
 def test_degenerate_design_is_visible_at_a_glance(degenerate_diag):
     """The issue's measurements of the degenerate design, each read off one check:
     compensator unstable up to +114.5 1/s, disk margin 0.03 at max q, peak command 17.7 deg
@@ -192,6 +194,7 @@ def test_degenerate_design_is_visible_at_a_glance(degenerate_diag):
     assert doc["all_pass"] is False and len(doc["points"]) == 2
 
 
+@pytest.mark.slow
 def test_diagnostics_against_independent_computations(degenerate, degenerate_diag):
     d = degenerate_diag
     ks = degenerate.frozen_gains(d.n_frozen)
@@ -226,6 +229,7 @@ def test_diagnostics_against_independent_computations(degenerate, degenerate_dia
     assert d.check("rk4_step").value == pytest.approx(fastest * RK4_MAX_STEP_S, rel=1e-9)
 
 
+@pytest.mark.slow
 def test_saturation_check_passes_when_the_universes_fit_the_estimates(degenerate):
     """The same gains with membership sets scaled to a degree of pitch and tens of degrees
     per second: the estimates stay on the sloped part of the surface, the saturation checks

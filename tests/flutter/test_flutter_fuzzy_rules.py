@@ -20,6 +20,7 @@ def test_docstring_examples():
 
 
 @given(a=st.floats(-0.05, 0.05), b=st.floats(-0.6, 0.6))
+@pytest.mark.slow
 def test_table1_reflection_symmetry(a, b):
     """Table 1 is symmetric under x2 -> -x2 and x4 -> -x4, so is its output."""
     fis = table1_system()

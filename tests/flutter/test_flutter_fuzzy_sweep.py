@@ -45,6 +45,7 @@ def sw(ctrl, two_points):
     return sweep(ctrl, two_points)
 
 
+@pytest.mark.slow
 def test_design_point_is_stable_decays_and_bounded(sw) -> None:
     p = sw.points[-1]
     assert p.frozen_stable and p.frozen_max_real < -0.05
@@ -77,6 +78,7 @@ def test_turbulence_rms_agrees_with_frozen_lyapunov(ctrl, sw, two_points) -> Non
     assert n_stationary >= 1  # the max-q point: the comparison is made
 
 
+@pytest.mark.slow
 def test_law_hooks_reproduce_the_sweep(ctrl, sw, two_points) -> None:
     law = fuzzy_law(ctrl, n_frozen=41)
     cond = two_points[-1]
@@ -109,6 +111,7 @@ def test_frozen_max_real_independent_of_interconnection(ctrl, sw, two_points) ->
     assert worst == pytest.approx(sw.points[0].frozen_max_real, abs=1e-8)
 
 
+@pytest.mark.slow
 def test_unstable_point_is_reported_not_hidden(ctrl) -> None:
     """At Mach 0.50, 225 psf (above the open-loop flutter boundary) some frozen gain of the
     max-q design leaves the loop unstable (+0.33 1/s, the record of

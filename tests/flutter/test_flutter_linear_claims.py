@@ -163,6 +163,7 @@ def test_note_units_scale_each_variable():
         variable_scale("x[0]", NOTE_UNITS)
 
 
+@pytest.mark.slow
 def test_registry_controllers_use_the_nominal_units(max_q_plant):
     """lqg, reduced and lqg-scheduled are designed with Eq. (8) on ft and rad."""
     from gncbench.flutter.registry import build_controller
@@ -299,6 +300,7 @@ def test_claim_effort_verdict_pinned(study):
     assert "not significantly higher" in c.evidence
 
 
+@pytest.mark.slow
 def test_cli_evaluate_json(run_cli):
     status, out, err = run_cli("flutter", "evaluate", "--controller", "reduced", "--json")
     assert status == 0, err
@@ -321,6 +323,7 @@ def test_cli_evaluate_json(run_cli):
                                             "Mach 0.5, 200 psf")
 
 
+@pytest.mark.slow
 def test_cli_lqg_text_prints_margin_verdict_and_units(run_cli):
     status, out, err = run_cli("flutter", "evaluate", "--controller", "lqg")
     assert status == 0, err
@@ -329,6 +332,7 @@ def test_cli_lqg_text_prints_margin_verdict_and_units(run_cli):
     assert "Eq. (8) weights read on ft, rad; y in ft/s^2 (Waszak, NASA/TP-1998-206270" in out
 
 
+@pytest.mark.slow
 def test_cli_open_loop_text(run_cli):
     status, out, _ = run_cli("flutter", "evaluate", "--controller", "open-loop")
     assert status == 0

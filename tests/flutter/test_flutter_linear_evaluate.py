@@ -41,6 +41,7 @@ def test_gain_margins_are_where_eigenvalues_cross(ctrl):
         assert closed_loop_max_real_eig(p, ctrl.system * (k * (2 - inside))) > 0
 
 
+@pytest.mark.slow
 def test_disk_margin_matches_python_control(ctrl):
     p = synth_plant(MAX_Q)
     m = loop_margins(p, ctrl.system)
@@ -66,6 +67,7 @@ def test_margins_match_stability_margins_on_stable_plant(ctrl):
         np.testing.assert_allclose(m.gain_margin_upper, up.min(), rtol=1e-5)
 
 
+@pytest.mark.slow
 def test_evaluation_stability_matches_eigenvalues(ctrl):
     law = build_controller("lqg", plant_fn=synth_plant, design_condition=MAX_Q)
     ev = evaluate_controller(law, POINTS[-6:], plant_fn=synth_plant)

@@ -56,6 +56,7 @@ def test_hsv_match_independent_gramians(lqg):
 
 
 @pytest.mark.parametrize("order", [2, 4, 6, 7])
+@pytest.mark.slow
 def test_error_within_hankel_bound(lqg, order):
     red = balanced_reduction(lqg, order)
     # SLICOT's L-inf norm of the difference and a dense grid: the larger of the two
@@ -72,12 +73,14 @@ def test_error_within_hankel_bound(lqg, order):
     assert err >= red.hankel_singular_values[order - red.n_unstable] * (1 - 1e-6)
 
 
+@pytest.mark.slow
 def test_full_order_is_exact(lqg):
     red = balanced_reduction(lqg, lqg.order)
     assert red.error_bound == 0.0
     np.testing.assert_allclose(_fr(red.controller.system), _fr(lqg.system), rtol=1e-8)
 
 
+@pytest.mark.slow
 def test_split_sums_to_original():
     k = _unstable_controller()
     sp = stable_unstable_split(k)
@@ -88,6 +91,7 @@ def test_split_sums_to_original():
     np.testing.assert_allclose(total, _fr(k), rtol=1e-9, atol=1e-12)
 
 
+@pytest.mark.slow
 def test_unstable_controller_reduction_agrees_with_control_balred():
     k = _unstable_controller()
     red = balanced_reduction(k, 4)

@@ -8,22 +8,21 @@ import pytest
 
 
 @pytest.mark.slow
-def test_section_builds_with_claims_and_figures(tmp_path):
-    from gncbench.report.build import reproduce
-
-    res = reproduce(tmp_path, quick=True, builders=("gncbench.report.flutter_linear_section",),
-                    show_progress=False)
-    doc = json.loads(res.results.read_text())
+def test_section_builds_with_claims_and_figures(quick_report, quick_sections):
+    """The section as built in the session's ``reproduce --quick`` (tests/conftest.py)."""
+    doc = json.loads((quick_report / "results.json").read_text())
     sec = doc["sections"]["flutter_linear"]
+    built = quick_sections["flutter_linear"].section
     assert len(sec["evaluations"]["reduced"]["points"]) == 24
     assert sec["reduced"]["order"] == 6 and len(sec["reduced"]["hankel_singular_values"]) >= 6
-    assert {c["verdict"] for c in doc["claims"]} <= {"holds", "fails", "partly"}
-    assert len(doc["claims"]) == 2
-    names = {p.name for p in res.figures}
+    assert {c.verdict for c in built.claims} <= {"holds", "fails", "partly"}
+    assert len(built.claims) == 2
+    figures = [quick_report / f.relpath for f in built.figures]
+    names = {p.name for p in figures}
     assert {"flutter_linear_responses.png", "flutter_linear_poles.png",
             "flutter_linear_hsv.png", "flutter_linear_boundary.png"} <= names
-    assert all(p.stat().st_size > 10_000 for p in res.figures)
-    html = res.report.read_text()
+    assert all(p.stat().st_size > 10_000 for p in figures)
+    html = (quick_report / "report.html").read_text()
     assert "Hankel singular value" in html and "flutter boundary" in html
     # the nominal units and the disk margin beside every linear verdict
     assert sec["weights_units"] == "ft, rad; y in ft/s^2"
@@ -35,9 +34,10 @@ def test_section_builds_with_claims_and_figures(tmp_path):
         assert f"{n} disk alpha" in html
     assert ("<code>reduced</code> stabilises 24 of 24, thinnest disk margin 0.22 at Mach 0.5, "
             "200 psf") in html
-    assert any("NASA/TP-1998-206270" in a for a in doc["assumptions"])
+    assert any("NASA/TP-1998-206270" in a for a in built.assumptions)
 
 
+@pytest.mark.slow
 def test_core_modules_do_not_import_matplotlib():
     """Static check of this part's core modules (no matplotlib import anywhere in them)."""
     import ast
@@ -62,6 +62,7 @@ def test_core_modules_do_not_import_matplotlib():
             assert not any(n.split(".")[0] == "matplotlib" for n in names), f
 
 
+@pytest.mark.slow
 def test_core_import_does_not_load_matplotlib(subprocess_env):
     """At run time too: python-control (which imports matplotlib) is imported lazily."""
     import subprocess
@@ -79,7 +80,6 @@ def test_core_import_does_not_load_matplotlib(subprocess_env):
     "gncbench.flutter.controllers.lqg",
     "gncbench.flutter.controllers.reduced",
     "gncbench.flutter.simulate",
-    "gncbench.flutter.evaluate",
     "gncbench.flutter.margins",
 ])
 def test_modules_have_docstring_examples(module):

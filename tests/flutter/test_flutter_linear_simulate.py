@@ -109,6 +109,7 @@ def _pc_loop(p, k):
         inplist=[], outlist=[f"p.{o}" for o in p.output_labels])
 
 
+@pytest.mark.slow
 def test_lyapunov_rms_matches_frequency_integral(ctrl):
     p = synth_plant(MAX_Q, gust=True)
     cl = closed_loop(p, ctrl, gust=DrydenGust(), airspeed_mps=V)
@@ -163,6 +164,7 @@ def test_lyapunov_rms_matches_seeded_simulation(ctrl):
     np.testing.assert_allclose(sim, rms[[1, 0, 4]], rtol=0.08)
 
 
+@pytest.mark.slow
 def test_package_simulation_statistics(ctrl):
     gust = DrydenGust(scale_length_m=8.0, sigma_mps=1.0)
     cl = closed_loop(synth_plant(MAX_Q, gust=True), ctrl, gust=gust, airspeed_mps=V)

@@ -112,6 +112,7 @@ def test_flutter_plant_design_points_stability_agrees_with_boundary():
 
 @settings(max_examples=20, deadline=None)
 @given(st.floats(0.3, 0.85), st.sampled_from(["air", "r12"]))
+@pytest.mark.slow
 def test_flutter_plant_boundary_is_physical_everywhere(mach, medium):
     # Flutter is the pitch mode softened by the aerodynamic stiffness coalescing with plunge:
     # its frequency lies between the uncoupled plunge and pitch frequencies; the pressure stays
@@ -240,6 +241,7 @@ def test_flutter_plant_divergence_pressure_is_analytic():
 
 @settings(max_examples=25, deadline=None)
 @given(st.floats(0.3, 0.85), st.floats(20.0, 400.0), st.sampled_from(["air", "r12"]))
+@pytest.mark.slow
 def test_flutter_plant_stability_iff_below_boundary_property(mach, q, medium):
     fp = flutter_boundary(mach, medium=medium)
     if abs(q / fp.q_psf - 1) < 1e-6:

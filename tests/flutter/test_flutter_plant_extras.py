@@ -69,6 +69,7 @@ def test_cli_wing_option_changes_the_boundary(run_cli, tmp_path):
     assert status == 2 and out == "" and err.count("\n") == 1
 
 
+@pytest.mark.slow
 def test_control_derivatives_equal_the_vortex_lattice_times_kappa():
     """Independent route: PanelAero's VLM on the same grid (steady_lift), times kappa."""
     for m in (0.0, 0.6):
@@ -124,6 +125,7 @@ def test_shipped_flap_variant_tables_regenerate(name):
     np.testing.assert_allclose(new.q[0], ship.q[i, j], rtol=1e-10, atol=1e-12)
 
 
+@pytest.mark.slow
 def test_sensitivity_nominal_row_equals_the_evaluation():
     """The nominal variant's counts are those of `gncbench flutter evaluate` (another path:
     the registry, the evaluation module), and a unit variant changes only the design."""

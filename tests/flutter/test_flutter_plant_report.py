@@ -8,28 +8,28 @@ import sys
 
 import pytest
 
-from gncbench.report.build import reproduce
-
 
 @pytest.mark.slow
-def test_flutter_plant_report_section_quick(tmp_path):
-    res = reproduce(tmp_path, quick=True, builders=("gncbench.report.flutter_plant_section",),
-                    show_progress=False)
-    doc = json.loads(res.results.read_text())
+def test_flutter_plant_report_section_quick(quick_report, quick_sections):
+    """The section as built in the session's ``reproduce --quick`` (tests/conftest.py)."""
+    doc = json.loads((quick_report / "results.json").read_text())
     sec = doc["sections"]["flutter_plant"]
+    built = quick_sections["flutter_plant"].section
     assert len(sec["comparison"]) == 5
     assert sec["max_abs_q_error"] < 0.05 and sec["max_abs_f_error"] < 0.05
     assert len(sec["design_points"]) == 24
-    verdicts = {c["claim"][:30]: c["verdict"] for c in doc["claims"]}
-    assert all(v == "holds" for v in verdicts.values()), verdicts
-    assert any("static unbalance" in a.lower() for a in doc["assumptions"])
-    assert any("Calibrated" in a for a in doc["assumptions"])
-    for f in res.figures:
-        assert f.stat().st_size > 10_000
-    html = res.report.read_text()
+    verdicts = {c.claim[:30]: c.verdict for c in built.claims}
+    assert verdicts and all(v == "holds" for v in verdicts.values()), verdicts
+    assert any("static unbalance" in a.lower() for a in built.assumptions)
+    assert any("Calibrated" in a for a in built.assumptions)
+    assert built.figures
+    for f in built.figures:
+        assert (quick_report / f.relpath).stat().st_size > 10_000
+    html = (quick_report / "report.html").read_text()
     assert "Flutter plant and open-loop boundary" in html
 
 
+@pytest.mark.slow
 def test_flutter_plant_core_does_not_import_matplotlib(subprocess_env):
     code = ("import sys, gncbench.flutter, gncbench.flutter.boundary, gncbench.flutter.calibration;"
             "import gncbench.cli.flutter_plant;"

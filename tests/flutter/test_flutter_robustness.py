@@ -163,6 +163,7 @@ def test_parameter_range_validation(lo, hi):
 # --------------------------------------------------------------------------- the study
 
 
+@pytest.mark.slow
 def test_zero_width_uncertainty_reproduces_the_nominal_verdicts(setup):
     """Every sample of a zero-width model is the nominal plant: P(stable) is 0 or 1 and equals
     the verdict of the evaluation module, whose eigenvalues come from another code path."""
@@ -203,6 +204,7 @@ def test_open_loop_verdicts_match_the_flutter_boundary_solver(setup):
     assert checked >= 90
 
 
+@pytest.mark.slow
 def test_worst_cases_replay_from_their_sample_stream(setup):
     res = run_robustness(12, seed=9, setup=setup, scheduler="serial", progress=False)
     for name in LINEAR:
@@ -229,6 +231,7 @@ def test_worst_cases_replay_from_their_sample_stream(setup):
     assert all((w.mach, w.q_psf) in nominal_stable for w in ns)
 
 
+@pytest.mark.slow
 def test_first_samples_do_not_depend_on_the_sample_count(setup):
     from functools import partial
 
@@ -342,6 +345,7 @@ def test_cli_unreachable_scheduler_fails_within_the_timeout(run_cli, tmp_path):
     assert not res.exists()
 
 
+@pytest.mark.slow
 def test_fuzzy_nominal_follows_its_frozen_gain_loops():
     """The fuzzy law's value: the largest real part over its Kfuzz interval (coarse grid
     refined at its maximum) with the sign of the exact test. Recomputed one frozen-gain loop
@@ -385,6 +389,7 @@ def test_dask_cluster_gives_the_serial_result(setup):
     assert d.estimates == s.estimates and d.worst == s.worst
 
 
+@pytest.mark.slow
 def test_monotone_in_lift_slope_and_structural_damping(setup):
     """Physics: more lift slope lowers the flutter pressure (the flutter mode's real part at
     a fixed q grows); more pitch damping damps it."""
@@ -414,6 +419,7 @@ def test_sensitivity_signs_follow_the_coalescence_physics_for_the_open_loop(setu
     assert all(-1.0 <= v <= 1.0 for v in sens.values())
 
 
+@pytest.mark.slow
 def test_flutter_data_filter_keeps_only_draws_that_bracket_the_measured_flutter(setup):
     """Accepted draws reproduce every measured flutter pressure within the tolerance, checked
     with the boundary solver on the perturbed wing (centre shift switched off so that the

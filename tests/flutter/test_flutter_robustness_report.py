@@ -6,19 +6,14 @@ import json
 
 import pytest
 
-from gncbench.report.build import reproduce
-
-pytestmark = pytest.mark.slow  # a quick reproduce of the section: ~10 s
+pytestmark = pytest.mark.slow  # the session's quick reproduction (tests/conftest.py)
 
 
-def test_robustness_section_quick(tmp_path):
-    res = reproduce(tmp_path / "out", quick=True,
-                    builders=["gncbench.report.flutter_robustness_section"],
-                    show_progress=False)
-    data = json.loads(res.results.read_text())
+def test_robustness_section_quick(quick_report, quick_sections):
+    data = json.loads((quick_report / "results.json").read_text())
     sec = data["sections"]["flutter_robustness"]
-    html = res.report.read_text()
-    fig = tmp_path / "out" / sec["figure"]
+    html = (quick_report / "report.html").read_text()
+    fig = quick_report / sec["figure"]
     assert fig.stat().st_size > 10_000 and f"src='{sec['figure']}'" in html
     assert sec["samples"] == 16 and sec["n_failed"] == 0
     assert {"open-loop", "lqg", "reduced"} <= set(sec["controllers"])
@@ -34,6 +29,8 @@ def test_robustness_section_quick(tmp_path):
     from gncbench.flutter.robustness import UncertaintyModel
 
     n_params = len(UncertaintyModel().names())  # one assumption per uncertain parameter
+    assumptions = quick_sections["flutter_robustness"].section.assumptions
+    assert len([a for a in assumptions if a.startswith("Robustness:")]) == n_params
     assert len([a for a in data["assumptions"] if a.startswith("Robustness:")]) == n_params
     cond = sec["conditioned"]
     assert cond["samples"] == 8 and cond["diagnostics"]["data_filter"]["tolerance"] == 0.1

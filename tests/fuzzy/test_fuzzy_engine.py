@@ -211,6 +211,7 @@ def test_table1_known_values():
     assert y == pytest.approx(ref, abs=1e-10)
 
 
+@pytest.mark.slow
 def test_bounded_sum_cap_creates_breakpoints():
     """Two overlapping output sets whose sum exceeds 1: the cap at 1 is integrated exactly."""
     v = InputVariable("x", 0, 1, (("A", Triangular(-1, 0, 2)), ("B", Triangular(-1, 1, 2))))
@@ -298,6 +299,7 @@ def test_sampled_mode_error_is_second_order():
     assert errs[-1] < errs[0] / 8  # at least second order over three halvings (expect 64)
 
 
+@pytest.mark.slow
 def test_gaussian_output_sampled_converges():
     v = InputVariable("x", -1, 1, (("N", Gaussian(-1, 0.6)), ("P", Gaussian(1, 0.6))))
     out = OutputVariable("y", -2, 2, (("N", Gaussian(-1, 0.5)), ("P", Gaussian(1, 0.5))))
@@ -332,6 +334,7 @@ def test_nan_input_is_an_error_everywhere():
         kernel.eval_point(np.array([math.nan, 0.0]), cs.idata, cs.fdata, out)
 
 
+@pytest.mark.slow
 def test_out_of_range_policy_clip_and_error():
     p = Table1Parameters()
     clip = table1_system(p)
@@ -397,6 +400,7 @@ def test_batch_shapes_broadcast():
         cs.batch(np.zeros((3, 3)))
 
 
+@pytest.mark.slow
 def test_threaded_batch_equals_serial_bit_for_bit():
     cs = table1_system().compile()
     lo = np.array([v.lo for v in cs.system.inputs])
@@ -502,6 +506,7 @@ def test_two_outputs_kernel_and_numpy_agree_with_single_output_systems():
 
 
 @pytest.mark.parametrize("accumulation", ["max", "bsum"])
+@pytest.mark.slow
 def test_vertical_edges_in_output_terms(accumulation):
     """Output terms with vertical edges (a == b) take the interior-evaluation path."""
     v = InputVariable("x", 0, 1, (("L", Triangular(-1, 0, 1)), ("H", Triangular(0, 1, 2))))

@@ -103,6 +103,7 @@ def test_table1_round_trip(tmp_path):
 
 
 @given(seed=st.integers(0, 2**31 - 1))
+@pytest.mark.slow
 def test_random_round_trip_same_outputs(seed):
     rng = np.random.default_rng(seed)
     spec = random_spec(rng, method=str(rng.choice(["centroid", "bisector", "mom", "lm", "rm"])))

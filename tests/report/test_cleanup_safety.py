@@ -93,6 +93,7 @@ def test_linked_versions_is_refused_and_nothing_outside_is_deleted(tmp_path, run
     "tmp-link",              # OUT/.tmp-<dead pid>-<hex>-figures -> precious
     "tmp-folder",            # a real .tmp-<dead pid>-... folder holding a link -> precious
 ])
+@pytest.mark.slow
 def test_links_to_folders_outside_out_are_never_followed(tmp_path, where):
     precious = _precious(tmp_path)
     out = tmp_path / "R"
@@ -134,6 +135,7 @@ def test_links_to_folders_outside_out_are_never_followed(tmp_path, where):
     assert os.path.lexists(kept), where  # not gncbench's as it is: left in place
 
 
+@pytest.mark.slow
 def test_a_stale_folder_of_gncbench_is_still_removed(tmp_path):
     """The rule does not stop cleanup: a killed run's staging folder and an abandoned
     version, holding only what gncbench wrote, go."""
@@ -174,6 +176,7 @@ def test_user_figure_in_the_report_is_refused_not_discarded(tmp_path, run_cli, l
     assert (out / "figures" / "my_plot.png").read_bytes() == b"mine"
 
 
+@pytest.mark.slow
 def test_user_folders_named_like_gncbench_folders_are_kept(tmp_path):
     out = tmp_path / "R"
     reproduce(out, builders=[A], show_progress=False)
@@ -198,6 +201,7 @@ def test_user_folders_named_like_gncbench_folders_are_kept(tmp_path):
     assert empty.is_dir()
 
 
+@pytest.mark.slow
 def test_a_stale_version_holding_a_user_file_is_kept(tmp_path):
     out = tmp_path / "R"
     reproduce(out, builders=[A], show_progress=False)

@@ -199,6 +199,7 @@ def test_sigkill_while_publishing(tmp_path, old_reports, subprocess_env, label):
 # -- item 2: stale staging folders -------------------------------------------------------------
 
 
+@pytest.mark.slow
 def test_staging_of_a_killed_run_is_removed_but_not_that_of_a_live_one(tmp_path, old_reports,
                                                                       subprocess_env):
     out = tmp_path / "R"

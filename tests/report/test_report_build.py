@@ -87,19 +87,24 @@ def _without_timings(obj):
 
 
 @pytest.mark.slow
-def test_reproduce_is_deterministic(tmp_path):
-    """Same seeds, same numbers: two runs of the seeded Monte Carlo and plant sections agree
-    in every number of ``results.json`` except the run time (the robustness section draws
-    16 random wings per run in the quick setting)."""
+def test_reproduce_is_deterministic(tmp_path, quick_report):
+    """Same seeds, same numbers: a run of the seeded Monte Carlo and plant sections alone
+    agrees with the same sections of the session's whole quick reproduction (run before, with
+    the other sections around them) in every number of ``results.json`` except the run time
+    (the robustness section draws 16 random wings per run in the quick setting)."""
     builders = ["gncbench.report.flutter_plant_section",
                 "gncbench.report.flutter_robustness_section"]
-    docs = []
-    for k in range(2):
-        res = reproduce(tmp_path / f"run{k}", quick=True, builders=builders,
-                        show_progress=False)
-        docs.append(_without_timings(json.loads(res.results.read_text())))
-    a, b = (json.dumps(d, sort_keys=True) for d in docs)
-    assert a == b
+    res = reproduce(tmp_path / "run", quick=True, builders=builders, show_progress=False)
+    alone = _without_timings(json.loads(res.results.read_text()))
+    whole = _without_timings(json.loads((quick_report / "results.json").read_text()))
+    assert set(alone["sections"]) == {"flutter_plant", "flutter_robustness"}
+    for key in ("flutter_plant", "flutter_robustness"):
+        a, b = (json.dumps(d["sections"][key], sort_keys=True) for d in (alone, whole))
+        assert a == b, key
+    # the claims of these two sections, as judged in the whole run
+    claims = [json.dumps(c, sort_keys=True) for c in alone["claims"]]
+    assert claims and set(claims) <= {json.dumps(c, sort_keys=True) for c in whole["claims"]}
+    assert set(alone["figures"]) <= set(whole["figures"]) and alone["figures"]
 
 
 def test_report_explains_how_to_read_it(tmp_path):
@@ -144,6 +149,7 @@ def test_report_checker_catches_problems(tmp_path):
             check_report_html(res.report)
 
 
+@pytest.mark.slow
 def test_claim_sources_and_text_reaching_the_html_name_the_notes():
     """No "issue N" or "spec" wording in the report code's strings; every claim source of
     the section modules is a note and its section, or a model check."""

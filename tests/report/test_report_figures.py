@@ -48,6 +48,7 @@ def geodesics():
     return [dep, solve_geodesic(1.0, 0.1, 1.0), fixed_duration_optimum(dep)]
 
 
+@pytest.mark.slow
 def test_phase_plane_legend_leaves_the_origin_visible(geodesics):
     fig = figs_teth.phase_plane(geodesics)
     r = _renderer(fig)
@@ -67,6 +68,7 @@ def _design_map(n: int = 3):
               negative_tension=np.zeros_like(rr, bool), converged=np.ones_like(rr, bool))
 
 
+@pytest.mark.slow
 def test_design_map_titles_and_labels_do_not_collide():
     fig = figs_teth.design_map_figure(_design_map())
     r = _renderer(fig)
@@ -107,6 +109,7 @@ def _bp(mach, intervals, q_min=25.0, q_max=500.0):
                          step_psf=25.0)
 
 
+@pytest.mark.slow
 def test_boundary_figure_shows_stable_bands_and_true_crossings_only():
     bnds = {
         "open-loop": (_bp(0.5, [(25.0, 141.6)]), _bp(0.77, [(25.0, 153.0)])),
@@ -160,6 +163,7 @@ def _contrast(c1, c2) -> float:
     return (b + 0.05) / (a + 0.05)
 
 
+@pytest.mark.slow
 def test_robustness_map_is_colour_blind_safe_and_readable():
     from matplotlib.colors import to_rgba
 

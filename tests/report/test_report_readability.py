@@ -192,6 +192,7 @@ def _design_map(n: int = 4):
               negative_tension=neg, converged=conv)
 
 
+@pytest.mark.slow
 def test_design_map_text_is_legible_at_the_report_width():
     fig = figs_teth.design_map_figure(_design_map())
     scale = _display_scale(fig)
@@ -204,6 +205,7 @@ def test_design_map_text_is_legible_at_the_report_width():
     assert n > 20
 
 
+@pytest.mark.slow
 def test_design_map_markers_on_the_edges_are_not_clipped():
     fig = figs_teth.design_map_figure(_design_map())
     _draw(fig)
@@ -218,6 +220,7 @@ def test_phase_plane_y_axis_has_a_unit(geodesics):
     assert re.search(r"\[rad\]", fig.axes[0].get_ylabel())
 
 
+@pytest.mark.slow
 def test_histories_legend_covers_no_curve(geodesics):
     fig = figs_teth.histories(geodesics)
     assert not _legend_hits(fig)
@@ -226,6 +229,7 @@ def test_histories_legend_covers_no_curve(geodesics):
 
 # --- flutter figures -----------------------------------------------------------------------
 
+@pytest.mark.slow
 def test_membership_legends_cover_no_line():
     from gncbench.flutter.controllers.fuzzy_tuning import tuned_fcl
     from gncbench.fuzzy.fcl import parse_fcl
@@ -240,6 +244,7 @@ def _fp(mach, q, f):
     return NS(mach=mach, q_psf=q, freq_hz=f)
 
 
+@pytest.mark.slow
 def test_plant_boundary_legend_hides_no_curve():
     # shaped like the report's curves: q rising with Mach, frequency falling
     m = np.linspace(0.3, 0.85, 12)
@@ -278,6 +283,7 @@ def _ev(name, pts, order=16):
            max_real_eig=float(np.max(np.real(e)))) for m, q, e in pts])
 
 
+@pytest.mark.slow
 def test_pole_plot_zooms_on_the_unstable_eigenvalues():
     base = [-10.0 + 20j, -5.0 + 30j, -0.4 + 31j]
     unstable = {"lqg": [0.03, 0.13, 0.18], "reduced": [0.034, 0.128, 0.178]}
@@ -307,6 +313,7 @@ def test_pole_plot_zooms_on_the_unstable_eigenvalues():
                 if c.get_gid() == "unstable:lqg-scheduled"]
 
 
+@pytest.mark.slow
 def test_zero_hankel_singular_values_are_shown():
     hsv = np.array([1.2, 0.15, 7e-3, 5e-6, 6e-10, 0.0, 0.0])
     study = NS(reduced=NS(hankel_singular_values=hsv, controller=NS(order=4), n_unstable=0))
@@ -360,6 +367,7 @@ def _robust_doc():
             "samples": 16, "seed": 1}
 
 
+@pytest.mark.slow
 def test_robustness_cell_labels_are_large_and_sit_on_a_plain_box():
     from matplotlib.colors import to_rgba
 
@@ -385,6 +393,7 @@ def test_robustness_cell_labels_are_large_and_sit_on_a_plain_box():
     assert n == 4 * 24
 
 
+@pytest.mark.slow
 def test_no_text_collides_in_the_pole_figure_legend():
     """The figure legend of the pole plot sits outside every panel."""
     evals = {n: _ev(n, [(0.5, 150.0, [-1.0 + 30j]), (0.77, 225.0, [0.1 + 31j])])

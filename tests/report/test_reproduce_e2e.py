@@ -49,19 +49,7 @@ def _matches(token: str, pool: np.ndarray) -> bool:
     return bool(np.any(np.abs(np.abs(cands) - abs(v)) <= tol))
 
 
-@pytest.fixture(scope="module")
-def quick_report(tmp_path_factory, run_cli_module):
-    out = tmp_path_factory.mktemp("reproduce") / "out"
-    status = run_cli_module("reproduce", "--quick", "--no-progress", "--out", str(out))
-    assert status == 0
-    return out
-
-
-@pytest.fixture(scope="module")
-def run_cli_module():
-    from gncbench.cli import main
-
-    return lambda *argv: main(list(argv))
+# ``quick_report`` (tests/conftest.py): one ``gncbench reproduce --quick`` run for the session.
 
 
 @pytest.mark.slow

@@ -7,6 +7,8 @@ import hashlib
 import json
 import time
 
+import pytest
+
 from gncbench._io import to_jsonable
 from gncbench.sweep.store import cases_digest
 
@@ -20,12 +22,14 @@ def _reference(cases):
     return h.hexdigest()
 
 
+@pytest.mark.slow
 def test_digest_unchanged_for_ints_and_mixed_cases():
     for cases in (list(range(70_000)), [0], [-5, 3, 10**30], [1, 2.5, {"b": 1, "a": [1, 2]},
                                                                "x", True, None, 7]):
         assert cases_digest(cases) == _reference(cases), cases[:5]
 
 
+@pytest.mark.slow
 def test_digest_of_a_million_int_cases_is_fast():
     t0 = time.process_time()
     cases_digest(range(1_000_000))

@@ -162,6 +162,7 @@ def test_number_of_cases_in_range_gives_that_many_outcomes(n):
 
 @given(st.one_of(st.integers(max_value=-1), st.integers(min_value=2**128),
                  st.floats(allow_nan=True), st.booleans(), st.text(max_size=3)))
+@pytest.mark.slow
 def test_seed_out_of_range(seed):
     with pytest.raises(InputError, match=r"^seed = "):
         run_sweep(eig_case, 1, seed=seed, scheduler="serial", progress=False)

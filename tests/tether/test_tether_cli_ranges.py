@@ -104,6 +104,7 @@ def test_empty_out_is_refused(run_cli, tmp_path, monkeypatch):
     assert list(tmp_path.iterdir()) == []
 
 
+@pytest.mark.slow
 def test_solve_out_still_writes(run_cli, tmp_path):
     status, out, err = run_cli("tether", "solve", "--l0", "1", "--lf", "10", "--json",
                                "--out", str(tmp_path / "new" / "d"))

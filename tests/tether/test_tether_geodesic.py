@@ -77,6 +77,7 @@ def test_J_scales_with_l0_squared():
     assert b.max_abs_theta == pytest.approx(a.max_abs_theta, rel=1e-8)
 
 
+@pytest.mark.slow
 def test_convergence_under_tolerance_refinement():
     ref = solve_geodesic(1.0, 7.0, 1.3, tol=1e-10, initial_guess="line")
     errs = []
@@ -125,6 +126,7 @@ def _scipy_bvp(l0, lf, t_f, guess, fixed=False):
     return sol, j
 
 
+@pytest.mark.slow
 def test_second_library_agrees(note_deploy):
     sol, j = _scipy_bvp(1.0, 10.0, 2 * math.pi, note_deploy)
     assert sol.p[0] == pytest.approx(note_deploy.tau_f, rel=1e-7)
@@ -146,6 +148,7 @@ def test_fixed_duration_optimum(note_deploy):
     assert sol.p[1] == pytest.approx(opt.p_t, rel=1e-6)
 
 
+@pytest.mark.slow
 def test_fixed_duration_is_a_minimum_among_note_geodesics_of_same_duration(note_deploy):
     # any note geodesic with the same duration is feasible for the fixed-duration problem, so
     # the optimum cannot be beaten by it; check at another ratio too
@@ -206,6 +209,7 @@ def test_homotopy_reaches_a_far_problem():
     assert r.diagnostics.max_rel_residual <= 1e-8
 
 
+@pytest.mark.slow
 def test_design_map_small_grid_matches_single_solves():
     dm = design_map([3.0, 9.0], [0.8, 2.0])
     assert dm.converged.all()

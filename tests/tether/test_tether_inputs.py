@@ -122,6 +122,7 @@ def test_cli_non_convergence_exit_3_json(run_cli, monkeypatch, tmp_path):
     assert not (tmp_path / "o").exists()
 
 
+@pytest.mark.slow
 def test_negative_tension_is_reported_not_hidden(run_cli):
     # a fifth of an orbit for a 3x deployment: the tether would have to push mid-manoeuvre
     res = solve_geodesic(1.0, 3.0, 0.2)

@@ -3,21 +3,18 @@
 from __future__ import annotations
 
 import json
-import time
 
 import pytest
 
 from gncbench._io import dumps_json
-from gncbench.report.build import ReportContext
 
 
 @pytest.mark.slow
-def test_quick_section_builds_fast_with_verdicts(tmp_path):
-    from gncbench.report import tether_section
-
-    t0 = time.perf_counter()
-    sec = tether_section.build(ReportContext(out_dir=tmp_path, quick=True))
-    assert time.perf_counter() - t0 < 60  # generous: the machine is shared
+def test_quick_section_builds_fast_with_verdicts(quick_report, quick_sections):
+    """The section as built in the session's ``reproduce --quick`` (tests/conftest.py)."""
+    built = quick_sections["tether"]
+    sec = built.section
+    assert built.seconds < 60  # generous: the machine is shared
     assert sec.key == "tether"
     res = json.loads(dumps_json(sec.results))  # JSON-serialisable
     verdicts = {c.claim.rstrip("."): c.verdict for c in sec.claims}
@@ -36,5 +33,5 @@ def test_quick_section_builds_fast_with_verdicts(tmp_path):
     assert f"{res['design_map']['seconds']:.2f}" in sec.html
     assert res["design_map"]["n_points"] == 16
     for f in sec.figures:
-        assert (tmp_path / f.relpath).stat().st_size > 10_000
+        assert (quick_report / f.relpath).stat().st_size > 10_000
     assert sec.assumptions

@@ -17,6 +17,7 @@ from gncbench.tether.validate import resimulate
 @pytest.mark.parametrize(("l0", "lf", "orbits", "tol"), [
     (1.0, 10.0, 1.0, 1e-8), (1.0, 0.1, 1.0, 1e-8), (1.0, 2.0, 3.0, 1e-6), (2.0, 30.0, 0.6, 1e-9),
 ])
+@pytest.mark.slow
 def test_resimulated_libration_returns_to_rest(l0, lf, orbits, tol):
     r = solve_geodesic(l0, lf, orbits, tol=tol)
     sim = resimulate(r)
@@ -32,6 +33,7 @@ def test_resimulated_libration_returns_to_rest(l0, lf, orbits, tol):
     assert r.max_abs_theta * (1 - 2e-4) <= sim.max_abs_theta <= r.max_abs_theta * (1 + 1e-9)
 
 
+@pytest.mark.slow
 def test_resimulation_detects_a_wrong_solution():
     # the check can fail: the note's l(t*) over a shorter time does not return to rest
     r = solve_geodesic(1.0, 10.0, 1.0)
@@ -48,6 +50,7 @@ def test_resimulation_detects_a_wrong_solution():
     assert abs(sol.y[0, -1]) > 1e-4
 
 
+@pytest.mark.slow
 def test_fixed_duration_optimum_resimulates_to_rest():
     opt = fixed_duration_optimum(solve_geodesic(1.0, 10.0, 1.0))
     sim = resimulate(opt)

@@ -178,6 +178,21 @@ def _read_marker(folder: Path) -> dict[str, Any] | None:
     return doc
 
 
+def _empty_dir(folder: Path) -> bool:
+    """Whether ``folder`` has no entry (the directory iterator is closed at once).
+
+    Parameters
+    ----------
+    folder : Path
+
+    Returns
+    -------
+    bool
+    """
+    with os.scandir(folder) as it:
+        return next(it, None) is None
+
+
 def _entries(folder: Path) -> tuple[list[str], list[str]]:
     """``(entries, odd)`` under ``folder``, never following a link: ``entries`` are relative
     paths of files and of folders (with a trailing ``/``), ``odd`` those of links and special
@@ -328,7 +343,7 @@ def remove_stale(out: Path) -> list[Path]:
             continue  # not a name gncbench gives
         if _read_marker(p) is None:  # killed between mkdir and marker: empty, or not ours
             with contextlib.suppress(OSError):
-                if _age(p) > _UNLOCKED_GRACE_S and not any(os.scandir(p)):
+                if _age(p) > _UNLOCKED_GRACE_S and _empty_dir(p):
                     os.rmdir(p)  # cannot remove content
                     removed.append(p)
             continue
