@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import importlib
+import io
 import os
 import time
 from pathlib import Path
@@ -83,6 +85,44 @@ def quick_sections(_quick_run) -> dict[str, BuiltSection]:
     """The sections of the session's quick reproduction by key (``flutter_plant``, ...):
     their claims, assumptions and figures, as each builder returned them."""
     return _quick_run[1]
+
+
+# Session fixtures that take long to build: the tests using one run in the same worker
+# process, so that under pytest-xdist it is built once (``--dist loadgroup``, pyproject.toml).
+_GROUPED_FIXTURES = {"_quick_run": "quick-reproduction", "fuzzy_evaluate_json": "fuzzy-evaluate"}
+# Modules whose tests share processes or ports (a Dask cluster per module): one worker each.
+_GROUPED_MODULES = ("test_sweep_dask.py",)
+
+
+def pytest_collection_modifyitems(config, items):
+    """Put the tests of one expensive session fixture, or of one cluster module, in one
+    xdist group (a no-op without pytest-xdist's ``--dist loadgroup``)."""
+    for item in items:
+        names = [g for f, g in _GROUPED_FIXTURES.items() if f in item.fixturenames]
+        if item.path.name in _GROUPED_MODULES:
+            names.append(item.path.name)
+        if names:
+            item.add_marker(pytest.mark.xdist_group(names[0]))
+
+
+def _run_main(*argv: str) -> tuple[int, str, str]:
+    """Run ``gncbench`` in-process outside a test (session fixtures); (status, out, err)."""
+    from gncbench.cli import main
+
+    out, err = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        try:
+            status = main(list(argv))
+        except SystemExit as exc:
+            status = int(exc.code or 0)
+    return status, out.getvalue(), err.getvalue()
+
+
+@pytest.fixture(scope="session")
+def fuzzy_evaluate_json() -> tuple[int, str, str]:
+    """``gncbench flutter evaluate --controller fuzzy --json`` (the 24-point sweep and the
+    design checks of the shipped max-q design), run once in-process: (status, out, err)."""
+    return _run_main("flutter", "evaluate", "--controller", "fuzzy", "--json")
 
 
 @pytest.fixture(scope="session")

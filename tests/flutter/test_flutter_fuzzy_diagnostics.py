@@ -279,8 +279,8 @@ def test_verdicts_do_not_change_when_the_rk4_step_is_halved(design):
 
 
 @pytest.mark.slow
-def test_cli_prints_the_checks_first_and_json_carries_them(run_cli):
-    status, out, err = run_cli("flutter", "evaluate", "--controller", "fuzzy", "--json")
+def test_cli_prints_the_checks_first_and_json_carries_them(fuzzy_evaluate_json):
+    status, out, err = fuzzy_evaluate_json  # run once for the session (tests/conftest.py)
     assert status == 0, err
     doc = json.loads(out)
     diag = doc["diagnostics"]

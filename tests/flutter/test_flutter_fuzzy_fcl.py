@@ -124,9 +124,9 @@ def test_placeholder_example_is_current():
 
 
 @pytest.mark.slow
-def test_cli_round_trip_of_the_shipped_system(run_cli, tmp_path, shipped):
+def test_cli_round_trip_of_the_shipped_system(run_cli, tmp_path, shipped, fuzzy_evaluate_json):
     path = write_fcl(shipped, tmp_path / "kfuzz.fcl")
-    status, out, _ = run_cli("flutter", "evaluate", "--controller", "fuzzy", "--json")
+    status, out, _ = fuzzy_evaluate_json  # the same command without --fcl (tests/conftest.py)
     assert status == 0
     status2, out2, _ = run_cli("flutter", "evaluate", "--controller", "fuzzy", "--json",
                                "--fcl", str(path))

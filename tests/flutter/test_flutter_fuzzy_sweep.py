@@ -139,10 +139,10 @@ def test_affine_loop_rejects_plant_without_gust(ctrl) -> None:
 
 
 @pytest.mark.slow
-def test_cli_evaluate_fuzzy(run_cli) -> None:
+def test_cli_evaluate_fuzzy(run_cli, fuzzy_evaluate_json) -> None:
     status, out, err = run_cli("flutter", "evaluate", "--help")
     assert status == 0, f"the evaluate command is missing: {err}"  # a failure, not a skip
-    status, out, err = run_cli("flutter", "evaluate", "--controller", "fuzzy", "--json")
+    status, out, err = fuzzy_evaluate_json  # run once for the session (tests/conftest.py)
     assert status == 0, err
     doc = json.loads(out)
     n = plant(DESIGN_POINTS.max_q_point).nstates
