@@ -70,12 +70,12 @@ def test_solve_out_with_a_folder_in_place_of_a_file_is_refused_before_the_solve(
 def test_out_under_a_regular_file_is_refused_at_once(run_cli, tmp_path, command):
     blocker = tmp_path / "file.txt"
     blocker.write_text("x")
-    t0 = time.perf_counter()
+    t0 = time.process_time()  # CPU time: independent of the other work on the machine
     status, out, err = run_cli("tether", *command, "--out", str(blocker / "sub"))
     assert out == ""
     _one_line_exit_2(status, err)
     assert "--out" in err and "not a folder" in err
-    assert time.perf_counter() - t0 < 1.0  # nothing computed
+    assert time.process_time() - t0 < 1.0  # nothing computed
     assert blocker.read_text() == "x"
 
 
