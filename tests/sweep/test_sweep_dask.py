@@ -17,7 +17,6 @@ import threading
 import time
 from functools import partial
 
-import distributed  # in the test extra: a missing one is a failure, not a skip
 import numpy as np
 import pytest
 from _sweep_cases import eig_case, pid_case, slow_marked_case
@@ -30,6 +29,8 @@ pytestmark = pytest.mark.slow  # cluster start-up and a worker restart: ~10-20 s
 @pytest.fixture(scope="module")
 def cluster():
     """A LocalCluster on 127.0.0.1 with two worker processes, one thread each."""
+    import distributed  # in the test extra: a missing one is a failure, not a skip
+
     with distributed.LocalCluster(
         n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
         dashboard_address=":0", silence_logs=logging.ERROR,
@@ -138,6 +139,8 @@ def test_unreachable_scheduler_is_a_clear_error_within_the_timeout(tmp_path):
 
 
 def test_scheduler_without_workers_is_a_clear_error():
+    import distributed  # imported by the tests only (collection stays fast)
+
     with distributed.LocalCluster(n_workers=0, processes=True, host="127.0.0.1",
                                   dashboard_address=":0", silence_logs=logging.ERROR) as cl:
         t0 = time.monotonic()
@@ -166,6 +169,8 @@ def test_demo_command_on_the_cluster_and_unreachable(cluster, subprocess_env):
 
 
 def test_multithreaded_workers_warn_and_still_complete():
+    import distributed
+
     with distributed.LocalCluster(n_workers=1, threads_per_worker=2, processes=True,
                                   host="127.0.0.1", dashboard_address=":0",
                                   silence_logs=logging.ERROR) as cl:
