@@ -236,8 +236,12 @@ def test_crossings_are_eigenvalues_on_the_axis(nominal):
 # --------------------------------------------------------------------------- robustness study
 
 
-def _perturbed_agreement(samples):
-    setup = prepare_study(["fuzzy"])
+@pytest.fixture(scope="module")
+def fuzzy_setup():
+    return prepare_study(["fuzzy"])
+
+
+def _perturbed_agreement(setup, samples):
     fz = setup.controllers[0]
     assert fz.rank_one is not None
     checked = 0
@@ -258,13 +262,10 @@ def _perturbed_agreement(samples):
 
 
 @pytest.mark.slow
-def test_perturbed_samples_agree_with_the_401_gain_grid():
-    assert _perturbed_agreement(range(2)) == 48
-
-
-@pytest.mark.slow
-def test_fifty_perturbed_samples_agree_with_the_401_gain_grid():
-    assert _perturbed_agreement(range(50)) == 50 * 24
+@pytest.mark.parametrize("first", range(0, 50, 10))
+def test_fifty_perturbed_samples_agree_with_the_401_gain_grid(fuzzy_setup, first):
+    """Samples 0-49 in five parametrized blocks of ten (the two workers share them)."""
+    assert _perturbed_agreement(fuzzy_setup, range(first, first + 10)) == 10 * 24
 
 
 @pytest.mark.slow

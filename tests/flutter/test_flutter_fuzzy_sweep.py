@@ -153,15 +153,19 @@ def test_cli_evaluate_fuzzy(run_cli, fuzzy_evaluate_json) -> None:
 
 
 @pytest.mark.slow
-def test_report_section(tmp_path) -> None:
-    from gncbench.report.build import ReportContext
-    from gncbench.report.flutter_fuzzy_section import build
+def test_report_section(quick_report, quick_sections) -> None:
+    """The section as built in the session's ``reproduce --quick`` (tests/conftest.py; the
+    section has no quick setting: it is the section of the full reproduction)."""
+    import inspect
 
-    sec = build(ReportContext(out_dir=tmp_path))
+    from gncbench.report import flutter_fuzzy_section
+
+    assert "ctx.quick" not in inspect.getsource(flutter_fuzzy_section)
+    sec = quick_sections["flutter_fuzzy"].section
     assert sec.key == "flutter_fuzzy"
     assert len(sec.figures) == 4
     for f in sec.figures:
-        assert (tmp_path / f.relpath).stat().st_size > 1000
+        assert (quick_report / f.relpath).stat().st_size > 1000
     r = sec.results
     assert len(r["points"]) == 24
     assert r["n_stable"] == sum(p["stable"] for p in r["points"])
