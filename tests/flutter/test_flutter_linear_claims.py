@@ -211,12 +211,25 @@ def test_open_loop_matches_plant_boundary(study):
 
 
 @pytest.mark.slow
+def _frequency_response(sys, w: np.ndarray) -> np.ndarray:
+    """C (j w I - A)^-1 B + D of a state-space system at the frequencies w (rad/s), shape
+    (len(w), outputs, inputs), by one batched linear solve (not python-control's
+    evaluation)."""
+    a, b, c, d = (np.asarray(getattr(sys, m), float) for m in "ABCD")
+    x = np.linalg.solve(1j * w[:, None, None] * np.eye(a.shape[0]) - a, b[None])
+    return c @ x + d
+
+
 def test_reduced_error_bound_on_plant(study):
     red = study.reduced
     k, kr = study.lqg.controller.system, red.controller.system
     w = np.logspace(-2, 6, 8000)
-    err = np.abs(np.asarray(k(1j * w)).ravel() - np.asarray(kr(1j * w)).ravel()).max()
+    err = np.abs(_frequency_response(k, w) - _frequency_response(kr, w)).max()
     assert err <= red.error_bound + 1e-7 * red.hankel_singular_values[0]
+    # the batched solve is the system's response (python-control at a few frequencies)
+    for wi in (1e-1, 1e2, 1e4):
+        np.testing.assert_allclose(_frequency_response(k, np.array([wi])).ravel(),
+                                   np.asarray(k(1j * wi)).ravel(), rtol=1e-9)
 
 
 @pytest.mark.slow
