@@ -45,6 +45,7 @@ class BuiltSection:
 
     section: Any  # gncbench.report.build.Section
     seconds: float  # wall time of the builder
+    cpu_seconds: float  # CPU time of the process during the builder (load-independent)
 
 
 @pytest.fixture(scope="session")
@@ -61,9 +62,10 @@ def _quick_run(tmp_path_factory) -> tuple[Path, dict[str, BuiltSection]]:
             module = importlib.import_module(name)
 
             def record(ctx, _build=module.build):
-                t0 = time.perf_counter()
+                t0, c0 = time.perf_counter(), time.process_time()
                 sec = _build(ctx)
-                built[sec.key] = BuiltSection(sec, time.perf_counter() - t0)
+                built[sec.key] = BuiltSection(sec, time.perf_counter() - t0,
+                                              time.process_time() - c0)
                 return sec
 
             mp.setattr(module, "build", record)

@@ -264,6 +264,7 @@ def test_sigterm_removes_the_staging_folder(tmp_path, subprocess_env):
     finally:
         proc.kill()
         proc.wait()
+        proc.stderr.close()  # an unclosed pipe is a ResourceWarning (an error in the tests)
     assert list(out.iterdir()) == []
 
 

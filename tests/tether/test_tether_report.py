@@ -14,7 +14,9 @@ def test_quick_section_builds_fast_with_verdicts(quick_report, quick_sections):
     """The section as built in the session's ``reproduce --quick`` (tests/conftest.py)."""
     built = quick_sections["tether"]
     sec = built.section
-    assert built.seconds < 60  # generous: the machine is shared
+    # CPU time, independent of the other work on the machine (the wall time was 69 s at a
+    # load average of 12 on 2 cores)
+    assert built.cpu_seconds < 60
     assert sec.key == "tether"
     res = json.loads(dumps_json(sec.results))  # JSON-serialisable
     verdicts = {c.claim.rstrip("."): c.verdict for c in sec.claims}
