@@ -162,6 +162,7 @@ def test_number_of_cases_in_range_gives_that_many_outcomes(n):
 
 @given(st.one_of(st.integers(max_value=-1), st.integers(min_value=2**128),
                  st.floats(allow_nan=True), st.booleans(), st.text(max_size=3)))
+@pytest.mark.slow
 def test_seed_out_of_range(seed):
     with pytest.raises(InputError, match=r"^seed = "):
         run_sweep(eig_case, 1, seed=seed, scheduler="serial", progress=False)
@@ -215,7 +216,7 @@ def test_lambda_needs_a_name_for_a_results_file(tmp_path):
     assert res.values == (1, 1)
 
 
-def test_docstring_examples_run_and_every_parameter_is_documented():
+def test_docstring_examples_exist_and_every_parameter_is_documented():
     import doctest
     import inspect
 
@@ -226,8 +227,9 @@ def test_docstring_examples_run_and_every_parameter_is_documented():
 
     for module in (gncbench.sweep.seeding, gncbench.sweep.engine, gncbench.sweep.arguments,
                    gncbench.sweep.stats):
-        failed, attempted = doctest.testmod(module, verbose=False)
-        assert failed == 0 and attempted > 0, module.__name__
+        # examples exist; tests/test_docs_examples.py runs them (once, every module)
+        examples = sum(len(t.examples) for t in doctest.DocTestFinder().find(module))
+        assert examples > 0, module.__name__
     import gncbench.sweep as api
 
     functions = [getattr(api, n) for n in api.__all__ if inspect.isfunction(getattr(api, n))]

@@ -15,12 +15,12 @@ from gncbench.flutter.controllers.fuzzy.rules import Table1Parameters, table1_sy
 
 
 def test_docstring_examples():
-    result = doctest.testmod(fuzzy_rules, optionflags=doctest.ELLIPSIS)
-    assert result.failed == 0
-    assert result.attempted > 0
+    """The module has examples; tests/test_docs_examples.py runs them (once, every module)."""
+    assert sum(len(t.examples) for t in doctest.DocTestFinder().find(fuzzy_rules)) > 0
 
 
 @given(a=st.floats(-0.05, 0.05), b=st.floats(-0.6, 0.6))
+@pytest.mark.slow
 def test_table1_reflection_symmetry(a, b):
     """Table 1 is symmetric under x2 -> -x2 and x4 -> -x4, so is its output."""
     fis = table1_system()

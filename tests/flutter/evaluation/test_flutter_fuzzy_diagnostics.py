@@ -129,6 +129,7 @@ def test_design_check_judges_each_relation():
 # --------------------------------------------------------------------------- disk margins
 
 
+@pytest.mark.slow
 def test_frozen_disk_margins_agree_with_slicot(degenerate):
     """Against margins.loop_margins (python-control's linfnorm, SLICOT AB13DD, rtol 1e-10) on
     the frozen controllers as python-control objects: at max q over the whole range, and at
@@ -164,6 +165,7 @@ def test_frozen_disk_margins_on_a_stable_loop_everywhere():
 # --------------------------------------------------------------------------- diagnose
 
 
+@pytest.mark.slow
 def test_degenerate_design_is_visible_at_a_glance(degenerate_diag):
     """The issue's measurements of the degenerate design, each read off one check:
     compensator unstable up to +114.5 1/s, disk margin 0.03 at max q, peak command 17.7 deg
@@ -193,6 +195,7 @@ def test_degenerate_design_is_visible_at_a_glance(degenerate_diag):
     assert doc["all_pass"] is False and len(doc["points"]) == 2
 
 
+@pytest.mark.slow
 def test_diagnostics_against_independent_computations(degenerate, degenerate_diag):
     d = degenerate_diag
     ks = degenerate.frozen_gains(d.n_frozen)
@@ -227,6 +230,7 @@ def test_diagnostics_against_independent_computations(degenerate, degenerate_dia
     assert d.check("rk4_step").value == pytest.approx(fastest * RK4_MAX_STEP_S, rel=1e-9)
 
 
+@pytest.mark.slow
 def test_saturation_check_passes_when_the_universes_fit_the_estimates(degenerate):
     """The same gains with membership sets scaled to a degree of pitch and tens of degrees
     per second: the estimates stay on the sloped part of the surface, the saturation checks
@@ -276,8 +280,8 @@ def test_verdicts_do_not_change_when_the_rk4_step_is_halved(design):
 
 
 @pytest.mark.slow
-def test_cli_prints_the_checks_first_and_json_carries_them(run_cli):
-    status, out, err = run_cli("flutter", "evaluate", "--controller", "fuzzy", "--json")
+def test_cli_prints_the_checks_first_and_json_carries_them(fuzzy_evaluate_json):
+    status, out, err = fuzzy_evaluate_json  # run once for the session (tests/conftest.py)
     assert status == 0, err
     doc = json.loads(out)
     diag = doc["diagnostics"]

@@ -45,6 +45,7 @@ def sw(ctrl, two_points):
     return sweep(ctrl, two_points)
 
 
+@pytest.mark.slow
 def test_design_point_is_stable_decays_and_bounded(sw) -> None:
     p = sw.points[-1]
     assert p.frozen_stable and p.frozen_max_real < -0.05
@@ -77,6 +78,7 @@ def test_turbulence_rms_agrees_with_frozen_lyapunov(ctrl, sw, two_points) -> Non
     assert n_stationary >= 1  # the max-q point: the comparison is made
 
 
+@pytest.mark.slow
 def test_law_hooks_reproduce_the_sweep(ctrl, sw, two_points) -> None:
     law = fuzzy_law(ctrl, n_frozen=41)
     cond = two_points[-1]
@@ -109,6 +111,7 @@ def test_frozen_max_real_independent_of_interconnection(ctrl, sw, two_points) ->
     assert worst == pytest.approx(sw.points[0].frozen_max_real, abs=1e-8)
 
 
+@pytest.mark.slow
 def test_unstable_point_is_reported_not_hidden(ctrl) -> None:
     """At Mach 0.50, 225 psf (above the open-loop flutter boundary) some frozen gain of the
     max-q design leaves the loop unstable (+0.33 1/s, the record of
@@ -136,10 +139,10 @@ def test_affine_loop_rejects_plant_without_gust(ctrl) -> None:
 
 
 @pytest.mark.slow
-def test_cli_evaluate_fuzzy(run_cli) -> None:
+def test_cli_evaluate_fuzzy(run_cli, fuzzy_evaluate_json) -> None:
     status, out, err = run_cli("flutter", "evaluate", "--help")
     assert status == 0, f"the evaluate command is missing: {err}"  # a failure, not a skip
-    status, out, err = run_cli("flutter", "evaluate", "--controller", "fuzzy", "--json")
+    status, out, err = fuzzy_evaluate_json  # run once for the session (tests/conftest.py)
     assert status == 0, err
     doc = json.loads(out)
     n = plant(DESIGN_POINTS.max_q_point).nstates
@@ -150,15 +153,19 @@ def test_cli_evaluate_fuzzy(run_cli) -> None:
 
 
 @pytest.mark.slow
-def test_report_section(tmp_path) -> None:
-    from gncbench.report.build import ReportContext
-    from gncbench.report.flutter_fuzzy_section import build
+def test_report_section(quick_report, quick_sections) -> None:
+    """The section as built in the session's ``reproduce --quick`` (tests/conftest.py; the
+    section has no quick setting: it is the section of the full reproduction)."""
+    import inspect
 
-    sec = build(ReportContext(out_dir=tmp_path))
+    from gncbench.report import flutter_fuzzy_section
+
+    assert "ctx.quick" not in inspect.getsource(flutter_fuzzy_section)
+    sec = quick_sections["flutter_fuzzy"].section
     assert sec.key == "flutter_fuzzy"
     assert len(sec.figures) == 4
     for f in sec.figures:
-        assert (tmp_path / f.relpath).stat().st_size > 1000
+        assert (quick_report / f.relpath).stat().st_size > 1000
     r = sec.results
     assert len(r["points"]) == 24
     assert r["n_stable"] == sum(p["stable"] for p in r["points"])

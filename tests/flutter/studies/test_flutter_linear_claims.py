@@ -163,6 +163,7 @@ def test_note_units_scale_each_variable():
         variable_scale("x[0]", NOTE_UNITS)
 
 
+@pytest.mark.slow
 def test_registry_controllers_use_the_nominal_units(max_q_plant):
     """lqg, reduced and lqg-scheduled are designed with Eq. (8) on ft and rad."""
     from gncbench.flutter.evaluation.registry import build_controller
@@ -210,12 +211,25 @@ def test_open_loop_matches_plant_boundary(study):
 
 
 @pytest.mark.slow
+def _frequency_response(sys, w: np.ndarray) -> np.ndarray:
+    """C (j w I - A)^-1 B + D of a state-space system at the frequencies w (rad/s), shape
+    (len(w), outputs, inputs), by one batched linear solve (not python-control's
+    evaluation)."""
+    a, b, c, d = (np.asarray(getattr(sys, m), float) for m in "ABCD")
+    x = np.linalg.solve(1j * w[:, None, None] * np.eye(a.shape[0]) - a, b[None])
+    return c @ x + d
+
+
 def test_reduced_error_bound_on_plant(study):
     red = study.reduced
     k, kr = study.lqg.controller.system, red.controller.system
     w = np.logspace(-2, 6, 8000)
-    err = np.abs(np.asarray(k(1j * w)).ravel() - np.asarray(kr(1j * w)).ravel()).max()
+    err = np.abs(_frequency_response(k, w) - _frequency_response(kr, w)).max()
     assert err <= red.error_bound + 1e-7 * red.hankel_singular_values[0]
+    # the batched solve is the system's response (python-control at a few frequencies)
+    for wi in (1e-1, 1e2, 1e4):
+        np.testing.assert_allclose(_frequency_response(k, np.array([wi])).ravel(),
+                                   np.asarray(k(1j * wi)).ravel(), rtol=1e-9)
 
 
 @pytest.mark.slow
@@ -299,6 +313,7 @@ def test_claim_effort_verdict_pinned(study):
     assert "not significantly higher" in c.evidence
 
 
+@pytest.mark.slow
 def test_cli_evaluate_json(run_cli):
     status, out, err = run_cli("flutter", "evaluate", "--controller", "reduced", "--json")
     assert status == 0, err
@@ -321,6 +336,7 @@ def test_cli_evaluate_json(run_cli):
                                             "Mach 0.5, 200 psf")
 
 
+@pytest.mark.slow
 def test_cli_lqg_text_prints_margin_verdict_and_units(run_cli):
     status, out, err = run_cli("flutter", "evaluate", "--controller", "lqg")
     assert status == 0, err
@@ -329,6 +345,7 @@ def test_cli_lqg_text_prints_margin_verdict_and_units(run_cli):
     assert "Eq. (8) weights read on ft, rad; y in ft/s^2 (Waszak, NASA/TP-1998-206270" in out
 
 
+@pytest.mark.slow
 def test_cli_open_loop_text(run_cli):
     status, out, _ = run_cli("flutter", "evaluate", "--controller", "open-loop")
     assert status == 0
