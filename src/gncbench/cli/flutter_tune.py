@@ -128,7 +128,7 @@ def _tune(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
     from .._io import write_json
-    from ..flutter.controllers import fuzzy_design as fd
+    from ..flutter.controllers.fuzzy import design as fd
     from ..flutter.controllers.fuzzy.tuning import design_document, write_design
     from .output import emit
 

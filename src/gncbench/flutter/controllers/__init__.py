@@ -3,18 +3,10 @@
 The linear controllers: :mod:`.lqg` (full-order LQG designs), :mod:`.reduced` (balanced
 reduction), :mod:`.export_linear` (``.mat`` interchange); their names are re-exported here.
 
-The fuzzy gain-scheduled controller of Eq. (9), one module per concern (imported from the
-modules, so that this package does not load Numba for the linear controllers):
-
-* :mod:`.observer` -- the Luenberger observer of pitch and pitch rate;
-* :mod:`.fuzzy_rules` -- the Table 1 rule base of ``Kfuzz``;
-* :mod:`.fuzzy` -- the law of Eq. (9): its constants, the ``Kfuzz`` surfaces, the frozen-gain
-  linear controller;
-* :mod:`.fuzzy_loop` -- its closed loop with a plant, affine in the scheduled coefficients;
-* :mod:`.fuzzy_simulate` -- the compiled RK4 simulation of the nonlinear closed loop;
-* :mod:`.fuzzy_design` -- the max-q and envelope designs: objectives, constraints, searches;
-* :mod:`.fuzzy_tuning` -- the shipped designs (package data) and the Kfuzz system checks;
-* :mod:`.fuzzy_evaluate` -- the sweep over the design points and the evaluation hooks.
+The law of the controllers and the constants of the experiments they are judged by:
+:mod:`.law`; the units the Eq. (8) weights are read on: :mod:`.note_units`. The fuzzy
+gain-scheduled controller of Eq. (9) is the subpackage :mod:`.fuzzy` (imported from its
+modules, so that this package does not load Numba for the linear controllers).
 """
 
 from gncbench.flutter.controllers.export_linear import load_mat, save_mat, to_statespace

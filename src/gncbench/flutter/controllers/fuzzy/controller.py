@@ -7,7 +7,7 @@ Control law (Eq. 9 of the flutter note, ``docs/flutter_fuzzy.md``)::
 
 with ``x2hat`` (pitch, rad) and ``x4hat`` (pitch rate, rad/s) from a full-order Luenberger
 observer on the accelerometer (:mod:`.observer`), and ``Kfuzz = Kfuzz(x2hat, x4hat)`` from the
-Table 1 Mamdani system of :mod:`.fuzzy_rules`, evaluated by the exact compiled engine
+Table 1 Mamdani system of :mod:`.rules`, evaluated by the exact compiled engine
 (:class:`KfuzzSurface`) or frozen (:class:`ConstantKfuzz`).
 
 Unit interpretation (stated once): states in SI (rad, rad/s), ``u`` the commanded
@@ -16,13 +16,13 @@ control-surface deflection in rad, ``Kfuzz`` dimensionless. Then ``K2`` is in 1/
 ``x10`` filter, Eq. 9 is a pitch proportional-derivative law
 ``u ~ -K3 (K2 Kfuzz x2hat + K1 Kfuzz**K4 x4hat)``; the filter is a washout
 ``s^2 / (s^2 + K1 Kfuzz**K4 s + K2 Kfuzz)`` of the static pitch. The note's constants
-(:data:`NOTE_GAINS`) do not fit this plant (see :mod:`.fuzzy_tuning` and the documentation
+(:data:`NOTE_GAINS`) do not fit this plant (see :mod:`.tuning` and the documentation
 for the evidence); the shipped values are retuned
 (:data:`gncbench.flutter.controllers.fuzzy.tuning.TUNED`).
 
 For a frozen ``Kfuzz = k`` the controller is linear (10 states: observer 8, ``x9``, ``x10``;
-:func:`frozen_controller`). Its closed loop with a plant is in :mod:`.fuzzy_loop`, the
-nonlinear simulation of that loop in :mod:`.fuzzy_simulate`.
+:func:`frozen_controller`). Its closed loop with a plant is in :mod:`.loop`, the
+nonlinear simulation of that loop in :mod:`.simulate`.
 """
 
 from __future__ import annotations

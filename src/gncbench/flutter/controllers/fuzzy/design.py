@@ -203,7 +203,7 @@ def gains_from_vector(v: Sequence[float]) -> tuple[Eq9Gains, float]:
 def loop_parts(obs: Observer, p: control.StateSpace) -> dict[str, NDArray[np.float64]]:
     """``A0`` and the parts of ``M2``, ``M4`` and the output rows affine in ``K3``.
 
-    The closed loop of :func:`.fuzzy_loop.affine_closed_loop` does not depend on K1, K2, K4
+    The closed loop of :func:`.loop.affine_closed_loop` does not depend on K1, K2, K4
     except through the scheduled coefficients, and its ``M2``, ``M4`` and output rows are
     affine in ``K3``: built once per plant from two interconnections (``K3`` = 1 and 2), the
     loop of any design is then a sum (checked against the interconnection in the tests).
@@ -988,7 +988,7 @@ def design_text(doc: dict[str, Any]) -> str:
     Parameters
     ----------
     doc : dict
-        The design document (:func:`.fuzzy_tuning.design_document`).
+        The design document (:func:`.tuning.design_document`).
 
     Returns
     -------

@@ -252,7 +252,7 @@ def load_fuzzy_mat(path: str | os.PathLike[str], name: str = "fuzzy") -> LoadedF
 
     The FCL file is the one named in ``fcl_file``, in the folder of ``path``, read by
     :func:`gncbench.fuzzy.read_fcl` and checked against Eq. (9)
-    (:func:`.fuzzy_tuning.kfuzz_system`).
+    (:func:`.tuning.kfuzz_system`).
 
     Parameters
     ----------

@@ -7,7 +7,7 @@ coefficients. :func:`affine_closed_loop` builds it once from three linear interc
 The
 frozen-gain stability scan on a gain grid (:func:`frozen_gain_scan`) and the nonlinear
 right-hand side ``z' = A(Kfuzz(z)) z`` for a reference ODE solver (:func:`nonlinear_rhs`) are
-read off it; :mod:`.fuzzy_simulate` integrates it.
+read off it; :mod:`.simulate` integrates it.
 
 The frozen-gain loop without the gust filter is also rank one in the gain
 (:func:`rank_one_family`): ``A(k) = A0 + c r(k)^T`` with ``r(k) = k**K4 r1 + k r2``, because

@@ -1,6 +1,6 @@
 """The rule base of Table 1 of the flutter note, with parametrised membership functions.
 
-The flutter note (controller 3) schedules the gain ``Kfuzz`` of Eq. (9) (:mod:`.fuzzy`) with a
+The flutter note (controller 3) schedules the gain ``Kfuzz`` of Eq. (9) (:mod:`.controller`) with a
 two-input Mamdani system, built here on the generic engine :mod:`gncbench.fuzzy`: inputs
 ``x2hat`` (pitch estimate, rad) and ``x4hat`` (pitch-rate estimate, rad/s) with terms N, NS, Z,
 PS, P; output ``kfuzz`` (dimensionless) with terms VS, S, M, L, XL; 25 rules; min AND, min

@@ -1,14 +1,14 @@
 """Nonlinear simulation of the fuzzy closed loop: classical RK4, compiled with Numba.
 
 :func:`simulate_batch` integrates ``z' = A(Kfuzz(z)) z`` with
-``A(k) = A0 + K2 k M2 + K1 k**K4 M4`` (:class:`.fuzzy_loop.AffineLoop`) by the classical
+``A(k) = A0 + K2 k M2 + K1 k**K4 M4`` (:class:`.loop.AffineLoop`) by the classical
 fourth-order Runge-Kutta method at a fixed step of at most :data:`RK4_MAX_STEP_S`, batched over
 the loops, and evaluates ``Kfuzz`` with the exact compiled Mamdani kernel
 (:func:`gncbench.fuzzy.eval_point2_ws`, the same closed-form centroid as
 :meth:`gncbench.fuzzy.FuzzySystem.evaluate`) at every stage of every step
 (:class:`.fuzzy.KfuzzSurface`): four kernel evaluations per step, no lookup table, no
 tabulated transition matrices. It is checked in the tests against
-:func:`scipy.integrate.solve_ivp` (DOP853) on :func:`.fuzzy_loop.nonlinear_rhs` calling the
+:func:`scipy.integrate.solve_ivp` (DOP853) on :func:`.loop.nonlinear_rhs` calling the
 Python engine, and at a frozen gain (:class:`.fuzzy.ConstantKfuzz`) against the exact matrix
 exponential.
 

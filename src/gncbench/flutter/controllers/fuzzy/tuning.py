@@ -1,6 +1,6 @@
 """The shipped fuzzy flutter designs, read from package data, and the Kfuzz system checks.
 
-Two designs of Eq. (9) (:mod:`.fuzzy_design` states their objectives and constraints and
+Two designs of Eq. (9) (:mod:`.design` states their objectives and constraints and
 runs the searches): ``"max-q"``, the note's design tuned at Mach 0.77, 225 psf only, and
 ``"envelope"``, the same structure tuned for frozen-gain stability at all 24 design points
 with a required Kfuzz influence. Each is shipped once, as package data:
@@ -60,7 +60,7 @@ __all__ = [
 
 REQUIRED_DECAY_RATE: float = 0.05
 """Decay rate the max-q design requires of every frozen-gain closed loop and of its
-compensator at max q (1/s; :data:`.fuzzy_design.COMPENSATOR_MARGIN`)."""
+compensator at max q (1/s; :data:`.design.COMPENSATOR_MARGIN`)."""
 RHO_U: float = 0.01
 """Not used by the shipped designs (an earlier effort weight, -); kept for the report section
 that prints it."""
@@ -110,7 +110,7 @@ def design_document(design: str, gains: Eq9Gains, params: Table1Parameters,
     record : dict
         The search record.
     verification : dict
-        The checked constraints (:func:`.fuzzy_design.verify_design`).
+        The checked constraints (:func:`.design.verify_design`).
     command : str
         The command that regenerates the document.
     observer_rule : tuple of float
@@ -229,7 +229,7 @@ def kfuzz_system(fcl: FclSource, *, parameter: str = "fcl") -> FuzzySystem:
     Parameters
     ----------
     fcl : FuzzySystem or path
-        A parsed system (:func:`gncbench.fuzzy.read_fcl`, :func:`.fuzzy_rules.table1_system`)
+        A parsed system (:func:`gncbench.fuzzy.read_fcl`, :func:`.rules.table1_system`)
         or an IEC 61131-7 FCL file.
     parameter : str
         Name used in error messages (the CLI passes ``"--fcl"``).
