@@ -1,6 +1,7 @@
 """Design checks of a fuzzy flutter controller: the numbers that expose a degenerate design.
 
-A fuzzy controller (Eq. 9 with a Kfuzz surface, :mod:`gncbench.flutter.controllers.fuzzy.controller`) can pass "stable at
+A fuzzy controller (Eq. 9 with a Kfuzz surface,
+:mod:`gncbench.flutter.controllers.fuzzy.controller`) can pass "stable at
 the design point" while being no usable controller: an unstable compensator, no margin, a
 command beyond the flap's travel, a Kfuzz that does nothing or that is a switch, estimates
 that do not estimate. :func:`diagnose` measures each of these and judges it against a stated
@@ -12,7 +13,8 @@ What is measured (``ctrl`` at the 24 design points, the frozen gains ``k`` unifo
 whole Kfuzz output range ``[k_min, k_max]``, 41 of them by default):
 
 * **Influence of Kfuzz.** ``R = |K(j w_f)|`` at one end of the range over the other (the larger
-  over the smaller; :func:`gncbench.flutter.controllers.fuzzy.controller.kfuzz_influence`), ``w_f`` the open-loop
+  over the smaller; :func:`gncbench.flutter.controllers.fuzzy.controller.kfuzz_influence`), ``w_f``
+  the open-loop
   flutter frequency of the max-q plant; and the least-damped closed-loop mode at max q at
   ``k_min`` and ``k_max`` (eigenvalue and damping ratio).
 * **Compensator stability.** The largest real part of the compensator's own eigenvalues over
@@ -643,7 +645,8 @@ class _Response:
     """Frequency-response pieces of the Eq. (9) compensator, exact in ``(a2, a4)``.
 
     With ``Ak = Ak0 + g r^T``, ``r = a2 r2 + a4 r4``, ``Bk = bk``, ``Ck = -K3 r^T``
-    (:func:`gncbench.flutter.controllers.fuzzy.controller.controller_matrices`), Sherman-Morrison gives
+    (:func:`gncbench.flutter.controllers.fuzzy.controller.controller_matrices`), Sherman-Morrison
+    gives
     ``K(s) = -K3 (a2 p2 + a4 p4) / (1 - a2 q2 - a4 q4)`` with ``p = r^T R0 bk``,
     ``q = r^T R0 g`` and ``R0 = (sI - Ak0)^-1``, independent of the gains.
     ``Ak0 = blockdiag(A - L C, [[0, 1], [0, 0]])``, so with ``G(s)`` the observer's
