@@ -39,7 +39,7 @@ def test_tests_of_one_session_fixture_are_in_one_group(request):
     quick = [i for i in items if "_quick_run" in i.fixturenames]
     fuzzy = [i for i in items if "fuzzy_evaluate_json" in i.fixturenames]
     dask = [i for i in items if i.path.name == "test_sweep_dask.py"]
-    if len(items) > 1500:  # the whole suite (not -m "not slow" nor a single file)
+    if len(items) > 1500 and not request.config.option.markexpr:  # the whole suite
         assert len(quick) >= 10 and len(fuzzy) >= 3 and dask
     assert {_group(i) for i in quick} <= {"quick-reproduction"}
     assert {_group(i) for i in fuzzy} <= {"fuzzy-evaluate"}
