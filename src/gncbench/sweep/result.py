@@ -131,23 +131,21 @@ class SweepResult:
             None), ``torn_lines_ignored``, ``duplicates_ignored``, ``wall_seconds`` [s] and
             ``failure_types`` (``{error type: count}``).
         """
-        return {
-            "n_cases": self.n_cases,
-            "n_ok": self.n_ok,
-            "n_failed": self.n_failed,
-            "n_resumed": self.n_resumed,
-            "n_run": self.n_run,
-            "seed": self.seed,
-            "fingerprint": self.fingerprint,
-            "backend": self.backend,
-            "scheduler": self.scheduler,
-            "parallelism": self.parallelism,
-            "results_file": None if self.results_file is None else os.fspath(self.results_file),
-            "torn_lines_ignored": self.torn_lines_ignored,
-            "duplicates_ignored": self.duplicates_ignored,
-            "wall_seconds": self.wall_seconds,
-            "failure_types": _count_types(self.failures),
-        }
+        return _summary(self, _count_types(self.failures))
+
+
+_SUMMARY_KEYS = ("n_cases", "n_ok", "n_failed", "n_resumed", "n_run", "seed", "fingerprint",
+                 "backend", "scheduler", "parallelism", "results_file", "torn_lines_ignored",
+                 "duplicates_ignored", "wall_seconds")
+
+
+def _summary(sweep: Any, failure_types: dict[str, int]) -> dict[str, Any]:
+    """The summary dict of a :class:`SweepResult` or a :class:`SweepSummary` (same keys)."""
+    out = {k: getattr(sweep, k) for k in _SUMMARY_KEYS}
+    if out["results_file"] is not None:
+        out["results_file"] = os.fspath(out["results_file"])
+    out["failure_types"] = dict(sorted(failure_types.items()))
+    return out
 
 
 def _count_types(failures: tuple[CaseOutcome, ...]) -> dict[str, int]:
@@ -218,20 +216,4 @@ class SweepSummary:
         dict of str to object
             The same keys and values as :meth:`SweepResult.summary` of the same sweep.
         """
-        return {
-            "n_cases": self.n_cases,
-            "n_ok": self.n_ok,
-            "n_failed": self.n_failed,
-            "n_resumed": self.n_resumed,
-            "n_run": self.n_run,
-            "seed": self.seed,
-            "fingerprint": self.fingerprint,
-            "backend": self.backend,
-            "scheduler": self.scheduler,
-            "parallelism": self.parallelism,
-            "results_file": None if self.results_file is None else os.fspath(self.results_file),
-            "torn_lines_ignored": self.torn_lines_ignored,
-            "duplicates_ignored": self.duplicates_ignored,
-            "wall_seconds": self.wall_seconds,
-            "failure_types": dict(sorted(self.failure_types.items())),
-        }
+        return _summary(self, self.failure_types)
