@@ -118,9 +118,9 @@ def _mutable(value) -> bool:
     return False
 
 
-def test_public_module_constants_are_read_only():
-    """Every public UPPER_CASE constant of every module is immutable, containers included
-    (``MappingProxyType``, tuples, arrays with ``setflags(write=False)``)."""
+def test_module_constants_are_read_only():
+    """Every UPPER_CASE constant of every module, public or private (``_AND``), is immutable,
+    containers included (``MappingProxyType``, tuples, arrays with ``setflags(write=False)``)."""
     import importlib
     import pkgutil
 
@@ -132,7 +132,7 @@ def test_public_module_constants_are_read_only():
             continue
         mod = importlib.import_module(info.name)
         bad += [f"{info.name}.{n}" for n, v in vars(mod).items()
-                if n.isupper() and not n.startswith("_") and _mutable(v)]
+                if not n.startswith("__") and n.lstrip("_").isupper() and _mutable(v)]
     assert bad == []
 
 

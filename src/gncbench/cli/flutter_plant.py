@@ -12,6 +12,7 @@ import dataclasses
 import re
 import sys
 from collections.abc import Iterator
+from types import MappingProxyType
 from typing import Any
 
 from .._blas import BLAS_THREADS
@@ -22,8 +23,9 @@ from .output import emit
 
 __all__ = ["add_commands"]
 
-_OPTION = {"mach": "--mach", "q_psf": "--q-psf", "speed_of_sound_ftps": "--speed-of-sound",
-           "medium": "--medium"}
+_OPTION = MappingProxyType({
+    "mach": "--mach", "q_psf": "--q-psf", "speed_of_sound_ftps": "--speed-of-sound",
+    "medium": "--medium"})
 
 
 @contextlib.contextmanager

@@ -12,7 +12,7 @@ import math
 import re
 import sys
 from pathlib import Path
-from types import ModuleType
+from types import MappingProxyType, ModuleType
 from typing import Any
 
 from .._blas import BLAS_THREADS
@@ -25,11 +25,11 @@ from .output import emit
 
 __all__ = ["configure"]
 
-_FORMULATIONS = {"note": "note", "fixed-duration": "fixed_duration"}
+_FORMULATIONS = MappingProxyType({"note": "note", "fixed-duration": "fixed_duration"})
 _SOLVE_FILES = ("trajectory.csv", "trajectory.json", "phase_plane.png", "orbital_plane.png",
                 "histories.png")
 _MAP_FILES = ("design_map.json", "design_map.png")
-_OPTIONS = {"l0": "--l0", "lf": "--lf", "orbits": "--orbits"}
+_OPTIONS = MappingProxyType({"l0": "--l0", "lf": "--lf", "orbits": "--orbits"})
 
 
 def _problem_checks(build: Any, *args: Any) -> Any:

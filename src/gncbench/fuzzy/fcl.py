@@ -45,6 +45,7 @@ import os
 import re
 from dataclasses import dataclass
 from pathlib import Path
+from types import MappingProxyType
 
 from .._io import atomic_write, read_input_file
 from ..errors import InputError
@@ -62,15 +63,16 @@ MAX_NESTING: int = 100
 """Deepest nesting of parentheses accepted in a rule condition (a deeper one is an FCLError,
 not a RecursionError; real rule bases nest a few levels)."""
 
-_METHODS = {"COG": "centroid", "COA": "bisector", "MM": "mom", "MOM": "mom", "LM": "lm",
-            "RM": "rm"}
-_METHOD_NAMES = {"centroid": "COG", "bisector": "COA", "mom": "MM", "lm": "LM", "rm": "RM"}
-_AND = {"MIN": "min", "PROD": "prod", "BDIF": "bdif"}
-_OR = {"MAX": "max", "ASUM": "asum", "BSUM": "bsum"}
-_DUAL_OR = {"min": "max", "prod": "asum", "bdif": "bsum"}
-_DUAL_AND = {v: k for k, v in _DUAL_OR.items()}
-_ACT = {"MIN": "min", "PROD": "prod"}
-_ACCU = {"MAX": "max", "BSUM": "bsum", "NSUM": "nsum", "SUM": "sum"}
+_METHODS = MappingProxyType({"COG": "centroid", "COA": "bisector", "MM": "mom", "MOM": "mom",
+                             "LM": "lm", "RM": "rm"})
+_METHOD_NAMES = MappingProxyType({"centroid": "COG", "bisector": "COA", "mom": "MM", "lm": "LM",
+                                  "rm": "RM"})
+_AND = MappingProxyType({"MIN": "min", "PROD": "prod", "BDIF": "bdif"})
+_OR = MappingProxyType({"MAX": "max", "ASUM": "asum", "BSUM": "bsum"})
+_DUAL_OR = MappingProxyType({"min": "max", "prod": "asum", "bdif": "bsum"})
+_DUAL_AND = MappingProxyType({v: k for k, v in _DUAL_OR.items()})
+_ACT = MappingProxyType({"MIN": "min", "PROD": "prod"})
+_ACCU = MappingProxyType({"MAX": "max", "BSUM": "bsum", "NSUM": "nsum", "SUM": "sum"})
 
 
 class FCLError(InputError):

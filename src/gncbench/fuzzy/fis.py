@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
+from types import MappingProxyType
 
 from .._io import atomic_write
 from ..errors import InputError
@@ -31,11 +32,11 @@ from .system import FuzzySystem
 
 __all__ = ["to_fis", "write_fis"]
 
-_AND = {"min": "min", "prod": "prod"}
-_OR = {"max": "max", "asum": "probor"}
-_AGG = {"max": "max", "bsum": "sum", "nsum": "sum", "sum": "sum"}
-_DEFUZZ = {"centroid": "centroid", "bisector": "bisector", "mom": "mom", "lm": "som",
-           "rm": "lom"}
+_AND = MappingProxyType({"min": "min", "prod": "prod"})
+_OR = MappingProxyType({"max": "max", "asum": "probor"})
+_AGG = MappingProxyType({"max": "max", "bsum": "sum", "nsum": "sum", "sum": "sum"})
+_DEFUZZ = MappingProxyType({"centroid": "centroid", "bisector": "bisector", "mom": "mom",
+                            "lm": "som", "rm": "lom"})
 
 
 def _g(x: float) -> str:

@@ -28,8 +28,8 @@ REPRESENTATIVE_POINTS: tuple[tuple[float, float], ...] = ((0.77, 225.0), (0.60, 
 """Points of the response figure: the design point and a mid-envelope point (note's Fig. 2
 shows representative responses without naming the point)."""
 
-_STYLE = {"open-loop": ("0.5", ":"), "lqg": ("C0", "-"), "lqg-scheduled": ("C2", "-."),
-          "reduced": ("C3", "--")}
+_STYLE = MappingProxyType({"open-loop": ("0.5", ":"), "lqg": ("C0", "-"),
+                           "lqg-scheduled": ("C2", "-."), "reduced": ("C3", "--")})
 HATCH: Mapping[str, str] = MappingProxyType({"open-loop": "..", "lqg": "//",
                                              "lqg-scheduled": "\\\\", "reduced": "xx"})
 """Hatch of each controller's bars in the boundary figure: the bands differ by more than

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import os
 from collections.abc import Sequence
+from types import MappingProxyType
 from typing import Any
 
 import numpy as np
@@ -26,7 +27,7 @@ __all__ = [
     "save",
 ]
 
-_STYLES = {"deployment": ("-", "C0"), "retrieval": ("--", "C3")}
+_STYLES = MappingProxyType({"deployment": ("-", "C0"), "retrieval": ("--", "C3")})
 
 
 def _label(res: Any) -> str:

@@ -23,6 +23,7 @@ imported only when a scheduler address is given. See ``docs/sweeps.md``.
 from __future__ import annotations
 
 import importlib
+from types import MappingProxyType
 from typing import TYPE_CHECKING, Any
 
 from .._blas import BLAS_THREADS
@@ -49,12 +50,12 @@ if TYPE_CHECKING:
 
 # The names whose modules import NumPy are loaded on first use (PEP 562), so that a command's
 # parser can take the standard sweep options (arguments.py) without NumPy: ``--help`` stays fast.
-_LAZY = {
+_LAZY = MappingProxyType({
     "quiet_dask_logs": "backends", "run_sweep": "engine", "CaseOutcome": "outcome",
     "SweepResult": "result", "SweepSummary": "result", "stream_sweep": "engine",
     "case_rng": "seeding", "case_seed_sequence": "seeding",
     "ProportionEstimate": "stats", "wilson_interval": "stats", "read_results": "store",
-}
+})
 
 
 def __getattr__(name: str) -> Any:

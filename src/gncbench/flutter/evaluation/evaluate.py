@@ -22,6 +22,7 @@ import time
 from collections.abc import Iterable, Mapping, Sequence
 from contextlib import nullcontext
 from dataclasses import dataclass, field
+from types import MappingProxyType
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -113,8 +114,8 @@ class ResponseStats:
     peak_u_deg: float
 
 
-_SCALE = {"h": 1.0 / INCH, "theta": 1.0 / DEG, "delta": 1.0 / DEG,
-          "deltadot": 1.0 / DEG, "u": 1.0 / DEG}
+_SCALE = MappingProxyType({"h": 1.0 / INCH, "theta": 1.0 / DEG, "delta": 1.0 / DEG,
+                           "deltadot": 1.0 / DEG, "u": 1.0 / DEG})
 
 
 def _stats(rms_si: Sequence[float], peak_si: Sequence[float]) -> ResponseStats:

@@ -31,6 +31,7 @@ from __future__ import annotations
 import dataclasses
 import os
 import tomllib
+from types import MappingProxyType
 from typing import Any
 
 from gncbench._io import read_input_file
@@ -42,7 +43,7 @@ __all__ = ["WING_FILE_MAX_BYTES", "load_wing", "wing_from_mapping"]
 WING_FILE_MAX_BYTES: int = 1 << 20
 """Largest wing file read (1 MiB; a wing file is a few hundred bytes)."""
 
-_TABLES = {"data": "data", "assumptions": "assumptions", "aero": "aero"}
+_TABLES = MappingProxyType({"data": "data", "assumptions": "assumptions", "aero": "aero"})
 
 
 def wing_from_mapping(doc: dict[str, Any], base: Wing = DEFAULT_WING, *,

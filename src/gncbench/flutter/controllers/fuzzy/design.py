@@ -176,6 +176,7 @@ BOUNDS: tuple[tuple[float, float], ...] = (
 """Search box of ``v`` (see the module docstring)."""
 _PENALTY = 1000.0
 _FREQ = np.logspace(-1.0, 3.5, 361)
+_FREQ.setflags(write=False)
 
 
 def gains_from_vector(v: Sequence[float]) -> tuple[Eq9Gains, float]:

@@ -189,15 +189,12 @@ def _column_form(loops: Sequence[AffineLoop]
     return a0, m2t, c2, m4t, c4
 
 
-_DUMMY_IDATA = np.zeros(64, dtype=np.int64)
-_DUMMY_FDATA = np.zeros(1)
-
-
 def _kfuzz_mode(kfuzz: Any) -> tuple[int, float, NDArray[np.int64], NDArray[np.float64]]:
     if isinstance(kfuzz, KfuzzSurface):
         return KFUZZ_KERNEL, 0.0, kfuzz.idata, kfuzz.fdata
     if isinstance(kfuzz, ConstantKfuzz):
-        return KFUZZ_CONSTANT, kfuzz.value, _DUMMY_IDATA, _DUMMY_FDATA
+        # unused by the constant mode: fresh (writable, like the surface's) placeholders
+        return KFUZZ_CONSTANT, kfuzz.value, np.zeros(64, dtype=np.int64), np.zeros(1)
     raise InputError("ctrl.kfuzz", type(kfuzz).__name__,
                      "a KfuzzSurface or a ConstantKfuzz",
                      "the compiled simulation evaluates only the packed Mamdani kernel")

@@ -43,8 +43,9 @@ import dataclasses
 import hashlib
 import math
 import time
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from functools import partial
+from types import MappingProxyType
 from typing import Any
 
 import numpy as np
@@ -157,7 +158,8 @@ def _dedupe(stack: tuple[NDArray[np.float64], ...] | None,
     return shared.setdefault(key, stack)
 
 
-_FUZZY_DESIGNS: dict[str, str] = {"fuzzy": "max-q", "fuzzy-envelope": "envelope"}
+_FUZZY_DESIGNS: Mapping[str, str] = MappingProxyType({"fuzzy": "max-q",
+                                                      "fuzzy-envelope": "envelope"})
 """Registered Eq. (9) laws and their shipped design (:func:`tuned_controller`)."""
 
 
