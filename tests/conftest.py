@@ -2,11 +2,11 @@
 
 from __future__ import annotations
 
-import contextlib
 import dataclasses
 import importlib
-import io
 import os
+import shutil
+import tempfile
 import time
 from pathlib import Path
 from typing import Any
@@ -48,15 +48,20 @@ class BuiltSection:
     cpu_seconds: float  # CPU time of the process during the builder (load-independent)
 
 
+QUICK_REPRODUCE = ("gncbench", "reproduce", "--quick", "--no-progress", "--out", "reproduce-out")
+"""docs/index.md's ``gncbench reproduce --out reproduce-out`` as the tests run it (its quick
+variant, ``docs_commands.quick``): the session's one quick reproduction."""
+
+
 @pytest.fixture(scope="session")
-def _quick_run(tmp_path_factory) -> tuple[Path, dict[str, BuiltSection]]:
+def _quick_run() -> tuple[Path, dict[str, BuiltSection]]:
     """One ``gncbench reproduce --quick`` run (in-process, ~100 s of CPU) for the session,
-    recording what each section builder returned."""
-    from gncbench.cli import main
+    recording what each section builder returned. It is the run of the documented command
+    (:data:`QUICK_REPRODUCE`, ``docs_commands.run``): the docs test of that line reads it."""
+    import docs_commands
     from gncbench.report.build import SECTION_BUILDERS
 
     built: dict[str, BuiltSection] = {}
-    out = tmp_path_factory.mktemp("reproduce-quick") / "out"
     with pytest.MonkeyPatch.context() as mp:
         for name in SECTION_BUILDERS:
             module = importlib.import_module(name)
@@ -69,10 +74,12 @@ def _quick_run(tmp_path_factory) -> tuple[Path, dict[str, BuiltSection]]:
                 return sec
 
             mp.setattr(module, "build", record)
-        status = main(["reproduce", "--quick", "--no-progress", "--out", str(out)])
-    assert status == 0
-    assert len(built) == len(SECTION_BUILDERS)
-    return out, built
+        res = docs_commands.run(QUICK_REPRODUCE)
+    assert res.status == 0, res.stderr[-4000:]
+    assert not res.warnings, res.warnings
+    # the builders ran here (not a result read from another process: see the xdist group)
+    assert len(built) == len(SECTION_BUILDERS), sorted(built)
+    return res.folder / QUICK_REPRODUCE[-1], built
 
 
 @pytest.fixture(scope="session")
@@ -89,17 +96,53 @@ def quick_sections(_quick_run) -> dict[str, BuiltSection]:
     return _quick_run[1]
 
 
-# Session fixtures that take long to build: the tests using one run in the same worker
-# process, so that under pytest-xdist it is built once (``--dist loadgroup``, pyproject.toml).
-_GROUPED_FIXTURES = {"_quick_run": "quick-reproduction", "fuzzy_evaluate_json": "fuzzy-evaluate"}
+# Session fixtures that take long to build and return objects of the process: the tests using
+# one run in the same worker process, so that under pytest-xdist it is built once
+# (``--dist loadgroup``, pyproject.toml). What only prints (the docs' commands,
+# ``fuzzy_evaluate_json``) is shared between the workers by ``docs_commands.run`` instead.
+_GROUPED_FIXTURES = {"_quick_run": "quick-reproduction"}
 # Modules whose tests share processes or ports (a Dask cluster per module): one worker each.
 _GROUPED_MODULES = ("test_sweep_dask.py",)
+
+_SHARED = pytest.StashKey[str]()
+
+
+def pytest_configure(config):
+    """In the controlling process: one folder for the session's processes (inherited by the
+    xdist workers through the environment), where ``docs_commands`` keeps what each command
+    printed, so that each runs once per session."""
+    import docs_commands
+
+    if not hasattr(config, "workerinput"):  # not an xdist worker
+        folder = tempfile.mkdtemp(prefix="gncbench-tests-")
+        config.stash[_SHARED] = folder
+        os.environ[docs_commands.SHARED_ENV] = folder
+
+
+def pytest_unconfigure(config):
+    import docs_commands
+
+    folder = config.stash.get(_SHARED, None)
+    if folder is not None:
+        if os.environ.get(docs_commands.SHARED_ENV) == folder:
+            del os.environ[docs_commands.SHARED_ENV]
+        shutil.rmtree(folder, ignore_errors=True)
+
+
+def _runs_command(item: pytest.Item, argv: tuple[str, ...]) -> bool:
+    """The test is parametrised with that command line (a ``docs_commands.Command``)."""
+    callspec = getattr(item, "callspec", None)
+    return callspec is not None and any(
+        tuple(getattr(v, "argv", ())) == argv for v in callspec.params.values())
 
 
 def pytest_collection_modifyitems(config, items):
     """Put the tests of one expensive session fixture, or of one cluster module, in one
-    xdist group (a no-op without pytest-xdist's ``--dist loadgroup``)."""
+    xdist group (a no-op without pytest-xdist's ``--dist loadgroup``). The docs test of
+    :data:`QUICK_REPRODUCE` uses the session's quick reproduction (one run for both)."""
     for item in items:
+        if _runs_command(item, QUICK_REPRODUCE) and "_quick_run" not in item.fixturenames:
+            item.fixturenames.insert(0, "_quick_run")
         names = [g for f, g in _GROUPED_FIXTURES.items() if f in item.fixturenames]
         if item.path.name in _GROUPED_MODULES:
             names.append(item.path.name)
@@ -107,24 +150,17 @@ def pytest_collection_modifyitems(config, items):
             item.add_marker(pytest.mark.xdist_group(names[0]))
 
 
-def _run_main(*argv: str) -> tuple[int, str, str]:
-    """Run ``gncbench`` in-process outside a test (session fixtures); (status, out, err)."""
-    from gncbench.cli import main
-
-    out, err = io.StringIO(), io.StringIO()
-    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
-        try:
-            status = main(list(argv))
-        except SystemExit as exc:
-            status = int(exc.code or 0)
-    return status, out.getvalue(), err.getvalue()
-
-
 @pytest.fixture(scope="session")
 def fuzzy_evaluate_json() -> tuple[int, str, str]:
     """``gncbench flutter evaluate --controller fuzzy --json`` (the 24-point sweep and the
-    design checks of the shipped max-q design), run once in-process: (status, out, err)."""
-    return _run_main("flutter", "evaluate", "--controller", "fuzzy", "--json")
+    design checks of the shipped max-q design), run once per session in-process (the run of
+    the README's line, ``docs_commands.run``): (status, out, err)."""
+    import docs_commands
+
+    res = docs_commands.run(("gncbench", "flutter", "evaluate", "--controller", "fuzzy",
+                             "--json"))
+    assert not res.warnings, res.warnings
+    return res.status, res.stdout, res.stderr
 
 
 @pytest.fixture(scope="session")

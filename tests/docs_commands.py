@@ -3,7 +3,9 @@ and find the documented numbers next to their labels in what they print.
 
 Shared by ``tests/test_docs_examples.py`` and ``tests/test_readme_numbers.py``: a command that
 both need (``gncbench flutter evaluate --controller fuzzy`` is in the README's table and in
-docs/flutter_fuzzy.md) runs once. Commands run in this process through
+docs/flutter_fuzzy.md) runs once per session, in whichever process of the session (pytest-xdist
+worker) asks first, and the others read what it printed (:data:`SHARED_ENV`). Commands run
+in-process through
 :func:`gncbench.cli.main` (``python -m MODULE`` lines in a process of their own), as
 from the repository root: the working folder is a scratch folder with a link to ``docs/`` and a
 copy of the package data (some commands write there, e.g. ``tune-fuzzy --out``), so the
@@ -20,7 +22,10 @@ from __future__ import annotations
 
 import atexit
 import contextlib
+import fcntl
+import hashlib
 import io
+import json
 import os
 import re
 import shlex
@@ -29,7 +34,7 @@ import subprocess
 import sys
 import tempfile
 import warnings
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -58,14 +63,65 @@ class Run:
 _RUNS: dict[tuple[tuple[str, ...], str | None], Run] = {}
 _SCRATCH: list[Path] = []
 
+SHARED_ENV = "GNCBENCH_TESTS_SHARED"
+"""Environment variable naming a folder shared by the processes of one test session (set by
+tests/conftest.py in the controlling process, inherited by the pytest-xdist workers): each
+command and Python block then runs once per session, whichever worker asks first, and the
+others read what it printed. Unset (outside pytest), each process runs its own."""
+
+
+def _shared() -> Path | None:
+    folder = os.environ.get(SHARED_ENV)
+    return Path(folder) if folder else None
+
+
+@contextlib.contextmanager
+def _locked(name: str) -> Iterator[Path | None]:
+    """Hold the session-wide lock ``name`` (an exclusive ``flock`` on a file of the shared
+    folder; a worker asking for a command another is running waits for its result)."""
+    shared = _shared()
+    if shared is None:
+        yield None
+        return
+    with open(shared / f"{name}.lock", "a") as fh:
+        fcntl.flock(fh, fcntl.LOCK_EX)
+        try:
+            yield shared
+        finally:
+            fcntl.flock(fh, fcntl.LOCK_UN)
+
+
+def _key(*parts: object) -> str:
+    return hashlib.sha256(json.dumps(parts).encode()).hexdigest()[:20]
+
+
+def _write_json(path: Path, data: object) -> None:
+    tmp = path.with_suffix(".tmp")
+    tmp.write_text(json.dumps(data))
+    tmp.replace(path)
+
+
+def _make_scratch(top: Path) -> None:
+    (top / "docs").symlink_to(ROOT / "docs")
+    shutil.copytree(ROOT / "src" / "gncbench" / "data", top / "src" / "gncbench" / "data")
+
 
 def scratch() -> Path:
-    """The session's working folder (created once): ``docs/`` linked, package data copied."""
+    """The session's working folder (created once): ``docs/`` linked, package data copied.
+    One for all the session's processes when they share a folder (:data:`SHARED_ENV`)."""
     if not _SCRATCH:
-        top = Path(tempfile.mkdtemp(prefix="gncbench-docs-"))
-        atexit.register(shutil.rmtree, top, ignore_errors=True)  # removed with the session
-        (top / "docs").symlink_to(ROOT / "docs")
-        shutil.copytree(ROOT / "src" / "gncbench" / "data", top / "src" / "gncbench" / "data")
+        with _locked("scratch") as shared:
+            if shared is None:
+                top = Path(tempfile.mkdtemp(prefix="gncbench-docs-"))
+                atexit.register(shutil.rmtree, top, ignore_errors=True)  # removed with it
+                _make_scratch(top)
+            else:  # removed with the shared folder, at the end of the session
+                top = shared / "scratch"
+                if not top.exists():
+                    part = shared / "scratch.part"
+                    part.mkdir()
+                    _make_scratch(part)
+                    part.rename(top)
         _SCRATCH.append(top)
     return _SCRATCH[0]
 
@@ -99,10 +155,29 @@ def gncbench_file() -> str:
 
 def run(argv: Sequence[str], stdout_file: str | None = None) -> Run:
     """Run a command line (``["gncbench", ...]`` or ``[MODULE, ...]`` for ``python -m``) in
-    the session's scratch folder, once: later calls return the same :class:`Run`."""
+    the session's scratch folder, once: later calls return the same :class:`Run` (in every
+    process of the session, :data:`SHARED_ENV`)."""
     key = (tuple(argv), stdout_file)
     if key in _RUNS:
         return _RUNS[key]
+    name = "run-" + _key(list(argv), stdout_file)
+    with _locked(name) as shared:
+        done = None if shared is None else shared / f"{name}.json"
+        if done is not None and done.exists():
+            d = json.loads(done.read_text())
+            res = Run(tuple(d["argv"]), d["status"], d["stdout"], d["stderr"],
+                      tuple(d["warnings"]), Path(d["folder"]))
+        else:
+            res = _execute(argv, stdout_file)
+            if done is not None:
+                _write_json(done, {"argv": list(res.argv), "status": res.status,
+                                   "stdout": res.stdout, "stderr": res.stderr,
+                                   "warnings": list(res.warnings), "folder": str(res.folder)})
+    _RUNS[key] = res
+    return res
+
+
+def _execute(argv: Sequence[str], stdout_file: str | None) -> Run:
     folder = scratch()
     out, err = io.StringIO(), io.StringIO()
     cwd = os.getcwd()
@@ -116,10 +191,8 @@ def run(argv: Sequence[str], stdout_file: str | None = None) -> Run:
         os.chdir(cwd)
     if stdout_file is not None:
         (folder / stdout_file).write_text(out.getvalue())
-    res = Run(tuple(argv), status, out.getvalue(), err.getvalue(),
-              tuple(f"{w.category.__name__}: {w.message}" for w in caught), folder)
-    _RUNS[key] = res
-    return res
+    return Run(tuple(argv), status, out.getvalue(), err.getvalue(),
+               tuple(f"{w.category.__name__}: {w.message}" for w in caught), folder)
 
 
 # ---------------------------------------------------------------- the docs' command lines
@@ -217,9 +290,23 @@ def python_blocks(path: Path) -> list[str]:
 
 def run_python_blocks(path: Path) -> tuple[str, ...]:
     """Run the Python blocks of ``path`` in order, in one namespace, in a fresh temporary
-    folder; return what each printed (once per session)."""
+    folder; return what each printed (once per session, in every process of the session)."""
     if path.name in _PY_RUNS:
         return _PY_RUNS[path.name]
+    name = "py-" + _key(path.name)
+    with _locked(name) as shared:
+        done = None if shared is None else shared / f"{name}.json"
+        if done is not None and done.exists():
+            printed = tuple(json.loads(done.read_text()))
+        else:
+            printed = _execute_python_blocks(path)
+            if done is not None:
+                _write_json(done, list(printed))
+    _PY_RUNS[path.name] = printed
+    return printed
+
+
+def _execute_python_blocks(path: Path) -> tuple[str, ...]:
     ns: dict[str, object] = {"__name__": "__docs__"}
     printed = []
     cwd = os.getcwd()
@@ -233,8 +320,7 @@ def run_python_blocks(path: Path) -> tuple[str, ...]:
                 printed.append(buf.getvalue())
         finally:
             os.chdir(cwd)
-    _PY_RUNS[path.name] = tuple(printed)
-    return _PY_RUNS[path.name]
+    return tuple(printed)
 
 
 # --------------------------------------------------------------------- numbers with labels

@@ -4,6 +4,7 @@ doctests run once, and the tests of an expensive session fixture share one worke
 from __future__ import annotations
 
 import re
+import time
 import warnings
 from pathlib import Path
 
@@ -37,12 +38,62 @@ def _group(item: pytest.Item) -> str | None:
 def test_tests_of_one_session_fixture_are_in_one_group(request):
     items = request.session.items
     quick = [i for i in items if "_quick_run" in i.fixturenames]
-    fuzzy = [i for i in items if "fuzzy_evaluate_json" in i.fixturenames]
     dask = [i for i in items if i.path.name == "test_sweep_dask.py"]
+    # the docs test of the quick reproduction's command reads the session's run of it
+    docs_quick = [i for i in items if "gncbench reproduce --quick" in i.nodeid]
     if len(items) > 1500 and not request.config.option.markexpr:  # the whole suite
-        assert len(quick) >= 10 and len(fuzzy) >= 3 and dask
+        assert len(quick) >= 10 and dask and docs_quick
+    assert all(i in quick for i in docs_quick)
     assert {_group(i) for i in quick} <= {"quick-reproduction"}
-    assert {_group(i) for i in fuzzy} <= {"fuzzy-evaluate"}
     assert {_group(i) for i in dask} <= {"test_sweep_dask.py"}
-    others = [i for i in items if i not in quick and i not in fuzzy and i not in dask]
+    others = [i for i in items if i not in quick and i not in dask]
     assert all(_group(i) is None for i in others)
+
+
+def _fresh_state(monkeypatch, docs_commands, shared):
+    """``docs_commands`` as a new process of a session sharing ``shared`` sees it."""
+    monkeypatch.setenv(docs_commands.SHARED_ENV, str(shared))
+    monkeypatch.setattr(docs_commands, "_RUNS", {})
+    monkeypatch.setattr(docs_commands, "_PY_RUNS", {})
+    monkeypatch.setattr(docs_commands, "_SCRATCH", [])
+
+
+def test_a_command_runs_once_per_session_in_any_process(monkeypatch, tmp_path):
+    """The session's processes share what a docs command printed: the second process (a
+    fresh module state on the same shared folder) reads the first one's run, and two
+    concurrent callers run it once (the other waits for the lock)."""
+    import threading
+
+    import docs_commands
+
+    calls = []
+
+    def invoke(argv):
+        calls.append(tuple(argv))
+        time.sleep(0.2)
+        print("printed", len(calls))
+        return 3
+
+    _fresh_state(monkeypatch, docs_commands, tmp_path)
+    monkeypatch.setattr(docs_commands, "_invoke", invoke)
+    argv = ("gncbench", "made-up", "--x")
+    threads = [threading.Thread(target=docs_commands.run, args=(argv,)) for _ in range(2)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    first = docs_commands.run(argv)
+    assert calls == [argv]
+    assert (first.status, first.stdout, first.folder) == (3, "printed 1\n",
+                                                          tmp_path / "scratch")
+    assert (tmp_path / "scratch" / "docs").resolve() == docs_commands.ROOT / "docs"
+
+    _fresh_state(monkeypatch, docs_commands, tmp_path)  # another worker of the session
+    again = docs_commands.run(argv)
+    assert calls == [argv] and again == first
+    assert docs_commands.run((*argv, "--y")).stdout == "printed 2\n"  # another command
+    assert len(calls) == 2
+
+    _fresh_state(monkeypatch, docs_commands, tmp_path / "other-session")
+    (tmp_path / "other-session").mkdir()
+    assert docs_commands.run(argv).stdout == "printed 3\n"  # another session runs it again
