@@ -151,6 +151,15 @@ def pytest_collection_modifyitems(config, items):
 
 
 @pytest.fixture(scope="session")
+def documented_run():
+    """``docs_commands.run``: a command line of the README or docs (``("gncbench", ...)``),
+    run once per session in-process and shared by every test and worker that asks for it."""
+    import docs_commands
+
+    return docs_commands.run
+
+
+@pytest.fixture(scope="session")
 def fuzzy_evaluate_json() -> tuple[int, str, str]:
     """``gncbench flutter evaluate --controller fuzzy --json`` (the 24-point sweep and the
     design checks of the shipped max-q design), run once per session in-process (the run of

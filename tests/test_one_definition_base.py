@@ -61,6 +61,7 @@ def _retyped_conversions(path) -> list[str]:
     return found
 
 
+@pytest.mark.slow
 def test_units_are_not_retyped():
     """180/pi, 0.3048 and 0.0254 are written once, in ``gncbench.units``."""
     from pathlib import Path

@@ -63,6 +63,7 @@ def test_unknown_command_is_exit_2_without_loading_groups(run_cli):
     assert status == 2 and out == "" and "invalid choice" in err
 
 
+@pytest.mark.slow  # a fresh process each
 @pytest.mark.parametrize(("module", "command", "argv"), [
     ("gncbench.cli.flutter_plant", "_diagnostics", ["flutter", "diagnostics"]),
     ("gncbench.cli.tether", "_solve", ["tether", "solve", "--l0", "1", "--lf", "2"]),

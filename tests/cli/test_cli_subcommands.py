@@ -61,6 +61,7 @@ def test_calibration_command_prints_the_report(run_cli, monkeypatch):
     assert status == 0 and json.loads(out) == _REPORT
 
 
+@pytest.mark.slow
 def test_calibration_report_matches_its_parts():
     """The report is the library's own functions put together (independent re-computation of
     two of its entries)."""
@@ -141,6 +142,7 @@ def test_boundary_refuses_mach_with_compare_data(run_cli):
     assert status == 2 and out == "" and "not allowed with argument --mach" in err
 
 
+@pytest.mark.slow
 def test_build_aero_on_two_processes_writes_the_serial_table(run_cli, tmp_path):
     """``flutter build-aero --workers 2`` and ``--workers 1`` write the same table (small
     mesh, the coarse grid); the summary line says how many processes built it."""

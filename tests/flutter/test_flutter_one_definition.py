@@ -177,6 +177,7 @@ def test_design_decay_rate_is_not_a_stability_test():
     assert not hasattr(reduced, "STABILITY_MARGIN_REL")
 
 
+@pytest.mark.slow
 def test_python_control_is_imported_in_one_place():
     """No function imports python-control itself: they call ``_control.python_control``."""
     import ast

@@ -10,6 +10,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 CODE = r"""
 import sys, warnings
 import matplotlib
@@ -32,6 +34,7 @@ print("unchanged")
 """
 
 
+@pytest.mark.slow
 def test_report_and_tether_map_leave_backend_and_warning_filters(tmp_path, subprocess_env):
     env = dict(subprocess_env)
     env.pop("MPLBACKEND", None)

@@ -94,6 +94,7 @@ def test_design_map_titles_and_labels_do_not_collide():
             assert not _overlap(t, box)
 
 
+@pytest.mark.slow
 def test_law_comparison_axes_have_units(geodesics):
     from gncbench.tether.laws import TensionLaw, simulate_law
 

@@ -36,6 +36,7 @@ def test_digest_of_a_million_int_cases_is_fast():
     assert time.process_time() - t0 < 2.0  # CPU time (load-independent); ~0.3 s idle
 
 
+@pytest.mark.slow
 def test_digest_of_a_range_equals_that_of_its_list():
     """``range(N)`` (the cases of a Monte Carlo, never made a list) takes a NumPy path: its
     digest is that of the same integers as a list, across digit counts and block edges."""
@@ -46,6 +47,7 @@ def test_digest_of_a_range_equals_that_of_its_list():
         assert cases_digest(r) == _reference(list(r)) == cases_digest(list(r)), r
 
 
+@pytest.mark.slow
 def test_digest_of_ten_million_cases_is_fast():
     t0 = time.process_time()
     cases_digest(range(10_000_000))

@@ -22,7 +22,10 @@ def _summary(s) -> dict:
     return {k: v for k, v in s.summary().items() if k != "wall_seconds"}
 
 
-@pytest.mark.parametrize(("scheduler", "chunk"), [("serial", None), ("processes", 3)])
+@pytest.mark.parametrize(("scheduler", "chunk"), [
+    ("serial", None),
+    pytest.param("processes", 3, marks=pytest.mark.slow),  # a process pool
+])
 def test_stream_gives_every_outcome_of_run_sweep_once(scheduler, chunk, tmp_path):
     ref = run_sweep(flaky_case, 23, seed=8, scheduler="serial", progress=False)
     got = []
@@ -71,7 +74,8 @@ def test_consume_must_be_callable():
         stream_sweep(eig_case, 3, None, scheduler="serial", progress=False)
 
 
-@pytest.mark.parametrize("scheduler", ["serial", "processes"])
+@pytest.mark.parametrize("scheduler", [
+    "serial", pytest.param("processes", marks=pytest.mark.slow)])
 def test_progress_bar_shows_before_the_first_result(scheduler, monkeypatch):
     """The bar is on standard error, at 0 of N, when the first outcome arrives (for the
     processes backend: before the worker processes have even started)."""
@@ -98,6 +102,7 @@ def _peak(fn) -> int:
         tracemalloc.stop()
 
 
+@pytest.mark.slow
 def test_memory_does_not_grow_with_the_number_of_cases():
     """tracemalloc peak for N and 10 N cases. ``run_sweep`` holds every outcome (its peak
     grows by well over 100 bytes a case: the test can tell); ``stream_sweep`` holds none: its
@@ -124,6 +129,7 @@ def test_memory_does_not_grow_with_the_number_of_cases():
     assert kept_large - kept_small > 100 * 9 * n  # what the bound above rules out
 
 
+@pytest.mark.slow
 def test_resume_and_rewrite_read_the_results_file_a_line_at_a_time(tmp_path):
     """Resuming (and rewriting after a torn append) a file of 10 N records takes the memory
     of a file of N: records are passed on one at a time, never all read."""

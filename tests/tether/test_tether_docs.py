@@ -4,11 +4,14 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import pytest
+
 from gncbench.tether.geodesic import solve_geodesic
 
 DOC = Path(__file__).resolve().parents[2] / "docs" / "tether.md"
 
 
+@pytest.mark.slow
 def test_doc_node_counts_match_the_solver_and_the_cli(run_cli):
     text = " ".join(DOC.read_text().split())
     default = solve_geodesic(1.0, 10.0, 1.0)

@@ -87,6 +87,7 @@ def test_tension_law_tracks_a_slow_small_deployment():
     assert res.tension_min > 0
 
 
+@pytest.mark.slow
 def test_tension_law_leaves_residual_libration_on_the_note_case():
     geo = solve_geodesic(1.0, 10.0, 1.0)
     law = simulate_law(TensionLaw(1.0, 10.0, 1.0))

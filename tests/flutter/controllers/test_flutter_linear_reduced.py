@@ -120,6 +120,7 @@ def test_order_out_of_range(lqg, order):
     assert exc.value.parameter == "order"
 
 
+@pytest.mark.slow
 def test_lqg_balancing_diagonalises_both_riccati_solutions():
     from gncbench.flutter.controllers.reduced import lqg_balanced_reduction
 
@@ -171,6 +172,7 @@ def test_hsv_of_non_minimal_system_are_finite_and_match_control():
     np.testing.assert_allclose(hsv[:4], _hsv_independent(sys)[:4], rtol=1e-8)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("order", [4, 5, 6])
 def test_reduction_of_non_minimal_system_warns_nothing(order):
     import warnings

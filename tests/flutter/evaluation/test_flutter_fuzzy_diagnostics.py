@@ -301,9 +301,10 @@ def test_cli_prints_the_checks_first_and_json_carries_them(fuzzy_evaluate_json):
 
 
 @pytest.mark.slow
-def test_cli_text_of_the_envelope_design(run_cli):
-    status, out, err = run_cli("flutter", "evaluate", "--controller", "fuzzy-envelope")
-    assert status == 0, err
+def test_cli_text_of_the_envelope_design(documented_run):
+    res = documented_run(("gncbench", "flutter", "evaluate", "--controller", "fuzzy-envelope"))
+    status, out, err = res.status, res.stdout, res.stderr  # the README's line, run once
+    assert status == 0 and not res.warnings, err
     lines = out.splitlines()
     assert lines[0].startswith("design checks of the envelope design: ")
     body = lines[1:1 + len(CHECK_KEYS)]

@@ -57,6 +57,7 @@ def test_design_point_is_stable_decays_and_bounded(sw) -> None:
     assert TUNED.params.k_centres[0] < lo < hi <= 1.0
 
 
+@pytest.mark.slow
 def test_turbulence_rms_agrees_with_frozen_lyapunov(ctrl, sw, two_points) -> None:
     """The loop in sigma_w = 1 ft/s turbulence stays near the origin, where Kfuzz is nearly
     constant: where the frozen-gain loop at Kfuzz(0, 0) is stable, the nonlinear sample RMS
@@ -105,6 +106,7 @@ def test_registered_as_fuzzy() -> None:
         build_controller("fuzzy", order=6)
 
 
+@pytest.mark.slow
 def test_frozen_max_real_independent_of_interconnection(ctrl, sw, two_points) -> None:
     """Largest real part over the frozen range with python-control's own feedback."""
     worst = _frozen_max_real_by_feedback(ctrl, plant(two_points[0]), ctrl.frozen_gains(41))

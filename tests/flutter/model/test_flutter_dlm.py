@@ -513,6 +513,7 @@ def test_dlm_table_for_builds_once_and_caches(tmp_path, monkeypatch):
         table_for.cache_clear()
 
 
+@pytest.mark.slow
 def test_dlm_process_pool_gives_the_serial_forces(monkeypatch):
     """``workers=2`` (a spawn pool over tasks of one Mach number and up to ``K_CHUNK``
     reduced frequencies) gives the forces of the serial build bit for bit, on a small mesh

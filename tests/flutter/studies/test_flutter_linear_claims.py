@@ -220,6 +220,7 @@ def _frequency_response(sys, w: np.ndarray) -> np.ndarray:
     return c @ x + d
 
 
+@pytest.mark.slow
 def test_reduced_error_bound_on_plant(study):
     red = study.reduced
     k, kr = study.lqg.controller.system, red.controller.system
