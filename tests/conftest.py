@@ -54,15 +54,23 @@ variant, ``docs_commands.quick``): the session's one quick reproduction."""
 
 
 @pytest.fixture(scope="session")
-def _quick_run() -> tuple[Path, dict[str, BuiltSection]]:
+def _quick_run() -> tuple[Path, dict[str, BuiltSection], Any]:
     """One ``gncbench reproduce --quick`` run (in-process, ~100 s of CPU) for the session,
-    recording what each section builder returned. It is the run of the documented command
-    (:data:`QUICK_REPRODUCE`, ``docs_commands.run``): the docs test of that line reads it."""
+    recording what each section builder returned, and the fuzzy study its ``flutter_fuzzy``
+    section ran. It is the run of the documented command (:data:`QUICK_REPRODUCE`,
+    ``docs_commands.run``): the docs test of that line reads it."""
     import docs_commands
+    from gncbench.report import flutter_fuzzy_section
     from gncbench.report.build import SECTION_BUILDERS
 
     built: dict[str, BuiltSection] = {}
+    studies: list[Any] = []
     with pytest.MonkeyPatch.context() as mp:
+        def study(*args, _run=flutter_fuzzy_section.run_fuzzy_study, **kwargs):
+            studies.append(_run(*args, **kwargs))
+            return studies[-1]
+
+        mp.setattr(flutter_fuzzy_section, "run_fuzzy_study", study)
         for name in SECTION_BUILDERS:
             module = importlib.import_module(name)
 
@@ -79,7 +87,8 @@ def _quick_run() -> tuple[Path, dict[str, BuiltSection]]:
     assert not res.warnings, res.warnings
     # the builders ran here (not a result read from another process: see the xdist group)
     assert len(built) == len(SECTION_BUILDERS), sorted(built)
-    return res.folder / QUICK_REPRODUCE[-1], built
+    assert len(studies) == 1
+    return res.folder / QUICK_REPRODUCE[-1], built, studies[0]
 
 
 @pytest.fixture(scope="session")
@@ -94,6 +103,14 @@ def quick_sections(_quick_run) -> dict[str, BuiltSection]:
     """The sections of the session's quick reproduction by key (``flutter_plant``, ...):
     their claims, assumptions and figures, as each builder returned them."""
     return _quick_run[1]
+
+
+@pytest.fixture(scope="session")
+def quick_fuzzy_study(_quick_run):
+    """The ``gncbench.flutter.studies.fuzzy.FuzzyStudy`` of the session's quick reproduction
+    (both shipped designs at the 24 points, the default RK4 step: the full study, which
+    ``--quick`` does not reduce). Tests must not modify it."""
+    return _quick_run[2]
 
 
 # Session fixtures that take long to build and return objects of the process: the tests using

@@ -260,20 +260,28 @@ def test_diagnose_bad_inputs(degenerate):
 
 @pytest.mark.slow
 @pytest.mark.parametrize("design", DESIGNS)
-def test_verdicts_do_not_change_when_the_rk4_step_is_halved(design):
+def test_verdicts_do_not_change_when_the_rk4_step_is_halved(design, quick_fuzzy_study):
     """At every point the sweep's verdict (frozen-stable, decays, bounded) and every design
     check's PASS/FAIL are the same at the 1 ms step and at 0.5 ms. The RK4-step check itself
-    depends on the step: it must pass at both (at the halved step |lambda| h halves)."""
+    depends on the step: it must pass at both (at the halved step |lambda| h halves).
+
+    The 1 ms sweep and checks are those of the session's fuzzy study (the quick reproduction's
+    ``flutter_fuzzy`` section: ``sweep`` and ``diagnose`` of the same controller at the 24
+    points and the default step); the 0.5 ms ones are computed here."""
+    study = quick_fuzzy_study.design(design)
     ctrl = tuned_controller(plant(MQ), design=design)
+    assert study.controller.gains == ctrl.gains and len(study.sweep.points) == 24
+    assert len(study.diagnostics.points) == 24
+    runs = {RK4_MAX_STEP_S: (study.sweep, study.diagnostics)}
+    h = RK4_MAX_STEP_S / 2
+    runs[h] = (sweep(ctrl, max_step_s=h), diagnose(ctrl, design=design, max_step_s=h))
     verdicts = {}
-    for h in (RK4_MAX_STEP_S, RK4_MAX_STEP_S / 2):
-        sw = sweep(ctrl, max_step_s=h)
-        assert sw.diagnostics["rk4_step_s"]["initial"] == pytest.approx(h)
-        d = diagnose(ctrl, design=design, max_step_s=h)
-        assert d.check("rk4_step").passed
-        verdicts[h] = ([(p.frozen_stable, p.decays, p.turbulence_bounded) for p in sw.points],
-                       {c.key: c.passed for c in d.checks if c.key != "rk4_step"})
-    assert verdicts[RK4_MAX_STEP_S] == verdicts[RK4_MAX_STEP_S / 2]
+    for step, (sw, d) in runs.items():
+        assert sw.diagnostics["rk4_step_s"]["initial"] == pytest.approx(step)
+        assert d.rk4_step_s == pytest.approx(step) and d.check("rk4_step").passed
+        verdicts[step] = ([(p.frozen_stable, p.decays, p.turbulence_bounded) for p in sw.points],
+                          {c.key: c.passed for c in d.checks if c.key != "rk4_step"})
+    assert verdicts[RK4_MAX_STEP_S] == verdicts[h]
 
 
 # --------------------------------------------------------------------------- CLI
