@@ -159,7 +159,8 @@ def pytest_collection_modifyitems(config, items):
     :data:`QUICK_REPRODUCE` uses the session's quick reproduction (one run for both)."""
     for item in items:
         if _runs_command(item, QUICK_REPRODUCE) and "_quick_run" not in item.fixturenames:
-            item.fixturenames.insert(0, "_quick_run")
+            # a list of its own (the parametrised items of a function share theirs)
+            item.fixturenames = ["_quick_run", *item.fixturenames]
         names = [g for f, g in _GROUPED_FIXTURES.items() if f in item.fixturenames]
         if item.path.name in _GROUPED_MODULES:
             names.append(item.path.name)

@@ -124,7 +124,8 @@ def test_placeholder_example_is_current():
 
 
 @pytest.mark.slow
-def test_cli_round_trip_of_the_shipped_system(run_cli, tmp_path, shipped, fuzzy_evaluate_json):
+def test_cli_round_trip_of_the_shipped_system(run_cli, tmp_path, shipped, fuzzy_evaluate_json,
+                                              documented_run):
     path = write_fcl(shipped, tmp_path / "kfuzz.fcl")
     status, out, _ = fuzzy_evaluate_json  # the same command without --fcl (tests/conftest.py)
     assert status == 0
@@ -135,5 +136,8 @@ def test_cli_round_trip_of_the_shipped_system(run_cli, tmp_path, shipped, fuzzy_
     assert own.pop("fcl") == str(path)
     assert own == ref
     assert any(p["stable"] for p in ref["points"])  # a meaningful comparison
-    status3, text, _ = run_cli("flutter", "evaluate", "--controller", "fuzzy", "--fcl", str(path))
-    assert status3 == 0 and f"Kfuzz system {path}" in text.splitlines()[0]
+    # the text output names the system's file (docs/flutter_fuzzy.md's --fcl line, run once)
+    fcl = "docs/examples/kfuzz_placeholder.fcl"
+    res = documented_run(("gncbench", "flutter", "evaluate", "--controller", "fuzzy", "--fcl", fcl))
+    assert res.status == 0 and not res.warnings, res.stderr
+    assert f"Kfuzz system {fcl}" in res.stdout.splitlines()[0]
