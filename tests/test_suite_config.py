@@ -38,15 +38,17 @@ def _group(item: pytest.Item) -> str | None:
 def test_tests_of_one_session_fixture_are_in_one_group(request):
     items = request.session.items
     quick = [i for i in items if "_quick_run" in i.fixturenames]
+    linear = [i for i in items if "study" in i.fixturenames and i not in quick]
     dask = [i for i in items if i.path.name == "test_sweep_dask.py"]
     # the docs test of the quick reproduction's command reads the session's run of it
     docs_quick = [i for i in items if "gncbench reproduce --quick" in i.nodeid]
     if len(items) > 1500 and not request.config.option.markexpr:  # the whole suite
-        assert len(quick) >= 10 and dask and docs_quick
+        assert len(quick) >= 10 and len(linear) >= 5 and dask and docs_quick
     assert all(i in quick for i in docs_quick)
     assert {_group(i) for i in quick} <= {"quick-reproduction"}
+    assert {_group(i) for i in linear} <= {"linear-study"}
     assert {_group(i) for i in dask} <= {"test_sweep_dask.py"}
-    others = [i for i in items if i not in quick and i not in dask]
+    others = [i for i in items if i not in quick and i not in linear and i not in dask]
     assert all(_group(i) is None for i in others)
 
 
