@@ -79,6 +79,7 @@ from __future__ import annotations
 import itertools
 import math
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -100,6 +101,7 @@ __all__ = [
     "StableSet",
     "crossings",
     "judge",
+    "judge_many",
     "stable_everywhere",
     "stable_set",
     "worst_real_part",
@@ -369,32 +371,67 @@ class _Residues:
 
 
 def _residues(fam: FrozenGainFamily) -> _Residues:
-    kr = fam.k_range[1]
-    aref = fam.a(kr)
+    """The residues of one family (see :func:`_residue_stack`); a failed check raises."""
+    res = _residue_stack((fam,))[0]
+    if isinstance(res, ConvergenceError):
+        raise res
+    return res
+
+
+def _residue_stack(fams: Sequence[FrozenGainFamily]) -> list[_Residues | ConvergenceError]:
+    """The residues at ``kmax`` of several families of one order, checked (step 1).
+
+    The eigendecompositions and the linear solves of all the families are each one stacked
+    LAPACK call (the same routine on each matrix: the values are those of one call per
+    family); a family whose reference is defective or singular, or whose residues fail the
+    identities ``sum rho = r^T c``, ``sum rho mu = r^T A c`` and ``sum rho / mu = r^T A^-1 c``
+    (:data:`RESIDUE_RTOL`), gets a :class:`ConvergenceError` in its place (returned, not
+    raised).
+    """
+    if not fams:
+        return []
+    n = fams[0].n
+    if len(fams) > 1 and any(f.n != n for f in fams):  # different orders: one at a time
+        return [r for f in fams for r in _residue_stack((f,))]
+    kr = [f.k_range[1] for f in fams]
+    aref = np.stack([f.a(k) for f, k in zip(fams, kr, strict=True)])
+    c = np.stack([f.c for f in fams])
     mu, vec = np.linalg.eig(aref)
     try:
-        u = np.linalg.solve(vec, fam.c.astype(complex))
-    except np.linalg.LinAlgError as exc:  # defective reference: eigenvectors singular
-        raise ConvergenceError("the reference A(kmax) is defective", {"k": kr}) from exc
-    rho1 = (fam.r1 @ vec) * u
-    rho2 = (fam.r2 @ vec) * u
-    # check the residue form against identities that do not use the eigenvectors:
-    # sum rho = r^T c, sum rho mu = r^T A c, sum rho / mu = r^T A^-1 c
+        u = np.linalg.solve(vec, c.astype(complex)[..., None])[..., 0]
+    except np.linalg.LinAlgError:  # a defective reference: its eigenvectors are singular
+        if len(fams) > 1:  # which one: each alone
+            return [r for f in fams for r in _residue_stack((f,))]
+        return [ConvergenceError("the reference A(kmax) is defective", {"k": kr[0]})]
     try:
-        ainv_c = np.linalg.solve(aref, fam.c)
-    except np.linalg.LinAlgError as exc:
-        raise ConvergenceError("the reference A(kmax) is singular", {"k": kr}) from exc
-    a_c = aref @ fam.c
-    for r, rho in ((fam.r1, rho1), (fam.r2, rho2)):
-        for terms, direct in ((rho, r @ fam.c), (rho * mu, r @ a_c), (rho / mu, r @ ainv_c)):
-            scale = float(np.abs(terms).sum()) + abs(float(direct)) + 1e-300
-            err = abs(complex(terms.sum()) - float(direct)) / scale
-            if err > RESIDUE_RTOL:
-                raise ConvergenceError(
-                    "the residues of the rank-one loop fail their identity checks",
-                    {"error": float(err)})
-    return _Residues(mu=mu, rho1=rho1, rho2=rho2, kr=kr, xr=kr**fam.k4,
-                     abscissa=float(mu.real.max()))
+        ainv_c = np.linalg.solve(aref, c[..., None])[..., 0]
+    except np.linalg.LinAlgError:
+        if len(fams) > 1:
+            return [r for f in fams for r in _residue_stack((f,))]
+        return [ConvergenceError("the reference A(kmax) is singular", {"k": kr[0]})]
+    # per family, as one vector-matrix product each (the same rounding as a single family)
+    rho1 = np.stack([f.r1 @ v for f, v in zip(fams, vec, strict=True)]) * u
+    rho2 = np.stack([f.r2 @ v for f, v in zip(fams, vec, strict=True)]) * u
+    r1 = np.stack([f.r1 for f in fams])
+    r2 = np.stack([f.r2 for f in fams])
+    a_c = np.einsum("ijk,ik->ij", aref, c)
+    err = np.zeros(len(fams))
+    for r, rho in ((r1, rho1), (r2, rho2)):
+        for terms, direct in ((rho, np.einsum("ij,ij->i", r, c)),
+                              (rho * mu, np.einsum("ij,ij->i", r, a_c)),
+                              (rho / mu, np.einsum("ij,ij->i", r, ainv_c))):
+            scale = np.abs(terms).sum(axis=1) + np.abs(direct) + 1e-300
+            err = np.maximum(err, np.abs(terms.sum(axis=1) - direct) / scale)
+    out: list[_Residues | ConvergenceError] = []
+    for i, f in enumerate(fams):
+        if not err[i] <= RESIDUE_RTOL:
+            out.append(ConvergenceError(
+                "the residues of the rank-one loop fail their identity checks",
+                {"error": float(err[i])}))
+            continue
+        out.append(_Residues(mu=mu[i], rho1=rho1[i], rho2=rho2[i], kr=kr[i],
+                             xr=kr[i]**f.k4, abscissa=float(mu[i].real.max())))
+    return out
 
 
 # --------------------------------------------------------------------------- w > 0 cells
@@ -851,23 +888,67 @@ def _aberth(mu, rho, z0, tol, max_iter):  # type: ignore[no-untyped-def]
     return z, -1
 
 
+@jit(numpy_errors=True)
+def _secular(mu, rho, z0, t1, t2, tol, max_iter, spectrum_rtol):  # type: ignore[no-untyped-def]
+    """The checked secular spectrum: ``(roots, ok)``.
+
+    A start on a pole (a mode the rank-one term does not move: ``rho_j = 0``) is nudged off
+    it, the roots are the Ehrlich-Aberth iteration's (:func:`_aberth`), and ``ok`` says that
+    every root converged, is finite and the set reproduces ``trace A(k) = t1`` and
+    ``trace A(k)^2 = t2`` to ``spectrum_rtol`` (relative to the sums of ``|z|`` and
+    ``|z|^2``)."""
+    n = mu.shape[0]
+    z = z0.copy()
+    for i in range(n):
+        for j in range(n):
+            if z[i] == mu[j]:
+                z[i] = z[i] * (1.0 + 1e-9) + 1e-9
+                break
+    z, sweeps = _aberth(mu, rho, z, tol, max_iter)
+    if sweeps <= 0:
+        return z, False
+    s1 = 0j
+    s2 = 0j
+    m1 = 0.0
+    m2 = 0.0
+    for i in range(n):
+        zr = z[i].real
+        zi = z[i].imag
+        if not (math.isfinite(zr) and math.isfinite(zi)):
+            return z, False
+        s1 += z[i]
+        s2 += z[i] * z[i]
+        m1 += math.hypot(zr, zi)
+        m2 += zr * zr + zi * zi
+    e1 = abs(s1 - t1) / (m1 + abs(t1) + 1e-300)
+    e2 = abs(s2 - t2) / (m2 + abs(t2) + 1e-300)
+    return z, e1 <= spectrum_rtol and e2 <= spectrum_rtol
+
+
 @dataclass(frozen=True)
 class _Traces:
-    """``trace A(k) = t1 + r(k).c`` and ``trace A(k)^2 = t2 + 2 r(k).(a0 c) + (r(k).c)^2``."""
+    """``trace A(k) = t1 + r(k).c`` and ``trace A(k)^2 = t2 + 2 r(k).(a0 c) + (r(k).c)^2``,
+    with ``r(k).c = k**k4 c1 + k c2`` and ``r(k).(a0 c) = k**k4 d1 + k d2`` (the products of
+    ``r1``, ``r2`` with ``c`` and ``a0 c`` taken once per family)."""
 
     t1: float
     t2: float
-    a0c: NDArray[np.float64]
+    c1: float
+    c2: float
+    d1: float
+    d2: float
 
     @classmethod
     def of(cls, fam: FrozenGainFamily) -> _Traces:
+        a0c = fam.a0 @ fam.c
         return cls(t1=float(np.trace(fam.a0)), t2=float(np.sum(fam.a0 * fam.a0.T)),
-                   a0c=fam.a0 @ fam.c)
+                   c1=float(fam.r1 @ fam.c), c2=float(fam.r2 @ fam.c),
+                   d1=float(fam.r1 @ a0c), d2=float(fam.r2 @ a0c))
 
     def at(self, fam: FrozenGainFamily, k: float) -> tuple[float, float]:
-        r = fam.r(k)
-        rc = float(r @ fam.c)
-        return self.t1 + rc, self.t2 + 2.0 * float(r @ self.a0c) + rc * rc
+        x = k**fam.k4
+        rc = x * self.c1 + k * self.c2
+        return self.t1 + rc, self.t2 + 2.0 * (x * self.d1 + k * self.d2) + rc * rc
 
 
 def _spectrum(res: _Residues, fam: FrozenGainFamily, k: float,
@@ -876,19 +957,10 @@ def _spectrum(res: _Residues, fam: FrozenGainFamily, k: float,
     """Eigenvalues of ``A(k)`` (1/s): secular roots (see the module), checked, or eigvals."""
     rho = (k**fam.k4 - res.xr) * res.rho1 + (k - res.kr) * res.rho2
     z0 = res.mu + rho if start is None else start
-    # a start on a pole (a mode the rank-one term does not move: rho_j = 0) is nudged off it
-    on = np.isin(z0, res.mu)
-    if on.any():
-        z0 = np.where(on, z0 * (1.0 + 1e-9) + 1e-9, z0)
-    with np.errstate(all="ignore"):
-        z, sweeps = _aberth(res.mu, rho, z0, ABERTH_RTOL, ABERTH_MAX_ITER)
-    if sweeps > 0 and np.all(np.isfinite(z)):
-        t1, t2 = traces.at(fam, k)
-        e1 = abs(complex(z.sum()) - t1) / (float(np.abs(z).sum()) + abs(t1) + 1e-300)
-        e2 = abs(complex((z * z).sum()) - t2) / (float((np.abs(z) ** 2).sum()) + abs(t2)
-                                                  + 1e-300)
-        if e1 <= SPECTRUM_RTOL and e2 <= SPECTRUM_RTOL:
-            return z
+    t1, t2 = traces.at(fam, k)
+    z, ok = _secular(res.mu, rho, z0, t1, t2, ABERTH_RTOL, ABERTH_MAX_ITER, SPECTRUM_RTOL)
+    if ok:
+        return z  # type: ignore[no-any-return]
     return np.linalg.eigvals(fam.a(k))
 
 
@@ -1035,14 +1107,49 @@ def judge(family: FrozenGainFamily, *, n_coarse: int = COARSE_GAINS) -> Judgemen
         it), a crossing search that did not converge, or a disagreement of the exact verdict
         and a sampled gain.
     """
-    try:
-        res: _Residues | None = _residues(family)
-    except ConvergenceError:
+    return _judge(family, _residue_stack((family,))[0], n_coarse)
+
+
+def judge_many(families: Sequence[FrozenGainFamily], *, n_coarse: int = COARSE_GAINS
+               ) -> tuple[Judgement, ...]:
+    """:func:`judge` of several families (the study's points), the same values.
+
+    The eigendecompositions of the references ``A(kmax)`` and the linear solves of the
+    residues are stacked into one LAPACK call each over the families of one order (the same
+    routine on each matrix, so each value equals that of :func:`judge` on its family alone);
+    the rest is per family.
+
+    Parameters
+    ----------
+    families : sequence of FrozenGainFamily
+    n_coarse : int
+        Gains of the coarse grid (-), >= 2, ends included.
+
+    Returns
+    -------
+    tuple of Judgement
+        One per family, in order.
+
+    Raises
+    ------
+    ConvergenceError
+        As :func:`judge`, for the first family where it raises.
+    """
+    fams = tuple(families)
+    return tuple(_judge(f, r, n_coarse)
+                 for f, r in zip(fams, _residue_stack(fams), strict=True))
+
+
+def _judge(family: FrozenGainFamily, checked: _Residues | ConvergenceError,
+           n_coarse: int) -> Judgement:
+    res: _Residues | None
+    if isinstance(checked, ConvergenceError):
         top = family.abscissa(family.k_range[1])
         if top < 0.0:
-            raise
+            raise checked
         res = None  # unstable at kmax: the verdict needs no residues, the grid uses eigvals
     else:
+        res = checked
         top = res.abscissa
     if top >= 0.0:
         stable = False

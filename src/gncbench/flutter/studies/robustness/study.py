@@ -52,7 +52,7 @@ from numpy.typing import NDArray
 
 from gncbench._validate import check_int
 from gncbench.errors import ConvergenceError, InputError
-from gncbench.flutter.analysis.frozen_gain import RankOneController, judge
+from gncbench.flutter.analysis.frozen_gain import RankOneController, judge_many
 from gncbench.flutter.analysis.simulate import closed_loop_matrices
 from gncbench.flutter.controllers.fuzzy.controller import FuzzyController, controller_matrices
 from gncbench.flutter.controllers.fuzzy.loop import rank_one_controller
@@ -307,16 +307,59 @@ def perturbed_plants(setup: RobustnessSetup, p: Perturbation
         Per point: ``Ap`` (n, n) in 1/s, ``Bu`` (n, 1) of ``delta_cmd``, ``Cy`` (1, n) of the
         accelerometer (m/s^2 per state unit), ``Dyu`` (m/s^2 per rad).
     """
-    out: list[Any] = [None] * len(setup.points)
+    ap, bu, cy, dyu = _plant_stack(setup, p)
+    return [(ap[i], bu[i], cy[i], float(dyu[i])) for i in range(len(setup.points))]
+
+
+def _plant_stack(setup: RobustnessSetup, p: Perturbation
+                 ) -> tuple[NDArray[np.float64], ...]:
+    """:func:`perturbed_plants` as stacks over the points: ``Ap`` (P, n, n), ``Bu`` (P, n, 1),
+    ``Cy`` (P, 1, n) and ``Dyu`` (P,), in the units there."""
     groups: dict[tuple[float, float], list[int]] = {}
     for i, pt in enumerate(setup.points):
         groups.setdefault((pt.mach, pt.speed_of_sound), []).append(i)
+    out: list[NDArray[np.float64]] = []
     for (mach, a_sound), idx in groups.items():
         q = np.array([setup.points[i].q_pa for i in idx])
         pm = perturbed_plant_matrices(mach, q, a_sound, p, setup.wing)
-        for j, i in enumerate(idx):
-            out[i] = (pm.A[j], pm.B[j][:, :1], pm.C[j][:1, :], float(pm.D[j][0, 0]))
-    return out
+        if not out:
+            n_pts, n = len(setup.points), pm.A.shape[1]
+            out = [np.empty((n_pts, n, n)), np.empty((n_pts, n, 1)), np.empty((n_pts, 1, n)),
+                   np.empty(n_pts)]
+        out[0][idx] = pm.A
+        out[1][idx] = pm.B[:, :, :1]
+        out[2][idx] = pm.C[:, :1, :]
+        out[3][idx] = pm.D[:, 0, 0]
+    return tuple(out)
+
+
+def _linear_loops(ap: NDArray[np.float64], bu: NDArray[np.float64], cy: NDArray[np.float64],
+                  dyu: NDArray[np.float64], systems: Sequence[tuple[NDArray[np.float64], ...]]
+                  ) -> NDArray[np.float64]:
+    """The closed loops of a linear law at every point, stacked: ``(P, n + nk, n + nk)`` (1/s).
+
+    :func:`gncbench.flutter.analysis.simulate.closed_loop_matrices` of each point's plant
+    (stacks of :func:`_plant_stack`) with its one controller ``systems[i]``, batched over the
+    points: the same elementwise operations and outer products, so the same values bit for
+    bit.
+    """
+    ak, bk, ck, dk = (np.concatenate([s[m] for s in systems]) for m in range(4))
+    d = dyu[:, None, None]
+    loop = 1.0 - dk * d
+    if np.any(np.abs(loop) < 1e-12):
+        raise InputError("controller", "an ill-posed loop", "1 - Dk Dp != 0")
+    m_inv = 1.0 / loop
+    u_x = m_inv * dk * cy
+    u_k = m_inv * ck
+    y_x = cy + d * u_x
+    y_k = d * u_k
+    n, nk = ap.shape[1], ak.shape[1]
+    a = np.empty((ap.shape[0], n + nk, n + nk))
+    a[:, :n, :n] = ap + bu @ u_x
+    a[:, :n, n:] = bu @ u_k
+    a[:, n:, :n] = bk @ y_x
+    a[:, n:, n:] = ak + bk @ y_k
+    return a
 
 
 def evaluate_perturbation(setup: RobustnessSetup, p: Perturbation) -> dict[str, list[float]]:
@@ -336,23 +379,26 @@ def evaluate_perturbation(setup: RobustnessSetup, p: Perturbation) -> dict[str, 
         eigenvalues of :func:`perturbed_closed_loops` (for a grid-judged frozen-gain law: the
         largest over its systems); for an Eq. (9) law, the largest real part over its
         continuous gain interval from a coarse grid refined at its maximum, with its sign set
-        by the exact test (:func:`gncbench.flutter.analysis.frozen_gain.worst_real_part`); the loop
-        is
-        stable when it is negative.
+        by the exact test (:func:`gncbench.flutter.analysis.frozen_gain.judge_many`); the loop
+        is stable when it is negative. The eigenvalue problems of a linear law at all the
+        points are one stacked call (the values of one call per point).
     """
-    plants = perturbed_plants(setup, p)
+    ap, bu, cy, dyu = _plant_stack(setup, p)
+    pts = range(len(setup.points))
     out: dict[str, list[float]] = {}
     for c in setup.controllers:
-        vals = []
-        for i, (ap, bu, cy, dyu) in enumerate(plants):
-            if c.rank_one is not None:
-                fam = c.rank_one.family(ap, bu, cy, dyu)
-                vals.append(float(judge(fam).worst_real_part))
-                continue
-            k = c.systems[i]
-            a = ap[None] if k is None else closed_loop_matrices(ap, bu, cy, dyu, *k)[0]
-            vals.append(float(np.linalg.eigvals(a).real.max()))
-        out[c.name] = vals
+        if c.rank_one is not None:
+            fams = [c.rank_one.family(ap[i], bu[i], cy[i], float(dyu[i])) for i in pts]
+            out[c.name] = [float(j.worst_real_part) for j in judge_many(fams)]
+        elif all(k is None for k in c.systems):
+            out[c.name] = [float(x) for x in np.linalg.eigvals(ap).real.max(axis=1)]
+        elif all(k is not None and k[0].shape[0] == 1 for k in c.systems):
+            a = _linear_loops(ap, bu, cy, dyu, c.systems)  # type: ignore[arg-type]
+            out[c.name] = [float(x) for x in np.linalg.eigvals(a).real.max(axis=1)]
+        else:  # a grid-judged frozen-gain law: the largest over its systems at each point
+            out[c.name] = [float(np.linalg.eigvals(closed_loop_matrices(
+                ap[i], bu[i], cy[i], float(dyu[i]), *c.systems[i])[0]).real.max())
+                for i in pts]
     return out
 
 
