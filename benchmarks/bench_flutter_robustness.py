@@ -12,11 +12,12 @@ Rows, all in one run:
 
 * ``exact vs grid`` (on the first ``--compare-samples`` samples of the study's seed): per
   point, the fuzzy controller judged by the exact test plus its reported worst real part,
-  both from :func:`gncbench.flutter.analysis.frozen_gain.judge` (the verdict of
+  both from :func:`gncbench.flutter.analysis.frozen_gain.judge_many` over the 24 points of a
+  sample as the study calls it (the time of a sample over 24; the verdict of
   :func:`~gncbench.flutter.analysis.frozen_gain.stable_everywhere`, and the worst real part of
   :func:`~gncbench.flutter.analysis.frozen_gain.worst_real_part`, a coarse grid refined at its
   maximum, from one eigendecomposition of the loop at ``kmax``),
-  against the 41-gain grid the study used before (the closed loops of the 41 frozen-gain
+  against the 41-gain grid the study would otherwise use (the closed loops of the 41 frozen-gain
   controllers, :func:`gncbench.flutter.analysis.simulate.closed_loop_matrices`, and their
   ``np.linalg.eigvals``): time per point and per sample, their ratio, and how often the two
   verdicts agree (the grid can only miss instability, never invent it);
@@ -38,7 +39,7 @@ import time
 
 import numpy as np
 
-from gncbench.flutter.analysis.frozen_gain import judge
+from gncbench.flutter.analysis.frozen_gain import judge_many
 from gncbench.flutter.analysis.simulate import closed_loop_matrices
 from gncbench.flutter.studies.robustness import (
     perturbed_plants,
@@ -67,28 +68,30 @@ def _cpu() -> float:
 
 
 def compare(setup, samples: int) -> dict[str, float]:
-    """Exact test against the 41-gain grid for the fuzzy controller, same plants."""
+    """Exact test against the 41-gain grid for the fuzzy controller, same plants.
+
+    The exact side is what the study runs per sample: the 24 families and
+    :func:`judge_many` over them (one stacked eigendecomposition); per point is that over 24.
+    """
     fz = next(c for c in setup.controllers if c.rank_one is not None)
     # compile (or load from Numba's cache) the exact test's kernels before timing
-    judge(fz.rank_one.family(*perturbed_plants(setup, sample_perturbation(
-        setup.model, case_rng(SEED, 0)))[0]))
+    judge_many([fz.rank_one.family(*m) for m in perturbed_plants(setup, sample_perturbation(
+        setup.model, case_rng(SEED, 0)))])
     t_exact = t_grid = 0.0
     n = agree = exact_unstable_grid_stable = 0
     for s in range(samples):
         plants = perturbed_plants(setup, sample_perturbation(setup.model, case_rng(SEED, s)))
+        t0 = time.perf_counter()
+        verdicts = [j.stable for j in judge_many([fz.rank_one.family(*m) for m in plants])]
+        t_exact += time.perf_counter() - t0
         for i, (ap, bu, cy, dyu) in enumerate(plants):
-            t0 = time.perf_counter()
-            fam = fz.rank_one.family(ap, bu, cy, dyu)
-            ok = judge(fam).stable
             t1 = time.perf_counter()
             a = closed_loop_matrices(ap, bu, cy, dyu, *fz.systems[i])[0]
             grid_ok = bool(np.linalg.eigvals(a).real.max() < 0.0)
-            t2 = time.perf_counter()
-            t_exact += t1 - t0
-            t_grid += t2 - t1
+            t_grid += time.perf_counter() - t1
             n += 1
-            agree += ok == grid_ok
-            exact_unstable_grid_stable += (not ok) and grid_ok
+            agree += verdicts[i] == grid_ok
+            exact_unstable_grid_stable += (not verdicts[i]) and grid_ok
     pts = len(setup.points)
     return {"points": n, "exact_ms_per_point": 1e3 * t_exact / n,
             "grid41_ms_per_point": 1e3 * t_grid / n,

@@ -11,7 +11,7 @@ import pytest
 import scipy.optimize
 
 import gncbench.flutter.analysis.frozen_gain as fg
-from gncbench.errors import InputError
+from gncbench.errors import ConvergenceError, InputError
 from gncbench.flutter.analysis.frozen_gain import (
     FrozenGainFamily,
     crossings,
@@ -398,3 +398,55 @@ def test_a_wrong_spectrum_fails_the_trace_check_and_falls_back(nominal):
     k = 0.5 * sum(fam.k_range)
     got = fg._spectrum(bad, fam, k, None, fg._Traces.of(fam))
     assert np.array_equal(np.sort_complex(got), np.sort_complex(np.linalg.eigvals(fam.a(k))))
+
+
+def _singular_reference_family(n: int = 8) -> FrozenGainFamily:
+    """A(kmax) with an exactly zero first row (singular) and an eigenvalue at +1: the residues
+    fail, the verdict (unstable at kmax) needs none."""
+    rng = np.random.default_rng(3)
+    c, r1, r2 = rng.normal(size=n), rng.normal(size=n), rng.normal(size=n)
+    k4, k_range = 0.85, (0.1, 2.0)
+    r = k_range[1] ** k4 * r1 + k_range[1] * r2
+    d = np.diag(np.concatenate([[0.0, 1.0], -np.arange(1.0, n - 1)]))
+    fam = FrozenGainFamily(d - np.outer(c, r), c, r1, r2, k4, k_range)
+    assert not fam.a(k_range[1])[0].any()
+    return fam
+
+
+def test_judge_many_gives_the_judgement_of_each_family_alone(nominal):
+    """The stacked eigendecompositions and solves of judge_many change no value: each
+    Judgement equals judge's on its family alone, bit for bit (nominal loops stacked; a stack
+    with a singular reference, and one mixing orders, which are taken one at a time)."""
+    fams = [fam for _, _, fam in nominal[::4]]
+    assert fg.judge_many(fams) == tuple(fg.judge(f) for f in fams)
+    bad = _singular_reference_family()
+    with pytest.raises(ConvergenceError, match="singular"):
+        fg._residues(bad)
+    mixed = [_random_family(0), bad, _random_family(1),
+             _companion(1.0, 2.9999, (0.0, -3.0), (0.0, 6.0), 0.5, (0.05, 2.0))]
+    got = fg.judge_many(mixed)
+    assert got == tuple(fg.judge(f) for f in mixed)
+    assert not got[1].stable and got[1].reference_abscissa == pytest.approx(1.0)
+    assert fg.judge_many([]) == ()
+
+
+def test_a_start_on_a_pole_is_nudged_off_it_and_the_roots_are_the_eigenvalues():
+    """Modes the rank-one term does not move (c_j = 0 on a diagonal A0: rho_j = 0) start the
+    secular iteration exactly on their pole; the compiled kernel nudges them off, converges
+    and passes the trace check, and the roots are numpy's eigenvalues."""
+    a0 = np.diag([-1.0, -2.0, -3.0, -4.0, -5.0])
+    c = np.array([1.0, 0.0, 1.0, 0.0, 1.0])
+    fam = FrozenGainFamily(a0, c, np.full(5, 0.3), np.full(5, -0.2), 0.85, (0.1, 2.0))
+    res = fg._residues(fam)
+    mu = res.mu.astype(complex)  # eig gives a real spectrum here; the study's are complex
+    assert np.count_nonzero(res.rho1 == 0.0) >= 2
+    tr = fg._Traces.of(fam)
+    for k in (0.1, 0.7, 1.3):
+        rho = (k**fam.k4 - res.xr) * res.rho1 + (k - res.kr) * res.rho2
+        z0 = mu + rho
+        assert np.isin(z0, mu).sum() >= 2
+        z, ok = fg._secular(mu, rho, z0, *tr.at(fam, k), fg.ABERTH_RTOL,
+                            fg.ABERTH_MAX_ITER, fg.SPECTRUM_RTOL)
+        assert ok
+        lam = np.linalg.eigvals(fam.a(k))
+        assert np.sort_complex(z) == pytest.approx(np.sort_complex(lam), abs=1e-12)

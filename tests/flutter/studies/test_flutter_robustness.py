@@ -204,6 +204,33 @@ def test_open_loop_verdicts_match_the_flutter_boundary_solver(setup):
     assert checked >= 90
 
 
+def test_the_stacked_plants_and_linear_loops_are_the_per_point_ones_bit_for_bit(setup):
+    """The study stacks the 24 perturbed plants and closes each linear law's loops at all the
+    points at once: the same matrices, bit for bit, as perturbed_plants and
+    closed_loop_matrices point by point, and evaluate_perturbation's values are their
+    eigenvalues."""
+    from gncbench.flutter.analysis.simulate import closed_loop_matrices
+    from gncbench.flutter.studies.robustness import perturbed_closed_loops, perturbed_plants
+    from gncbench.flutter.studies.robustness.study import _linear_loops, _plant_stack
+
+    p = sample_perturbation(setup.model, case_rng(123, 3))
+    ap, bu, cy, dyu = _plant_stack(setup, p)
+    plants = perturbed_plants(setup, p)
+    for i, (a, b, c, d) in enumerate(plants):
+        assert np.array_equal(ap[i], a) and np.array_equal(bu[i], b)
+        assert np.array_equal(cy[i], c) and dyu[i] == d
+    got = evaluate_perturbation(setup, p)
+    loops = perturbed_closed_loops(setup, p)
+    for ctrl in setup.controllers:
+        if ctrl.systems[0] is not None:
+            stacked = _linear_loops(ap, bu, cy, dyu, ctrl.systems)
+            for i, (a, b, c, d) in enumerate(plants):
+                ref = closed_loop_matrices(a, b, c, d, *ctrl.systems[i])[0]
+                assert ref.shape[0] == 1 and np.array_equal(stacked[i], ref[0])
+        assert got[ctrl.name] == [float(np.linalg.eigvals(a).real.max())
+                                  for a in loops[ctrl.name]]
+
+
 @pytest.mark.slow
 def test_worst_cases_replay_from_their_sample_stream(setup):
     res = run_robustness(12, seed=9, setup=setup, scheduler="serial", progress=False)
