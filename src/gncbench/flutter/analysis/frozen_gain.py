@@ -158,15 +158,17 @@ class FrozenGainFamily:
 
     def __post_init__(self) -> None:
         a0 = np.asarray(self.a0, float)
-        n = a0.shape[0]
-        if a0.ndim != 2 or a0.shape != (n, n) or n == 0:
+        if a0.ndim != 2 or a0.shape[0] != a0.shape[1] or a0.shape[0] == 0:
             raise InputError("a0", a0.shape, "a square (n, n) matrix, n >= 1")
+        n = a0.shape[0]
+        finite = bool(np.isfinite(a0).all())
         for name in ("c", "r1", "r2"):
             v = np.asarray(getattr(self, name), float).ravel()
             if v.shape != (n,):
                 raise InputError(name, v.shape, f"a vector of {n} values")
+            finite = finite and bool(np.isfinite(v).all())
             object.__setattr__(self, name, v)
-        if not all(np.all(np.isfinite(x)) for x in (a0, self.c, self.r1, self.r2)):
+        if not finite:
             raise InputError("family", "non-finite entries", "finite a0, c, r1, r2")
         k4 = float(self.k4)
         if not (math.isfinite(k4) and k4 > 0.0):
@@ -628,19 +630,53 @@ def _half(res: _Residues) -> tuple[NDArray[np.complex128], NDArray[np.complex128
     weight 2: LAPACK gives a pair as neighbours, ``mu[i + 1] = conj(mu[i])``; if any pair is
     not so (or its residues are not conjugate to rounding), every term is kept."""
     mu, r1, r2 = res.mu, res.rho1, res.rho2
-    up = np.flatnonzero(mu.imag > 0.0)
-    ok = (up.size * 2 + np.count_nonzero(mu.imag == 0.0) == mu.size
-          and np.all(up + 1 < mu.size))
-    if ok:
-        lo = up + 1
-        scale = np.abs(r1).max() + np.abs(r2).max() + 1e-300
-        ok = bool(np.all(mu[lo] == np.conj(mu[up]))
-                  and np.abs(r1[lo] - np.conj(r1[up])).max(initial=0.0) <= 1e-12 * scale
-                  and np.abs(r2[lo] - np.conj(r2[up])).max(initial=0.0) <= 1e-12 * scale)
-    if not ok:
+    if not np.iscomplexobj(mu):  # a real spectrum: no pairs
         return mu, r1, r2, np.ones(mu.size)
-    keep = np.flatnonzero(mu.imag >= 0.0)
-    return mu[keep], r1[keep], r2[keep], np.where(mu[keep].imag > 0.0, 2.0, 1.0)
+    return _pair_terms(mu, r1, r2)  # type: ignore[no-any-return]
+
+
+@jit
+def _pair_terms(mu, r1, r2):  # type: ignore[no-untyped-def]
+    """:func:`_half` of a complex spectrum: ``(mu, rho1, rho2, weights)`` of the kept terms."""
+    n = mu.shape[0]
+    ok = True
+    n_up = 0
+    n_real = 0
+    for i in range(n):
+        if mu[i].imag > 0.0:
+            n_up += 1
+            ok = ok and i + 1 < n
+        elif mu[i].imag == 0.0:
+            n_real += 1
+    ok = ok and 2 * n_up + n_real == n
+    if ok:
+        s1 = 0.0
+        s2 = 0.0
+        for i in range(n):
+            s1 = max(s1, abs(r1[i]))
+            s2 = max(s2, abs(r2[i]))
+        scale = 1e-12 * (s1 + s2 + 1e-300)
+        for i in range(n - 1):
+            if mu[i].imag > 0.0:
+                ok = (ok and mu[i + 1] == np.conj(mu[i])
+                      and abs(r1[i + 1] - np.conj(r1[i])) <= scale
+                      and abs(r2[i + 1] - np.conj(r2[i])) <= scale)
+    if not ok:
+        return mu.copy(), r1.copy(), r2.copy(), np.ones(n)
+    m = n_up + n_real
+    mk = np.empty(m, mu.dtype)
+    k1 = np.empty(m, r1.dtype)
+    k2 = np.empty(m, r2.dtype)
+    wt = np.empty(m)
+    j = 0
+    for i in range(n):
+        if mu[i].imag >= 0.0:
+            mk[j] = mu[i]
+            k1[j] = r1[i]
+            k2[j] = r2[i]
+            wt[j] = 2.0 if mu[i].imag > 0.0 else 1.0
+            j += 1
+    return mk, k1, k2, wt
 
 
 def _oscillatory_crossings(res: _Residues, fam: FrozenGainFamily, first: bool = False
@@ -680,10 +716,10 @@ def _oscillatory_crossings(res: _Residues, fam: FrozenGainFamily, first: bool = 
 
 def _real_crossings(res: _Residues, fam: FrozenGainFamily) -> list[tuple[float, float]]:
     """Roots of ``Phi(0, k) = alpha k**k4 + beta k + gamma`` in the interval."""
-    if np.any(res.mu == 0):
+    if (res.mu == 0).any():
         raise ConvergenceError("the reference A(kmax) is singular", {"k": res.kr})
-    g1 = float(np.real(-np.sum(res.rho1 / res.mu)))
-    g2 = float(np.real(-np.sum(res.rho2 / res.mu)))
+    g1 = float(np.real(-(res.rho1 / res.mu).sum()))
+    g2 = float(np.real(-(res.rho2 / res.mu).sum()))
     k4 = fam.k4
 
     def f(k: float) -> float:
@@ -941,7 +977,7 @@ class _Traces:
     @classmethod
     def of(cls, fam: FrozenGainFamily) -> _Traces:
         a0c = fam.a0 @ fam.c
-        return cls(t1=float(np.trace(fam.a0)), t2=float(np.sum(fam.a0 * fam.a0.T)),
+        return cls(t1=float(fam.a0.trace()), t2=float((fam.a0 * fam.a0.T).sum()),
                    c1=float(fam.r1 @ fam.c), c2=float(fam.r2 @ fam.c),
                    d1=float(fam.r1 @ a0c), d2=float(fam.r2 @ a0c))
 
