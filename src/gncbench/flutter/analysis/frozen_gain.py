@@ -54,7 +54,9 @@ number, the largest real part of the eigenvalues of ``A(k)`` over the interval: 
 a coarse gain grid (:data:`COARSE_GAINS`) refined by a bounded scalar search at its maximum, so
 it is a lower bound of the true maximum, not exact; its sign is made to agree with the exact
 verdict (if the grid misses a narrow unstable band, the band midpoints of :func:`stable_set`
-are sampled too). :func:`judge` gives both from one eigendecomposition.
+are sampled too). :func:`judge` gives both from one eigendecomposition; :func:`judge_many`
+judges several families (the study's 24 points) with their eigendecompositions and linear
+solves stacked into one LAPACK call each, with the same values as :func:`judge` on each.
 
 Spectra at other gains (for the worst real part). With the residues of step 1, the
 eigenvalues of ``A(k)`` are the roots of the secular equation
@@ -64,10 +66,12 @@ All ``n`` roots are found at once by the Ehrlich-Aberth iteration (O(n^2) a step
 from the first-order eigenvalues ``mu_j + rho_j(k)`` or from the roots at a nearby gain
 already solved (the coarse grid is walked from ``kmax`` down). A spectrum is accepted only if
 every root converged (:data:`ABERTH_RTOL`) and the roots reproduce ``trace A(k)`` and
-``trace A(k)^2`` computed from the matrix itself (:data:`SPECTRUM_RTOL`: a lost or doubled
-root fails it); otherwise that gain falls back to ``numpy.linalg.eigvals``. A value that would
-contradict the exact verdict is recomputed by ``numpy.linalg.eigvals`` before it is reported
-(or raised as a disagreement).
+``trace A(k)^2`` computed from the family's matrices, not from its eigenvectors
+(``trace a0 + r(k).c`` and ``trace a0^2 + 2 r(k).(a0 c) + (r(k).c)^2``;
+:data:`SPECTRUM_RTOL`: a lost or doubled root fails it); otherwise that gain falls back to
+``numpy.linalg.eigvals``. The sweeps and the checks of one spectrum are one compiled call.
+A value that would contradict the exact verdict is recomputed by ``numpy.linalg.eigvals``
+before it is reported (or raised as a disagreement).
 
 Limits: the reference ``A(kmax)`` must be diagonalisable and nonsingular (checked; a
 :class:`ConvergenceError` otherwise), and a crossing is located to :data:`CELL_RTOL` of the

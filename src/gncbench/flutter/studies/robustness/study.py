@@ -26,12 +26,17 @@ the loop's rank-one form ``A(k) = A0 + c r(k)^T``
 (:func:`gncbench.flutter.controllers.fuzzy.loop.rank_one_controller`). The value recorded for
 it is the largest real part over the interval from a coarse gain grid refined at its maximum
 (:func:`gncbench.flutter.analysis.frozen_gain.worst_real_part`): a lower bound of the true maximum
-whose sign agrees with the exact verdict (both from one eigendecomposition,
-:func:`gncbench.flutter.analysis.frozen_gain.judge`). A frozen-gain law that is not an Eq. (9)
+whose sign agrees with the exact verdict (both from one eigendecomposition per point,
+:func:`gncbench.flutter.analysis.frozen_gain.judge_many` over the points of a sample). A
+frozen-gain law that is not an Eq. (9)
 controller keeps the grid of its ``frozen_at`` systems. Frozen-gain stability is *necessary* for the
 nonlinear loop to be stable near every operating gain, not sufficient (a slowly varying gain
 between stable frozen systems can still destabilise); the study does not run the nonlinear
 simulation per sample.
+
+Per sample, the perturbed plants of all the points are built as stacks (one plant call per
+Mach number) and the eigenvalue problems of each linear law at all the points are one stacked
+``numpy.linalg.eigvals`` call: the same values, bit for bit, as one call per point.
 
 Serial, local processes or a Dask cluster give the same numbers bit for bit for the same seed,
 with a resumable results file and one case per sample.
