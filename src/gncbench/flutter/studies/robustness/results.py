@@ -283,9 +283,10 @@ class _ControllerTally:
     def add(self, idx: int, vals: Sequence[Any], pert: Any) -> int:
         """Count one sample; return the number of nominally stable points it destabilises."""
         lost = 0
-        for j, v in enumerate(vals):
-            # a non-finite value is None in the JSON form: not stable
-            ok = v is not None and is_stable(float(v))
+        # one verdict per point in one call; a non-finite value is None in the JSON form (nan
+        # here): not stable
+        col = np.array([math.nan if v is None else float(v) for v in vals])[:, None]
+        for j, ok in enumerate(is_stable(col, axis=1).tolist()):
             if ok:
                 self.stable[j] += 1
             elif self.nominal_ok[j]:

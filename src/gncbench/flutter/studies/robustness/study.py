@@ -443,6 +443,24 @@ def evaluate_sample(setup: RobustnessSetup, case: Any, rng: np.random.Generator
                            f"{tol:g}", {"draws": n_max})
 
 
+class _SampleFunction:
+    """The sweep's case function of one study: :func:`evaluate_sample` bound to its setup.
+
+    A plain object rather than a ``functools.partial``: the study names it for the sweep
+    (``name=``, from the setup's digest), and the sweep takes a partial's arguments (the whole
+    setup, some 400 000 numbers) through a JSON digest of their own, several seconds of CPU
+    per run that the name makes useless.
+    """
+
+    __slots__ = ("setup",)
+
+    def __init__(self, setup: RobustnessSetup) -> None:
+        self.setup = setup
+
+    def __call__(self, case: Any, rng: np.random.Generator) -> dict[str, Any]:
+        return evaluate_sample(self.setup, case, rng)
+
+
 def run_robustness(
     samples: int,
     *,
@@ -525,7 +543,7 @@ def run_robustness(
     # streamed: each outcome is reduced as it arrives and none is kept (memory independent
     # of the number of samples; the reduction does not depend on the order of arrival)
     acc = RobustnessAccumulator(st, nominal=nominal, n_worst=k, sensitivity_samples=m)
-    res = stream_sweep(partial(evaluate_sample, st), n, acc.add, seed=seed,
+    res = stream_sweep(_SampleFunction(st), n, acc.add, seed=seed,
                        name=f"gncbench.flutter.studies.robustness.evaluate_sample/v{STUDY_VERSION}:"
                        f"{st.digest[:20]}", **sweep_kwargs)
     t2 = time.perf_counter()
