@@ -428,15 +428,34 @@ def test_judge_many_gives_the_judgement_of_each_family_alone(nominal):
     assert got == tuple(fg.judge(f) for f in mixed)
     assert not got[1].stable and got[1].reference_abscissa == pytest.approx(1.0)
     assert fg.judge_many([]) == ()
+    # one order, one member with a real spectrum: numpy gives it real alone, complex in the
+    # stack; the stack hands each family's residues on as the family alone gives them (same
+    # values, dtypes and layout, so the same compiled kernels run on the same numbers)
+    real = _diagonal_family()
+    assert not np.iscomplexobj(np.linalg.eigvals(real.a(real.k_range[1])))
+    same = [_random_family(4, 5), real, _random_family(5, 5)]
+    assert np.iscomplexobj(np.linalg.eigvals(same[0].a(same[0].k_range[1])))
+    for res, f in zip(fg._residue_stack(same), same, strict=True):
+        alone = fg._residue_stack((f,))[0]
+        for name in ("mu", "rho1", "rho2"):
+            a, b = getattr(res, name), getattr(alone, name)
+            assert a.dtype == b.dtype and a.flags.c_contiguous == b.flags.c_contiguous
+            assert np.array_equal(a, b), name
+        assert (res.kr, res.xr, res.abscissa) == (alone.kr, alone.xr, alone.abscissa)
+
+
+def _diagonal_family() -> FrozenGainFamily:
+    """Diagonal A0 with c_j = 0 on two modes: their residues are exactly 0 (rho_j = 0)."""
+    a0 = np.diag([-1.0, -2.0, -3.0, -4.0, -5.0])
+    c = np.array([1.0, 0.0, 1.0, 0.0, 1.0])
+    return FrozenGainFamily(a0, c, np.full(5, 0.3), np.full(5, -0.2), 0.85, (0.1, 2.0))
 
 
 def test_a_start_on_a_pole_is_nudged_off_it_and_the_roots_are_the_eigenvalues():
     """Modes the rank-one term does not move (c_j = 0 on a diagonal A0: rho_j = 0) start the
     secular iteration exactly on their pole; the compiled kernel nudges them off, converges
     and passes the trace check, and the roots are numpy's eigenvalues."""
-    a0 = np.diag([-1.0, -2.0, -3.0, -4.0, -5.0])
-    c = np.array([1.0, 0.0, 1.0, 0.0, 1.0])
-    fam = FrozenGainFamily(a0, c, np.full(5, 0.3), np.full(5, -0.2), 0.85, (0.1, 2.0))
+    fam = _diagonal_family()
     res = fg._residues(fam)
     mu = res.mu.astype(complex)  # eig gives a real spectrum here; the study's are complex
     assert np.count_nonzero(res.rho1 == 0.0) >= 2

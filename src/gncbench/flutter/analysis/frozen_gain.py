@@ -403,6 +403,14 @@ def _residue_stack(fams: Sequence[FrozenGainFamily]) -> list[_Residues | Converg
     aref = np.stack([f.a(k) for f, k in zip(fams, kr, strict=True)])
     c = np.stack([f.c for f in fams])
     mu, vec = np.linalg.eig(aref)
+    if np.iscomplexobj(mu):
+        # a stack is complex if any member's spectrum is: a real spectrum is given back as
+        # numpy gives it for that matrix alone (the real parts, as views)
+        real = [not m.imag.any() for m in mu]
+        mus = [m.real if r else m for m, r in zip(mu, real, strict=True)]
+        vecs = [v.real if r else v for v, r in zip(vec, real, strict=True)]
+    else:
+        mus, vecs = list(mu), list(vec)
     try:
         u = np.linalg.solve(vec, c.astype(complex)[..., None])[..., 0]
     except np.linalg.LinAlgError:  # a defective reference: its eigenvectors are singular
@@ -416,8 +424,8 @@ def _residue_stack(fams: Sequence[FrozenGainFamily]) -> list[_Residues | Converg
             return [r for f in fams for r in _residue_stack((f,))]
         return [ConvergenceError("the reference A(kmax) is singular", {"k": kr[0]})]
     # per family, as one vector-matrix product each (the same rounding as a single family)
-    rho1 = np.stack([f.r1 @ v for f, v in zip(fams, vec, strict=True)]) * u
-    rho2 = np.stack([f.r2 @ v for f, v in zip(fams, vec, strict=True)]) * u
+    rho1 = np.stack([f.r1 @ v for f, v in zip(fams, vecs, strict=True)]) * u
+    rho2 = np.stack([f.r2 @ v for f, v in zip(fams, vecs, strict=True)]) * u
     r1 = np.stack([f.r1 for f in fams])
     r2 = np.stack([f.r2 for f in fams])
     a_c = np.einsum("ijk,ik->ij", aref, c)
@@ -435,8 +443,8 @@ def _residue_stack(fams: Sequence[FrozenGainFamily]) -> list[_Residues | Converg
                 "the residues of the rank-one loop fail their identity checks",
                 {"error": float(err[i])}))
             continue
-        out.append(_Residues(mu=mu[i], rho1=rho1[i], rho2=rho2[i], kr=kr[i],
-                             xr=kr[i]**f.k4, abscissa=float(mu[i].real.max())))
+        out.append(_Residues(mu=mus[i], rho1=rho1[i], rho2=rho2[i], kr=kr[i],
+                             xr=kr[i]**f.k4, abscissa=float(mus[i].real.max())))
     return out
 
 
