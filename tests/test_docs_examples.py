@@ -307,7 +307,7 @@ SOURCES: tuple[Source, ...] = (
     Source("flutter_robustness.md", r"--samples 1000 --seed 1 --no-progress --json", (
         *(_robustness_row(c) for c in ("open-loop", "lqg", "reduced", "fuzzy")),
     ), where=("Two runs of 1000 samples", "Conditioned on the measured"),
-        expensive="1000 samples of 4 controllers: 93 s on the idle 2-core machine"),
+        expensive="1000 samples of 4 controllers: CPU 119.5 s, / 2 = 59.8 s (load 6.9)"),
     Source("flutter_robustness.md", r"--samples 1000 --seed 1 --no-progress --json", (
         Number(r"stabilise all (\d+) points on the nominal plant and keep P\(stable\) >= 0\.95 "
                r"\(lower bound\) at (\d+) of them", _robust("lqg", "n_nominal", "n_robust")),
@@ -318,7 +318,7 @@ SOURCES: tuple[Source, ...] = (
         Number(r"mean (\S+) there, lowest (\S+) \(Mach (\S+), (\d+) psf\)",
                _robust("fuzzy", "mean_nominal", "lowest")),
     ), where=("Findings:", "* **Conditioning"),
-        expensive="1000 samples of 4 controllers: 93 s on the idle 2-core machine"),
+        expensive="1000 samples of 4 controllers: CPU 119.5 s, / 2 = 59.8 s (load 6.9)"),
     Source("flutter_robustness.md",
            r"--samples 1000 --seed 1 --controllers open-loop,lqg,lqg-scheduled,reduced "
            r"--no-progress", (
@@ -341,7 +341,7 @@ SOURCES: tuple[Source, ...] = (
     Source("flutter_robustness.md", r"--samples 1000 --seed 1 --no-progress --json", (
         Number(r"against (\S+) unconditioned\)", _robust("lqg", "mean_nominal")),
     ), where=("* **Conditioning", "* None of these"),
-        expensive="1000 samples of 4 controllers: 93 s on the idle 2-core machine"),
+        expensive="1000 samples of 4 controllers: CPU 119.5 s, / 2 = 59.8 s (load 6.9)"),
 )
 """The guide's numbers and the command (or Python block) that prints each."""
 
