@@ -115,6 +115,7 @@ def test_scheduler_killed_mid_sweep_gives_one_line(tmp_path, subprocess_env):
     """A real scheduler and worker, killed under a running command: only our line."""
     import os
     import signal
+    import socket
     import subprocess
     import sys
     import time
@@ -133,9 +134,19 @@ def test_scheduler_killed_mid_sweep_gives_one_line(tmp_path, subprocess_env):
              "--nworkers", "1", "--no-dashboard"], env=env,
             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
         results = tmp_path / "r.jsonl"
+        # the command reports the loss once its reconnection window (--connect-timeout) is
+        # over: a short window once the scheduler is listening keeps the test quick
+        deadline = time.monotonic() + 60
+        while True:
+            try:
+                socket.create_connection(("127.0.0.1", port), timeout=1).close()
+                break
+            except OSError:
+                assert time.monotonic() < deadline, "the scheduler did not start"
+                time.sleep(0.1)
         run = subprocess.Popen(
             [sys.executable, "-m", "gncbench", "sweep", "demo", "--samples", "1000000",
-             "--scheduler", addr, "--connect-timeout", "30", "--no-progress", "--results",
+             "--scheduler", addr, "--connect-timeout", "8", "--no-progress", "--results",
              str(results)], env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         procs.append(run)
         deadline = time.monotonic() + 60

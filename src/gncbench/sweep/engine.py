@@ -231,14 +231,15 @@ def _plan(func: CaseFunction, cases: Any, *, seed: int, scheduler: str | None,
     path = check_results_path(results_file)
     if name is not None and (not isinstance(name, str) or not name.strip()):
         raise InputError("name", name, "a non-empty string naming the case function")
-    fn_name, stable = _function_name(func)
-    if name is not None:
+    if name is not None:  # the caller's name: no digest of the function's arguments
         fn_name = name
-    elif path is not None and not stable:
-        raise InputError("name", None, "a string naming the case function",
-                         f"{fn_name} does not identify what it computes (a lambda, local "
-                         "function, callable object or partial with non-JSON arguments); "
-                         "pass name= to use a results file")
+    else:
+        fn_name, stable = _function_name(func)
+        if path is not None and not stable:
+            raise InputError("name", None, "a string naming the case function",
+                             f"{fn_name} does not identify what it computes (a lambda, "
+                             "local function, callable object or partial with non-JSON "
+                             "arguments); pass name= to use a results file")
     try:
         digest = cases_digest(case_list)
     except (TypeError, ValueError) as exc:

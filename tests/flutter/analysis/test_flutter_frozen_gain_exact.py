@@ -217,6 +217,7 @@ def test_a_stable_band_cut_out_of_the_range_is_stable_everywhere(ctrl, nominal):
     assert found >= 1
 
 
+@pytest.mark.slow
 def test_worst_real_part_sign_follows_the_exact_verdict(nominal):
     for _, _, fam in nominal[::4]:
         ok, top = stable_everywhere(fam)
@@ -228,6 +229,7 @@ def test_worst_real_part_sign_follows_the_exact_verdict(nominal):
             assert val >= grid.max() - 1e-12 * max(1.0, abs(grid.max()))
 
 
+@pytest.mark.slow
 def test_crossings_are_eigenvalues_on_the_axis(nominal):
     for _, _, fam in nominal[15:18]:
         for k, w in crossings(fam):
@@ -348,6 +350,7 @@ def _judge_matches_eigvals_path(fam: FrozenGainFamily) -> object:
     return j
 
 
+@pytest.mark.slow
 def test_judge_agrees_with_the_eigvals_path_nominal_and_perturbed(nominal):
     for _, _, fam in nominal:
         _judge_matches_eigvals_path(fam)

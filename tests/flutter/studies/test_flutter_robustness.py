@@ -183,6 +183,7 @@ def test_zero_width_uncertainty_reproduces_the_nominal_verdicts(setup):
     assert sum(e.nominal_stable for e in res.estimates["open-loop"]) == below
 
 
+@pytest.mark.slow
 def test_open_loop_verdicts_match_the_flutter_boundary_solver(setup):
     """Independent route: the boundary solver (Brent on the perturbed wing) against the
     study's eigenvalue verdicts, for random draws (without the centre shift, which the
@@ -321,6 +322,7 @@ def test_points_subset_and_other_condition():
 # --------------------------------------------------------------------------- CLI
 
 
+@pytest.mark.slow
 def test_cli_json_document(run_cli, tmp_path):
     out = tmp_path / "rob.json"
     status, stdout, _ = run_cli("flutter", "robustness", "--samples", "4", "--scheduler",

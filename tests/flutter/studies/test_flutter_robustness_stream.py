@@ -146,6 +146,7 @@ def outcomes(setup):
     return outs
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("order_seed", [None, 1, 2, 3])
 @pytest.mark.parametrize("n_worst", [0, 1, 5, 40])
 def test_accumulator_equals_the_batch_reduction_in_any_order(setup, outcomes, order_seed,
@@ -167,6 +168,7 @@ def test_accumulator_equals_the_batch_reduction_in_any_order(setup, outcomes, or
                                 n_worst=n_worst).to_json()) == dumps_json(ref.to_json())
 
 
+@pytest.mark.slow
 def test_sensitivity_over_the_first_samples_is_stated(setup, outcomes):
     """With fewer sensitivity rows than valid samples, the sensitivity is that of the first
     samples (the batch reduction of those), the rest of the result is over all of them, and
@@ -201,6 +203,7 @@ def test_failures_listed_are_the_first_by_index_all_counted(one_point):
     assert res.failures == tuple(f"sample {i}: E: {i}" for i in range(1, 101))
 
 
+@pytest.mark.slow
 def test_seeded_result_is_pinned(setup):
     """``run_robustness(50, seed=123)`` of the linear controllers gives the stored document
     byte for byte (wall times excepted). The file was written by the batch reduction the
@@ -228,6 +231,7 @@ def _peak_bytes(setup, n: int, **kw: Any) -> tuple[int, RobustnessResult]:
         tracemalloc.stop()
 
 
+@pytest.mark.slow
 def test_memory_does_not_grow_with_the_number_of_samples(one_point):
     """tracemalloc peak of the whole study (sweep, reduction, result) for N and 10 N samples
     of the open loop at one point. Held in memory as they were before the study streamed,
