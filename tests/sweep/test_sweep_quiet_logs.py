@@ -56,6 +56,8 @@ def test_quiet_inside_restored_after(dask_logger):
 
 
 def test_restored_when_the_run_raises(dask_logger):
+    import distributed  # noqa: F401 - its import sets its loggers' levels; the block imports it first
+
     before = _levels()
     with pytest.raises(SweepError), quiet_dask_logs("tcp://10.0.0.5:8786"):
         raise SweepError("lost the Dask scheduler")
