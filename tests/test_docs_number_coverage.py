@@ -1,0 +1,262 @@
+"""Every number of README.md and docs/*.md is checked in context, or is of a stated
+non-result kind, or is an input listed with its reason; what is neither is counted.
+
+A page's numbers are the number tokens of its prose and tables (fenced code blocks and inline
+code are commands and inputs, and left out). Each token must be
+
+(a) **checked**: inside a capture group of a declared :class:`docs_commands.Number` of its
+    page (``tests/test_docs_examples.py: SOURCES``, the README's result rows
+    ``tests/test_readme_numbers.py: ROWS``), or written literally in such a pattern's label
+    (``P >= 0.95`` in "keep P >= 0.95 at 23 of them"), or an input checked against the code's
+    constant (:data:`INPUTS`);
+(b) of a **non-result kind**, each recognised by a narrow pattern with its reason
+    (:data:`KINDS`): references to the notes' equations, figures, tables and sections, a
+    flight-condition label naming a design point of the code's grid, unit exponents, list
+    ordinals, versions, the cited literature's report numbers and years, link targets;
+(c) or else **uncovered**. :data:`KNOWN_GAPS` states, per page, how many uncovered numbers
+    are left; the test asserts that count exactly (so the gap can only shrink, and the
+    count is lowered with it) and prints the uncovered numbers with their lines::
+
+        python -m pytest tests/test_docs_number_coverage.py -q -s -p no:cacheprovider
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import pytest
+
+import test_docs_examples as ex
+import test_readme_numbers as rd
+from docs_commands import DOCS, covered_spans, find_once, numbers_in
+
+PAGES = {p.name: p for p in DOCS}
+
+
+# ------------------------------------------------------------------ tokens of a page
+
+def _mask(text: str, pattern: str, flags: int = 0) -> str:
+    """``text`` with the matches of ``pattern`` blanked (line breaks kept, offsets kept)."""
+    return re.sub(pattern, lambda m: re.sub(r"[^\n]", " ", m.group(0)), text, flags=flags)
+
+
+def prose(text: str) -> str:
+    """The page with fenced code blocks and inline code blanked (same offsets)."""
+    text = _mask(text, r"^\s*```.*?^\s*```[^\n]*$", re.M | re.S)
+    return _mask(text, r"`[^`]*`")
+
+
+# a number (a sentence's full stop is not its decimal point)
+_TOKEN = re.compile(r"(?<![\w.])[-+]?(?:\d+(?:\.\d+)?|\.\d+)(?:[eE][-+]?\d+)?(?![\w])")
+
+
+@dataclass(frozen=True)
+class Token:
+    text: str
+    start: int
+    end: int
+    line: int
+
+
+def tokens(text: str) -> list[Token]:
+    """The numbers of a page's prose and tables, with offsets in the raw page."""
+    masked = prose(text)
+    return [Token(m.group(0), m.start(), m.end(), text.count("\n", 0, m.start()) + 1)
+            for m in _TOKEN.finditer(masked)]
+
+
+def _offsets(text: str) -> tuple[str, list[int]]:
+    """The whitespace-normalised text (as :func:`docs_commands.normalise`) and, for each of
+    its characters, the offset in ``text``."""
+    words = list(re.finditer(r"\S+", text))
+    parts, offs = [], []
+    for i, w in enumerate(words):
+        if i:
+            parts.append(" ")
+            offs.append(w.start() - 1)
+        parts.append(w.group(0))
+        offs.extend(range(w.start(), w.end()))
+    return "".join(parts), offs
+
+
+# ------------------------------------------------------------------ (a) checked spans
+
+Span = tuple[int, int]
+
+
+def _raw_spans(section_text: str, start: int, numbers) -> list[Span]:
+    """The raw-page spans of the numbers of the declared patterns: their capture groups,
+    and the numbers written literally in a pattern's label."""
+    norm, offs = _offsets(section_text)
+    out = []
+    for n in numbers:
+        for a, b in covered_spans(section_text, (n,)):
+            out.append((start + offs[a], start + offs[b - 1] + 1))
+        m = find_once(n.doc, norm, "page")
+        groups = [m.span(i) for i in range(1, (m.lastindex or 0) + 1)]
+        for tok, a, b in numbers_in(m.group(0)):
+            a, b = a + m.start(), b + m.start()
+            literal = re.search(r"(?<![\w\\])" + re.escape(re.escape(tok)) + r"(?![\w])",
+                                n.doc)
+            if literal and not any(s <= a and b <= e for s, e in groups):
+                out.append((start + offs[a], start + offs[b - 1] + 1))
+    return out
+
+
+def _section_start(text: str, where) -> int:
+    if where is None:
+        return 0
+    return text.index(where[0] if isinstance(where, tuple) else where)
+
+
+def checked_spans(page: str) -> list[Span]:
+    """The spans of ``page`` that a declared Number checks against its command."""
+    text = PAGES[page].read_text(encoding="utf-8")
+    spans: list[Span] = []
+    for src in ex.SOURCES:
+        if src.page == page:
+            start = _section_start(text, src.where)
+            spans += _raw_spans(ex._page_text(src), start, src.numbers)
+    if page == "README.md":
+        for label, numbers in rd.ROWS.items():
+            cell, _ = rd._row(label)
+            spans += _raw_spans(cell, text.index(cell), numbers)
+    for inp in INPUTS.get(page, ()):
+        m = find_once(inp.doc, text, page)
+        spans += [m.span(i) for i in range(1, (m.lastindex or 0) + 1)]
+    return spans
+
+
+@dataclass(frozen=True)
+class Input:
+    """A number that is an input of the model or a definition, checked against the code:
+    ``doc`` captures it on the raw page (once), ``value`` returns the code's values, compared
+    at the page's digits."""
+
+    doc: str
+    value: Callable[[], tuple[float, ...]]
+    reason: str
+
+
+def _flap_limit() -> tuple[float, ...]:
+    from gncbench.flutter.evaluation.fuzzy_diagnostics import FLAP_LIMIT_DEG
+
+    return (FLAP_LIMIT_DEG,)
+
+
+INPUTS: dict[str, tuple[Input, ...]] = {}
+"""Per page: inputs and definitions written in prose, each checked against the code."""
+
+
+# ------------------------------------------------------------------ (b) non-result kinds
+
+def _grid() -> tuple[set[float], set[float]]:
+    from gncbench.flutter import DESIGN_POINTS
+
+    return ({p.mach for p in DESIGN_POINTS.points}, {p.q_psf for p in DESIGN_POINTS.points})
+
+
+@dataclass(frozen=True)
+class Kind:
+    """A kind of number that is not a result: a pattern whose group 1 (or whole match) is
+    the number's context, a test on the number itself, and the reason."""
+
+    pattern: str
+    reason: str
+    accepts: Callable[[str], bool] = lambda tok: True
+    flags: int = re.M
+
+
+_REF = r"(?:Eqs?\.|Equations?|Figs?\.|Figures?|Tables?|Sections?|Secs?\.|Refs?\.|Appendix|issues?|item)"
+KINDS: tuple[Kind, ...] = (
+    Kind(_REF + r"\s*\(?\d+[a-z]?\)?(?:\s*(?:-|,|and|to|or)\s*\(?\d+[a-z]?\)?)*",
+         "a reference to an equation, figure, table or section of the notes, or an issue"),
+    Kind(r"\^\(?-?\d+(?:/\d+)?\)?|\b1/(?=[a-zA-Z(])|(?<=[a-zA-Z])\d(?![\w.])",
+         "a unit exponent or the 1 of a reciprocal unit (ft^2, 1/s, m/s^2, x2)"),
+    Kind(r"^\s*(?:[-*] )?\d+\.(?=\s)", "a list ordinal"),
+    Kind(r"\b(?:Python|NumPy|SciPy|version|v)\s*\d+(?:\.\d+)+(?:\s*or newer)?",
+         "a version number"),
+    Kind(r"\b(?:TP|TM|CR|NASA|AIAA|AGARD)[- ]\d[\d-]*\d\b|\((?:19|20)\d\d\)|"
+         r"\b(?:19|20)\d\d(?=[),.;])(?<=(?:, |\. | \()(?:19|20)\d\d)",
+         "a report number or a year of the cited literature"),
+    Kind(r"\]\([^)]*\)|https?://\S+", "a link target"),
+    Kind(r"\bMach (\d\.\d+)", "a Mach number of the design grid naming a point",
+         lambda tok: float(tok) in _grid()[0]),
+    Kind(r"\b(\d+) psf", "a dynamic pressure of the design grid naming a point",
+         lambda tok: float(tok) in _grid()[1]),
+)
+
+
+def kind_spans(text: str) -> list[tuple[Span, str, Callable[[str], bool]]]:
+    masked = prose(text)
+    out = []
+    for k in KINDS:
+        for m in re.finditer(k.pattern, masked, k.flags):
+            span = m.span(1) if m.re.groups and m.group(1) is not None else m.span()
+            out.append((span, k.reason, k.accepts))
+    return out
+
+
+# ------------------------------------------------------------------ (c) the gap
+
+KNOWN_GAPS: dict[str, int] = {}
+"""Per page, the numbers neither checked nor of a non-result kind (asserted exactly)."""
+
+
+def uncovered(page: str) -> list[Token]:
+    text = PAGES[page].read_text(encoding="utf-8")
+    checked = checked_spans(page)
+    kinds = kind_spans(text)
+    out = []
+    for t in tokens(text):
+        if any(s <= t.start and t.end <= e for s, e in checked):
+            continue
+        if any(s <= t.start and t.end <= e and ok(t.text) for (s, e), _, ok in kinds):
+            continue
+        out.append(t)
+    return out
+
+
+def _report(page: str, loose: list[Token]) -> str:
+    lines = PAGES[page].read_text(encoding="utf-8").splitlines()
+    rows = [f"  {page}:{t.line}: {t.text!r} in {lines[t.line - 1].strip()[:100]!r}"
+            for t in loose]
+    return f"{page}: {len(loose)} uncovered numbers\n" + "\n".join(rows)
+
+
+@pytest.mark.parametrize("page", list(PAGES))
+def test_every_number_is_checked_or_of_a_stated_kind(page):
+    loose = uncovered(page)
+    print(_report(page, loose))
+    assert len(loose) == KNOWN_GAPS.get(page, 0), _report(page, loose)
+
+
+@pytest.mark.parametrize("page", list(PAGES))
+def test_inputs_are_the_codes_constants(page):
+    text = PAGES[page].read_text(encoding="utf-8")
+    from docs_commands import same_number
+
+    for inp in INPUTS.get(page, ()):
+        docs = find_once(inp.doc, text, page).groups()
+        got = inp.value()
+        assert len(docs) == len(got), (inp.doc, docs, got)
+        bad = [(d, g) for d, g in zip(docs, got, strict=True) if not same_number(d, repr(g))]
+        assert not bad, (inp.doc, inp.reason, bad)
+
+
+def test_known_gaps_name_pages():
+    assert set(KNOWN_GAPS) <= set(PAGES)
+
+
+def test_the_tokeniser_leaves_out_code_and_finds_prose():
+    text = ("Stable at 19 of 24 (Eq. (9), Fig. 3).\n```bash\ngncbench x --samples 1000\n```\n"
+            "1. `--seed 7` gives 0.25 1/s^2 at Mach 0.5, 100 psf and 110 psf.\n")
+    toks = [t.text for t in tokens(text)]
+    assert toks == ["19", "24", "9", "3", "1", "0.25", "1", "2", "0.5", "100", "110"]
+    kinds = kind_spans(text)
+    kept = [t.text for t in tokens(text)
+            if not any(s <= t.start and t.end <= e and ok(t.text) for (s, e), _, ok in kinds)]
+    # 110 psf is not a design point: it stays a number to check
+    assert kept == ["19", "24", "0.25", "110"]
