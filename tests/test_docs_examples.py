@@ -219,6 +219,37 @@ def _tether_quick_start(out: str) -> list[str]:
     return [j, tau_f, theta, f"{math.degrees(float(theta)):.10f}", tmin]
 
 
+def _at_most(bound: str, pattern: str):
+    """The page's bound ``bound`` when the value the output prints at ``pattern`` (group 1)
+    is within it, else the printed value (which then differs from the page): for a
+    round-off-level number that the page states as a bound ("to 2e-15")."""
+    def get(out: str) -> list[str]:
+        got = find_once(pattern, out, "output").group(1)
+        return [bound] if abs(float(got)) <= float(bound) else [got]
+    return get
+
+
+_TETHER_ROW = r" \| ".join([r"(\S+)"] * 7) + r" \|"
+_TETHER_OUT = (r": tau_f (\S+), J (\S+), peak (\S+) deg, T (\S+) to (\S+), l_dot (\S+) to "
+               r"(\S+),")
+
+
+def _short_map(out: str) -> list[str]:
+    """The tether short map (the report's second map): at its shortest duration, the
+    duration and the range of the minimum tension (largest first, as the page writes it);
+    then the smallest ratio with negative tension at 0.275 orbits; then the shortest
+    duration from which the tension is positive at every ratio."""
+    rows = re.findall(r"^short map, (\S+) orbits: minimum tension (\S+) to (\S+), negative "
+                      r"at ratios (\S+)", out, re.M)
+    first, at_0275 = rows[0], next(r for r in rows if r[0] == "0.275")
+    positive = [o for k, (o, *_rest, neg) in enumerate(rows)
+                if all(r[3] == "none" for r in rows[k:])]
+    return [first[0], first[2], first[1], at_0275[3], positive[0]]
+
+
+_TETHER_PY = r"python:short = design_map\("
+_TETHER_AT = ("## Results (default tolerance", "## Performance")
+
 _CLAIMS = r"python:check_claims\(run_fuzzy_study\(\)\)"
 _CLAIMS_AT = ("## Results and the note's claims", "The per-point numbers")
 
@@ -247,6 +278,63 @@ SOURCES: tuple[Source, ...] = (
         Number(r"# ~\S+, ~\S+, (\S+) opt =", lambda out: _lines(out, 1)[2:]),
         Number(r"# (\S+), (\S+) dm =", lambda out: _lines(out, 2)),
     ), where=("## Quick start", "## Command line")),
+    Source("tether.md", _TETHER_PY, (
+        *(Number(rf"\| {label} \| {_TETHER_ROW}", rf"^{name}{_TETHER_OUT}")
+          for label, name in (("deployment 1 -> 10, note", "deployment"),
+                              ("retrieval 1 -> 0.1, note", "retrieval"),
+                              ("deployment, fixed-duration optimum", "deployment optimum"),
+                              ("retrieval, fixed-duration optimum", "retrieval optimum"))),
+        Number(r"The note's H\* = (\S+) \(deployment\)", r"^deployment: .*? H\* (\S+),"),
+        Number(r"optimum has H\* = (\S+), p_t = (\S+) and a J (\S+) % lower, with a smaller "
+               r"peak libration \((\S+) vs (\S+) deg\)",
+               lambda out: [*find_once(r"^deployment optimum: .*? H\* (\S+), p_t (\S+),", out,
+                                       "output").groups(),
+                            find_once(r"^optimum: J (\S+) % lower", out, "output").group(1),
+                            find_once(r"^deployment optimum: .*? peak (\S+) deg", out,
+                                      "output").group(1),
+                            find_once(r"^deployment: .*? peak (\S+) deg", out,
+                                      "output").group(1)]),
+        Number(r"sqrt\(-2 p_t\) = (\S+) l0 Omega", r"sqrt\(-2 p_t\) = (\S+)$"),
+        Number(r"\*\*holds\*\* \(to (\S+) of the longest length\)",
+               _at_most("2e-15", r"^symmetry: (\S+) of the longest length")),
+        Number(r"the path is (\S+) l0 long \(the radial segment is (\S+) l0\) and "
+               r"length\^2/\(2 t\*_f\) = (\S+) < J = (\S+) \(",
+               lambda out: [find_once(r"^deployment: .*? path (\S+),", out, "output").group(1),
+                            find_once(r"radial segment (\S+)$", out, "output").group(1),
+                            find_once(r"^deployment: .*? length\^2/\(2 t\*_f\) (\S+),", out,
+                                      "output").group(1),
+                            find_once(r"^deployment: tau_f \S+, J (\S+),", out,
+                                      "output").group(1)]),
+        Number(r"swings out to \|Y\| = (\S+) lf\)", r"\|Y\| up to (\S+) lf"),
+        Number(r"fixed-duration optimum is (\S+) % better", r"^optimum: J (\S+) % lower"),
+        Number(r"deployment starts with l_dot = (\S+) l0 Omega, i\.e\. a push of (\S+) m Omega "
+               r"l0 \(an ejection, not a tether\), and the retrieval ends with a push of (\S+) "
+               r"m Omega l0",
+               lambda out: [find_once(r"^deployment: .*? l_dot (\S+) to", out, "output").group(1),
+                            find_once(r"^deployment: .*? pushes (\S+) ", out, "output").group(1),
+                            find_once(r"^retrieval: .*? pushes \S+ (\S+)$", out,
+                                      "output").group(1)]),
+        Number(r"Design map \((\d+) x (\d+), ratio (\S+)-(\S+), (\S+)-(\S+) orbits\): J from "
+               r"(\S+) \(ratio (\S+), (\S+) orbits\) to (\S+) \(ratio (\S+), half an orbit\) "
+               r"l0\^2; peak libration (\S+) to (\S+) deg; minimum tension during the "
+               r"manoeuvre never below (\S+) l0",
+               r"^map (\d+) x (\d+), ratio (\S+)-(\S+), (\S+)-(\S+) orbits: J (\S+) \(ratio "
+               r"(\S+), (\S+) orbits\) to (\S+) \(ratio (\S+), 0\.5 orbits\), peak libration "
+               r"(\S+) to (\S+) deg, minimum tension (\S+),"),
+        Number(r"on ratio (\S+)-(\S+) x (\S+)-(\S+) orbits \(the report's second map\)",
+               r"^short map: ratio (\S+)-(\S+), (\S+)-(\S+) orbits$"),
+        Number(r"negative at every ratio for (\S+) orbits \((\S+) to (\S+) l0\), still negative "
+               r"for ratios >= (\S+) at 0\.275 orbits, and positive everywhere from (\S+) "
+               r"orbits on", _short_map),
+        Number(r"deployment 1 -> 10 ends (\S+) deg off the vertical with theta_dot = (\S+) and "
+               r"(\S+) beyond lf, J = (\S+) \((\S+)x the geodesic's\); the retrieval 1 -> 0\.1 "
+               r"tumbles \((\S+) deg\)",
+               lambda out: [*find_once(r"^law deployment: theta end (\S+) deg, theta_dot end "
+                                       r"(\S+), length error (\S+), peak \S+ deg, J (\S+) "
+                                       r"\((\S+)x\)", out, "output").groups(),
+                            find_once(r"^law retrieval: theta end (\S+) deg", out,
+                                      "output").group(1)]),
+    ), where=_TETHER_AT),
     Source("flutter_plant.md", r"calibration", (
         Number(r"prints `kappa = ([\d.]+)`", r"section factor kappa = (\S+) "),
     ), where="## The aerodynamic model"),
