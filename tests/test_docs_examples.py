@@ -229,6 +229,31 @@ def _at_most(bound: str, pattern: str):
     return get
 
 
+def _at_most_of(bound: str, pattern: str):
+    """As :func:`_at_most`, for the largest size of the values printed at every match of
+    ``pattern``."""
+    def get(out: str) -> list[str]:
+        got = max(re.findall(pattern, out, re.M), key=lambda v: abs(float(v)))
+        return [bound] if abs(float(got)) <= float(bound) else [got]
+    return get
+
+
+def _range_of(pattern: str, by_size: bool = False):
+    """The smallest and largest of the comma-separated values of the line ``pattern``
+    matches (group 1); ``by_size``: smallest and largest in size."""
+    def get(out: str) -> list[str]:
+        vals = [v.strip() for v in find_once(pattern, out, "output").group(1).split(",")]
+        key = (lambda v: abs(float(v))) if by_size else float
+        return [min(vals, key=key), max(vals, key=key)]
+    return get
+
+
+def _largest_q_error_mach(out: str) -> str:
+    rows = list(zip(table_column(out, r"^\s*mach\s+a_ftps", 0),
+                    table_column(out, r"^\s*mach\s+a_ftps", 4), strict=True))
+    return max(rows, key=lambda r: abs(float(r[1])))[0]
+
+
 _TETHER_ROW = r" \| ".join([r"(\S+)"] * 7) + r" \|"
 _TETHER_OUT = (r": tau_f (\S+), J (\S+), peak (\S+) deg, T (\S+) to (\S+), l_dot (\S+) to "
                r"(\S+),")
@@ -337,7 +362,26 @@ SOURCES: tuple[Source, ...] = (
     ), where=_TETHER_AT),
     Source("flutter_plant.md", r"calibration", (
         Number(r"prints `kappa = ([\d.]+)`", r"section factor kappa = (\S+) "),
+        Number(r"direct p-k solution on the table \(`[^`]*`, no approximation\) within (\S+) % at "
+               r"every measured Mach number",
+               _at_most_of("1", r"against p-k \S+ psf \((\S+) %\)")),
     ), where="## The aerodynamic model"),
+    Source("flutter_plant.md", r"calibration", (
+        Number(r"raises the flutter pressure by (\S+)-(\S+) % at the measured points",
+               _range_of(r"^\s*stiffness from measured frequencies: (.*)$")),
+        Number(r"; (\S+) or (\S+) moves the flutter pressure by (\S+) to (\S+) % / (\S+) to "
+               r"(\S+) % at the measured points",
+               lambda out: [*re.findall(r"^\s*structural damping (\S+):", out, re.M),
+                            *_range_of(r"^\s*structural damping 0\.001: (.*)$", True)(out),
+                            *_range_of(r"^\s*structural damping 0\.002: (.*)$")(out)]),
+    ), where="## Structure and its assumptions"),
+    Source("flutter_plant.md", r"boundary --compare-data", (
+        Number(r"within (\S+) % in q \(Mach (\S+) is the largest error\) and (\S+) % in "
+               r"frequency",
+               lambda out: [find_once(r"max \|q error\| (\S+) %", out, "output").group(1),
+                            _largest_q_error_mach(out),
+                            find_once(r"max \|f error\| (\S+) %", out, "output").group(1)]),
+    ), where="## Model against the measured flutter points"),
     Source("flutter_fuzzy.md", r"tune-fuzzy --design max-q", (
         Number(r"\| K1, K2, K3, K4 \| (\S+) 1/s, (\S+) 1/s\^2, (\S+) s\^2, (\S+) \|",
                r"K1 = (\S+) 1/s, K2 = (\S+) 1/s\^2, K3 = (\S+) s\^2, K4 = (\S+);"),

@@ -146,7 +146,82 @@ def _flap_limit() -> tuple[float, ...]:
     return (FLAP_LIMIT_DEG,)
 
 
-INPUTS: dict[str, tuple[Input, ...]] = {}
+def _wing():
+    from gncbench.flutter.model.wing import DEFAULT_ASSUMPTIONS, PUBLISHED
+
+    return PUBLISHED, DEFAULT_ASSUMPTIONS
+
+
+def _ranges() -> tuple[float, ...]:
+    from gncbench.flutter.model import conditions as c
+
+    return (c.MACH_MIN, c.MACH_MAX, c.Q_PSF_MAX, *c.SPEED_OF_SOUND_RANGE_FTPS)
+
+
+def _chord_span_in() -> tuple[float, ...]:
+    from gncbench.units import INCH
+
+    pub, _ = _wing()
+    return (pub.chord / INCH, pub.span / INCH)
+
+
+def _wind_off_hz() -> tuple[float, ...]:
+    """The uncoupled wind-off frequencies of the published masses and stiffnesses (static
+    unbalance 0), then the measured ones."""
+    import math
+
+    pub, _ = _wing()
+    return (math.sqrt(pub.stiffness_plunge / pub.mass) / (2 * math.pi),
+            math.sqrt(pub.stiffness_pitch / pub.inertia_pitch) / (2 * math.pi),
+            pub.freq_plunge_measured_hz, pub.freq_pitch_measured_hz)
+
+
+def _mesh_and_table() -> tuple[float, ...]:
+    from gncbench.flutter.model.aero_tables import TABLE_MACHS, TABLE_REDUCED_FREQUENCIES
+    from gncbench.flutter.model.geometry import Mesh
+
+    m = Mesh()
+    return (m.n_chord, m.n_span, TABLE_MACHS[0], TABLE_MACHS[-1], len(TABLE_MACHS),
+            TABLE_REDUCED_FREQUENCIES[0], TABLE_REDUCED_FREQUENCIES[-1],
+            len(TABLE_REDUCED_FREQUENCIES))
+
+
+def _flap_geometry() -> tuple[float, ...]:
+    _, a = _wing()
+    return (100 * (1 - a.flap_chord_fraction), 100 * a.flap_span_start, 100 * a.flap_span_end)
+
+
+INPUTS: dict[str, tuple[Input, ...]] = {
+    "flutter_plant.md": (
+        Input(r"wing, (\d+) in chord, (\d+) in span", _chord_span_in,
+              "the published planform (PUBLISHED.chord, .span)"),
+        Input(r"Mach outside (\S+)-(\S+) \(the model is subsonic, not transonic\), a dynamic "
+              r"pressure\s+outside 0 < q <= (10 000) psf[^$]*?a speed of sound outside\s+"
+              r"(\d+)-(\d+) ft/s", _ranges,
+              "the ranges of FlightCondition (MACH_MIN, MACH_MAX, Q_PSF_MAX, "
+              "SPEED_OF_SOUND_RANGE_FTPS)"),
+        Input(r"\((\d+) chordwise x (\d+)\s+spanwise boxes[^$]*?covers Mach (\d+)-(\S+) "
+              r"\((\d+) values\) and reduced frequency (\d+)-(\S+) \((\d+)\s+values\)",
+              _mesh_and_table, "the default Mesh and the shipped table's grid"),
+        Input(r"the hinge line at (\d+) % chord and the control-surface edges\s+at (\d+) % and "
+              r"(\d+) % of the span", _flap_geometry,
+              "the control surface of DEFAULT_ASSUMPTIONS"),
+        Input(r"wind-off frequencies of (\S+) Hz and (\S+) Hz against the measured (\S+) Hz "
+              r"and\s+(\S+) Hz", _wind_off_hz,
+              "sqrt(k/m) of the published data, and the measured frequencies"),
+        Input(r"Static unbalance (\d+) \(", lambda: (_wing()[1].static_unbalance,),
+              "WingAssumptions.static_unbalance"),
+        Input(r"Structural damping (\S+) of critical in both modes",
+              lambda: (_wing()[1].damping_ratio_plunge,), "WingAssumptions.damping_ratio_*"),
+        Input(r"Control surface: (\d+) % chord, (\d+)-(\d+) % of the span",
+              lambda: (100 * _wing()[1].flap_chord_fraction, *_flap_geometry()[1:]),
+              "the control surface of DEFAULT_ASSUMPTIONS"),
+        Input(r"Actuator: second order, (\d+) Hz, damping (\S+) \(assumed\)",
+              lambda: (_wing()[1].actuator_natural_frequency_hz,
+                       _wing()[1].actuator_damping_ratio),
+              "WingAssumptions.actuator_*"),
+    ),
+}
 """Per page: inputs and definitions written in prose, each checked against the code."""
 
 
@@ -169,7 +244,8 @@ class Kind:
     flags: int = re.M
 
 
-_REF = r"(?:Eqs?\.|Equations?|Figs?\.|Figures?|Tables?|Sections?|Secs?\.|Refs?\.|Appendix|issues?|item)"
+_REF = (r"(?:Eqs?\.|Equations?|Figs?\.|Figures?|Tables?|Sections?|Secs?\.|Refs?\.|Appendix|"
+        r"issues?|item)")
 KINDS: tuple[Kind, ...] = (
     Kind(_REF + r"\s*\(?\d+[a-z]?\)?(?:\s*(?:-|,|and|to|or)\s*\(?\d+[a-z]?\)?)*",
          "a reference to an equation, figure, table or section of the notes, or an issue"),
@@ -189,13 +265,50 @@ KINDS: tuple[Kind, ...] = (
 )
 
 
+def _n_points() -> int:
+    from gncbench.flutter import DESIGN_POINTS
+
+    return len(DESIGN_POINTS.points)
+
+
+def _n_rules() -> int:
+    from gncbench.flutter.controllers.fuzzy.rules import TABLE1
+
+    return sum(len(row) for row in TABLE1.values())
+
+
+def _exit_statuses() -> set[int]:
+    from gncbench.cli._signals import EXIT_TERMINATED
+    from gncbench.cli.main import EXIT_INPUT, EXIT_NOT_CONVERGED, EXIT_OK
+
+    return {EXIT_OK, 1, EXIT_INPUT, EXIT_NOT_CONVERGED, 128 + 2, EXIT_TERMINATED}
+
+
+KINDS += (
+    Kind(r"\b(\d+)(?:-point| design points| points| flight conditions| design conditions)\b",
+         "the number of design points of the code's grid (DESIGN_POINTS)",
+         lambda tok: int(tok) == _n_points()),
+    Kind(r"\b(\d+)(?:-rule| rules\b)", "the number of rules of the note's Table 1 (TABLE1)",
+         lambda tok: int(tok) == _n_rules()),
+    Kind(r"\bexit(?: with)? status (?:\*\*)?(\d+)|\band (\d+) for (?:a )?(?:non-converged|a solve)",
+         "an exit status of the command line (gncbench.cli.main.EXIT_*)",
+         lambda tok: int(tok) in _exit_statuses()),
+    Kind(r"\bNACA \d{4}|\bR-\d+a?\b|\bSF6\b|\bIEC \d+-\d+|\bGPL[- ]\d(?:\.\d)?(?:-or-later)?"
+         r"(?: or \d)?|\bUTF-8|\bSHA-256|\b(?:float|int)\d\d",
+         "a name with a number in it (a section, a gas, a standard, a licence, an encoding)"),
+    Kind(r"\b(?:\d+(?:\.\d+)?) -> (?:\d+(?:\.\d+)?)\b",
+         "a tether case label l0 -> lf (the case's inputs)"),
+)
+
+
 def kind_spans(text: str) -> list[tuple[Span, str, Callable[[str], bool]]]:
     masked = prose(text)
     out = []
     for k in KINDS:
         for m in re.finditer(k.pattern, masked, k.flags):
-            span = m.span(1) if m.re.groups and m.group(1) is not None else m.span()
-            out.append((span, k.reason, k.accepts))
+            spans = [m.span(g) for g in range(1, m.re.groups + 1) if m.group(g) is not None]
+            for span in spans or [m.span()]:
+                out.append((span, k.reason, k.accepts))
     return out
 
 
@@ -242,7 +355,8 @@ def test_inputs_are_the_codes_constants(page):
         docs = find_once(inp.doc, text, page).groups()
         got = inp.value()
         assert len(docs) == len(got), (inp.doc, docs, got)
-        bad = [(d, g) for d, g in zip(docs, got, strict=True) if not same_number(d, repr(g))]
+        bad = [(d, g) for d, g in zip(docs, got, strict=True)
+               if not same_number(d.replace(" ", ""), repr(float(g)))]
         assert not bad, (inp.doc, inp.reason, bad)
 
 
