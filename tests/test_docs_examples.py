@@ -254,6 +254,8 @@ def _largest_q_error_mach(out: str) -> str:
     return max(rows, key=lambda r: abs(float(r[1])))[0]
 
 
+_BOUNDARY = r"^\s*mach\s+a_ftps\s+q_psf"
+
 _TETHER_ROW = r" \| ".join([r"(\S+)"] * 7) + r" \|"
 _TETHER_OUT = (r": tau_f (\S+), J (\S+), peak (\S+) deg, T (\S+) to (\S+), l_dot (\S+) to "
                r"(\S+),")
@@ -360,6 +362,12 @@ SOURCES: tuple[Source, ...] = (
                             find_once(r"^law retrieval: theta end (\S+) deg", out,
                                       "output").group(1)]),
     ), where=_TETHER_AT),
+    Source("index.md", r"boundary --mach 0\.5 0\.77", (
+        Number(r"on the model, above (\d+) psf at Mach (\S+) rising to (\d+) psf at Mach (\S+)",
+               lambda out: [v for m, q in zip(table_column(out, _BOUNDARY, 0),
+                                              table_column(out, _BOUNDARY, 2), strict=True)
+                            for v in (q, m)]),
+    ), where="## The two problems"),
     Source("flutter_plant.md", r"calibration", (
         Number(r"prints `kappa = ([\d.]+)`", r"section factor kappa = (\S+) "),
         Number(r"direct p-k solution on the table \(`[^`]*`, no approximation\) within (\S+) % at "

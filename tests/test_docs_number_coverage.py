@@ -191,7 +191,19 @@ def _flap_geometry() -> tuple[float, ...]:
     return (100 * (1 - a.flap_chord_fraction), 100 * a.flap_span_start, 100 * a.flap_span_end)
 
 
+def _requires_python() -> tuple[float, ...]:
+    import tomllib
+
+    from docs_commands import ROOT
+
+    spec = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["requires-python"]
+    return (float(re.fullmatch(r">=\s*(\d+\.\d+)", spec).group(1)),)
+
+
 INPUTS: dict[str, tuple[Input, ...]] = {
+    "README.md": (
+        Input(r"Python >= (\S+)\)", _requires_python, "pyproject.toml: requires-python"),
+    ),
     "flutter_plant.md": (
         Input(r"wing, (\d+) in chord, (\d+) in span", _chord_span_in,
               "the published planform (PUBLISHED.chord, .span)"),
@@ -296,7 +308,7 @@ KINDS += (
     Kind(r"\bNACA \d{4}|\bR-\d+a?\b|\bSF6\b|\bIEC \d+-\d+|\bGPL[- ]\d(?:\.\d)?(?:-or-later)?"
          r"(?: or \d)?|\bUTF-8|\bSHA-256|\b(?:float|int)\d\d",
          "a name with a number in it (a section, a gas, a standard, a licence, an encoding)"),
-    Kind(r"\b(?:\d+(?:\.\d+)?) -> (?:\d+(?:\.\d+)?)\b",
+    Kind(r"\b(?:\d+(?:\.\d+)?|l0) -> (?:\d+(?:\.\d+)?)\b",
          "a tether case label l0 -> lf (the case's inputs)"),
 )
 
@@ -312,6 +324,39 @@ def kind_spans(text: str) -> list[tuple[Span, str, Callable[[str], bool]]]:
     return out
 
 
+GENERATED: dict[str, str] = {
+    "assumptions.md": "the list `gncbench reproduce` writes, compared whole with what the "
+                      "reproduction writes by tests/report/test_reproduce_e2e.py::"
+                      "test_assumptions_page_matches_the_reproduction",
+}
+"""Pages whose whole text is a command's output, checked whole by the named test."""
+
+BENCHMARKS: dict[str, tuple[str, ...]] = {
+    "README.md": ("## Benchmarks",),
+    "fuzzy.md": ("## Performance",),
+    "sweeps.md": ("## Speed",),
+    "tether.md": ("## Performance",),
+    "index.md": ("## Reproducing both notes",),
+    "flutter_fuzzy.md": ("## Speed",),
+    "flutter_controllers.md": ("## Performance",),
+    "flutter_robustness.md": ("## Speed",),
+}
+"""Benchmark sections: their numbers (times, rates and the settings they were measured with)
+are a benchmark script's output on the machine and load the section states, which a test
+cannot reproduce (tests/test_docs_times.py checks that the conditions are stated)."""
+
+
+def benchmark_spans(page: str) -> list[Span]:
+    text = PAGES[page].read_text(encoding="utf-8")
+    out = []
+    for heading in BENCHMARKS.get(page, ()):
+        start = text.index(heading)
+        body = ex.section(text, heading)
+        assert "load" in body and ("core" in body or "machine" in body), (page, heading)
+        out.append((start, start + len(body)))
+    return out
+
+
 # ------------------------------------------------------------------ (c) the gap
 
 KNOWN_GAPS: dict[str, int] = {}
@@ -320,7 +365,9 @@ KNOWN_GAPS: dict[str, int] = {}
 
 def uncovered(page: str) -> list[Token]:
     text = PAGES[page].read_text(encoding="utf-8")
-    checked = checked_spans(page)
+    if page in GENERATED:
+        return []
+    checked = checked_spans(page) + benchmark_spans(page)
     kinds = kind_spans(text)
     out = []
     for t in tokens(text):
