@@ -200,7 +200,88 @@ def _requires_python() -> tuple[float, ...]:
     return (float(re.fullmatch(r">=\s*(\d+\.\d+)", spec).group(1)),)
 
 
+def _tether_ranges() -> tuple[float, ...]:
+    from gncbench.tether.dynamics import LENGTH_RANGE, ORBITS_RANGE, RATIO_RANGE
+    from gncbench.tether.problem import TOL_RANGE
+
+    return (*LENGTH_RANGE, 1 / RATIO_RANGE[0], RATIO_RANGE[1], *ORBITS_RANGE, *TOL_RANGE)
+
+
+def _file_limits_mib() -> tuple[float, ...]:
+    from gncbench.cli.fuzzy import CSV_MAX_BYTES
+    from gncbench.flutter.model.wing_file import WING_FILE_MAX_BYTES
+    from gncbench.fuzzy.fcl import FCL_FILE_MAX_BYTES
+    from gncbench.fuzzy.model import MAX_RULES
+
+    return (WING_FILE_MAX_BYTES / 2**20, FCL_FILE_MAX_BYTES / 2**20, CSV_MAX_BYTES / 2**20,
+            MAX_RULES)
+
+
+def _pool_restarts() -> int:
+    from gncbench.sweep.backends import MAX_POOL_RESTARTS
+
+    return MAX_POOL_RESTARTS
+
+
+def _demo_states() -> int:
+    from gncbench.sweep.demo import DEMO_STATES
+
+    return DEMO_STATES
+
+
+def _connect_timeout() -> float:
+    from gncbench.sweep.arguments import DEFAULT_CONNECT_TIMEOUT
+
+    return DEFAULT_CONNECT_TIMEOUT
+
+
+def _sweep_limits() -> tuple[float, ...]:
+    from gncbench.sweep import arguments as a
+    from gncbench.sweep.seeding import MAX_SEED
+
+    assert MAX_SEED == 2**128 - 1  # the page writes it 2**128 - 1
+    return (a.MAX_CASES, a.MAX_WORKERS, a.MAX_CONNECT_TIMEOUT, a.MAX_CHUNK)
+
+
+def _sweep_engine() -> tuple[float, ...]:
+    from gncbench.sweep.engine import TARGET_CHUNK_SECONDS
+
+    return (TARGET_CHUNK_SECONDS,)
+
+
 INPUTS: dict[str, tuple[Input, ...]] = {
+    "sweeps.md": (
+        Input(r"\| 1 to (10 000 000) cases \|[^\n]*\n\| `seed` \| seed of the sweep \| integer, "
+              r"0 to 2\*\*128 - 1 \|[^\n]*\n[^\n]*\n\| `workers` \|[^\n]*\| 1 to (\d+) \|"
+              r"[\s\S]*?\| 0 < t <= (\d+) \|\n[^\n]*~(0\.25) s of work per chunk, measured\) \| "
+              r"1 to (100 000) \|",
+              lambda: (*_sweep_limits()[:3], *_sweep_engine(), _sweep_limits()[3]),
+              "gncbench.sweep.arguments: MAX_CASES, MAX_WORKERS, MAX_CONNECT_TIMEOUT, "
+              "MAX_CHUNK; engine.TARGET_CHUNK_SECONDS (the seed's 2**128 - 1 is MAX_SEED)"),
+        Input(r"after (\d+) restarts of the local pool", lambda: (_pool_restarts(),),
+              "gncbench.sweep.backends.MAX_POOL_RESTARTS"),
+        Input(r"a random (\d+)-state closed loop per sample", lambda: (_demo_states(),),
+              "gncbench.sweep.demo.DEMO_STATES"),
+        Input(r"`connect_timeout` \(default (\d+) s;", lambda: (_connect_timeout(),),
+              "gncbench.sweep.arguments.DEFAULT_CONNECT_TIMEOUT"),
+    ),
+
+    "cli.md": (
+        Input(r"\| `tether --l0`, `--lf` \| (\S+) to (\S+) \(the user's length unit\)[^\n]*\n"
+              r"\| `tether` ratio `lf/l0` \(solve, map, law\) \| 1/(\d+) to (\d+) [^\n]*\n"
+              r"\| `tether --orbits` \| (\S+) to (\S+) \|[^\n]*\n"
+              r"\| `tether --tol` \| (\S+) to (\S+) \|", _tether_ranges,
+              "gncbench.tether: LENGTH_RANGE, RATIO_RANGE, ORBITS_RANGE, TOL_RANGE"),
+        Input(r"\| `flutter --mach` \| (\S+) to (\S+) \|[^\n]*\n"
+              r"\| `flutter --q-psf` \| 0 < q <= (10 000) psf \|[^\n]*\n"
+              r"\| `flutter --speed-of-sound` \| (\d+) to (\d+) ft/s \|", _ranges,
+              "the ranges of FlightCondition (MACH_MIN, MACH_MAX, Q_PSF_MAX, "
+              "SPEED_OF_SOUND_RANGE_FTPS)"),
+        Input(r"wing file (\d+) MiB \(`[^`]*`\), FCL file (\d+) MiB \(`[^`]*`\), CSV (\d+) MiB"
+              r"[^|]*?at most (\d+) rules", _file_limits_mib,
+              "WING_FILE_MAX_BYTES, FCL_FILE_MAX_BYTES, CSV_MAX_BYTES, MAX_RULES"),
+    ),
+
     "README.md": (
         Input(r"Python >= (\S+)\)", _requires_python, "pyproject.toml: requires-python"),
     ),
@@ -261,7 +342,7 @@ _REF = (r"(?:Eqs?\.|Equations?|Figs?\.|Figures?|Tables?|Sections?|Secs?\.|Refs?\
 KINDS: tuple[Kind, ...] = (
     Kind(_REF + r"\s*\(?\d+[a-z]?\)?(?:\s*(?:-|,|and|to|or)\s*\(?\d+[a-z]?\)?)*",
          "a reference to an equation, figure, table or section of the notes, or an issue"),
-    Kind(r"\^\(?-?\d+(?:/\d+)?\)?|\b1/(?=[a-zA-Z(])|(?<=[a-zA-Z])\d(?![\w.])",
+    Kind(r"\^\(?-?\d+(?:/\d+)?\)?|\b1/(?=[a-zA-Z(\d])|(?<=[a-zA-Z])\d(?![\w.])",
          "a unit exponent or the 1 of a reciprocal unit (ft^2, 1/s, m/s^2, x2)"),
     Kind(r"^\s*(?:[-*] )?\d+\.(?=\s)", "a list ordinal"),
     Kind(r"\b(?:Python|NumPy|SciPy|version|v)\s*\d+(?:\.\d+)+(?:\s*or newer)?",
@@ -270,6 +351,10 @@ KINDS: tuple[Kind, ...] = (
          r"\b(?:19|20)\d\d(?=[),.;])(?<=(?:, |\. | \()(?:19|20)\d\d)",
          "a report number or a year of the cited literature"),
     Kind(r"\]\([^)]*\)|https?://\S+", "a link target"),
+    Kind(r"\b[A-Z][A-Za-z]+ ((?:1[6-9]|20)\d\d)\b", "a year of the cited literature after its "
+         "author (Hill 1878, Brown, Cai and DasGupta 2001)"),
+    Kind(r"\b[A-Z][A-Za-z. ]+ (\d+) \(((?:1[6-9]|20)\d\d)\)\.?$|\bTM X-(\d+)",
+         "a volume and year, or a report number, of a reference"),
     Kind(r"\bMach (\d\.\d+)", "a Mach number of the design grid naming a point",
          lambda tok: float(tok) in _grid()[0]),
     Kind(r"\b(\d+) psf", "a dynamic pressure of the design grid naming a point",
@@ -302,7 +387,8 @@ KINDS += (
          lambda tok: int(tok) == _n_points()),
     Kind(r"\b(\d+)(?:-rule| rules\b)", "the number of rules of the note's Table 1 (TABLE1)",
          lambda tok: int(tok) == _n_rules()),
-    Kind(r"\bexit(?: with)? status (?:\*\*)?(\d+)|\band (\d+) for (?:a )?(?:non-converged|a solve)",
+    Kind(r"\bexit(?: with)? status (?:\*\*)?(\d+)|\band (\d+) for (?:a )?(?:non-converged|a "
+         r"solve)|\bexit (\d+)\b|\(Ctrl-C:\s+, (\d+)\)|\bexit status\s+(\d+)",
          "an exit status of the command line (gncbench.cli.main.EXIT_*)",
          lambda tok: int(tok) in _exit_statuses()),
     Kind(r"\bNACA \d{4}|\bR-\d+a?\b|\bSF6\b|\bIEC \d+-\d+|\bGPL[- ]\d(?:\.\d)?(?:-or-later)?"
@@ -331,12 +417,13 @@ GENERATED: dict[str, str] = {
 }
 """Pages whose whole text is a command's output, checked whole by the named test."""
 
-BENCHMARKS: dict[str, tuple[str, ...]] = {
+BENCHMARKS: dict[str, tuple[str | tuple[str, str], ...]] = {
     "README.md": ("## Benchmarks",),
     "fuzzy.md": ("## Performance",),
     "sweeps.md": ("## Speed",),
     "tether.md": ("## Performance",),
     "index.md": ("## Reproducing both notes",),
+    "cli.md": (("| where the commands live |", "\n"),),
     "flutter_fuzzy.md": ("## Speed",),
     "flutter_controllers.md": ("## Performance",),
     "flutter_robustness.md": ("## Speed",),
@@ -350,7 +437,7 @@ def benchmark_spans(page: str) -> list[Span]:
     text = PAGES[page].read_text(encoding="utf-8")
     out = []
     for heading in BENCHMARKS.get(page, ()):
-        start = text.index(heading)
+        start = text.index(heading[0] if isinstance(heading, tuple) else heading)
         body = ex.section(text, heading)
         assert "load" in body and ("core" in body or "machine" in body), (page, heading)
         out.append((start, start + len(body)))
