@@ -249,7 +249,41 @@ def _sweep_engine() -> tuple[float, ...]:
     return (TARGET_CHUNK_SECONDS,)
 
 
+def _fuzzy_limits() -> tuple[float, ...]:
+    from gncbench.fuzzy.fcl import MAX_NESTING
+    from gncbench.fuzzy.model import DEFAULT_SAMPLES, MAX_RULES
+
+    return (DEFAULT_SAMPLES, MAX_NESTING, MAX_RULES)
+
+
+def _shipped_rules() -> tuple[float, ...]:
+    from docs_commands import ROOT
+    from gncbench.fuzzy import read_fcl
+
+    counts = {len(read_fcl(ROOT / "src" / "gncbench" / "data" / f"fuzzy_{name}.fcl").rules)
+              for name in ("maxq", "envelope")}
+    assert len(counts) == 1, counts
+    return tuple(counts)
+
+
 INPUTS: dict[str, tuple[Input, ...]] = {
+    "fuzzy.md": (
+        Input(r"sampled at `samples` \(default (\d+)\)", lambda: _fuzzy_limits()[:1],
+              "gncbench.fuzzy.model.DEFAULT_SAMPLES"),
+        Input(r"With the default (\d+) samples", lambda: _fuzzy_limits()[:1],
+              "gncbench.fuzzy.model.DEFAULT_SAMPLES"),
+        Input(r"nested deeper than (\d+) levels, more than (\d+)\s", lambda: _fuzzy_limits()[1:],
+              "gncbench.fuzzy.fcl.MAX_NESTING, gncbench.fuzzy.model.MAX_RULES"),
+        Input(r"text files of at most (\d+) MiB and (\d+) MiB", lambda: _file_limits_mib()[1:3],
+              "FCL_FILE_MAX_BYTES, CSV_MAX_BYTES"),
+        Input(r"`gncbench.fuzzy.MAX_RULES` = (\d+) rules", lambda: _fuzzy_limits()[2:],
+              "gncbench.fuzzy.model.MAX_RULES"),
+        Input(r"naming the line of rule (\d+)\)", lambda: (_fuzzy_limits()[2] + 1,),
+              "the first rule over MAX_RULES"),
+        Input(r"`fuzzy_envelope\.fcl`, has (\d+)\)", _shipped_rules,
+              "the rules of the shipped fuzzy_maxq.fcl and fuzzy_envelope.fcl"),
+    ),
+
     "sweeps.md": (
         Input(r"\| 1 to (10 000 000) cases \|[^\n]*\n\| `seed` \| seed of the sweep \| integer, "
               r"0 to 2\*\*128 - 1 \|[^\n]*\n[^\n]*\n\| `workers` \|[^\n]*\| 1 to (\d+) \|"
@@ -345,6 +379,9 @@ KINDS: tuple[Kind, ...] = (
     Kind(r"\^\(?-?\d+(?:/\d+)?\)?|\b1/(?=[a-zA-Z(\d])|(?<=[a-zA-Z])\d(?![\w.])",
          "a unit exponent or the 1 of a reciprocal unit (ft^2, 1/s, m/s^2, x2)"),
     Kind(r"^\s*(?:[-*] )?\d+\.(?=\s)", "a list ordinal"),
+    Kind(r"\b(?:max|min)\((\d+), |[-+] (1)\)|\[(0), (1)\]|\b(0) <=? \w+ <=? (1)\b|"
+         r"\b(0) < \w+ <=|\bsamples - (1)\b",
+         "a constant of a written formula or interval (max(0, a + b - 1), [0, 1])"),
     Kind(r"\b(?:Python|NumPy|SciPy|version|v)\s*\d+(?:\.\d+)+(?:\s*or newer)?",
          "a version number"),
     Kind(r"\b(?:TP|TM|CR|NASA|AIAA|AGARD)[- ]\d[\d-]*\d\b|\((?:19|20)\d\d\)|"
