@@ -254,6 +254,92 @@ def _largest_q_error_mach(out: str) -> str:
     return max(rows, key=lambda r: abs(float(r[1])))[0]
 
 
+def _hsv_block(out: str) -> dict[str, list[str]]:
+    """The reduction example of docs/flutter_controllers.md: its HSVs, ``n_unstable``,
+    ``error_bound`` and the design's residuals."""
+    m = find_once(r"^\[([^\]]*)\] (\d+) (\S+)$", out, "output")
+    res = find_once(r"'regulator': (\S+), 'estimator': (\S+)\}", out, "output")
+    return {"hsv": m.group(1).split(), "n_unstable": [m.group(2)], "bound": [m.group(3)],
+            "residuals": list(res.groups())}
+
+
+def _orders(out: str, k: int) -> dict[int, int]:
+    """The ``k``-th printed dict of failing points per order (0: balanced truncation,
+    1: LQG balancing)."""
+    found = re.findall(r"^(\{\d+: .*\})$", out, re.M)
+    return {int(a): int(b) for a, b in re.findall(r"(\d+): (\d+)", found[k])}
+
+
+def _spell(orders: list[int]) -> str:
+    """Orders as the page writes them: runs as a-b, the last joined by "and"."""
+    runs: list[list[int]] = []
+    for o in orders:
+        if runs and o == runs[-1][-1] + 1:
+            runs[-1].append(o)
+        else:
+            runs.append([o])
+    parts = [f"{r[0]}-{r[-1]}" if len(r) > 2 else ", ".join(map(str, r)) for r in runs]
+    text = ", ".join(parts)
+    head, sep, last = text.rpartition(", ")
+    return f"{head} and {last}" if sep else text
+
+
+def _lqg_balancing(out: str) -> list[str]:
+    fails = _orders(out, 1)
+    bad = [o for o, n in fails.items() if n == 24]
+    good = [o for o, n in fails.items() if n == 0]
+    assert len(bad) + len(good) == len(fails), fails
+    chars = out.strip().splitlines()[-1].split()
+    return [_spell(bad), _spell(good), chars[0], chars[1]]
+
+
+def _balanced_truncation(out: str) -> list[str]:
+    fails = _orders(out, 0)
+    bad = sorted(o for o, n in fails.items() if n)
+    assert all(fails[o] == 24 for o in bad), fails
+    return [str(min(o for o in fails if o > bad[0] and fails[o] == 0)), str(bad[1]),
+            str(bad[0]), str(bad[1]), str(fails[bad[1]])]
+
+
+def _sensitivity_rows(out: str) -> dict[str, tuple[str, str]]:
+    rows = re.findall(r"^\s*(\d+)\s+(\d+)\s+(.+?)\s*$", out, re.M)
+    return {v: (a, b) for a, b, v in rows}
+
+
+def _sensitivity_paragraph(out: str) -> list[str]:
+    """The unit readings and the modelling variants of the claims section, in the page's
+    order: counts from ``gncbench flutter sensitivity``, and the variants' labels."""
+    rows = _sensitivity_rows(out)
+
+    def both(label: str) -> str:
+        (a, b), = [v for k, v in rows.items() if k.startswith(label)]
+        return a if a == b else f"{a}/{b}"
+
+    same = ["4 lags", "6 lags", "flap effectiveness", "structural damping 0.001",
+            "structural damping 0.002", "control surface at 0.5-0.8",
+            "control surface at 0.3-0.7", "sensor: three-quarter-chord"]
+    def one_of(values: set[str]) -> str:
+        return values.pop() if len(values) == 1 else "differ"
+
+    counts = {both(k) for k in same}
+    flap = re.search(r"flap effectiveness -(\d+) %", " ".join(rows)).group(1)
+    surf = {k: re.search(r"at (\S+)-(\S+) of", k).groups() for k in rows
+            if k.startswith("control surface")}
+    lags = [re.match(r"(\d) lags", k).group(1) for k in rows if k.endswith(" lags")]
+    damp = [k.split()[-1] for k in rows if k.startswith("structural damping")]
+    in_deg = next(v for k, v in rows.items() if k.startswith("Eq. (8) weights on in, deg"))
+    return [both("Eq. (8) weights on SI"), both("Eq. (8) weights on ft, deg"), *in_deg,
+            one_of(counts), *lags, flap, *damp,
+            *surf["control surface at 0.5-0.8 of the span"],
+            *surf["control surface at 0.3-0.7 of the span"],
+            one_of({both("control surface at 0.2-0.5"), both("sensor: leading-edge")}),
+            *surf["control surface at 0.2-0.5 of the span"], both("sensor: pitch angle")]
+
+
+_LINEAR_STUDY = r"python:check_claims\(study\)"
+_REDUCTION = r"python:balanced_reduction\(design\.controller, 6\)"
+
+
 _BOUNDARY = r"^\s*mach\s+a_ftps\s+q_psf"
 
 _TETHER_ROW = r" \| ".join([r"(\S+)"] * 7) + r" \|"
@@ -362,6 +448,62 @@ SOURCES: tuple[Source, ...] = (
                             find_once(r"^law retrieval: theta end (\S+) deg", out,
                                       "output").group(1)]),
     ), where=_TETHER_AT),
+    Source("flutter_controllers.md", _REDUCTION, (
+        Number(r"SciPy below (\S+) \(estimator below (\S+)\)",
+               lambda out: [b if float(v) <= float(b) else v for v, b in
+                            zip(_hsv_block(out)["residuals"], ("1e-12", "1e-13"), strict=True)]),
+    ), where="**Riccati solver.**"),
+    Source("flutter_controllers.md", _REDUCTION, (
+        Number(r"`red\.n_unstable`\s+prints (\d+)\)", lambda out: _hsv_block(out)["n_unstable"]),
+        Number(r"Hankel singular values of its (\d+)-state stable part \(`[^`]*` in the example "
+               r"above\) are (\S+), (\S+), (\S+) and (\S+), then (\S+), (\S+) and less: the "
+               r"sixth-order controller \((\d+) unstable \+ (\d+) stable states\) discards (\S+) "
+               r"and less, with the bound `red\.error_bound` = (\S+) rad",
+               lambda out: [str(len(_hsv_block(out)["hsv"])), *_hsv_block(out)["hsv"][:6],
+                            *_hsv_block(out)["n_unstable"],
+                            str(6 - int(_hsv_block(out)["n_unstable"][0])),
+                            _hsv_block(out)["hsv"][4], *_hsv_block(out)["bound"]]),
+        Number(r"and order \d+, which keeps (\S+) and drops the nearly as large (\S+), leave",
+               lambda out: _hsv_block(out)["hsv"][2:4]),
+    ), where="## Reduced-order controller"),
+    Source("flutter_controllers.md", _LINEAR_STUDY, (
+        Number(r"on this plant it is worse: orders ([\d, and-]+?) leave all 24 points unstable, "
+               r"orders ([\d, and-]+?) stabilise all 24 \(the characteristic values decay "
+               r"slowly, (\S+) \.\.\. (\S+), and", _lqg_balancing),
+        Number(r"every order from (\d+) up except (\d+): order (\d+) \(the unstable pair alone\) "
+               r"and order (\d+), which keeps \S+ and drops the nearly as large \S+, leave "
+               r"all (\d+) unstable", _balanced_truncation),
+    ), where="## Reduced-order controller"),
+    Source("flutter_controllers.md", _LINEAR_STUDY, (
+        Number(r"\(discarded HSVs (\S+) and less against (\S+)\): over the (\d+) points where "
+               r"both are stable the median ratios full/reduced are (\S+) for RMS pitch and "
+               r"(\S+) for RMS plunge in turbulence and (\S+) for the RMS pitch of the "
+               r"disturbance response \(formally \"better\", by less than 1 %\), and (\S+) and "
+               r"(\S+) for the RMS and peak command \(not \"significantly more\", criterion "
+               r"(\S+)\)\. The scheduled designs perform worse than the reduced controller "
+               r"\(RMS pitch ratio (\S+), plunge (\S+), disturbance RMS pitch (\S+)\) and use "
+               r"less effort \(RMS command (\S+), peak command (\S+)\)",
+               lambda out: (lambda g: [*g[-2:], *g[:-2]])(find_once(
+               r"lqg vs reduced-6 over (\d+) commonly stable points \(median ratios "
+               r"full/reduced\): RMS pitch (\S+), RMS plunge (\S+), initial-response RMS pitch "
+               r"(\S+) \(performance better\); RMS command (\S+), peak command (\S+) \(effort "
+               r"not significantly higher, criterion >= (\S+)\); lqg-scheduled vs reduced-6 "
+               r"over \d+ commonly stable points \(median ratios full/reduced\): RMS pitch "
+               r"(\S+), RMS plunge (\S+), initial-response RMS pitch (\S+) \(performance not "
+               r"better\); RMS command (\S+), peak command (\S+) \(effort.*discards Hankel "
+               r"singular values (\S+), .*? against a largest of (\S+), so", out,
+               "output").groups())),
+    ), where="## The note's claims on this model"),
+    Source("flutter_controllers.md", r"flutter sensitivity$", (
+        Number(r"on SI units \(m, rad\) both controllers stabilise (\d+) of 24 \(Mach 0\.50 at "
+               r"\d+-\d+ psf unstable\), on ft and deg both (\d+), on in and deg the full-order "
+               r"(\d+) and the sixth-order (\d+)\. On ft and rad both stabilise (\d+) with (\d) "
+               r"or (\d) lags, with the flap effectiveness (\d+) % lower, with damping (\S+) or "
+               r"(\S+), with the control surface at (\S+)-(\S+) or (\S+)-(\S+) of the span and "
+               r"with the three-quarter-chord accelerometer; (\d+) with the control surface at "
+               r"(\S+)-(\S+) of the span and with the leading-edge accelerometer, (\d+) with "
+               r"pitch feedback", _sensitivity_paragraph),
+    ), where="## The note's claims on this model"),
     Source("index.md", r"boundary --mach 0\.5 0\.77", (
         Number(r"on the model, above (\d+) psf at Mach (\S+) rising to (\d+) psf at Mach (\S+)",
                lambda out: [v for m, q in zip(table_column(out, _BOUNDARY, 0),
