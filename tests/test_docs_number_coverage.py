@@ -266,7 +266,25 @@ def _shipped_rules() -> tuple[float, ...]:
     return tuple(counts)
 
 
+def _uncertainty(name: str) -> Callable[[], tuple[float, ...]]:
+    def get() -> tuple[float, ...]:
+        from gncbench.flutter.studies.robustness.uncertainty import UncertaintyModel
+
+        r = getattr(UncertaintyModel(), name)
+        f = 100.0 if r.kind == "relative" else 1.0
+        return (r.low * f, r.high * f)
+    return get
+
+
+_UNCERTAIN = ("plunge_frequency", "pitch_frequency", "damping_plunge", "damping_pitch",
+              "lift_curve_slope", "aerodynamic_centre", "flap_effectiveness", "lag_amplitude",
+              "actuator_frequency", "actuator_damping")
+
 INPUTS: dict[str, tuple[Input, ...]] = {
+    "flutter_robustness.md": tuple(
+        Input(rf"\| `{name}` \| (?:relative|absolute) \| (\S+)(?: %)? \.\. (\S+)",
+              _uncertainty(name), f"UncertaintyModel().{name} (low, high; relative in %)")
+        for name in _UNCERTAIN),
     "fuzzy.md": (
         Input(r"sampled at `samples` \(default (\d+)\)", lambda: _fuzzy_limits()[:1],
               "gncbench.fuzzy.model.DEFAULT_SAMPLES"),
@@ -471,8 +489,13 @@ cannot reproduce (tests/test_docs_times.py checks that the conditions are stated
 
 
 def benchmark_spans(page: str) -> list[Span]:
+    """The benchmark sections of ``page``, and its references section (volumes, pages and
+    years of the cited literature)."""
     text = PAGES[page].read_text(encoding="utf-8")
     out = []
+    if "\n## References\n" in text:
+        start = text.index("\n## References\n")
+        out.append((start, start + len(ex.section(text, "## References\n"))))
     for heading in BENCHMARKS.get(page, ()):
         start = text.index(heading[0] if isinstance(heading, tuple) else heading)
         body = ex.section(text, heading)
