@@ -340,6 +340,106 @@ _LINEAR_STUDY = r"python:check_claims\(study\)"
 _REDUCTION = r"python:balanced_reduction\(design\.controller, 6\)"
 
 
+def _design_file(name: str) -> dict:
+    """The design JSON that ``tune-fuzzy --design ... --out src/gncbench/data/NAME`` wrote in
+    the session's scratch folder (the command's output file; the shipped file is untouched)."""
+    from docs_commands import scratch
+
+    return json.loads((scratch() / "src" / "gncbench" / "data" / name).read_text())
+
+
+def _v(x) -> str:
+    """A JSON number with all its digits (``repr``; an integer as such)."""
+    return str(x) if isinstance(x, int) else repr(float(x))
+
+
+def _design_rows(name: str, with_counts: bool) -> tuple[Number, ...]:
+    """The rows of a design table of docs/flutter_fuzzy.md, against the design file its
+    command writes. ``with_counts``: also the rows the stdout Numbers do not check (the
+    envelope design's gains, influence, search record and 24-point verdict)."""
+    def get(*path):
+        def values(out: str) -> list[str]:
+            d = _design_file(name)
+            got = []
+            for p in path:
+                if callable(p):
+                    got.append(p(d))
+                    continue
+                x = d
+                for k in p.split("."):
+                    x = x[int(k)] if k.isdigit() else x[k]
+                got.append(_v(x))
+            return got
+        return values
+
+    v, r = "verification", "record"
+    rows = [
+        Number(r"\| Kfuzz range \(output centres equally spaced\) \| \[(\S+), (\S+)\] \|",
+               get(f"{v}.k_range.0", f"{v}.k_range.1")),
+        Number(r"\| x2hat PS peak / P saturation / universe \| (\S+) / (\S+) / \+-(\S+) rad \|",
+               get("membership.x2_small_rad", "membership.x2_large_rad",
+                   "membership.x2_max_rad")),
+        Number(r"\| x4hat PS peak / P saturation / universe \| (\S+) / (\S+) / \+-(\S+) rad/s \|",
+               get("membership.x4_small_rad_s", "membership.x4_large_rad_s",
+                   "membership.x4_max_rad_s")),
+        Number(r"\| influence R at (\S+) rad/s \|", get(f"{v}.flutter_frequency_rad_s")),
+        Number(r"\| max q: smallest disk margin over the range \((\d+) / 41 gains\) \| (\S+) / "
+               r"(\S+) \|", get(lambda d: _v(_search_gains()), f"{v}.disk_margin_min_search_gains",
+                                f"{v}.disk_margin_min_41_gains")),
+        Number(r"\| max q: largest frozen-gain real part \((\d+) gains\) \| (\S+) 1/s \|",
+               get(f"{v}.dense_gains", f"{v}.maxq_closed_loop_abscissa")),
+        Number(r"\| compensator: largest real part \((\d+) gains\) \| (\S+) 1/s \|",
+               get(f"{v}.dense_gains", f"{v}.compensator_abscissa")),
+        Number(r"\| fastest frozen-gain eigenvalue at max q, abs\(lambda\) h at (\d+) ms \| "
+               r"(\S+) 1/s, (\S+) \|",
+               get(lambda d: _v(1000 * d["verification"]["rk4_step_s"]), f"{v}.fastest_rad_s",
+                   f"{v}.rk4_h_lambda")),
+        Number(r"\| peak command after 1 deg at the 1 ms / 0\.5 ms step \| (\S+) / (\S+) deg "
+               r"\(limit (\d+)\) \|",
+               get(f"{v}.peak_command_deg_dt", f"{v}.peak_command_deg_half_dt",
+                   lambda d: _v(_flap_limit_deg()))),
+        Number(r"\| saturated fraction x2hat, x4hat: disturbance / turbulence \| (\S+), (\S+) / "
+               r"(\S+), (\S+) \|",
+               get(f"{v}.disturbance_saturation_x2hat", f"{v}.disturbance_saturation_x4hat",
+                   f"{v}.turbulence_saturation_x2hat", f"{v}.turbulence_saturation_x4hat")),
+        Number(r"\| Kfuzz met: disturbance / turbulence \| (\S+)-(\S+) / (\S+)-(\S+) \|",
+               get(f"{v}.disturbance_kfuzz_range.0", f"{v}.disturbance_kfuzz_range.1",
+                   f"{v}.turbulence_kfuzz_range.0", f"{v}.turbulence_kfuzz_range.1")),
+        Number(r"\| search: seed, popsize, generations, Nelder-Mead iterations, evaluations \| "
+               r"\d+, (\d+), (\d+), (\d+), \d+ \|",
+               get(f"{r}.popsize", f"{r}.de_maxiter", f"{r}.nm_maxiter")),
+        Number(r"\| membership fixed point: last relative change \| (\S+) \|",
+               get(f"{r}.membership_scaling.change")),
+    ]
+    if with_counts:
+        rows += [
+            Number(r"\| K1, K2, K3, K4 \| (\S+) 1/s, (\S+) 1/s\^2, (\S+) s\^2, (\S+) \|",
+                   get("gains.k1_per_s", "gains.k2_per_s2", "gains.k3_s2", "gains.k4")),
+            Number(r"\| influence R at \S+ rad/s \| (\S+) \|", get(f"{v}.influence")),
+            Number(r"\| (\d+) points, (\d+) gains: frozen-gain stable, worst real part \| (\d+) "
+                   r"of \d+, (\S+) 1/s \|",
+                   get(lambda d: "24", f"{v}.dense_gains", f"{v}.stable_points",
+                       f"{v}.envelope_worst_real")),
+            Number(r"\| search: seed, popsize, generations, Nelder-Mead iterations, evaluations "
+                   r"\| (\d+), \d+, \d+, \d+, (\d+) \|", get(f"{r}.seed", f"{r}.evaluations")),
+        ]
+    return tuple(rows)
+
+
+def _search_gains() -> int:
+    """The frozen gains of the verification's disk-margin row (``SEARCH_GAINS``, the max-q
+    search's grid, for both designs)."""
+    from gncbench.flutter.controllers.fuzzy.design import SEARCH_GAINS
+
+    return SEARCH_GAINS
+
+
+def _flap_limit_deg() -> float:
+    from gncbench.flutter.evaluation.fuzzy_diagnostics import FLAP_LIMIT_DEG
+
+    return FLAP_LIMIT_DEG
+
+
 _BOUNDARY = r"^\s*mach\s+a_ftps\s+q_psf"
 
 _TETHER_ROW = r" \| ".join([r"(\S+)"] * 7) + r" \|"
@@ -546,6 +646,11 @@ SOURCES: tuple[Source, ...] = (
     Source("flutter_fuzzy.md", r"evaluate --controller fuzzy$", (
         Number(r"finds the same (\d+) points stable", r"stable at (\d+) of 24 points"),
     ), where="### The max-q design"),
+    Source("flutter_fuzzy.md", r"tune-fuzzy --design max-q",
+           _design_rows("fuzzy_maxq.json", False), where="### The max-q design"),
+    Source("flutter_fuzzy.md", r"tune-fuzzy --design envelope --seed 1 --min-influence 1\.0",
+           _design_rows("fuzzy_envelope.json", True),
+           where=("It is regenerated by", "The report section")),
     Source("flutter_fuzzy.md", _CLAIMS, (
         Number(r"design stabilises (\d+) of (\d+) \(every frozen gain over Kfuzz in "
                r"\[(\S+), (\S+)\] stable",

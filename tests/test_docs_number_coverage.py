@@ -48,8 +48,8 @@ def prose(text: str) -> str:
     return _mask(text, r"`[^`]*`")
 
 
-# a number (a sentence's full stop is not its decimal point)
-_TOKEN = re.compile(r"(?<![\w.])[-+]?(?:\d+(?:\.\d+)?|\.\d+)(?:[eE][-+]?\d+)?(?![\w])")
+# a number (a sentence's full stop is not its decimal point; the sign of "+-0.02" is "+-")
+_TOKEN = re.compile(r"(?<![\w.+])[-+]?(?:\d+(?:\.\d+)?|\.\d+)(?:[eE][-+]?\d+)?(?![\w])")
 
 
 @dataclass(frozen=True)
