@@ -548,6 +548,13 @@ SOURCES: tuple[Source, ...] = (
                             find_once(r"^law retrieval: theta end (\S+) deg", out,
                                       "output").group(1)]),
     ), where=_TETHER_AT),
+    Source("tether.md", _TETHER_PY, (
+        Number(r"a cold start \(`initial_guess=\"cold\"`, degrees (\d+), (\d+), (\d+)\) ends at "
+               r"degree (\d+) \((\d+) nodes\)",
+               lambda out: (lambda m: [*m.group(1).split(", "), m.group(1).split(", ")[-1],
+                                       m.group(2)])(
+                   find_once(r"^cold start: degrees \(([\d, ]+)\), nodes (\d+)$", out, "output"))),
+    ), where="### Numerical method"),
     Source("flutter_controllers.md", _REDUCTION, (
         Number(r"SciPy below (\S+) \(estimator below (\S+)\)",
                lambda out: [b if float(v) <= float(b) else v for v, b in

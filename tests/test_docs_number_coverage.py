@@ -280,7 +280,52 @@ _UNCERTAIN = ("plunge_frequency", "pitch_frequency", "damping_plunge", "damping_
               "lift_curve_slope", "aerodynamic_centre", "flap_effectiveness", "lag_amplitude",
               "actuator_frequency", "actuator_damping")
 
+def _tether_consts() -> dict[str, float]:
+    from gncbench.tether import _elimination, _newton, dynamics, geodesic, guesses, laws, problem
+
+    return {"START_DEGREE": guesses.START_DEGREE, "COARSE_TOL": geodesic.COARSE_TOL,
+            "DEGREE_GROWTH": geodesic.DEGREE_GROWTH, "MAX_BROYDEN": _newton.MAX_BROYDEN,
+            "CHORD_CONTRACTION": _newton.CHORD_CONTRACTION,
+            "ELIMINATE_FROM_DEGREE": _elimination.ELIMINATE_FROM_DEGREE,
+            "WARM_DEGREE": guesses.WARM_DEGREE, "DEFAULT_TOL": problem.DEFAULT_TOL,
+            "GRAVITY_GRADIENT": dynamics.GRAVITY_GRADIENT,
+            "DEFAULT_OMEGA_N": laws.DEFAULT_OMEGA_N}
+
+
+def _tc(*names: str) -> Callable[[], tuple[float, ...]]:
+    return lambda: tuple(_tether_consts()[n] for n in names)
+
+
 INPUTS: dict[str, tuple[Input, ...]] = {
+    "tether.md": (
+        Input(r"Damped Newton at degree (\d+) \(`guesses\.START_DEGREE`\)", _tc("START_DEGREE"),
+              "guesses.START_DEGREE"),
+        Input(r"`geodesic\.COARSE_TOL` = (\S+) \(", _tc("COARSE_TOL"), "geodesic.COARSE_TOL"),
+        Input(r"interpolation to degree (\d+) \(`geodesic\.DEGREE_GROWTH` = (\S+)\)",
+              lambda: (round(_tc("START_DEGREE")()[0] * _tc("DEGREE_GROWTH")()[0]),
+                       *_tc("DEGREE_GROWTH")()),
+              "START_DEGREE x DEGREE_GROWTH, and DEGREE_GROWTH"),
+        Input(r"`_newton\.MAX_BROYDEN` = (\d+)\)", _tc("MAX_BROYDEN"), "_newton.MAX_BROYDEN"),
+        Input(r"`_newton\.CHORD_CONTRACTION` = (\S+);", _tc("CHORD_CONTRACTION"),
+              "_newton.CHORD_CONTRACTION"),
+        Input(r"Below degree (\d+) \(`ELIMINATE_FROM_DEGREE`\)", _tc("ELIMINATE_FROM_DEGREE"),
+              "_elimination.ELIMINATE_FROM_DEGREE"),
+        Input(r"\(at\s+least (\d+), `WARM_DEGREE`\)", _tc("WARM_DEGREE"), "guesses.WARM_DEGREE"),
+        Input(r"## Results \(default tolerance (\S+),", _tc("DEFAULT_TOL"), "problem.DEFAULT_TOL"),
+        Input(r"\| result \(note's deployment, tol (\S+)\) \|", _tc("DEFAULT_TOL"),
+              "problem.DEFAULT_TOL"),
+        Input(r"Hill / Clohessy-Wiltshire gradient (\d+) Omega\^2", _tc("GRAVITY_GRADIENT"),
+              "dynamics.GRAVITY_GRADIENT"),
+        Input(r"the equilibrium tension on the vertical is\s+(\d+) l0;", _tc("GRAVITY_GRADIENT"),
+              "dynamics.GRAVITY_GRADIENT (T = 3 m Omega^2 l at rest on the vertical)"),
+        Input(r"tension law gains omega_n = (\d+) Omega", _tc("DEFAULT_OMEGA_N"),
+              "laws.DEFAULT_OMEGA_N"),
+        Input(r"exponential profile, omega_n = (\d+), critical damping", _tc("DEFAULT_OMEGA_N"),
+              "laws.DEFAULT_OMEGA_N"),
+        Input(r"Outside lengths (\S+)-(\S+), ratio 1/(\d+)-(\d+) or (\S+)-(\S+) orbits",
+              lambda: _tether_ranges()[:6], "LENGTH_RANGE, RATIO_RANGE, ORBITS_RANGE"),
+    ),
+
     "flutter_robustness.md": tuple(
         Input(rf"\| `{name}` \| (?:relative|absolute) \| (\S+)(?: %)? \.\. (\S+)",
               _uncertainty(name), f"UncertaintyModel().{name} (low, high; relative in %)")
