@@ -296,7 +296,65 @@ def _tc(*names: str) -> Callable[[], tuple[float, ...]]:
     return lambda: tuple(_tether_consts()[n] for n in names)
 
 
+def _fd(*names: str) -> Callable[[], tuple[float, ...]]:
+    """Constants of gncbench.flutter.controllers.fuzzy.design (and its observer and law)."""
+    def get() -> tuple[float, ...]:
+        import math
+
+        from gncbench.flutter.controllers.fuzzy import controller, design, observer
+
+        b = design.BOUNDS
+        extra = {"omega_f": (math.exp(b[0][0]), math.exp(b[0][1])), "zeta_f": b[1],
+                 "g": (math.exp(b[2][0]), math.exp(b[2][1])),
+                 "k_min": (math.exp(b[4][0]), math.exp(b[4][1])),
+                 "NOTE_GAINS": (controller.NOTE_GAINS.k1, controller.NOTE_GAINS.k2,
+                                controller.NOTE_GAINS.k3, controller.NOTE_GAINS.k4),
+                 "ENVELOPE_BUDGET": (design.ENVELOPE_BUDGET.popsize,
+                                     design.ENVELOPE_BUDGET.maxiter,
+                                     design.ENVELOPE_BUDGET.nm_maxiter),
+                 "OBSERVER_SPEED_FACTOR": (observer.OBSERVER_SPEED_FACTOR,),
+                 "OBSERVER_MIN_DAMPING": (observer.OBSERVER_MIN_DAMPING,)}
+        out: list[float] = []
+        for n in names:
+            value = extra[n] if n in extra else getattr(design, n)
+            out += list(value) if isinstance(value, tuple) else [value]
+        return tuple(out)
+    return get
+
+
 INPUTS: dict[str, tuple[Input, ...]] = {
+    "flutter_fuzzy.md": (
+        Input(r"\(damping ratio below (\S+): the flutter and plunge modes\)",
+              _fd("OBSERVER_MIN_DAMPING"), "observer.OBSERVER_MIN_DAMPING"),
+        Input(r"with a damping ratio of (\S+) \(`OBSERVER_SPEED_FACTOR`",
+              _fd("OBSERVER_MIN_DAMPING"), "observer.OBSERVER_MIN_DAMPING"),
+        Input(r"The shipped designs use the multiple (\S+), not the rule's default (\d+)",
+              _fd("OBSERVER_SPEED", "OBSERVER_SPEED_FACTOR"),
+              "design.OBSERVER_SPEED, observer.OBSERVER_SPEED_FACTOR"),
+        Input(r"With K1 = (\S+), K2 = (\S+), K3 = (\S+), K4 = (\S+) the frozen-gain loop",
+              _fd("NOTE_GAINS"), "controller.NOTE_GAINS (the note's constants)"),
+        Input(r"Box: omega_f (\S+)-(\S+) rad/s, zeta_f (\S+)-(\S+),\s+g (\S+)-(\S+) "
+              r"rad/\(rad/s\), k_min (\S+)-(\S+) \(`design\.BOUNDS`\)",
+              _fd("omega_f", "zeta_f", "g", "k_min"), "design.BOUNDS"),
+        Input(r"four iterations, last relative\s+change recorded\), the PS peak (\S+) of it "
+              r"\(`SMALL_FRACTION`\), the universe (\S+) times it",
+              _fd("SMALL_FRACTION", "UNIVERSE_FACTOR"),
+              "design.SMALL_FRACTION, UNIVERSE_FACTOR"),
+        Input(r"with a speed factor of (\S+)\s+\(`design\.OBSERVER_SPEED`\) instead of the "
+              r"rule's (\d+):", _fd("OBSERVER_SPEED", "OBSERVER_SPEED_FACTOR"),
+              "design.OBSERVER_SPEED, observer.OBSERVER_SPEED_FACTOR"),
+        Input(r"over the 24 points x (\d+) frozen gains spanning the Kfuzz range",
+              _fd("ENVELOPE_SEARCH_GAINS"), "design.ENVELOPE_SEARCH_GAINS"),
+        Input(r"The\s+result\s+is\s+checked\s+on\s+(\d+)\s+gains", _fd("DENSE_GAINS"),
+              "design.DENSE_GAINS"),
+        Input(r"against R_min in\s+\((\S+), (\S+), (\S+), (\S+), (\S+)\), two seeds each",
+              _fd("FRONTIER_INFLUENCES"), "design.FRONTIER_INFLUENCES"),
+        Input(r"\(popsize (\d+), (\d+) generations, (\d+) Nelder-Mead iterations: at most",
+              _fd("ENVELOPE_BUDGET"), "design.ENVELOPE_BUDGET"),
+        Input(r"with a worst real part of at most (\S+) 1/s\s+\(`ENVELOPE_MARGIN`\)",
+              lambda: (-_fd("ENVELOPE_MARGIN")()[0],), "design.ENVELOPE_MARGIN"),
+    ),
+
     "tether.md": (
         Input(r"Damped Newton at degree (\d+) \(`guesses\.START_DEGREE`\)", _tc("START_DEGREE"),
               "guesses.START_DEGREE"),
