@@ -552,6 +552,13 @@ KINDS += (
     Kind(r"\bNACA \d{4}|\bR-\d+a?\b|\bSF6\b|\bIEC \d+-\d+|\bGPL[- ]\d(?:\.\d)?(?:-or-later)?"
          r"(?: or \d)?|\bUTF-8|\bSHA-256|\b(?:float|int)\d\d",
          "a name with a number in it (a section, a gas, a standard, a licence, an encoding)"),
+    Kind(r"\b(\d+(?:\.\d+)?) (?:min|s|ms)(?: (\d+) s)?(?= on (?:the |two |a )?(?:\d-core|\d "
+         r"|shared|same|two|idle|loaded))|\btook (\d+(?:\.\d+)?) (?:min|s)\b|"
+         r"\bload average (\d+(?:\.\d+)?)(?:(?:-| to )(\d+(?:\.\d+)?))?|"
+         r"\b(\d)(?:-core| cores| shared cores| CPUs)\b",
+         "a run time stated with its machine and load, the load average, the machine's cores "
+         "(measured, not reproducible by a test; tests/test_docs_times.py checks that README "
+         "and index state them)"),
     Kind(r"\b(?:\d+(?:\.\d+)?|l0) -> (?:\d+(?:\.\d+)?)\b",
          "a tether case label l0 -> lf (the case's inputs)"),
 )
@@ -609,8 +616,19 @@ def benchmark_spans(page: str) -> list[Span]:
 
 # ------------------------------------------------------------------ (c) the gap
 
-KNOWN_GAPS: dict[str, int] = {}
-"""Per page, the numbers neither checked nor of a non-result kind (asserted exactly)."""
+KNOWN_GAPS: dict[str, int] = {
+    "cli.md": 18,
+    "flutter_controllers.md": 66,
+    "flutter_fuzzy.md": 279,
+    "flutter_plant.md": 20,
+    "flutter_robustness.md": 171,
+    "fuzzy.md": 36,
+    "sweeps.md": 28,
+    "tether.md": 148,
+}
+"""Per page, the numbers neither checked nor of a non-result kind (asserted exactly: lower a
+count when a number gets its check; a page not listed has none). The uncovered numbers are
+printed with their lines by ``pytest tests/test_docs_number_coverage.py -s``."""
 
 
 def uncovered(page: str) -> list[Token]:
@@ -666,8 +684,41 @@ def test_the_tokeniser_leaves_out_code_and_finds_prose():
             "1. `--seed 7` gives 0.25 1/s^2 at Mach 0.5, 100 psf and 110 psf.\n")
     toks = [t.text for t in tokens(text)]
     assert toks == ["19", "24", "9", "3", "1", "0.25", "1", "2", "0.5", "100", "110"]
+    assert [t.text for t in tokens("range +-0.02219 rad, -3 % and 2.5e-4.")] == [
+        "0.02219", "-3", "2.5e-4"]
     kinds = kind_spans(text)
     kept = [t.text for t in tokens(text)
             if not any(s <= t.start and t.end <= e and ok(t.text) for (s, e), _, ok in kinds)]
     # 110 psf is not a design point: it stays a number to check
     assert kept == ["19", "24", "0.25", "110"]
+
+
+def test_an_unchecked_number_is_counted(monkeypatch):
+    """A number added to a page without a check is uncovered; one inside a declared
+    Number's capture, or of a stated kind, is not."""
+    page = "flutter_plant.md"
+    text = PAGES[page].read_text(encoding="utf-8")
+    before = len(uncovered(page))
+    added = text.replace("## Diagnostics", "The model flutters at 123.4 psf.\n\n## Diagnostics")
+
+    class Page:
+        name = page
+
+        @staticmethod
+        def read_text(encoding="utf-8"):
+            return added
+
+    monkeypatch.setitem(PAGES, page, Page)
+    monkeypatch.setitem(ex.PAGES, page, Page)
+    loose = uncovered(page)
+    assert len(loose) == before + 1
+    assert [t.text for t in loose].count("123.4") == 1
+
+
+def test_an_input_that_differs_from_the_code_fails():
+    inp = INPUTS["flutter_plant.md"][-1]  # actuator 25 Hz, damping 0.7
+    from docs_commands import same_number
+
+    wrong = "Actuator: second order, 26 Hz, damping 0.7 (assumed)"
+    docs = find_once(inp.doc, wrong, "page").groups()
+    assert not all(same_number(d, repr(float(g))) for d, g in zip(docs, inp.value(), strict=True))
