@@ -440,6 +440,18 @@ def _flap_limit_deg() -> float:
     return FLAP_LIMIT_DEG
 
 
+def _quantiles(out: str) -> list[str]:
+    """The robustness page's quantile block: its settings, then per Mach number the
+    quantiles, and the nominal pressures; then the largest half-spread 5-95 % over the
+    median in per cent."""
+    n, seed, levels = find_once(r"^(\d+) samples, seed (\d+), quantiles \[([\d, ]+)\] %$",
+                                out, "output").groups()
+    rows = re.findall(r"^(\S+) \[\s*(\S+)\s+(\S+)\s+(\S+)\s*\] (\S+)$", out, re.M)
+    spread = max((float(r[3]) - float(r[1])) / 2 / float(r[2]) for r in rows)
+    return [n, seed, *levels.split(", "), *rows[0][1:4], rows[0][0], *rows[1][1:4], rows[1][0],
+            rows[0][4], rows[1][4], f"{100 * spread:.6f}"]
+
+
 _BOUNDARY = r"^\s*mach\s+a_ftps\s+q_psf"
 
 _TETHER_ROW = r" \| ".join([r"(\S+)"] * 7) + r" \|"
@@ -698,6 +710,21 @@ SOURCES: tuple[Source, ...] = (
         Number(r"unstable at Mach (\S+) at (\d+), (\d+) and (\d+) psf and at Mach (\S+) at "
                r"(\d+) and (\d+) psf, the low-Mach", _unstable_points),
     ), where=_CLAIMS_AT),
+    Source("flutter_robustness.md", r"python:np\.percentile\(q, levels\)", (
+        Number(r"over (\d+) samples \(seed (\d+)\) its (\d+) / (\d+) / (\d+) % quantiles are "
+               r"(\S+) / (\S+) / (\S+) psf at Mach (\S+) and (\S+) / (\S+) / (\S+) psf at Mach "
+               r"(\S+) \(nominal (\S+) and (\S+) psf\), about \+-(\d+) %", _quantiles),
+    ), where=("**What the ranges mean.**", "### Conditioning")),
+    Source("flutter_robustness.md", r"flutter calibration$", (
+        Number(r"the calibrated model matches the five measured flutter points within (\S+) %",
+               r"\(rms q error \S+ %, max (\S+) %\)"),
+    ), where=("**What the ranges mean.**", "### Conditioning")),
+    Source("flutter_robustness.md", r"flutter calibration$", (
+        Number(r"its residuals are within (\S+) %\s*and its leave-one-out prediction errors "
+               r"within (\S+) %",
+               lambda out: [max(table_column(out, r"^\s*mach\s+q_err%", c),
+                                key=lambda v: abs(float(v))).lstrip("+-") for c in (1, 3)]),
+    ), where="### Conditioning"),
     Source("flutter_robustness.md", r"--samples 1000 --seed 1 --no-progress --json", (
         *(_robustness_row(c) for c in ("open-loop", "lqg", "reduced", "fuzzy")),
     ), where=("Two runs of 1000 samples", "Conditioned on the measured"),
