@@ -322,8 +322,69 @@ def _fd(*names: str) -> Callable[[], tuple[float, ...]]:
     return get
 
 
+def _steps_ms() -> tuple[float, ...]:
+    """The simulation table of docs/flutter_fuzzy.md: per row its settings (pitch step,
+    windows in s, sampling and RK4 step in ms)."""
+    from gncbench.flutter.controllers import law
+    from gncbench.flutter.controllers.fuzzy.simulate import RK4_MAX_STEP_S
+    from gncbench.flutter.evaluation import fuzzy_sweep as fs
+
+    return (law.INITIAL_PITCH_DEG, law.INITIAL_RESPONSE_SECONDS, 1e3 * law.INITIAL_RESPONSE_DT,
+            1e3 * RK4_MAX_STEP_S, fs.DECAY_CHECK_SECONDS, 1e3 * fs.DECAY_DT_S,
+            1e3 * fs.DECAY_MAX_STEP_S, fs.TURBULENCE_BURN_IN_S, law.TURBULENCE_SIM_SECONDS,
+            1e3 * law.TURBULENCE_SIM_DT, 1e3 * fs.TURBULENCE_MAX_STEP_S)
+
+
+def _diag_w_range() -> tuple[float, ...]:
+    from gncbench.flutter.evaluation import fuzzy_diagnostics as fd
+
+    return fd._W_RANGE
+
+
+def _dg(*names: str) -> Callable[[], tuple[float, ...]]:
+    """Constants of gncbench.flutter.evaluation.fuzzy_diagnostics."""
+    def get() -> tuple[float, ...]:
+        from gncbench.flutter.evaluation import fuzzy_diagnostics as fd
+
+        return tuple(float(getattr(fd, n)) for n in names)
+    return get
+
+
+def _disk_margin_meaning() -> tuple[float, ...]:
+    """What the disk-margin floor tolerates (balanced disk: gain factors (1 - a/2)/(1 + a/2)
+    to its inverse, phase 2 atan(a/2)), and the decibels of the influence floor."""
+    import math
+
+    (a,), (r,) = _dg("DISK_MARGIN_MIN")(), _dg("INFLUENCE_MIN")()
+    hi = (1 + a / 2) / (1 - a / 2)
+    return (a, 1 / hi, hi, 20 * math.log10(hi), math.degrees(2 * math.atan(a / 2)), r,
+            20 * math.log10(r))
+
+
 INPUTS: dict[str, tuple[Input, ...]] = {
     "flutter_fuzzy.md": (
+        Input(r"\| >= (\S+) \(`INFLUENCE_MIN`\) \|", _dg("INFLUENCE_MIN"), "INFLUENCE_MIN"),
+        Input(r"\| >= (\S+) \(`DISK_MARGIN_MIN`\) \|", _dg("DISK_MARGIN_MIN"),
+              "DISK_MARGIN_MIN"),
+        Input(r"\| <= (\d+) deg, the BACT flap travel \(`FLAP_LIMIT_DEG`\) \|",
+              _dg("FLAP_LIMIT_DEG"), "FLAP_LIMIT_DEG"),
+        Input(r"\| <= (\S+) \(`SATURATION_MAX`\) \|", _dg("SATURATION_MAX"), "SATURATION_MAX"),
+        Input(r"\| <= (\S+) \(`TRACKING_MAX`\) \|", _dg("TRACKING_MAX"), "TRACKING_MAX"),
+        Input(r"\| <= (\S+), RK4's real-axis bound;.*?half-disc of radius (\S+) \|",
+              lambda: _dg("RK4_REAL_AXIS_BOUND")() * 2, "RK4_REAL_AXIS_BOUND"),
+        Input(r"The disk margin (\S+) tolerates loop-gain\s+factors (\S+)-(\S+) \(\+-(\S+) "
+              r"dB\) together with \+-(\S+) deg of phase[^|]*?Below R = (\S+) \((\S+) dB "
+              r"between the ends", _disk_margin_meaning,
+              "DISK_MARGIN_MIN and INFLUENCE_MIN, through the balanced disk's formulas"),
+        Input(r"a (\d+)-point logarithmic grid from (\S+) to\s+(\S+) rad/s",
+              lambda: (*_dg("MARGIN_FREQUENCIES")(), *_diag_w_range()),
+              "MARGIN_FREQUENCIES and the grid's range"),
+        Input(r"\| (\d+) deg pitch disturbance, the (\d+) s metrics window \| (\d+) ms \| (\d+) "
+              r"ms \(`[^`]*`\) \|\n\| its continuation to (\d+) s \(decay check only\) \| (\d+) "
+              r"ms \| (\d+) ms \(`[^`]*`\) \|\n\| Dryden turbulence, (\d+) s burn-in and a (\d+) "
+              r"s record \| (\d+) ms \| (\d+) ms \(`[^`]*`\) \|", _steps_ms,
+              "law.INITIAL_*, TURBULENCE_SIM_*, fuzzy simulate.RK4_MAX_STEP_S, "
+              "fuzzy_sweep.DECAY_*, TURBULENCE_*"),
         Input(r"\(damping ratio below (\S+): the flutter and plunge modes\)",
               _fd("OBSERVER_MIN_DAMPING"), "observer.OBSERVER_MIN_DAMPING"),
         Input(r"with a damping ratio of (\S+) \(`OBSERVER_SPEED_FACTOR`",
