@@ -361,7 +361,55 @@ def _disk_margin_meaning() -> tuple[float, ...]:
             20 * math.log10(r))
 
 
+def _design_grid() -> tuple[float, ...]:
+    from gncbench.flutter import DESIGN_POINTS
+
+    machs = sorted({p.mach for p in DESIGN_POINTS.points})
+    qs = sorted({p.q_psf for p in DESIGN_POINTS.points})
+    a = {p.speed_of_sound_ftps for p in DESIGN_POINTS.points}
+    assert {p.medium for p in DESIGN_POINTS.points} == {"air"} and len(a) == 1
+    return (*machs, qs[0], qs[-1], a.pop())
+
+
+_GRID = Input(r"\(Mach\s+\{(\S+), (\S+), (\S+), (\S+)\} x q \{(\d+), \.\.\., (\d+)\} psf, air, "
+              r"a = (\d+) ft/s\)", _design_grid, "DESIGN_POINTS (Mach, q and a of the grid)")
+
+
+def _eq8() -> tuple[float, ...]:
+    """The note's Eq. (8) weights on the plant's 16 states, the unit scales of the reading
+    (ft per m) and the actuator's stiffness."""
+    import math
+
+    from gncbench.flutter.controllers.lqg import note_weights
+    from gncbench.units import FT
+
+    _, a = _wing()
+    n = 16
+    w = note_weights(n, 1, 1)
+    wn = 2 * math.pi * a.actuator_natural_frequency_hz
+    return {"Q": (w.q[0, 0], n, n, w.r[0, 0]), "FT": (FT,),
+            "weights": (w.q[0, 0], FT, w.q[0, 0] / FT**2, FT, FT**2, math.degrees(math.pi),
+                        (180 / math.pi) ** 2),
+            "actuator": (a.actuator_natural_frequency_hz, a.actuator_damping_ratio, wn**2)}
+
+
 INPUTS: dict[str, tuple[Input, ...]] = {
+    "flutter_controllers.md": (
+        _GRID,
+        Input(r"`Q = 100 I` \((\d+) x (\d+)\), `R = 1`", lambda: _eq8()["Q"][1:3],
+              "the note's Eq. (8) on the plant's states"),
+        Input(r"lift slope per rad, flap limit \+-(\d+) deg", _flap_limit, "FLAP_LIMIT_DEG"),
+        Input(r"\| `h`, `hdot` \| ft, ft/s \| 1/(\S+) \|", lambda: _eq8()["FT"], "units.FT"),
+        Input(r"\| accelerometer `y` \| ft/s\^2 \| 1/(\S+) \|", lambda: _eq8()["FT"], "units.FT"),
+        Input(r"The design itself works on the plant's (\d+) SI states", lambda: (16,),
+              "the plant's states (checked by the plant tests)"),
+        Input(r"weight is `(\d+)/(\S+)\^2 = (\d+)` per m\^2 and the accelerometer noise intensity"
+              r"\s+`(\S+)\^2 = (\S+)` \(m/s\^2\)\^2 s\.[\s\S]*?in degrees an angle's weight is "
+              r"`\((\d+)/pi\)\^2 = (\d+)` times", lambda: _eq8()["weights"],
+              "Eq. (8)'s Q on ft, the foot, and the degree"),
+        Input(r"the actuator \((\d+) Hz, damping (\S+),\s+stiffness (\S+) s\^-2\)",
+              lambda: _eq8()["actuator"], "WingAssumptions.actuator_*, (2 pi f)^2"),
+    ),
     "flutter_fuzzy.md": (
         Input(r"\| >= (\S+) \(`INFLUENCE_MIN`\) \|", _dg("INFLUENCE_MIN"), "INFLUENCE_MIN"),
         Input(r"\| >= (\S+) \(`DISK_MARGIN_MIN`\) \|", _dg("DISK_MARGIN_MIN"),
@@ -445,10 +493,10 @@ INPUTS: dict[str, tuple[Input, ...]] = {
               lambda: _tether_ranges()[:6], "LENGTH_RANGE, RATIO_RANGE, ORBITS_RANGE"),
     ),
 
-    "flutter_robustness.md": tuple(
+    "flutter_robustness.md": (_GRID, *(
         Input(rf"\| `{name}` \| (?:relative|absolute) \| (\S+)(?: %)? \.\. (\S+)",
               _uncertainty(name), f"UncertaintyModel().{name} (low, high; relative in %)")
-        for name in _UNCERTAIN),
+        for name in _UNCERTAIN)),
     "fuzzy.md": (
         Input(r"sampled at `samples` \(default (\d+)\)", lambda: _fuzzy_limits()[:1],
               "gncbench.fuzzy.model.DEFAULT_SAMPLES"),
