@@ -452,6 +452,41 @@ def _quantiles(out: str) -> list[str]:
             rows[0][4], rows[1][4], f"{100 * spread:.6f}"]
 
 
+def _complex_arrays(out: str) -> list[list[complex]]:
+    """The complex NumPy arrays a line prints (``[a+bj c-dj ...] [...]``)."""
+    text = out.replace("\n", " ")
+    arrays = re.findall(r"\[([^\[\]]*j[^\[\]]*)\]", text)
+    joined = [re.sub(r"\s+([-+])\s*(?=[\d.]+(?:e[-+]?\d+)?j)", r"\1", a) for a in arrays]
+    return [[complex(v) for v in re.findall(r"[-+]?[\d.]+(?:e[-+]?\d+)?[-+][\d.]+(?:e[-+]?\d+)?j",
+                                             a)]
+            for a in joined]
+
+
+def _poles(values: list[complex]) -> list[str]:
+    """Poles as the page writes them, by increasing real part: a real pole's value, a
+    complex pair's real part and its positive imaginary part."""
+    out: list[str] = []
+    for z in sorted((z for z in values if z.imag >= 0), key=lambda z: z.real):
+        out += [repr(z.real), repr(z.imag)] if z.imag > 1e-9 else [repr(z.real)]
+    return out
+
+
+def _kept_poles(out: str) -> list[str]:
+    """The plant poles the fuzzy observer keeps (in both printed arrays)."""
+    plant_poles, observer = _complex_arrays(out)[:2]
+    return _poles([z for z in plant_poles if any(abs(z - w) < 1e-9 for w in observer)])
+
+
+def _moved_poles(out: str) -> list[str]:
+    """The observer poles that are not plant poles (flutter, then plunge: by real part,
+    the flutter pole's is the most negative)."""
+    plant_poles, observer = _complex_arrays(out)[:2]
+    moved = [z for z in observer if not any(abs(z - w) < 1e-9 for w in plant_poles)]
+    return _poles(moved)
+
+
+_CTRL_BLOCK = r"python:print\(ctrl\.observer\.plant_poles"
+
 _BOUNDARY = r"^\s*mach\s+a_ftps\s+q_psf"
 
 _TETHER_ROW = r" \| ".join([r"(\S+)"] * 7) + r" \|"
@@ -665,6 +700,29 @@ SOURCES: tuple[Source, ...] = (
     Source("flutter_fuzzy.md", r"evaluate --controller fuzzy$", (
         Number(r"finds the same (\d+) points stable", r"stable at (\d+) of 24 points"),
     ), where="### The max-q design"),
+    Source("flutter_fuzzy.md", _CTRL_BLOCK, (
+        Number(r"The poles the plant keeps are (\S+) \+- (\S+)j, (\S+) \+- (\S+)j, (\S+), (\S+), "
+               r"(\S+), (\S+), (\S+) \+- (\S+)j \(the actuator\), (\S+), (\S+) \(1/s\)",
+               _kept_poles),
+    ), where=("* **Observer (assumption).**", "* **Kfuzz.**")),
+    Source("flutter_fuzzy.md", _CTRL_BLOCK, (
+        Number(r"With 1\.5 the flutter pole becomes (\S+) \+- (\S+)j and the plunge pole\s*"
+               r"(\S+) \+- (\S+)j \(1/s\)", _moved_poles),
+    ), where=("and `test_observer_speed_2", "### The max-q design")),
+    Source("flutter_fuzzy.md", r"python:fastest = max\(", (
+        Number(r"spanning the output\s*range is (\S+) 1/s \(the aerodynamic lag states\), so "
+               r"`\|h lambda\|` is at most (\S+) at 1 ms, inside RK4's stability interval "
+               r"\(\S+ on the real axis\); at 2 ms it would be (\S+),",
+               lambda out: (lambda m: ["-" + m.group(1), m.group(2),
+                                       repr(2 * float(m.group(1)) * 1e-3)])(
+                   find_once(r"^fastest (\S+) 1/s, \|h lambda\| = (\S+) at 1 ms", out,
+                             "output"))),
+    ), where=("The fastest closed-loop eigenvalue over the 24 points", "```python")),
+    Source("flutter_fuzzy.md", _CLAIMS, (
+        Number(r"smallest (\S+) 1/s at\s+`Kfuzz` = (\S+) \(",
+               r"best largest real part over frozen Kfuzz in \[1e-9, 1\]: (\S+) 1/s \(at "
+               r"Kfuzz = (\S+);"),
+    ), where="## The note's constants do not fit this plant"),
     Source("flutter_fuzzy.md", r"tune-fuzzy --design max-q",
            _design_rows("fuzzy_maxq.json", False), where="### The max-q design"),
     Source("flutter_fuzzy.md", r"python:fuzzy_frontier\.json", tuple(

@@ -49,7 +49,8 @@ def prose(text: str) -> str:
 
 
 # a number (a sentence's full stop is not its decimal point; the sign of "+-0.02" is "+-")
-_TOKEN = re.compile(r"(?<![\w.+])[-+]?(?:\d+(?:\.\d+)?|\.\d+)(?:[eE][-+]?\d+)?(?![\w])")
+_TOKEN = re.compile(r"(?<![\w.+])[-+]?(?:\d+(?:\.\d+)?|\.\d+)(?:[eE][-+]?\d+)?"
+                    r"(?:(?![\w])|(?=j(?![\w])))")  # 30.49 of the imaginary part 30.49j
 
 
 @dataclass(frozen=True)
@@ -793,8 +794,8 @@ def test_the_tokeniser_leaves_out_code_and_finds_prose():
             "1. `--seed 7` gives 0.25 1/s^2 at Mach 0.5, 100 psf and 110 psf.\n")
     toks = [t.text for t in tokens(text)]
     assert toks == ["19", "24", "9", "3", "1", "0.25", "1", "2", "0.5", "100", "110"]
-    assert [t.text for t in tokens("range +-0.02219 rad, -3 % and 2.5e-4.")] == [
-        "0.02219", "-3", "2.5e-4"]
+    assert [t.text for t in tokens("range +-0.02219 rad, -3 % and 2.5e-4, -1.5 +- 0.65j.")] == [
+        "0.02219", "-3", "2.5e-4", "-1.5", "0.65"]
     kinds = kind_spans(text)
     kept = [t.text for t in tokens(text)
             if not any(s <= t.start and t.end <= e and ok(t.text) for (s, e), _, ok in kinds)]
