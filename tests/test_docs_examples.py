@@ -485,6 +485,37 @@ def _moved_poles(out: str) -> list[str]:
     return _poles(moved)
 
 
+def _open_loop_thresholds(out: str) -> list[str]:
+    """Per run of Mach numbers with the same lowest unstable q (every q above it unstable
+    too): that q, then the first and the last Mach number of the run (one if alone)."""
+    rows = list(zip(table_column(out, _FUZZY_TABLE, 0), table_column(out, _FUZZY_TABLE, 1),
+                    table_column(out, _FUZZY_TABLE, 2), strict=True))
+    thresholds: dict[str, str] = {}
+    for mach in dict.fromkeys(r[0] for r in rows):
+        mine = [(q, st) for m, q, st in rows if m == mach]
+        bad = [q for q, st in mine if st == "NO"]
+        assert [st for _, st in mine[len(mine) - len(bad):]] == ["NO"] * len(bad), mach
+        thresholds[mach] = bad[0]
+    runs: list[list[str]] = []
+    for mach, q in thresholds.items():
+        if runs and runs[-1][0] == q:
+            runs[-1][2:] = [mach]
+        else:
+            runs.append([q, mach])
+    return [v for run in runs for v in run]
+
+
+def _disk_meaning(out: str) -> list[str]:
+    """At the thinnest point of an evaluate run: its Mach and q, the gain factors and the
+    phase its balanced disk margin covers, and the loss of loop gain that destabilises it."""
+    m = find_once(r"thinnest disk margin (\S+) at Mach (\S+), (\d+) psf \(a (\d+) % loss", out,
+                  "output")
+    a = float(m.group(1))
+    lo, hi = (1 - a / 2) / (1 + a / 2), (1 + a / 2) / (1 - a / 2)
+    return [m.group(2), m.group(3), repr(lo), repr(hi), repr(math.degrees(2 * math.atan(a / 2))),
+            m.group(4)]
+
+
 _CTRL_BLOCK = r"python:print\(ctrl\.observer\.plant_poles"
 
 _BOUNDARY = r"^\s*mach\s+a_ftps\s+q_psf"
@@ -528,6 +559,17 @@ SOURCES: tuple[Source, ...] = (
     ), where="## The note's claims on this model"),
     Source("flutter_controllers.md", r"evaluate --controller open-loop$", (
         Number(r"\| open loop \| (\d+) of (\d+) \(", r"stable at (\d+) of (\d+) points"),
+        Number(r"\(unstable: q >= (\d+) psf at Mach (\S+)-(\S+), q >= (\d+) psf at Mach (\S+)\)",
+               _open_loop_thresholds),
+    ), where="## The note's claims on this model"),
+    Source("flutter_controllers.md", r"evaluate --controller reduced$", (
+        Number(r"At Mach (\S+), (\d+) psf the disk covers only gain factors (\S+)-(\S+) or\s*"
+               r"(\S+) deg of phase \(and the combinations inside it\), and a (\d+) % loss of loop "
+               r"gain alone destabilises the loop", _disk_meaning),
+    ), where="## The note's claims on this model"),
+    Source("flutter_controllers.md", r"evaluate --controller lqg$", (
+        Number(r"The full-order max-q LQG is the same \((\S+), (\d+) %\)",
+               r"thinnest disk margin (\S+) at Mach \S+, \d+ psf \(a (\d+) % loss"),
     ), where="## The note's claims on this model"),
     Source("flutter_controllers.md", r"evaluate --controller reduced$", (
         Number(r"disk margins (\S+), (\S+) and (\S+) at (\d+), (\d+) and (\d+) psf against "

@@ -394,6 +394,19 @@ def _eq8() -> tuple[float, ...]:
             "actuator": (a.actuator_natural_frequency_hz, a.actuator_damping_ratio, wn**2)}
 
 
+def _q_at_mach_085() -> tuple[float, ...]:
+    """``q = gamma p M^2 / 2`` of air (gamma 1.4) at Mach 0.85 (MACH_MAX), at one standard
+    atmosphere (101 325 Pa) and at 4.5 of them."""
+    from gncbench.flutter.model.conditions import MACH_MAX
+    from gncbench.units import PSF
+
+    q = 1.4 * (101325.0 / PSF) * MACH_MAX**2 / 2
+    return (MACH_MAX, q, 4.5 * q, 4.5)
+
+
+_Q_MAX = (r"at Mach (\S+) is about (\d+) psf at one\s+atmosphere, about (\S+) psf in a tunnel "
+          r"pressurised to (\S+) atm")
+
 INPUTS: dict[str, tuple[Input, ...]] = {
     "flutter_controllers.md": (
         _GRID,
@@ -532,6 +545,7 @@ INPUTS: dict[str, tuple[Input, ...]] = {
     ),
 
     "cli.md": (
+        Input(_Q_MAX, _q_at_mach_085, "q = gamma p M^2 / 2 of air at MACH_MAX and 1 or 4.5 atm"),
         Input(r"\| `tether --l0`, `--lf` \| (\S+) to (\S+) \(the user's length unit\)[^\n]*\n"
               r"\| `tether` ratio `lf/l0` \(solve, map, law\) \| 1/(\d+) to (\d+) [^\n]*\n"
               r"\| `tether --orbits` \| (\S+) to (\S+) \|[^\n]*\n"
@@ -551,6 +565,9 @@ INPUTS: dict[str, tuple[Input, ...]] = {
         Input(r"Python >= (\S+)\)", _requires_python, "pyproject.toml: requires-python"),
     ),
     "flutter_plant.md": (
+        Input(_Q_MAX, _q_at_mach_085, "q = gamma p M^2 / 2 of air at MACH_MAX and 1 or 4.5 atm"),
+        Input(r"shocks on the 12 % thick section, above Mach (\S+)\)", lambda: _ranges()[1:2],
+              "MACH_MAX"),
         Input(r"wing, (\d+) in chord, (\d+) in span", _chord_span_in,
               "the published planform (PUBLISHED.chord, .span)"),
         Input(r"Mach outside (\S+)-(\S+) \(the model is subsonic, not transonic\), a dynamic "
