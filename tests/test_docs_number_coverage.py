@@ -42,10 +42,27 @@ def _mask(text: str, pattern: str, flags: int = 0) -> str:
     return re.sub(pattern, lambda m: re.sub(r"[^\n]", " ", m.group(0)), text, flags=flags)
 
 
+def _mask_indented(text: str) -> str:
+    """Indented code blocks (4 spaces after a blank line: the equations of docs/tether.md)
+    blanked."""
+    lines = text.split("\n")
+    out, inside = [], False
+    for i, line in enumerate(lines):
+        before = lines[i - 1] if i else ""
+        if line.startswith("    ") and (inside or not before.strip()):
+            inside = True
+            out.append(" " * len(line))
+            continue
+        inside = inside and not line.strip()
+        out.append(line)
+    return "\n".join(out)
+
+
 def prose(text: str) -> str:
-    """The page with fenced code blocks and inline code blanked (same offsets)."""
+    """The page with fenced and indented code blocks and inline code blanked (same
+    offsets)."""
     text = _mask(text, r"^\s*```.*?^\s*```[^\n]*$", re.M | re.S)
-    return _mask(text, r"`[^`]*`")
+    return _mask(_mask_indented(text), r"`[^`]*`")
 
 
 # a number (a sentence's full stop is not its decimal point; the sign of "+-0.02" is "+-")
@@ -624,6 +641,8 @@ _REF = (r"(?:Eqs?\.|Equations?|Figs?\.|Figures?|Tables?|Sections?|Secs?\.|Refs?\
 KINDS: tuple[Kind, ...] = (
     Kind(_REF + r"\s*\(?\d+[a-z]?\)?(?:\s*(?:-|,|and|to|or)\s*\(?\d+[a-z]?\)?)*",
          "a reference to an equation, figure, table or section of the notes, or an issue"),
+    Kind(r"\((\d{1,2}[a-f]?)\)|\((\d{1,2}[a-f]?)-(\d{1,2}[a-f]?)\)|\((\d{1,2}[a-f]?), as printed",
+         "an equation label of the notes ((1b), (8)-(10))"),
     Kind(r"\^\(?-?\d+(?:/\d+)?\)?|\b1/(?=[a-zA-Z(\d])|(?<=[a-zA-Z])\d(?![\w.])",
          "a unit exponent or the 1 of a reciprocal unit (ft^2, 1/s, m/s^2, x2)"),
     Kind(r"^\s*(?:[-*] )?\d+\.(?=\s)", "a list ordinal"),
@@ -808,7 +827,8 @@ def test_known_gaps_name_pages():
 
 def test_the_tokeniser_leaves_out_code_and_finds_prose():
     text = ("Stable at 19 of 24 (Eq. (9), Fig. 3).\n```bash\ngncbench x --samples 1000\n```\n"
-            "1. `--seed 7` gives 0.25 1/s^2 at Mach 0.5, 100 psf and 110 psf.\n")
+            "1. `--seed 7` gives 0.25 1/s^2 at Mach 0.5, 100 psf and 110 psf.\n\n"
+            "    x = 3 y                (5)\n")
     toks = [t.text for t in tokens(text)]
     assert toks == ["19", "24", "9", "3", "1", "0.25", "1", "2", "0.5", "100", "110"]
     assert [t.text for t in tokens("range +-0.02219 rad, -3 % and 2.5e-4, -1.5 +- 0.65j.")] == [
