@@ -580,6 +580,10 @@ SOURCES: tuple[Source, ...] = (
         Number(r"# ~\S+, ~\S+, (\S+) opt =", lambda out: _lines(out, 1)[2:]),
         Number(r"# (\S+), (\S+) dm =", lambda out: _lines(out, 2)),
     ), where=("## Quick start", "## Command line")),
+    Source("tether.md", r"law --l0 1 --lf 1000 --orbits 0\.05", (
+        Number(r"needs a minimum of about (\S+)\)",  # the printed integer in e-notation
+               lambda out: [f"{float(find_once(r'^tension_min = (\S+)$', out, 'o').group(1)):e}"]),
+    ), where="## Command line"),
     Source("tether.md", _TETHER_PY, (
         *(Number(rf"\| {label} \| {_TETHER_ROW}", rf"^{name}{_TETHER_OUT}")
           for label, name in (("deployment 1 -> 10, note", "deployment"),

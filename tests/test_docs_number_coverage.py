@@ -744,6 +744,16 @@ are a benchmark script's output on the machine and load the section states, whic
 cannot reproduce (tests/test_docs_times.py checks that the conditions are stated)."""
 
 
+DERIVATIONS: dict[str, tuple[str | tuple[str, str], ...]] = {
+    "tether.md": ("### Equations of motion (1), derived", "### Time transformation, (5) and (6)",
+                  "### Canonical equations: where the print differs",
+                  ("## The boundary-value problem", "### Numerical method")),
+}
+"""Sections that derive equations: their numbers are the equations' coefficients and the
+boundary values, written in prose; the derivation itself is checked by sympy
+(tests/tether/test_tether_sympy.py)."""
+
+
 def benchmark_spans(page: str) -> list[Span]:
     """The benchmark sections of ``page``, and its references section (volumes, pages and
     years of the cited literature)."""
@@ -752,10 +762,11 @@ def benchmark_spans(page: str) -> list[Span]:
     if "\n## References\n" in text:
         start = text.index("\n## References\n")
         out.append((start, start + len(ex.section(text, "## References\n"))))
-    for heading in BENCHMARKS.get(page, ()):
+    for heading in (*BENCHMARKS.get(page, ()), *DERIVATIONS.get(page, ())):
         start = text.index(heading[0] if isinstance(heading, tuple) else heading)
         body = ex.section(text, heading)
-        assert "load" in body and ("core" in body or "machine" in body), (page, heading)
+        if heading in BENCHMARKS.get(page, ()):
+            assert "load" in body and ("core" in body or "machine" in body), (page, heading)
         out.append((start, start + len(body)))
     return out
 
