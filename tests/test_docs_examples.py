@@ -582,7 +582,8 @@ SOURCES: tuple[Source, ...] = (
     ), where=("## Quick start", "## Command line")),
     Source("tether.md", r"law --l0 1 --lf 1000 --orbits 0\.05", (
         Number(r"needs a minimum of about (\S+)\)",  # the printed integer in e-notation
-               lambda out: [f"{float(find_once(r'^tension_min = (\S+)$', out, 'o').group(1)):e}"]),
+               lambda out: ["{:e}".format(float(find_once(r"^tension_min = (\S+)$", out,
+                                                          "output").group(1)))]),
     ), where="## Command line"),
     Source("tether.md", _TETHER_PY, (
         *(Number(rf"\| {label} \| {_TETHER_ROW}", rf"^{name}{_TETHER_OUT}")
