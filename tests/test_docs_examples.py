@@ -426,6 +426,12 @@ def _design_rows(name: str, with_counts: bool) -> tuple[Number, ...]:
     return tuple(rows)
 
 
+def _frozen_grid() -> int:
+    from gncbench.flutter.controllers.fuzzy.controller import FROZEN_GRID
+
+    return FROZEN_GRID
+
+
 def _search_gains() -> int:
     """The frozen gains of the verification's disk-margin row (``SEARCH_GAINS``, the max-q
     search's grid, for both designs)."""
@@ -770,8 +776,34 @@ SOURCES: tuple[Source, ...] = (
                r"best largest real part over frozen Kfuzz in \[1e-9, 1\]: (\S+) 1/s \(at "
                r"Kfuzz = (\S+);"),
     ), where="## The note's constants do not fit this plant"),
+    Source("flutter_fuzzy.md", r"python:fuzzy_frontier\.json", (
+        Number(r"Only R_min = 1 \(no influence required\) gives 24/24, with a worst real part of "
+               r"(\S+) 1/s", r"^R_min 1: worst (\S+) "),
+        Number(r"changes the compensator gain\s*at the flutter frequency by (\S+) %",
+               lambda out: [repr(100 * (float(find_once(r"^R_min 1: .*?, R (\S+),", out,
+                                                        "output").group(1)) - 1))]),
+        Number(r"the seeds do not agree to better than about (\S+) 1/s",
+               lambda out: [repr(max(abs(float(a) - float(b)) for a, b in re.findall(
+                   r"per seed 1: (\S+), 2: (\S+),", out)[1:]))]),
+    ), where=("Only R_min = 1", "At six times")),
     Source("flutter_fuzzy.md", r"tune-fuzzy --design max-q",
            _design_rows("fuzzy_maxq.json", False), where="### The max-q design"),
+    Source("flutter_fuzzy.md", r"tune-fuzzy --design max-q", (
+        Number(r"The search ends on the influence constraint \(R = (\S+)\): it is active\. The "
+               r"other (\d+) points are an evaluation, never a tuning target: there the max-q "
+               r"design is frozen-gain stable at (\d+) of 24 points over (\d+) gains, and unstable "
+               r"at Mach \S+ at \d+, \d+ and \d+ psf and at Mach \S+ at \d+ and \d+ psf \(largest "
+               r"real part up to (\S+) 1/s\)",
+               lambda out: (lambda v: [_v(v["influence"]), "23", _v(v["stable_points"]),
+                                       _v(v["dense_gains"]), _v(v["envelope_worst_real"])])(
+                   _design_file("fuzzy_maxq.json")["verification"])),
+    ), where="### The max-q design"),
+    Source("flutter_fuzzy.md", r"evaluate --controller fuzzy$", (
+        Number(r"and unstable at Mach (\S+) at (\d+), (\d+) and (\d+) psf and at Mach (\S+) at "
+               r"(\d+) and (\d+) psf \(largest real part up to", _unstable_points),
+        Number(r"`gncbench flutter evaluate --controller fuzzy` \((\d+) gains,",
+               lambda out: [str(_frozen_grid())]),
+    ), where="### The max-q design"),
     Source("flutter_fuzzy.md", r"python:fuzzy_frontier\.json", tuple(
         Number(rf"\| ({r}) \| (\S+) 1/s \(seed (\d+)\) \| (\d+)/24 \| (\S+) \| (\S+) 1/s \| "
                r"(\d+): (\S+), (\d+): (\S+) \| (\d+) \|",

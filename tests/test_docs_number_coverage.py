@@ -686,7 +686,8 @@ def _exit_statuses() -> set[int]:
 
 
 KINDS += (
-    Kind(r"\b(\d+)(?:-point| design points| points| flight conditions| design conditions)\b",
+    Kind(r"\b(\d+)(?:-point| design points| points| flight conditions| design conditions)\b|"
+         r"\bof (\d+)\b|\b\d+/(\d+)\b|\ball (\d+)\b",
          "the number of design points of the code's grid (DESIGN_POINTS)",
          lambda tok: int(tok) == _n_points()),
     Kind(r"\b(\d+)(?:-rule| rules\b)", "the number of rules of the note's Table 1 (TABLE1)",
