@@ -786,6 +786,15 @@ SOURCES: tuple[Source, ...] = (
                lambda out: [repr(max(abs(float(a) - float(b)) for a, b in re.findall(
                    r"per seed 1: (\S+), 2: (\S+),", out)[1:]))]),
     ), where=("Only R_min = 1", "At six times")),
+    *(Source("flutter_fuzzy.md", rf"--min-influence {r} --seed 1 --popsize 10", (
+        Number(rf"\| {re.escape(r)} \| (\S+) 1/s \| (\d+)/24 \| (\S+) 1/s \|",
+               lambda out: [*find_once(r"frozen-gain stable at (\d+) of 24, worst real part (\S+) "
+                                       r"1/s", out, "output").groups()[::-1],
+                            find_once(r"compensator (\S+) 1/s \(401 gains\)", out,
+                                      "output").group(1)]),
+    ), where=("At six times the budget", "Both improve"),
+        expensive="an envelope search at six times the frontier's budget: 11-12 min each")
+      for r in ("1.5", "2")),
     Source("flutter_fuzzy.md", r"tune-fuzzy --design max-q",
            _design_rows("fuzzy_maxq.json", False), where="### The max-q design"),
     Source("flutter_fuzzy.md", r"tune-fuzzy --design max-q", (
