@@ -775,14 +775,14 @@ def benchmark_spans(page: str) -> list[Span]:
 # ------------------------------------------------------------------ (c) the gap
 
 KNOWN_GAPS: dict[str, int] = {
-    "cli.md": 18,
-    "flutter_controllers.md": 66,
-    "flutter_fuzzy.md": 279,
-    "flutter_plant.md": 20,
-    "flutter_robustness.md": 171,
+    "cli.md": 14,
+    "flutter_controllers.md": 43,
+    "flutter_fuzzy.md": 134,
+    "flutter_plant.md": 15,
+    "flutter_robustness.md": 140,
     "fuzzy.md": 36,
     "sweeps.md": 28,
-    "tether.md": 148,
+    "tether.md": 66,
 }
 """Per page, the numbers neither checked nor of a non-result kind (asserted exactly: lower a
 count when a number gets its check; a page not listed has none). The uncovered numbers are
@@ -848,8 +848,8 @@ def test_the_tokeniser_leaves_out_code_and_finds_prose():
     kinds = kind_spans(text)
     kept = [t.text for t in tokens(text)
             if not any(s <= t.start and t.end <= e and ok(t.text) for (s, e), _, ok in kinds)]
-    # 110 psf is not a design point: it stays a number to check
-    assert kept == ["19", "24", "0.25", "110"]
+    # "of 24" is the grid's count; 110 psf is not a design point: it stays a number to check
+    assert kept == ["19", "0.25", "110"]
 
 
 def test_an_unchecked_number_is_counted(monkeypatch):
