@@ -424,8 +424,21 @@ def _q_at_mach_085() -> tuple[float, ...]:
 _Q_MAX = (r"at Mach (\S+) is about (\d+) psf at one\s+atmosphere, about (\S+) psf in a tunnel "
           r"pressurised to (\S+) atm")
 
+def _boundary_scan() -> tuple[float, ...]:
+    """The defaults of closed_loop_boundary: q_min, q_max, step, tol (psf)."""
+    import inspect
+
+    from gncbench.flutter.evaluation.closed_loop_boundary import closed_loop_boundary
+
+    p = inspect.signature(closed_loop_boundary).parameters
+    return tuple(p[n].default for n in ("q_min_psf", "q_max_psf", "step_psf", "tol_psf"))
+
+
 INPUTS: dict[str, tuple[Input, ...]] = {
     "flutter_controllers.md": (
+        Input(r"`closed_loop_boundary` scans q from (\d+) to (\d+) psf \((\S+) psf\s+steps;"
+              r"[\s\S]*?refines every change of\s+stability to (\S+) psf", _boundary_scan,
+              "closed_loop_boundary's defaults"),
         _GRID,
         Input(r"`Q = 100 I` \((\d+) x (\d+)\), `R = 1`", lambda: _eq8()["Q"][1:3],
               "the note's Eq. (8) on the plant's states"),
@@ -546,11 +559,12 @@ INPUTS: dict[str, tuple[Input, ...]] = {
     ),
 
     "sweeps.md": (
-        Input(r"\| 1 to (10 000 000) cases \|[^\n]*\n\| `seed` \| seed of the sweep \| integer, "
-              r"0 to 2\*\*128 - 1 \|[^\n]*\n[^\n]*\n\| `workers` \|[^\n]*\| 1 to (\d+) \|"
+        Input(r"\| (1) to (10 000 000) cases \|[^\n]*\n\| `seed` \| seed of the sweep \| integer, "
+              r"(0) to (2)\*\*(128) - (1) \|[^\n]*\n[^\n]*\n\| `workers` \|[^\n]*\| (1) to (\d+) \|"
               r"[\s\S]*?\| 0 < t <= (\d+) \|\n[^\n]*~(0\.25) s of work per chunk, measured\) \| "
-              r"1 to (100 000) \|",
-              lambda: (*_sweep_limits()[:3], *_sweep_engine(), _sweep_limits()[3]),
+              r"(1) to (100 000) \|",
+              lambda: (1, _sweep_limits()[0], 0, 2, 128, 1, 1, *_sweep_limits()[1:3],
+                       *_sweep_engine(), 1, _sweep_limits()[3]),
               "gncbench.sweep.arguments: MAX_CASES, MAX_WORKERS, MAX_CONNECT_TIMEOUT, "
               "MAX_CHUNK; engine.TARGET_CHUNK_SECONDS (the seed's 2**128 - 1 is MAX_SEED)"),
         Input(r"after (\d+) restarts of the local pool", lambda: (_pool_restarts(),),
@@ -692,7 +706,7 @@ KINDS += (
          lambda tok: int(tok) == _n_points()),
     Kind(r"\b(\d+)(?:-rule| rules\b)", "the number of rules of the note's Table 1 (TABLE1)",
          lambda tok: int(tok) == _n_rules()),
-    Kind(r"\bexit(?: with)? status (?:\*\*)?(\d+)|\band (\d+) for (?:a )?(?:non-converged|a "
+    Kind(r"\bexit(?:\s+with)?\s+status\s+(?:\*\*)?(\d+)|\band (\d+) for (?:a )?(?:non-converged|a "
          r"solve)|\bexit (\d+)\b|\(Ctrl-C:\s+, (\d+)\)|\bexit status\s+(\d+)",
          "an exit status of the command line (gncbench.cli.main.EXIT_*)",
          lambda tok: int(tok) in _exit_statuses()),
