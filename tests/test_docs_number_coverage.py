@@ -379,6 +379,28 @@ def _disk_margin_meaning() -> tuple[float, ...]:
             20 * math.log10(r))
 
 
+def _robustness_cli() -> dict[str, tuple[float, ...]]:
+    """The robustness command's defaults (its parser), its sample limit, the Wilson
+    half-width of the default at P = 0.5 and 95 %, and the worst-case default."""
+    from gncbench.cli.main import build_parser
+    from gncbench.flutter.studies.robustness.results import DEFAULT_N_WORST
+    from gncbench.flutter.studies.robustness.study import MAX_SAMPLES
+    from gncbench.sweep import wilson_interval
+
+    args = build_parser().parse_args(["flutter", "robustness"])
+    est = wilson_interval(args.samples // 2, args.samples, confidence=0.95)
+    assert args.worst == DEFAULT_N_WORST
+    return {"samples": (1, MAX_SAMPLES, args.samples, 100 * (est.high - est.low) / 2, 95),
+            "worst": (args.worst,)}
+
+
+_ROB_SAMPLES = Input(r"`--samples N`: (1) to (10 000 000) \(default (\d+): Wilson half-width <= "
+                     r"(\d+) % at (\d+) %\)", lambda: _robustness_cli()["samples"],
+                     "MAX_SAMPLES, the parser's default and its Wilson half-width")
+_ROB_WORST = Input(r"`--worst K`: worst cases per controller, 0 to 100 \(default (\d+)\)",
+                   lambda: _robustness_cli()["worst"], "DEFAULT_N_WORST, the parser's default")
+
+
 def _design_grid() -> tuple[float, ...]:
     from gncbench.flutter import DESIGN_POINTS
 
@@ -537,7 +559,7 @@ INPUTS: dict[str, tuple[Input, ...]] = {
               lambda: _tether_ranges()[:6], "LENGTH_RANGE, RATIO_RANGE, ORBITS_RANGE"),
     ),
 
-    "flutter_robustness.md": (_GRID, *(
+    "flutter_robustness.md": (_GRID, _ROB_SAMPLES, _ROB_WORST, *(
         Input(rf"\| `{name}` \| (?:relative|absolute) \| (\S+)(?: %)? \.\. (\S+)",
               _uncertainty(name), f"UncertaintyModel().{name} (low, high; relative in %)")
         for name in _UNCERTAIN)),
