@@ -699,6 +699,8 @@ KINDS: tuple[Kind, ...] = (
          lambda tok: float(tok) in _grid()[0]),
     Kind(r"\b(\d+) psf", "a dynamic pressure of the design grid naming a point",
          lambda tok: float(tok) in _grid()[1]),
+    Kind(r"^\| Mach \\ q psf \|.*$", "a dynamic pressure of the design grid heading a column",
+         lambda tok: float(tok) in _grid()[1]),
 )
 
 
@@ -747,10 +749,30 @@ KINDS += (
 )
 
 
+_OPTION = re.compile(r"--(?:samples|seed|seeds|popsize|maxiter|nm-maxiter|min-influence|"
+                     r"match-flutter-data|order|repeat|n|workers)[ =]([\d.,]+)")
+
+ECHO = Kind(r"\b(\d+) (?:accepted )?samples\b|\bsame seed \(?(\d+)|\bseed (\d+)\b|"
+            r"\btolerance (\d\.\d+)\b|\bpopsize (\d+)|\b(\d+) generations|"
+            r"\b(\d+) Nelder-Mead iterations|\bR_min = (\d+(?:\.\d+)?)",
+            "a command option's value echoed in prose (the same value follows the option in a "
+            "command of the page)")
+
+
+def _options(text: str) -> set[str]:
+    """The values of the options of the page's commands (code blocks and inline code)."""
+    code = re.findall(r"```.*?```|`[^`]*`", text, re.S)
+    return {v for c in code for m in _OPTION.finditer(c) for v in m.group(1).split(",") if v}
+
+
 def kind_spans(text: str) -> list[tuple[Span, str, Callable[[str], bool]]]:
     masked = prose(text)
     out = []
-    for k in KINDS:
+    options = _options(text)
+    echo = Kind(ECHO.pattern, ECHO.reason,
+                lambda tok: tok in options or any(float(tok) == float(o) for o in options
+                                                  if re.fullmatch(r"\d+(?:\.\d+)?", o)))
+    for k in (*KINDS, echo):
         for m in re.finditer(k.pattern, masked, k.flags):
             spans = [m.span(g) for g in range(1, m.re.groups + 1) if m.group(g) is not None]
             for span in spans or [m.span()]:
@@ -812,12 +834,12 @@ def benchmark_spans(page: str) -> list[Span]:
 
 KNOWN_GAPS: dict[str, int] = {
     "cli.md": 14,
-    "flutter_controllers.md": 43,
-    "flutter_fuzzy.md": 134,
+    "flutter_controllers.md": 39,
+    "flutter_fuzzy.md": 128,
     "flutter_plant.md": 15,
-    "flutter_robustness.md": 140,
+    "flutter_robustness.md": 121,
     "fuzzy.md": 36,
-    "sweeps.md": 28,
+    "sweeps.md": 20,
     "tether.md": 66,
 }
 """Per page, the numbers neither checked nor of a non-result kind (asserted exactly: lower a
@@ -917,3 +939,12 @@ def test_an_input_that_differs_from_the_code_fails():
     wrong = "Actuator: second order, 26 Hz, damping 0.7 (assumed)"
     docs = find_once(inp.doc, wrong, "page").groups()
     assert not all(same_number(d, repr(float(g))) for d, g in zip(docs, inp.value(), strict=True))
+
+
+def test_an_echoed_option_needs_its_command():
+    """"1000 samples" is an option's value only where a command of the page passes it."""
+    text = "Two runs of 1000 samples and one of 500 samples.\n```\ngncbench x --samples 1000\n```\n"
+    kinds = kind_spans(text)
+    kept = [t.text for t in tokens(text)
+            if not any(s <= t.start and t.end <= e and ok(t.text) for (s, e), _, ok in kinds)]
+    assert kept == ["500"]
