@@ -456,6 +456,18 @@ def _boundary_scan() -> tuple[float, ...]:
     return tuple(p[n].default for n in ("q_min_psf", "q_max_psf", "step_psf", "tol_psf"))
 
 
+def _kfuzz_calls() -> tuple[float, ...]:
+    """Kfuzz evaluations of a 24-point sweep, in millions (4 per RK4 step of the disturbance
+    record and of the turbulence burn-in and record), and those durations (s)."""
+    from gncbench.flutter.controllers import law
+    from gncbench.flutter.controllers.fuzzy.simulate import RK4_MAX_STEP_S
+    from gncbench.flutter.evaluation import fuzzy_sweep as fs
+
+    seconds = fs.DECAY_CHECK_SECONDS + fs.TURBULENCE_BURN_IN_S + law.TURBULENCE_SIM_SECONDS
+    return (4 * _n_points() * seconds / RK4_MAX_STEP_S / 1e6, fs.DECAY_CHECK_SECONDS,
+            fs.TURBULENCE_BURN_IN_S, law.TURBULENCE_SIM_SECONDS)
+
+
 INPUTS: dict[str, tuple[Input, ...]] = {
     "flutter_controllers.md": (
         Input(r"`closed_loop_boundary` scans q from (\d+) to (\d+) psf \((\S+) psf\s+steps;"
@@ -564,6 +576,10 @@ INPUTS: dict[str, tuple[Input, ...]] = {
               _uncertainty(name), f"UncertaintyModel().{name} (low, high; relative in %)")
         for name in _UNCERTAIN)),
     "fuzzy.md": (
+        Input(r"the scheduler about (\S+) million times per 24-point sweep \(four times per "
+              r"Runge-Kutta step\s+of the (\d+) s disturbance and the (\d+) s \+ (\d+) s "
+              r"turbulence",
+              _kfuzz_calls, "4 x 24 x the simulated seconds / RK4_MAX_STEP_S"),
         Input(r"sampled at `samples` \(default (\d+)\)", lambda: _fuzzy_limits()[:1],
               "gncbench.fuzzy.model.DEFAULT_SAMPLES"),
         Input(r"With the default (\d+) samples", lambda: _fuzzy_limits()[:1],
@@ -598,6 +614,9 @@ INPUTS: dict[str, tuple[Input, ...]] = {
     ),
 
     "cli.md": (
+        Input(r"e\.g\. (0644) with umask (022)\)",
+              lambda: (float(f"{0o666 & ~0o022:o}"), float(f"{0o022:o}")),
+              "the mode 0666 & ~umask of the example umask (octal)"),
         Input(_Q_MAX, _q_at_mach_085, "q = gamma p M^2 / 2 of air at MACH_MAX and 1 or 4.5 atm"),
         Input(r"\| `tether --l0`, `--lf` \| (\S+) to (\S+) \(the user's length unit\)[^\n]*\n"
               r"\| `tether` ratio `lf/l0` \(solve, map, law\) \| 1/(\d+) to (\d+) [^\n]*\n"
@@ -833,12 +852,12 @@ def benchmark_spans(page: str) -> list[Span]:
 # ------------------------------------------------------------------ (c) the gap
 
 KNOWN_GAPS: dict[str, int] = {
-    "cli.md": 14,
+    "cli.md": 12,
     "flutter_controllers.md": 39,
     "flutter_fuzzy.md": 128,
     "flutter_plant.md": 15,
     "flutter_robustness.md": 121,
-    "fuzzy.md": 36,
+    "fuzzy.md": 35,
     "sweeps.md": 20,
     "tether.md": 66,
 }
