@@ -511,6 +511,17 @@ def _open_loop_thresholds(out: str) -> list[str]:
     return [v for run in runs for v in run]
 
 
+def _max_re_range(machs: tuple[str, ...], q_from: float):
+    """The largest and the smallest "max Re" of an evaluate table at the Mach numbers
+    ``machs`` from ``q_from`` psf on (largest first, as the page writes the range)."""
+    def get(out: str) -> list[str]:
+        rows = zip(table_column(out, _FUZZY_TABLE, 0), table_column(out, _FUZZY_TABLE, 1),
+                   table_column(out, _FUZZY_TABLE, 3), strict=True)
+        vals = [v for m, q, v in rows if m in machs and float(q) >= q_from]
+        return [max(vals, key=float), min(vals, key=float)]
+    return get
+
+
 def _disk_meaning(out: str) -> list[str]:
     """At the thinnest point of an evaluate run: its Mach and q, the gain factors and the
     phase its balanced disk margin covers, and the loss of loop gain that destabilises it."""
@@ -863,6 +874,14 @@ SOURCES: tuple[Source, ...] = (
         Number(r"unstable at Mach (\S+) at (\d+), (\d+) and (\d+) psf and at Mach (\S+) at "
                r"(\d+) and (\d+) psf, the low-Mach", _unstable_points),
     ), where=_CLAIMS_AT),
+    Source("flutter_robustness.md", r"evaluate --controller lqg$", (
+        Number(r"although the nominal closed loop there is not close to the axis\s*\(largest real "
+               r"part (\S+) to (\S+) 1/s;", _max_re_range(("0.50", "0.60"), 125)),
+    ), where="Findings:"),
+    Source("flutter_robustness.md", r"evaluate --controller fuzzy$", (
+        Number(r"is stable on the nominal plant at\s*(\d+) points \(those of",
+               r"stable at (\d+) of 24 points"),
+    ), where="Findings:"),
     Source("flutter_robustness.md", r"python:np\.percentile\(q, levels\)", (
         Number(r"over (\d+) samples \(seed (\d+)\) its (\d+) / (\d+) / (\d+) % quantiles are "
                r"(\S+) / (\S+) / (\S+) psf at Mach (\S+) and (\S+) / (\S+) / (\S+) psf at Mach "

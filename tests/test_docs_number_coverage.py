@@ -856,7 +856,7 @@ KNOWN_GAPS: dict[str, int] = {
     "flutter_controllers.md": 39,
     "flutter_fuzzy.md": 128,
     "flutter_plant.md": 15,
-    "flutter_robustness.md": 121,
+    "flutter_robustness.md": 119,
     "fuzzy.md": 35,
     "sweeps.md": 20,
     "tether.md": 66,
