@@ -204,6 +204,19 @@ def _mesh_and_table() -> tuple[float, ...]:
             len(TABLE_REDUCED_FREQUENCIES))
 
 
+def _waszak_figures() -> tuple[float, ...]:
+    """The figures of Waszak's BACT model as the code cites them (NOTE_UNITS_SOURCE, quoted
+    for their units only), then the published data the plant uses (PUBLISHED, in slug and
+    slug ft^2)."""
+    from gncbench.flutter.controllers.note_units import NOTE_UNITS_SOURCE
+    from gncbench.units import SLUG, SLUG_FT2
+
+    m = re.search(r"mass (\S+) slug, pitch inertia (\S+) slug ft\^2, lift slope per rad, "
+                  r"flap limit \+-(\d+) deg", NOTE_UNITS_SOURCE)
+    pub, _ = _wing()
+    return (*(float(g) for g in m.groups()), pub.mass / SLUG, pub.inertia_pitch / SLUG_FT2)
+
+
 def _flap_geometry() -> tuple[float, ...]:
     _, a = _wing()
     return (100 * (1 - a.flap_chord_fraction), 100 * a.flap_span_start, 100 * a.flap_span_end)
@@ -476,7 +489,11 @@ INPUTS: dict[str, tuple[Input, ...]] = {
         _GRID,
         Input(r"`Q = 100 I` \((\d+) x (\d+)\), `R = 1`", lambda: _eq8()["Q"][1:3],
               "the note's Eq. (8) on the plant's states"),
-        Input(r"lift slope per rad, flap limit \+-(\d+) deg", _flap_limit, "FLAP_LIMIT_DEG"),
+        Input(r"lift\s+slope per rad, flap limit \+-(\d+) deg", _flap_limit, "FLAP_LIMIT_DEG"),
+        Input(r"cites it: mass (\S+) slug, pitch inertia (\S+) slug ft\^2, lift\s+slope per "
+              r"rad, flap limit \+-(\d+) deg;[\s\S]*?mass (\S+) slug and pitch inertia (\S+)\s+"
+              r"slug ft\^2 \(`wing\.PUBLISHED`", _waszak_figures,
+              "note_units.NOTE_UNITS_SOURCE (Waszak's figures), PUBLISHED.mass, .inertia_pitch"),
         Input(r"\| `h`, `hdot` \| ft, ft/s \| 1/(\S+) \|", lambda: _eq8()["FT"], "units.FT"),
         Input(r"\| accelerometer `y` \| ft/s\^2 \| 1/(\S+) \|", lambda: _eq8()["FT"], "units.FT"),
         Input(r"The design itself works on the plant's (\d+) SI states", lambda: (16,),
@@ -853,7 +870,7 @@ def benchmark_spans(page: str) -> list[Span]:
 
 KNOWN_GAPS: dict[str, int] = {
     "cli.md": 12,
-    "flutter_controllers.md": 39,
+    "flutter_controllers.md": 37,
     "flutter_fuzzy.md": 128,
     "flutter_plant.md": 15,
     "flutter_robustness.md": 119,
