@@ -18,6 +18,11 @@ code are commands and inputs, and left out). Each token must be
     count is lowered with it) and prints the uncovered numbers with their lines::
 
         python -m pytest tests/test_docs_number_coverage.py -q -s -p no:cacheprovider
+
+A number checked only by an ``expensive`` Source (the 1000-sample robustness runs, the
+six-times-budget envelope designs: minutes each) is checked only when those run
+(``GNCBENCH_DOCS_EXPENSIVE=1``), not in the slow suite; :data:`EXPENSIVE_ONLY` counts them per
+page, asserted exactly as the gap is, and the same command prints them.
 """
 
 from __future__ import annotations
@@ -129,12 +134,14 @@ def _section_start(text: str, where) -> int:
     return text.index(where[0] if isinstance(where, tuple) else where)
 
 
-def checked_spans(page: str) -> list[Span]:
-    """The spans of ``page`` that a declared Number checks against its command."""
+def checked_spans(page: str, expensive: bool = True) -> list[Span]:
+    """The spans of ``page`` that a declared Number checks against its command (with
+    ``expensive=False``, only those of the Sources the suite runs without
+    ``GNCBENCH_DOCS_EXPENSIVE=1``)."""
     text = PAGES[page].read_text(encoding="utf-8")
     spans: list[Span] = []
     for src in ex.SOURCES:
-        if src.page == page:
+        if src.page == page and (expensive or src.expensive is None):
             start = _section_start(text, src.where)
             spans += _raw_spans(ex._page_text(src), start, src.numbers)
     if page == "README.md":
@@ -883,11 +890,23 @@ count when a number gets its check; a page not listed has none). The uncovered n
 printed with their lines by ``pytest tests/test_docs_number_coverage.py -s``."""
 
 
-def uncovered(page: str) -> list[Token]:
+EXPENSIVE_ONLY: dict[str, int] = {
+    "flutter_fuzzy.md": 8,
+    "flutter_robustness.md": 188,
+}
+"""Per page, the numbers checked **only** by an ``expensive`` Source (the 1000-sample
+robustness runs, the six-times-budget envelope designs): they count as checked above, but
+their check runs only with ``GNCBENCH_DOCS_EXPENSIVE=1``, not in the slow suite (asserted
+exactly, as KNOWN_GAPS; a page not listed has none)."""
+
+
+def uncovered(page: str, expensive: bool = True) -> list[Token]:
+    """The numbers of ``page`` neither checked nor of a stated kind (with
+    ``expensive=False``, the numbers only an expensive Source checks count as unchecked)."""
     text = PAGES[page].read_text(encoding="utf-8")
     if page in GENERATED:
         return []
-    checked = checked_spans(page) + benchmark_spans(page)
+    checked = checked_spans(page, expensive) + benchmark_spans(page)
     kinds = kind_spans(text)
     out = []
     for t in tokens(text):
@@ -897,6 +916,12 @@ def uncovered(page: str) -> list[Token]:
             continue
         out.append(t)
     return out
+
+
+def expensive_only(page: str) -> list[Token]:
+    """The numbers of ``page`` that only an expensive Source checks."""
+    full = {(t.start, t.end) for t in uncovered(page)}
+    return [t for t in uncovered(page, expensive=False) if (t.start, t.end) not in full]
 
 
 def _report(page: str, loose: list[Token]) -> str:
@@ -927,8 +952,16 @@ def test_inputs_are_the_codes_constants(page):
         assert not bad, (inp.doc, inp.reason, bad)
 
 
+@pytest.mark.parametrize("page", list(PAGES))
+def test_numbers_checked_only_by_expensive_sources_are_counted(page):
+    only = expensive_only(page)
+    print(_report(page, only).replace("uncovered numbers", "numbers checked only by an "
+                                      "expensive Source (GNCBENCH_DOCS_EXPENSIVE=1)"))
+    assert len(only) == EXPENSIVE_ONLY.get(page, 0), _report(page, only)
+
+
 def test_known_gaps_name_pages():
-    assert set(KNOWN_GAPS) <= set(PAGES)
+    assert set(KNOWN_GAPS) <= set(PAGES) and set(EXPENSIVE_ONLY) <= set(PAGES)
 
 
 def test_the_tokeniser_leaves_out_code_and_finds_prose():
