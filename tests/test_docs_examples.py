@@ -882,6 +882,12 @@ SOURCES: tuple[Source, ...] = (
         Number(r"is stable on the nominal plant at\s*(\d+) points \(those of",
                r"stable at (\d+) of 24 points"),
     ), where="Findings:"),
+    Source("flutter_robustness.md", r"^gncbench flutter diagnostics$", (
+        Number(r"the doublet-lattice centre moves from (\S+) c to (\S+) c over Mach (\S+)-(\S+)",
+               lambda out: [table_column(out, r"^\s*mach\s+CL_alpha", "x_ac/c")[i]
+                            for i in (0, -1)]
+               + [table_column(out, r"^\s*mach\s+CL_alpha", "mach")[i] for i in (0, -1)]),
+    )),
     Source("flutter_robustness.md", r"python:np\.percentile\(q, levels\)", (
         Number(r"over (\d+) samples \(seed (\d+)\) its (\d+) / (\d+) / (\d+) % quantiles are "
                r"(\S+) / (\S+) / (\S+) psf at Mach (\S+) and (\S+) / (\S+) / (\S+) psf at Mach "

@@ -421,6 +421,53 @@ _ROB_WORST = Input(r"`--worst K`: worst cases per controller, 0 to 100 \(default
                    lambda: _robustness_cli()["worst"], "DEFAULT_N_WORST, the parser's default")
 
 
+def _robustness_nominals() -> dict[str, tuple[float, ...]]:
+    """The nominal values the uncertainty table names: the published-data frequencies'
+    distance from the measured ones (%), the assumed damping with its range, the calibrated
+    section factor, the actuator's frequency and damping with the damping's range, and the
+    flutter-data filter's default tolerance and the Mach numbers of the data file."""
+    from gncbench.flutter.analysis.calibration import load_flutter_data
+    from gncbench.flutter.model.wing import SECTION_FACTOR
+    from gncbench.flutter.studies.robustness.data_filter import FlutterDataFilter
+    from gncbench.flutter.studies.robustness.uncertainty import UncertaintyModel
+
+    pub, a = _wing()
+    u = UncertaintyModel()
+    zeta, da = a.damping_ratio_plunge, u.damping_plunge
+    act = u.actuator_damping
+    machs = tuple(pt.mach for pt in load_flutter_data())
+    return {
+        "freq": (100 * abs(pub.freq_plunge_measured_hz / pub.freq_plunge_uncoupled_hz - 1),
+                 100 * abs(pub.freq_pitch_measured_hz / pub.freq_pitch_uncoupled_hz - 1)),
+        "damping": (zeta + da.low, zeta + da.high, zeta),
+        "section": (SECTION_FACTOR,),
+        "actuator": (a.actuator_natural_frequency_hz, a.actuator_damping_ratio,
+                     a.actuator_damping_ratio + act.low, a.actuator_damping_ratio + act.high),
+        "filter": (FlutterDataFilter().tolerance, *machs),
+        "machs": (machs[0], machs[-1]),
+    }
+
+
+def _rn(key: str) -> Callable[[], tuple[float, ...]]:
+    return lambda: _robustness_nominals()[key]
+
+
+_ROB_NOMINALS = (
+    Input(r"differ from the published-data ones by (\S+) % \(plunge\) and (\S+) % \(pitch\)",
+          _rn("freq"), "PUBLISHED: measured against sqrt(k/m) wind-off frequencies"),
+    Input(r"plunge damping ratio \((\S+) \.\. (\S+)\)[^|]*\|[^|]*around the assumed (\S+) \|",
+          _rn("damping"), "WingAssumptions.damping_ratio_plunge +- UncertaintyModel's range"),
+    Input(r"`AeroModel\.section_factor`, calibrated (\S+)\)", _rn("section"),
+          "wing.SECTION_FACTOR"),
+    Input(r"actuator natural frequency \((\d+) Hz nominal\)[\s\S]*?actuator damping ratio "
+          r"\((\S+) nominal\) \| assumed; (\S+)-(\S+) covers", _rn("actuator"),
+          "WingAssumptions.actuator_*, and the damping's range of UncertaintyModel"),
+    Input(r"`data_filter=FlutterDataFilter\(tolerance=(\S+)\)`[\s\S]*?file \(air, Mach "
+          r"(\S+), (\S+),\s+(\S+), (\S+), (\S+)\)", _rn("filter"),
+          "FlutterDataFilter().tolerance, the Mach numbers of calibration.load_flutter_data()"),
+)
+
+
 def _design_grid() -> tuple[float, ...]:
     from gncbench.flutter import DESIGN_POINTS
 
@@ -595,7 +642,7 @@ INPUTS: dict[str, tuple[Input, ...]] = {
               lambda: _tether_ranges()[:6], "LENGTH_RANGE, RATIO_RANGE, ORBITS_RANGE"),
     ),
 
-    "flutter_robustness.md": (_GRID, _ROB_SAMPLES, _ROB_WORST, *(
+    "flutter_robustness.md": (_GRID, _ROB_SAMPLES, _ROB_WORST, *_ROB_NOMINALS, *(
         Input(rf"\| `{name}` \| (?:relative|absolute) \| (\S+)(?: %)? \.\. (\S+)",
               _uncertainty(name), f"UncertaintyModel().{name} (low, high; relative in %)")
         for name in _UNCERTAIN)),
@@ -880,7 +927,7 @@ KNOWN_GAPS: dict[str, int] = {
     "flutter_controllers.md": 37,
     "flutter_fuzzy.md": 128,
     "flutter_plant.md": 15,
-    "flutter_robustness.md": 119,
+    "flutter_robustness.md": 100,
     "fuzzy.md": 35,
     "sweeps.md": 20,
     "tether.md": 66,
