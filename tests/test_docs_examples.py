@@ -181,6 +181,42 @@ def _robust(controller: str, *fields: str):
     return get
 
 
+def _worst_case(controller: str, *errors: str, same_as: tuple[str, ...] = ()):
+    """The first ``worst_nominally_stable`` case of ``controller``: its sample, Mach, q, max
+    Re and nominal max Re (then the nominal max Re of each ``same_as`` controller, whose
+    worst case must be the same sample at the same point with the same max Re), then the
+    named errors as the page writes them: relative in %, the centre shift as ``c forward``
+    (minus the aft-positive shift)."""
+    def get(out: str) -> list[str]:
+        doc = json.loads(out)["controllers"]
+        w = doc[controller]["worst_nominally_stable"][0]
+        values = [str(w["sample"]), _full(w["mach"]), _full(w["q_psf"]),
+                  _full(w["max_real_eig"]), _full(w["nominal_max_real_eig"])]
+        for other in same_as:
+            o = doc[other]["worst_nominally_stable"][0]
+            assert (o["sample"], o["mach"], o["q_psf"]) == (w["sample"], w["mach"], w["q_psf"])
+            assert round(o["max_real_eig"], 3) == round(w["max_real_eig"], 3), (other, o)
+            values.append(_full(o["nominal_max_real_eig"]))
+        for e in errors:
+            v = w["perturbation"][e]
+            values.append(_full(-v if e == "aerodynamic_centre" else 100 * v))
+        return values
+    return get
+
+
+def _p_range(controller: str, machs: tuple[float, ...], q_from: float):
+    """The smallest and largest P(stable) of ``controller`` at ``machs`` from ``q_from`` psf."""
+    def get(out: str) -> list[str]:
+        ps = [p["p_stable"] for p in _json_points(out, controller)
+              if p["mach"] in machs and p["q_psf"] >= q_from]
+        return [_full(min(ps)), _full(max(ps))]
+    return get
+
+
+def _spearman(controller: str, error: str):
+    return lambda out: [_full(json.loads(out)["controllers"][controller]["sensitivity"][error])]
+
+
 _FUZZY_TABLE = r"^\s*Mach\s+q psf\s+stable"
 
 
@@ -925,6 +961,59 @@ SOURCES: tuple[Source, ...] = (
                *(_lqg_grid_row(m) for m in ("0.50", "0.60", "0.70", "0.77")),
            ), where=("Two runs of 1000 samples", "Conditioned on the measured"),
            expensive="1000 samples of 4 linear controllers: about 40 s idle"),
+    Source("flutter_robustness.md", r"--samples 1000 --seed 1 --no-progress --json", (
+        Number(r"`lqg` and `reduced` both at sample (\d+), Mach (\S+) / (\d+) psf, max Re "
+               r"(\S+) 1/s against (\S+) and (\S+) nominally \(flap effectiveness (\S+) %, "
+               r"aerodynamic centre (\S+) c forward, lag amplitude (\S+) %, actuator frequency "
+               r"(\S+) %\)",
+               _worst_case("lqg", "flap_effectiveness", "aerodynamic_centre", "lag_amplitude",
+                           "actuator_frequency", same_as=("reduced",))),
+        Number(r"`fuzzy` sample (\d+) at Mach (\S+) / (\d+) psf, (\S+) against (\S+) \(flap "
+               r"effectiveness (\S+) %, centre (\S+) c forward, lift slope (\S+) %\)",
+               _worst_case("fuzzy", "flap_effectiveness", "aerodynamic_centre",
+                           "lift_curve_slope")),
+    ), where=("Worst cases at nominally stable points", "Conditioned on the measured"),
+        expensive="1000 samples of 4 controllers: 93 s on the idle 2-core machine"),
+    Source("flutter_robustness.md",
+           r"--samples 1000 --seed 1 --controllers open-loop,lqg,lqg-scheduled,reduced "
+           r"--no-progress", (
+               Number(r"`lqg-scheduled` sample (\d+) at Mach (\S+) / (\d+) psf, (\S+) against "
+                      r"(\S+) \(centre (\S+) c forward, lift slope (\S+) %, lag amplitude (\S+) "
+                      r"%, pitch frequency (\S+) %, plunge frequency (\S+) %\)",
+                      _worst_case("lqg-scheduled", "aerodynamic_centre", "lift_curve_slope",
+                                  "lag_amplitude", "pitch_frequency", "plunge_frequency")),
+               Number(r"the same sample that is worst for the open loop \(Mach (\S+) / (\d+) "
+                      r"psf, (\S+) against (\S+)\)",
+                      lambda out: _worst_case("open-loop")(out)[1:]),
+           ), where=("Worst cases at nominally stable points", "Conditioned on the measured"),
+           expensive="1000 samples of 4 linear controllers: about 40 s idle"),
+    Source("flutter_robustness.md", r"--samples 1000 --seed 1 --no-progress --json", (
+        Number(r"from 125 psf on they hold (\S+)-(\S+) \(lowest",
+               _p_range("lqg", (0.5, 0.6), 125)),
+        Number(r"\(Spearman (\S+) for `lqg` and `reduced`,",
+               _spearman("lqg", "aerodynamic_centre")),
+        Number(r"The aerodynamic centre dominates here\s+too \(Spearman (\S+)\)",
+               _spearman("fuzzy", "aerodynamic_centre")),
+    ), where=("Findings:", "* **Conditioning"),
+        expensive="1000 samples of 4 controllers: 93 s on the idle 2-core machine"),
+    Source("flutter_robustness.md",
+           r"--samples 1000 --seed 1 --controllers open-loop,lqg,lqg-scheduled,reduced "
+           r"--no-progress", (
+               Number(r"P >= 0\.95 at\s+(\d+), mean (\S+)\), but it too loses up to (\d+) % of "
+                      r"the samples \(lowest (\S+) at Mach (\S+),\s+(\d+) psf\)",
+                      lambda out: (lambda v: [v[0], v[1], _full(100 * (1 - float(v[2]))), *v[2:]])(
+                          _robust("lqg-scheduled", "n_robust", "mean_nominal", "lowest")(out))),
+               Number(r"for `lqg` and `reduced`, (\S+) for the scheduled designs\)",
+                      _spearman("lqg-scheduled", "aerodynamic_centre")),
+           ), where=("Findings:", "* **Conditioning"),
+           expensive="1000 samples of 4 linear controllers: about 40 s idle"),
+    Source("flutter_robustness.md", r"--samples 1000 .*--match-flutter-data", (
+        Number(r"With the default ranges (\d+) % of the draws are accepted \((\S+) draws per "
+               r"accepted\s+sample;",
+               lambda out: [_full(100 * json.loads(out)["diagnostics"]["acceptance"]),
+                            _full(json.loads(out)["diagnostics"]["draws_per_sample"])]),
+    ), where="### Conditioning on the measured flutter data",
+        expensive="1000 accepted samples of 4 linear controllers: about 50 s idle"),
     Source("flutter_robustness.md", r"--samples 1000 .*--match-flutter-data", (
         Number(r"acceptance (\S+),",
                lambda out: [_full(json.loads(out)["diagnostics"]["acceptance"])]),

@@ -927,7 +927,7 @@ KNOWN_GAPS: dict[str, int] = {
     "flutter_controllers.md": 37,
     "flutter_fuzzy.md": 128,
     "flutter_plant.md": 15,
-    "flutter_robustness.md": 100,
+    "flutter_robustness.md": 64,
     "fuzzy.md": 35,
     "sweeps.md": 20,
     "tether.md": 66,
@@ -939,7 +939,7 @@ printed with their lines by ``pytest tests/test_docs_number_coverage.py -s``."""
 
 EXPENSIVE_ONLY: dict[str, int] = {
     "flutter_fuzzy.md": 8,
-    "flutter_robustness.md": 188,
+    "flutter_robustness.md": 224,
 }
 """Per page, the numbers checked **only** by an ``expensive`` Source (the 1000-sample
 robustness runs, the six-times-budget envelope designs): they count as checked above, but
