@@ -785,10 +785,12 @@ KINDS: tuple[Kind, ...] = (
          "author (Hill 1878, Brown, Cai and DasGupta 2001)"),
     Kind(r"\b[A-Z][A-Za-z. ]+ (\d+) \(((?:1[6-9]|20)\d\d)\)\.?$|\bTM X-(\d+)",
          "a volume and year, or a report number, of a reference"),
-    Kind(r"\bMach (\d\.\d+)", "a Mach number of the design grid naming a point",
-         lambda tok: float(tok) in _grid()[0]),
-    Kind(r"\b(\d+) psf", "a dynamic pressure of the design grid naming a point",
-         lambda tok: float(tok) in _grid()[1]),
+    Kind(r"\bMach (\d\.\d+)(?:(?:-| and )(\d\.\d+))?",
+         "a Mach number of the design grid naming a point (or two: Mach 0.50-0.70, Mach 0.50 "
+         "and 0.60)", lambda tok: float(tok) in _grid()[0]),
+    Kind(r"\b(\d+)(?:-| and )(\d+) psf|\b(\d+) psf",
+         "a dynamic pressure of the design grid naming a point (or the ends of a run of them: "
+         "175-225 psf)", lambda tok: float(tok) in _grid()[1]),
     Kind(r"^\| Mach \\ q psf \|.*$", "a dynamic pressure of the design grid heading a column",
          lambda tok: float(tok) in _grid()[1]),
 )
@@ -924,10 +926,10 @@ def benchmark_spans(page: str) -> list[Span]:
 
 KNOWN_GAPS: dict[str, int] = {
     "cli.md": 12,
-    "flutter_controllers.md": 37,
+    "flutter_controllers.md": 36,
     "flutter_fuzzy.md": 128,
-    "flutter_plant.md": 15,
-    "flutter_robustness.md": 64,
+    "flutter_plant.md": 14,
+    "flutter_robustness.md": 59,
     "fuzzy.md": 35,
     "sweeps.md": 20,
     "tether.md": 66,
@@ -1064,3 +1066,13 @@ def test_an_echoed_option_needs_its_command():
     kept = [t.text for t in tokens(text)
             if not any(s <= t.start and t.end <= e and ok(t.text) for (s, e), _, ok in kinds)]
     assert kept == ["500"]
+
+
+def test_a_run_of_design_points_names_grid_values_only():
+    """"175-225 psf" and "Mach 0.50-0.70" name design points; an end off the grid stays a
+    number to check."""
+    text = "At Mach 0.50 at 175-226 psf and Mach 0.50-0.65, and 125 and 200 psf.\n"
+    kinds = kind_spans(text)
+    kept = [t.text for t in tokens(text)
+            if not any(s <= t.start and t.end <= e and ok(t.text) for (s, e), _, ok in kinds)]
+    assert kept == ["226", "0.65"]
