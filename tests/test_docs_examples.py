@@ -621,6 +621,13 @@ SOURCES: tuple[Source, ...] = (
                r"gain alone destabilises the loop", _disk_meaning),
     ), where="## The note's claims on this model"),
     Source("flutter_controllers.md", r"evaluate --controller lqg$", (
+        Number(r"\| `lqg` \(full order, (\d+) states, max-q design\) \|",
+               r"^controller lqg \(order (\d+)\)"),
+    ), where="## The note's claims on this model"),
+    Source("flutter_controllers.md", r"evaluate --controller reduced$", (
+        Number(r"\| `reduced` \(order (\d+)\) \|", r"^controller reduced \(order (\d+)\)"),
+    ), where="## The note's claims on this model"),
+    Source("flutter_controllers.md", r"evaluate --controller lqg$", (
         Number(r"The full-order max-q LQG is the same \((\S+), (\d+) %\)",
                r"thinnest disk margin (\S+) at Mach \S+, \d+ psf \(a (\d+) % loss"),
     ), where="## The note's claims on this model"),

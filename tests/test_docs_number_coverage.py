@@ -500,6 +500,44 @@ def _eq8() -> tuple[float, ...]:
             "actuator": (a.actuator_natural_frequency_hz, a.actuator_damping_ratio, wn**2)}
 
 
+def _controller_consts() -> dict[str, tuple[float, ...]]:
+    """The linear controllers' stated constants: the stability tolerance (as the bound on
+    Re), the Riccati residual bound, the evaluation's response and turbulence settings, the
+    gust intensity (ft/s), the reduced controller's default order and the disk-margin test's
+    frequency grid."""
+    from docs_commands import ROOT
+    from gncbench.flutter.analysis.simulate import DrydenGust
+    from gncbench.flutter.controllers import law, lqg
+    from gncbench.flutter.evaluation.registry import REDUCED_DEFAULT_ORDER
+    from gncbench.flutter.stability import STABILITY_TOL
+    from gncbench.units import FT
+
+    return {"tol": (-STABILITY_TOL,), "riccati": (lqg._RICCATI_RESIDUAL_TOL,),
+            "response": (law.INITIAL_PITCH_DEG, law.INITIAL_RESPONSE_SECONDS,
+                         1e3 * law.INITIAL_RESPONSE_DT),
+            "turbulence": (law.TURBULENCE_SIM_SECONDS,),
+            "sigma": (DrydenGust().sigma_mps / FT,),
+            "order": (REDUCED_DEFAULT_ORDER,), "grid": (float(re.search(
+                r"^W = np\.logspace\(\S+, \S+, (\d+)\)$", (ROOT / "tests" / "flutter" /
+                "evaluation" / "test_flutter_linear_evaluate.py").read_text(),
+                re.M).group(1)),)}
+
+
+def _note_scales() -> tuple[float, ...]:
+    """The NOTE_UNITS scales of theta, thetadot, lag1_fh, lag5_ftheta, delta, deltadot and the
+    command (the rows of the table whose scale is one number)."""
+    from gncbench.flutter.controllers.note_units import NOTE_UNITS, variable_scale
+
+    names = ("theta", "thetadot", "lag1_fh", "lag5_ftheta", "delta", "deltadot", "delta_cmd")
+    s = [variable_scale(n, NOTE_UNITS) for n in names]
+    assert s[0] == s[1] and s[2] == s[3] and s[4] == s[5], s
+    return (s[0], s[2], s[4], s[6])
+
+
+def _cc(key: str) -> Callable[[], tuple[float, ...]]:
+    return lambda: _controller_consts()[key]
+
+
 def _q_at_mach_085() -> tuple[float, ...]:
     """``q = gamma p M^2 / 2`` of air (gamma 1.4) at Mach 0.85 (MACH_MAX), at one standard
     atmosphere (101 325 Pa) and at 4.5 of them."""
@@ -543,6 +581,25 @@ INPUTS: dict[str, tuple[Input, ...]] = {
         _GRID,
         Input(r"`Q = 100 I` \((\d+) x (\d+)\), `R = 1`", lambda: _eq8()["Q"][1:3],
               "the note's Eq. (8) on the plant's states"),
+        Input(r"\| `theta`, `thetadot` \| rad, rad/s \| (\d+) \|\n\| `lag1_fh` \.\.\. "
+              r"`lag5_ftheta` \|[^\n]*\| (\d+) \|\n\| `delta`, `deltadot` \(actuator\) \| rad, "
+              r"rad/s \| (\d+) \|\n\| command `u` \| rad \| (\d+) \|", _note_scales,
+              "note_units.variable_scale on NOTE_UNITS"),
+        Input(r"\(Re >= (\S+) 1/s, the one stability test", _cc("tol"), "STABILITY_TOL"),
+        Input(r"\(all Re < (\S+) 1/s, `gncbench\.flutter\.stability`\)", _cc("tol"),
+              "STABILITY_TOL"),
+        Input(r"checked: residual below (\S+) and closed loop stable", _cc("riccati"),
+              "lqg._RICCATI_RESIDUAL_TOL"),
+        Input(r"response to a (\d+) deg initial pitch \(other states zero\), (\d+) s sampled "
+              r"at (\d+) ms", _cc("response"), "law.INITIAL_PITCH_DEG, INITIAL_RESPONSE_*"),
+        Input(r"peaks from a seeded (\d+) s\s+realisation", _cc("turbulence"),
+              "law.TURBULENCE_SIM_SECONDS"),
+        Input(r"in the Dryden turbulence \(sigma (\d+) ft/s\)", _cc("sigma"),
+              "DrydenGust().sigma_mps"),
+        Input(r"`--order` is for `reduced` \(default (\d+),", _cc("order"),
+              "registry.REDUCED_DEFAULT_ORDER"),
+        Input(r"`control\.disk_margins` on a (\d+)-point grid", _cc("grid"),
+              "tests/flutter/evaluation/test_flutter_linear_evaluate.py: W"),
         Input(r"lift\s+slope per rad, flap limit \+-(\d+) deg", _flap_limit, "FLAP_LIMIT_DEG"),
         Input(r"cites it: mass (\S+) slug, pitch inertia (\S+) slug ft\^2, lift\s+slope per "
               r"rad, flap limit \+-(\d+) deg;[\s\S]*?mass (\S+) slug and pitch inertia (\S+)\s+"
@@ -926,7 +983,7 @@ def benchmark_spans(page: str) -> list[Span]:
 
 KNOWN_GAPS: dict[str, int] = {
     "cli.md": 12,
-    "flutter_controllers.md": 36,
+    "flutter_controllers.md": 20,
     "flutter_fuzzy.md": 128,
     "flutter_plant.md": 14,
     "flutter_robustness.md": 59,
