@@ -360,6 +360,36 @@ def _fd(*names: str) -> Callable[[], tuple[float, ...]]:
     return get
 
 
+def _maxq_constraints() -> tuple[float, ...]:
+    """The max-q design's constraints C1-C5 as docs/flutter_fuzzy.md states them."""
+    from gncbench.flutter.controllers import law
+    from gncbench.flutter.controllers.fuzzy import design
+    from gncbench.flutter.controllers.fuzzy.simulate import RK4_MAX_STEP_S
+    from gncbench.flutter.evaluation.fuzzy_diagnostics import RK4_REAL_AXIS_BOUND
+
+    h_ms = 1e3 * RK4_MAX_STEP_S
+    return (design.SEARCH_GAINS, -design.COMPENSATOR_MARGIN, -design.COMPENSATOR_MARGIN,
+            design.DENSE_GAINS, design.MAXQ_MIN_INFLUENCE, h_ms, RK4_REAL_AXIS_BOUND,
+            law.INITIAL_PITCH_DEG, design.PEAK_COMMAND_DESIGN_DEG, design.FLAP_LIMIT_DEG, h_ms,
+            h_ms / 2)
+
+
+def _fuzzy_sweep_defs() -> tuple[float, ...]:
+    """The settings of fuzzy_sweep.sweep as the evaluation section states them."""
+    import inspect
+
+    from gncbench.flutter.analysis.simulate import DrydenGust
+    from gncbench.flutter.controllers import law
+    from gncbench.flutter.evaluation import fuzzy_sweep as fs
+    from gncbench.units import FT
+
+    n_frozen = inspect.signature(fs.sweep).parameters["n_frozen"].default
+    g = DrydenGust()
+    return (n_frozen, fs.DECAY_CHECK_SECONDS, law.INITIAL_PITCH_DEG,
+            law.INITIAL_RESPONSE_SECONDS, 1e3 * law.INITIAL_RESPONSE_DT, g.sigma_mps / FT,
+            g.scale_length_m / FT, law.TURBULENCE_SIM_SECONDS, fs.TURBULENCE_BURN_IN_S)
+
+
 def _steps_ms() -> tuple[float, ...]:
     """The simulation table of docs/flutter_fuzzy.md: per row its settings (pitch step,
     windows in s, sampling and RK4 step in ms)."""
@@ -617,6 +647,24 @@ INPUTS: dict[str, tuple[Input, ...]] = {
               lambda: _eq8()["actuator"], "WingAssumptions.actuator_*, (2 pi f)^2"),
     ),
     "flutter_fuzzy.md": (
+        Input(r"on (\d+) frozen gains, and checked on\s+the result\):\s+\* C1: every frozen-gain "
+              r"loop at max q stable, largest real part at most (\S+) 1/s;\s+\* C2: [^;]*?at most "
+              r"(\S+) 1/s\s+\(checked on (\d+) gains:[\s\S]*?\) at least (\d+) "
+              r"\(`MAXQ_MIN_INFLUENCE`\)[\s\S]*?at the RK4 step h = (\d+) ms \(RK4's\s+stability "
+              r"interval is (\S+) on the real axis\);\s+\* C5: the peak command after the (\d+) "
+              r"deg disturbance \(observer at rest\) at most (\d+) deg[\s\S]*?within the \+-(\d+) "
+              r"deg\s+flap limit in the nonlinear response at the (\d+) ms step and at (\S+) ms",
+              _maxq_constraints, "design.SEARCH_GAINS, COMPENSATOR_MARGIN, DENSE_GAINS, "
+              "MAXQ_MIN_INFLUENCE, PEAK_COMMAND_DESIGN_DEG, FLAP_LIMIT_DEG; RK4_MAX_STEP_S, "
+              "RK4_REAL_AXIS_BOUND, law.INITIAL_PITCH_DEG"),
+        Input(r"gives per point: the largest real\s+part over (\d+) frozen gains spanning the "
+              r"whole output range, the decay ratio of the disturbance\s+response \(peak pitch in "
+              r"the last second of (\d+) s over the first second\)[\s\S]*?definitions \((\d+) deg "
+              r"pitch disturbance, (\d+) s at (\d+) ms; Dryden gust sigma_w = (\d+) ft/s,\s+L_w = "
+              r"(\d+) ft\)\. One stated difference: the fuzzy RMS in turbulence is the RMS of a "
+              r"seeded (\d+) s\s+record after a (\d+) s burn-in", _fuzzy_sweep_defs,
+              "fuzzy_sweep.sweep's n_frozen, DECAY_CHECK_SECONDS, TURBULENCE_BURN_IN_S; "
+              "law.INITIAL_*, TURBULENCE_SIM_SECONDS; DrydenGust()"),
         Input(r"\| >= (\S+) \(`INFLUENCE_MIN`\) \|", _dg("INFLUENCE_MIN"), "INFLUENCE_MIN"),
         Input(r"\| >= (\S+) \(`DISK_MARGIN_MIN`\) \|", _dg("DISK_MARGIN_MIN"),
               "DISK_MARGIN_MIN"),
@@ -984,7 +1032,7 @@ def benchmark_spans(page: str) -> list[Span]:
 KNOWN_GAPS: dict[str, int] = {
     "cli.md": 12,
     "flutter_controllers.md": 20,
-    "flutter_fuzzy.md": 128,
+    "flutter_fuzzy.md": 107,
     "flutter_plant.md": 14,
     "flutter_robustness.md": 59,
     "fuzzy.md": 35,
