@@ -657,6 +657,8 @@ INPUTS: dict[str, tuple[Input, ...]] = {
               _maxq_constraints, "design.SEARCH_GAINS, COMPENSATOR_MARGIN, DENSE_GAINS, "
               "MAXQ_MIN_INFLUENCE, PEAK_COMMAND_DESIGN_DEG, FLAP_LIMIT_DEG; RK4_MAX_STEP_S, "
               "RK4_REAL_AXIS_BOUND, law.INITIAL_PITCH_DEG"),
+        Input(r"inside RK4's stability interval \((\S+) on the real axis\)",
+              _dg("RK4_REAL_AXIS_BOUND"), "RK4_REAL_AXIS_BOUND"),
         Input(r"gives per point: the largest real\s+part over (\d+) frozen gains spanning the "
               r"whole output range, the decay ratio of the disturbance\s+response \(peak pitch in "
               r"the last second of (\d+) s over the first second\)[\s\S]*?definitions \((\d+) deg "
@@ -1032,7 +1034,7 @@ def benchmark_spans(page: str) -> list[Span]:
 KNOWN_GAPS: dict[str, int] = {
     "cli.md": 12,
     "flutter_controllers.md": 20,
-    "flutter_fuzzy.md": 107,
+    "flutter_fuzzy.md": 106,
     "flutter_plant.md": 14,
     "flutter_robustness.md": 59,
     "fuzzy.md": 35,
