@@ -294,6 +294,34 @@ def _fuzzy_limits() -> tuple[float, ...]:
     return (DEFAULT_SAMPLES, MAX_NESTING, MAX_RULES)
 
 
+def _in_test(path: str, *patterns: str) -> tuple[float, ...]:
+    """Numbers written in a test file (group 1 of each pattern, matched once): the
+    tolerances and settings the page states as the tests'."""
+    from docs_commands import ROOT
+
+    text = (ROOT / "tests" / path).read_text(encoding="utf-8")
+    out = []
+    for pat in patterns:
+        found = re.findall(pat, text, re.M)
+        assert len(found) == 1, (path, pat, found)
+        out.append(float(found[0].replace("_", "")))
+    return tuple(out)
+
+
+def _sampled_error() -> tuple[float, ...]:
+    """The sampled mode's error test (tests/fuzzy/test_fuzzy_engine.py): its sample counts,
+    its inputs and its bound, the bound at the default samples on a range of 1, and the
+    reference implementation's grid and the engine test's tolerances."""
+    from gncbench.fuzzy.model import DEFAULT_SAMPLES
+
+    f = "fuzzy/test_fuzzy_engine.py"
+    lo, hi, n_in, c = _in_test(f, r"for n in \((\d+), \d+, \d+, \d+\):",
+                               r"for n in \(\d+, \d+, \d+, (\d+)\):",
+                               r"x = rng\.uniform\(-1, 1, \((\d+), 2\)\) \* \[0\.012",
+                               r"assert np\.all\(errs <= (\S+) \* h\*\*2\)")
+    return (n_in, lo, hi, c, c / (DEFAULT_SAMPLES - 1) ** 2)
+
+
 def _shipped_rules() -> tuple[float, ...]:
     from docs_commands import ROOT
     from gncbench.fuzzy import read_fcl
@@ -758,6 +786,18 @@ INPUTS: dict[str, tuple[Input, ...]] = {
               r"Runge-Kutta step\s+of the (\d+) s disturbance and the (\d+) s \+ (\d+) s "
               r"turbulence",
               _kfuzz_calls, "4 x 24 x the simulated seconds / RK4_MAX_STEP_S"),
+        Input(r"\(range 1, (\d+) random inputs,[\s\S]*?for (\d+) to (\d+) samples; the tests "
+              r"assert\s+\*\*\|error\| <= (\S+) h\^2 / \(hi - lo\)\*\* on it and on a Gaussian "
+              r"system\. With the default \d+ samples\s+on a range of 1 that is (\S+)\.",
+              _sampled_error, "test_sampled_mode_error_is_second_order's settings and bound"),
+        Input(r"`tests/fuzzy/fuzzy_reference_impl\.py`: trapezoid formula,\s+(100 001)-point grid"
+              r"[\s\S]*?agreement within (\S+) of the range \(centroid, bisector\) and (\S+) "
+              r"\(maxima, grid-limited\)",
+              lambda: (*_in_test("fuzzy/fuzzy_reference_impl.py",
+                                 r"def reference\(spec, x, n_grid=(\S+)\):"),
+                       *_in_test("fuzzy/test_fuzzy_engine.py", r"^TOL_INTEGRAL = (\S+)$",
+                                 r"^TOL_MAXIMUM = (\S+)$")),
+              "fuzzy_reference_impl.reference's n_grid, TOL_INTEGRAL, TOL_MAXIMUM"),
         Input(r"sampled at `samples` \(default (\d+)\)", lambda: _fuzzy_limits()[:1],
               "gncbench.fuzzy.model.DEFAULT_SAMPLES"),
         Input(r"With the default (\d+) samples", lambda: _fuzzy_limits()[:1],
@@ -1037,7 +1077,7 @@ KNOWN_GAPS: dict[str, int] = {
     "flutter_fuzzy.md": 106,
     "flutter_plant.md": 14,
     "flutter_robustness.md": 59,
-    "fuzzy.md": 35,
+    "fuzzy.md": 26,
     "sweeps.md": 20,
     "tether.md": 66,
 }
