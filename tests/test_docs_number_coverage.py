@@ -418,6 +418,23 @@ def _fuzzy_sweep_defs() -> tuple[float, ...]:
             g.scale_length_m / FT, law.TURBULENCE_SIM_SECONDS, fs.TURBULENCE_BURN_IN_S)
 
 
+def _claims_consts(*names: str) -> Callable[[], tuple[float, ...]]:
+    """Constants the fuzzy claims and checks are judged with."""
+    def get() -> tuple[float, ...]:
+        from gncbench.flutter.controllers import law
+        from gncbench.flutter.controllers.fuzzy import design, tuning
+        from gncbench.flutter.controllers.fuzzy.simulate import RK4_MAX_STEP_S
+        from gncbench.flutter.evaluation.fuzzy_diagnostics import INFLUENCE_MIN
+        from gncbench.flutter.studies.fuzzy import RESEMBLANCE_FACTOR
+
+        v = {"K4": design.K4_NOTE, "R": INFLUENCE_MIN, "decay": tuning.REQUIRED_DECAY_RATE,
+             "resemblance": RESEMBLANCE_FACTOR, "pitch": law.INITIAL_PITCH_DEG,
+             "h_ms": 1e3 * RK4_MAX_STEP_S, "half_h_ms": 5e2 * RK4_MAX_STEP_S,
+             "dense": design.DENSE_GAINS, "margin": -design.ENVELOPE_MARGIN}
+        return tuple(v[n] for n in names)
+    return get
+
+
 def _steps_ms() -> tuple[float, ...]:
     """The simulation table of docs/flutter_fuzzy.md: per row its settings (pitch step,
     windows in s, sampling and RK4 step in ms)."""
@@ -685,6 +702,33 @@ INPUTS: dict[str, tuple[Input, ...]] = {
               _maxq_constraints, "design.SEARCH_GAINS, COMPENSATOR_MARGIN, DENSE_GAINS, "
               "MAXQ_MIN_INFLUENCE, PEAK_COMMAND_DESIGN_DEG, FLAP_LIMIT_DEG; RK4_MAX_STEP_S, "
               "RK4_REAL_AXIS_BOUND, law.INITIAL_PITCH_DEG"),
+        Input(r"K1-K3 are therefore retuned \(K4 = (\S+) kept\)", _claims_consts("K4"),
+              "design.K4_NOTE"),
+        Input(r"Both: K4 = (\S+) of the note", _claims_consts("K4"), "design.K4_NOTE"),
+        Input(r"instead of the rule's \d+: with (\d+) the compensator",
+              _fd("OBSERVER_SPEED_FACTOR"), "observer.OBSERVER_SPEED_FACTOR"),
+        Input(r"the factor (\d+) none of them has a stable compensator, with (\S+) \d+ of them do",
+              _fd("OBSERVER_SPEED_FACTOR", "OBSERVER_SPEED"),
+              "observer.OBSERVER_SPEED_FACTOR, design.OBSERVER_SPEED"),
+        Input(r"\| R_min \| worst real part, best seed \((\d+) gains x 24 points\)",
+              _claims_consts("dense"), "design.DENSE_GAINS"),
+        Input(r"\| R_min \| worst real part \((\d+) gains x 24 points\)", _claims_consts("dense"),
+              "design.DENSE_GAINS"),
+        Input(r"stable at 24/24 over (\d+) gains with a worst real part of at most (\S+) 1/s",
+              _claims_consts("dense", "margin"), "design.DENSE_GAINS, ENVELOPE_MARGIN"),
+        Input(r"in which Kfuzz does real work \(R >= (\S+)\)", _claims_consts("R"),
+              "fuzzy_diagnostics.INFLUENCE_MIN (the claim's R)"),
+        Input(r"\*an envelope design with Kfuzz influence R >= (\S+) was found\*",
+              _claims_consts("R"), "fuzzy_diagnostics.INFLUENCE_MIN (the claim's R)"),
+        Input(r"holds if a frozen Kfuzz gives\s+a decay rate above (\S+) 1/s",
+              _claims_consts("decay"), "tuning.REQUIRED_DECAY_RATE"),
+        Input(r"the peak command after the (\d+) deg disturbance within a factor (\d+) either way"
+              r"\s+\(`RESEMBLANCE_FACTOR`\)", _claims_consts("pitch", "resemblance"),
+              "law.INITIAL_PITCH_DEG, studies.fuzzy.RESEMBLANCE_FACTOR"),
+        Input(r"runs both designs at\s+(\d+) ms and (\S+) ms and requires the same stable points",
+              _claims_consts("h_ms", "half_h_ms"), "RK4_MAX_STEP_S and half of it"),
+        Input(r"\| `peak_command` \| `max \|u\|` after the (\d+) deg pitch disturbance",
+              _claims_consts("pitch"), "law.INITIAL_PITCH_DEG"),
         Input(r"inside RK4's stability interval \((\S+) on the real axis\)",
               _dg("RK4_REAL_AXIS_BOUND"), "RK4_REAL_AXIS_BOUND"),
         Input(r"gives per point: the largest real\s+part over (\d+) frozen gains spanning the "
@@ -1074,7 +1118,7 @@ def benchmark_spans(page: str) -> list[Span]:
 KNOWN_GAPS: dict[str, int] = {
     "cli.md": 12,
     "flutter_controllers.md": 20,
-    "flutter_fuzzy.md": 106,
+    "flutter_fuzzy.md": 90,
     "flutter_plant.md": 14,
     "flutter_robustness.md": 59,
     "fuzzy.md": 26,
