@@ -358,6 +358,83 @@ def _tether_consts() -> dict[str, float]:
             "DEFAULT_OMEGA_N": laws.DEFAULT_OMEGA_N}
 
 
+def _in_test_function(path: str, name: str, *patterns: str) -> tuple[float, ...]:
+    """Numbers written in one test function (group 1 of each pattern, matched once in its
+    source): the tolerances and settings tether.md's validation table states as the test's."""
+    import ast
+
+    from docs_commands import ROOT
+
+    src = (ROOT / "tests" / path).read_text(encoding="utf-8")
+    fn = next(n for n in ast.parse(src).body
+              if isinstance(n, ast.FunctionDef) and n.name == name)
+    first = min([fn.lineno, *(d.lineno for d in fn.decorator_list)])
+    body = "\n".join(src.splitlines()[first - 1:fn.end_lineno])  # with its decorators
+    out = []
+    for pat in patterns:
+        found = [m.group(1) or m.group(m.lastindex) for m in re.finditer(pat, body, re.M)]
+        assert len(found) == 1, (name, pat, found)
+        out.append(float(found[0]))
+    return tuple(out)
+
+
+def _mirror_tolerances() -> tuple[float, ...]:
+    """The smallest and largest tolerance of the mirror-image test."""
+    import ast
+
+    from docs_commands import ROOT
+
+    src = (ROOT / "tests" / "tether" / "test_tether_geodesic.py").read_text(encoding="utf-8")
+    fn = next(n for n in ast.parse(src).body if isinstance(n, ast.FunctionDef)
+              and n.name == "test_deployment_and_retrieval_are_mirror_images")
+    tols = [float(v) for v in re.findall(r"\b(?:rel|atol|rtol)=([\d.e-]+)",
+                                          ast.get_source_segment(src, fn))]
+    return (min(tols), max(tols))
+
+
+_GEO = "tether/test_tether_geodesic.py"
+_TETHER_TESTS = (
+    Input(r"\| second library: `solve_bvp` on the same BVP \| tau_f and J agree to (\S+) \|",
+          lambda: _in_test_function(_GEO, "test_second_library_agrees",
+                                    r"note_deploy\.tau_f, rel=(\S+)\)"),
+          "test_second_library_agrees's tolerance"),
+    Input(r"\| mirror symmetry and re-simulation for random ratio (\S+)-(\S+), (\S+)-(\S+) orbits "
+          r"\| J, tau_f to (\S+); theta\(t_f\) <= (\S+) \|",
+          lambda: _in_test_function("tether/test_tether_realtime_ocp.py",
+                                    "test_mirror_symmetry_and_resimulation_property",
+                                    r"st\.floats\((\S+), \S+\), st",
+                                    r"st\.floats\(\S+, (\S+)\), st",
+                                    r"st\.floats\(\S+, \S+\), st\.floats\((\S+),",
+                                    r"st\.floats\(\S+, \S+\), st\.floats\(\S+, (\S+)\)\)",
+                                    r"ret\.J == pytest\.approx\(dep\.J, rel=(\S+)\)",
+                                    r"abs\(sim\.theta_end\) <= (\S+) and"),
+          "test_mirror_symmetry_and_resimulation_property's ranges and tolerances"),
+    Input(r"\| tolerance refinement \| J error <= tol and decreasing; (\S+) at tol (\S+) \|",
+          lambda: _in_test_function(_GEO, "test_convergence_under_tolerance_refinement",
+                                    r"assert errs\[-1\] < (\S+)$",
+                                    r"tols = \(\S+, \S+, \S+, ([^)]+)\)"),
+          "test_convergence_under_tolerance_refinement"),
+    Input(r"\| ratio (\S+) for l0 = (\S+), (\d+) \|",
+          lambda: _in_test_function(_GEO, "test_J_scales_with_l0_squared",
+                                    r"b\.J / a\.J == pytest\.approx\((\S+), rel",
+                                    r"a = solve_geodesic\((\S+), ", r"b = solve_geodesic\((\S+), "),
+          "test_J_scales_with_l0_squared's lengths and ratio"),
+    Input(r"\| deployment/retrieval mirror images \| tau_f, J and the states to (\S+), the "
+          r"costates and the tension history to (\S+) \|", _mirror_tolerances,
+          "test_deployment_and_retrieval_are_mirror_images's tolerances"),
+    Input(r"\| boundary conditions and duration \| residual < (\S+), t\*_f exact to (\S+) \|",
+          lambda: _in_test_function(_GEO, "test_boundary_conditions_and_duration",
+                                    r"0\.0, atol=(\S+)\)",
+                                    r"r\.t_f == pytest\.approx\(2 \* math\.pi \* orbits, "
+                                    r"rel=(\S+)\)"),
+          "test_boundary_conditions_and_duration's tolerances"),
+    Input(r"\| extremes to (\S+) \|",
+          lambda: _in_test_function(_GEO, "test_tension_history_is_eq1a_with_the_trajectory",
+                                    r"r\.tension_min, rel=(\S+)\)"),
+          "test_tension_history_is_eq1a_with_the_trajectory's tolerance"),
+)
+
+
 def _tc(*names: str) -> Callable[[], tuple[float, ...]]:
     return lambda: tuple(_tether_consts()[n] for n in names)
 
@@ -793,6 +870,7 @@ INPUTS: dict[str, tuple[Input, ...]] = {
     ),
 
     "tether.md": (
+        *_TETHER_TESTS,
         Input(r"Damped Newton at degree (\d+) \(`guesses\.START_DEGREE`\)", _tc("START_DEGREE"),
               "guesses.START_DEGREE"),
         Input(r"`geodesic\.COARSE_TOL` = (\S+) \(", _tc("COARSE_TOL"), "geodesic.COARSE_TOL"),
@@ -821,7 +899,10 @@ INPUTS: dict[str, tuple[Input, ...]] = {
               lambda: _tether_ranges()[:6], "LENGTH_RANGE, RATIO_RANGE, ORBITS_RANGE"),
     ),
 
-    "flutter_robustness.md": (_GRID, _ROB_SAMPLES, _ROB_WORST, *_ROB_NOMINALS, *(
+    "flutter_robustness.md": (_GRID, _ROB_SAMPLES, _ROB_WORST, *_ROB_NOMINALS,
+                              Input(r"`--connect-timeout` seconds \(default (\d+) s;",
+                                    lambda: (_connect_timeout(),),
+                                    "gncbench.sweep.arguments.DEFAULT_CONNECT_TIMEOUT"), *(
         Input(rf"\| `{name}` \| (?:relative|absolute) \| (\S+)(?: %)? \.\. (\S+)",
               _uncertainty(name), f"UncertaintyModel().{name} (low, high; relative in %)")
         for name in _UNCERTAIN)),
@@ -1120,10 +1201,10 @@ KNOWN_GAPS: dict[str, int] = {
     "flutter_controllers.md": 20,
     "flutter_fuzzy.md": 90,
     "flutter_plant.md": 14,
-    "flutter_robustness.md": 59,
+    "flutter_robustness.md": 58,
     "fuzzy.md": 26,
     "sweeps.md": 20,
-    "tether.md": 66,
+    "tether.md": 50,
 }
 """Per page, the numbers neither checked nor of a non-result kind (asserted exactly: lower a
 count when a number gets its check; a page not listed has none). The uncovered numbers are
