@@ -1094,7 +1094,8 @@ KINDS += (
          lambda tok: int(tok) == _n_points()),
     Kind(r"\b(\d+)(?:-rule| rules\b)", "the number of rules of the note's Table 1 (TABLE1)",
          lambda tok: int(tok) == _n_rules()),
-    Kind(r"\bexit(?:\s+with)?\s+status\s+(?:\*\*)?(\d+)|\band (\d+) for (?:a )?(?:non-converged|a "
+    Kind(r"\b[Ee]xit(?:\s+with)?\s+status\s+(?:\*\*)?(\d+)|\b(\d+) for a non-converged solve\b|"
+         r"\bexits (\d+)\b|\band (\d+) for (?:a )?(?:non-converged|a "
          r"solve)|\bexit (\d+)\b|\(Ctrl-C:\s+, (\d+)\)|\bexit status\s+(\d+)",
          "an exit status of the command line (gncbench.cli.main.EXIT_*)",
          lambda tok: int(tok) in _exit_statuses()),
@@ -1201,10 +1202,10 @@ KNOWN_GAPS: dict[str, int] = {
     "flutter_controllers.md": 20,
     "flutter_fuzzy.md": 90,
     "flutter_plant.md": 14,
-    "flutter_robustness.md": 58,
+    "flutter_robustness.md": 57,
     "fuzzy.md": 26,
     "sweeps.md": 20,
-    "tether.md": 50,
+    "tether.md": 47,
 }
 """Per page, the numbers neither checked nor of a non-result kind (asserted exactly: lower a
 count when a number gets its check; a page not listed has none). The uncovered numbers are
