@@ -871,6 +871,12 @@ INPUTS: dict[str, tuple[Input, ...]] = {
 
     "tether.md": (
         *_TETHER_TESTS,
+        Input(r"\((\S+) <= tol <= (\S+); below (\S+) the n\^2 eps round-off",
+              lambda: (*_tether_ranges()[6:8], _tether_ranges()[6]), "problem.TOL_RANGE"),
+        Input(r"the residuals\s+at (\d+) and (\d+) give the decay rate",
+              lambda: (_tc("START_DEGREE")()[0],
+                       round(_tc("START_DEGREE")()[0] * _tc("DEGREE_GROWTH")()[0])),
+              "START_DEGREE and START_DEGREE x DEGREE_GROWTH"),
         Input(r"Damped Newton at degree (\d+) \(`guesses\.START_DEGREE`\)", _tc("START_DEGREE"),
               "guesses.START_DEGREE"),
         Input(r"`geodesic\.COARSE_TOL` = (\S+) \(", _tc("COARSE_TOL"), "geodesic.COARSE_TOL"),
@@ -1205,7 +1211,7 @@ KNOWN_GAPS: dict[str, int] = {
     "flutter_robustness.md": 57,
     "fuzzy.md": 26,
     "sweeps.md": 20,
-    "tether.md": 47,
+    "tether.md": 42,
 }
 """Per page, the numbers neither checked nor of a non-result kind (asserted exactly: lower a
 count when a number gets its check; a page not listed has none). The uncovered numbers are
