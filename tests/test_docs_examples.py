@@ -726,7 +726,16 @@ SOURCES: tuple[Source, ...] = (
                             _hsv_block(out)["hsv"][4], *_hsv_block(out)["bound"]]),
         Number(r"and order \d+, which keeps (\S+) and drops the nearly as large (\S+), leave",
                lambda out: _hsv_block(out)["hsv"][2:4]),
+        Number(r"kept exactly, so every order is at least (\d+)\.",
+               lambda out: _hsv_block(out)["n_unstable"]),
     ), where="## Reduced-order controller"),
+    Source("flutter_controllers.md", _REDUCTION, (
+        Number(r"\(default \d+, (\d+) <= N <= (\d+): the max-q controller's unstable pair is\s+"
+               r"kept exactly, and (\d+) is the full order\)",
+               lambda out: [*_hsv_block(out)["n_unstable"],
+                            *[str(len(_hsv_block(out)["hsv"])
+                                  + int(_hsv_block(out)["n_unstable"][0]))] * 2]),
+    ), where="## CLI"),
     Source("flutter_controllers.md", _LINEAR_STUDY, (
         Number(r"on this plant it is worse: orders ([\d, and-]+?) leave all 24 points unstable, "
                r"orders ([\d, and-]+?) stabilise all 24 \(the characteristic values decay "

@@ -1205,7 +1205,7 @@ def benchmark_spans(page: str) -> list[Span]:
 
 KNOWN_GAPS: dict[str, int] = {
     "cli.md": 12,
-    "flutter_controllers.md": 20,
+    "flutter_controllers.md": 16,
     "flutter_fuzzy.md": 90,
     "flutter_plant.md": 14,
     "flutter_robustness.md": 57,
