@@ -713,6 +713,16 @@ def _boundary_scan() -> tuple[float, ...]:
     return tuple(p[n].default for n in ("q_min_psf", "q_max_psf", "step_psf", "tol_psf"))
 
 
+def _study_steps() -> tuple[float, ...]:
+    """The linear study's boundary scan steps (psf): every law, the scheduled law."""
+    import inspect
+
+    from gncbench.flutter.studies.linear import run_linear_study
+
+    p = inspect.signature(run_linear_study).parameters
+    return (p["boundary_step_psf"].default, p["boundary_step_scheduled_psf"].default)
+
+
 def _kfuzz_calls() -> tuple[float, ...]:
     """Kfuzz evaluations of a 24-point sweep, in millions (4 per RK4 step of the disturbance
     record and of the turbulence burn-in and record), and those durations (s)."""
@@ -730,6 +740,8 @@ INPUTS: dict[str, tuple[Input, ...]] = {
         Input(r"`closed_loop_boundary` scans q from (\d+) to (\d+) psf \((\S+) psf\s+steps;"
               r"[\s\S]*?refines every change of\s+stability to (\S+) psf", _boundary_scan,
               "closed_loop_boundary's defaults"),
+        Input(r"\((\S+) psf\s+steps; (\d+) psf for the scheduled law, redesigned at every q\)",
+              _study_steps, "run_linear_study's boundary_step_psf, boundary_step_scheduled_psf"),
         _GRID,
         Input(r"`Q = 100 I` \((\d+) x (\d+)\), `R = 1`", lambda: _eq8()["Q"][1:3],
               "the note's Eq. (8) on the plant's states"),
@@ -1205,7 +1217,7 @@ def benchmark_spans(page: str) -> list[Span]:
 
 KNOWN_GAPS: dict[str, int] = {
     "cli.md": 12,
-    "flutter_controllers.md": 16,
+    "flutter_controllers.md": 15,
     "flutter_fuzzy.md": 90,
     "flutter_plant.md": 14,
     "flutter_robustness.md": 57,
