@@ -183,6 +183,16 @@ def _ranges() -> tuple[float, ...]:
     return (c.MACH_MIN, c.MACH_MAX, c.Q_PSF_MAX, *c.SPEED_OF_SOUND_RANGE_FTPS)
 
 
+def _r12_speed() -> tuple[float, ...]:
+    from gncbench.flutter.model.conditions import R12
+
+    return (R12.speed_of_sound_ftps,)
+
+
+_R12 = Input(r"SF6 about \d+, R-12\s+about (\d+), R-134a", _r12_speed,
+             "conditions.R12.speed_of_sound_ftps (the package's R-12 medium)")
+
+
 def _chord_span_in() -> tuple[float, ...]:
     from gncbench.units import INCH
 
@@ -975,6 +985,7 @@ INPUTS: dict[str, tuple[Input, ...]] = {
     ),
 
     "cli.md": (
+        _R12,
         Input(r"e\.g\. (0644) with umask (022)\)",
               lambda: (float(f"{0o666 & ~0o022:o}"), float(f"{0o022:o}")),
               "the mode 0666 & ~umask of the example umask (octal)"),
@@ -998,6 +1009,7 @@ INPUTS: dict[str, tuple[Input, ...]] = {
         Input(r"Python >= (\S+)\)", _requires_python, "pyproject.toml: requires-python"),
     ),
     "flutter_plant.md": (
+        _R12,
         Input(_Q_MAX, _q_at_mach_085, "q = gamma p M^2 / 2 of air at MACH_MAX and 1 or 4.5 atm"),
         Input(r"shocks on the 12 % thick section, above Mach (\S+)\)", lambda: _ranges()[1:2],
               "MACH_MAX"),
@@ -1216,10 +1228,10 @@ def benchmark_spans(page: str) -> list[Span]:
 # ------------------------------------------------------------------ (c) the gap
 
 KNOWN_GAPS: dict[str, int] = {
-    "cli.md": 12,
+    "cli.md": 11,
     "flutter_controllers.md": 15,
     "flutter_fuzzy.md": 90,
-    "flutter_plant.md": 14,
+    "flutter_plant.md": 13,
     "flutter_robustness.md": 57,
     "fuzzy.md": 26,
     "sweeps.md": 20,
