@@ -271,6 +271,19 @@ def _pool_restarts() -> int:
     return MAX_POOL_RESTARTS
 
 
+def _dask_allowed_failures() -> int:
+    """Dask's default ``distributed.scheduler.allowed-failures`` (read from the installed
+    distributed's default configuration file, without importing it)."""
+    import importlib.util
+    from pathlib import Path
+
+    import yaml
+
+    loc = Path(importlib.util.find_spec("distributed").submodule_search_locations[0])
+    conf = yaml.safe_load((loc / "distributed.yaml").read_text(encoding="utf-8"))
+    return conf["distributed"]["scheduler"]["allowed-failures"]
+
+
 def _demo_states() -> int:
     from gncbench.sweep.demo import DEMO_STATES
 
@@ -978,6 +991,9 @@ INPUTS: dict[str, tuple[Input, ...]] = {
               "MAX_CHUNK; engine.TARGET_CHUNK_SECONDS (the seed's 2**128 - 1 is MAX_SEED)"),
         Input(r"after (\d+) restarts of the local pool", lambda: (_pool_restarts(),),
               "gncbench.sweep.backends.MAX_POOL_RESTARTS"),
+        Input(r"or (\d+) worker\s+deaths on Dask \(its `allowed-failures`\)",
+              lambda: (_dask_allowed_failures(),),
+              "Dask's default distributed.scheduler.allowed-failures"),
         Input(r"a random (\d+)-state closed loop per sample", lambda: (_demo_states(),),
               "gncbench.sweep.demo.DEMO_STATES"),
         Input(r"`connect_timeout` \(default (\d+) s;", lambda: (_connect_timeout(),),
@@ -1234,7 +1250,7 @@ KNOWN_GAPS: dict[str, int] = {
     "flutter_plant.md": 13,
     "flutter_robustness.md": 57,
     "fuzzy.md": 26,
-    "sweeps.md": 20,
+    "sweeps.md": 19,
     "tether.md": 42,
 }
 """Per page, the numbers neither checked nor of a non-result kind (asserted exactly: lower a
