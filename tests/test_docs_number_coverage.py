@@ -643,6 +643,27 @@ _ROB_NOMINALS = (
 )
 
 
+def _fg(*names: str) -> Callable[[], tuple[float, ...]]:
+    """Constants of gncbench.flutter.analysis.frozen_gain (the exact frozen-gain test)."""
+    def get() -> tuple[float, ...]:
+        from gncbench.flutter.analysis import frozen_gain
+
+        return tuple(float(getattr(frozen_gain, n)) for n in names)
+    return get
+
+
+_FROZEN_GAIN = (
+    Input(r"coarse grid of (\d+) gains refined at its maximum by a bounded scalar search",
+          _fg("COARSE_GAINS"), "frozen_gain.COARSE_GAINS"),
+    Input(r"`sum rho / mu = r\^T A\^-1 c`, relative error < (\S+), else an error\)",
+          _fg("RESIDUE_RTOL"), "frozen_gain.RESIDUE_RTOL"),
+    Input(r"Cells that survive down to (\S+) of the ranges are the crossings",
+          _fg("CELL_RTOL"), "frozen_gain.CELL_RTOL"),
+    Input(r"`trace A\(k\)\^2`, computed from the matrix, to (\S+) relative \(a lost or doubled",
+          _fg("SPECTRUM_RTOL"), "frozen_gain.SPECTRUM_RTOL"),
+)
+
+
 def _design_grid() -> tuple[float, ...]:
     from gncbench.flutter import DESIGN_POINTS
 
@@ -940,7 +961,7 @@ INPUTS: dict[str, tuple[Input, ...]] = {
               lambda: _tether_ranges()[:6], "LENGTH_RANGE, RATIO_RANGE, ORBITS_RANGE"),
     ),
 
-    "flutter_robustness.md": (_GRID, _ROB_SAMPLES, _ROB_WORST, *_ROB_NOMINALS,
+    "flutter_robustness.md": (_GRID, _ROB_SAMPLES, _ROB_WORST, *_ROB_NOMINALS, *_FROZEN_GAIN,
                               Input(r"`--connect-timeout` seconds \(default (\d+) s;",
                                     lambda: (_connect_timeout(),),
                                     "gncbench.sweep.arguments.DEFAULT_CONNECT_TIMEOUT"), *(
@@ -1248,7 +1269,7 @@ KNOWN_GAPS: dict[str, int] = {
     "flutter_controllers.md": 15,
     "flutter_fuzzy.md": 90,
     "flutter_plant.md": 13,
-    "flutter_robustness.md": 57,
+    "flutter_robustness.md": 53,
     "fuzzy.md": 26,
     "sweeps.md": 19,
     "tether.md": 42,
