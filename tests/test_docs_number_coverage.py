@@ -535,6 +535,19 @@ def _claims_consts(*names: str) -> Callable[[], tuple[float, ...]]:
     return get
 
 
+def _diagnostic_gains() -> tuple[float, ...]:
+    """The frozen gains of diagnose: its default (controller.FROZEN_GRID), the sweep's too."""
+    import inspect
+
+    from gncbench.flutter.controllers.fuzzy.controller import FROZEN_GRID
+    from gncbench.flutter.evaluation import fuzzy_diagnostics, fuzzy_sweep
+
+    diag = inspect.signature(fuzzy_diagnostics.diagnose).parameters["n_frozen"].default
+    sweep = inspect.signature(fuzzy_sweep.sweep).parameters["n_frozen"].default
+    assert diag == sweep == FROZEN_GRID, (diag, sweep, FROZEN_GRID)
+    return (FROZEN_GRID,)
+
+
 def _steps_ms() -> tuple[float, ...]:
     """The simulation table of docs/flutter_fuzzy.md: per row its settings (pitch step,
     windows in s, sampling and RK4 step in ms)."""
@@ -862,6 +875,8 @@ INPUTS: dict[str, tuple[Input, ...]] = {
               _claims_consts("h_ms", "half_h_ms"), "RK4_MAX_STEP_S and half of it"),
         Input(r"\| `peak_command` \| `max \|u\|` after the (\d+) deg pitch disturbance",
               _claims_consts("pitch"), "law.INITIAL_PITCH_DEG"),
+        Input(r"The frozen gains are the (\d+)\s+of the sweep", _diagnostic_gains,
+              "diagnose's n_frozen default (FROZEN_GRID), equal to the sweep's"),
         Input(r"inside RK4's stability interval \((\S+) on the real axis\)",
               _dg("RK4_REAL_AXIS_BOUND"), "RK4_REAL_AXIS_BOUND"),
         Input(r"gives per point: the largest real\s+part over (\d+) frozen gains spanning the "
@@ -1267,7 +1282,7 @@ def benchmark_spans(page: str) -> list[Span]:
 KNOWN_GAPS: dict[str, int] = {
     "cli.md": 11,
     "flutter_controllers.md": 15,
-    "flutter_fuzzy.md": 90,
+    "flutter_fuzzy.md": 89,
     "flutter_plant.md": 13,
     "flutter_robustness.md": 53,
     "fuzzy.md": 26,
