@@ -548,6 +548,14 @@ def _diagnostic_gains() -> tuple[float, ...]:
     return (FROZEN_GRID,)
 
 
+def _plant_order() -> int:
+    """The plant's states with the default lag count (rfa.DEFAULT_LAGS)."""
+    from gncbench.flutter.model.plant import state_names
+    from gncbench.flutter.model.rfa import DEFAULT_LAGS
+
+    return len(state_names(DEFAULT_LAGS))
+
+
 def _steps_ms() -> tuple[float, ...]:
     """The simulation table of docs/flutter_fuzzy.md: per row its settings (pitch step,
     windows in s, sampling and RK4 step in ms)."""
@@ -875,6 +883,10 @@ INPUTS: dict[str, tuple[Input, ...]] = {
               _claims_consts("h_ms", "half_h_ms"), "RK4_MAX_STEP_S and half of it"),
         Input(r"\| `peak_command` \| `max \|u\|` after the (\d+) deg pitch disturbance",
               _claims_consts("pitch"), "law.INITIAL_PITCH_DEG"),
+        Input(r"\*\*Observer \(assumption\)\.\*\* Full order \((\d+) states\)",
+              lambda: (_plant_order(),), "the plant's states (a full-order observer)"),
+        Input(r"the controller is linear \((\d+) states: the observer and `x9`, `x10`\)",
+              lambda: (_plant_order() + 2,), "the plant's states + x9, x10"),
         Input(r"The frozen gains are the (\d+)\s+of the sweep", _diagnostic_gains,
               "diagnose's n_frozen default (FROZEN_GRID), equal to the sweep's"),
         Input(r"inside RK4's stability interval \((\S+) on the real axis\)",
@@ -1282,7 +1294,7 @@ def benchmark_spans(page: str) -> list[Span]:
 KNOWN_GAPS: dict[str, int] = {
     "cli.md": 11,
     "flutter_controllers.md": 15,
-    "flutter_fuzzy.md": 89,
+    "flutter_fuzzy.md": 87,
     "flutter_plant.md": 13,
     "flutter_robustness.md": 53,
     "fuzzy.md": 26,
