@@ -181,6 +181,42 @@ def _robust(controller: str, *fields: str):
     return get
 
 
+def _worst_case(controller: str, *errors: str, same_as: tuple[str, ...] = ()):
+    """The first ``worst_nominally_stable`` case of ``controller``: its sample, Mach, q, max
+    Re and nominal max Re (then the nominal max Re of each ``same_as`` controller, whose
+    worst case must be the same sample at the same point with the same max Re), then the
+    named errors as the page writes them: relative in %, the centre shift as ``c forward``
+    (minus the aft-positive shift)."""
+    def get(out: str) -> list[str]:
+        doc = json.loads(out)["controllers"]
+        w = doc[controller]["worst_nominally_stable"][0]
+        values = [str(w["sample"]), _full(w["mach"]), _full(w["q_psf"]),
+                  _full(w["max_real_eig"]), _full(w["nominal_max_real_eig"])]
+        for other in same_as:
+            o = doc[other]["worst_nominally_stable"][0]
+            assert (o["sample"], o["mach"], o["q_psf"]) == (w["sample"], w["mach"], w["q_psf"])
+            assert round(o["max_real_eig"], 3) == round(w["max_real_eig"], 3), (other, o)
+            values.append(_full(o["nominal_max_real_eig"]))
+        for e in errors:
+            v = w["perturbation"][e]
+            values.append(_full(-v if e == "aerodynamic_centre" else 100 * v))
+        return values
+    return get
+
+
+def _p_range(controller: str, machs: tuple[float, ...], q_from: float):
+    """The smallest and largest P(stable) of ``controller`` at ``machs`` from ``q_from`` psf."""
+    def get(out: str) -> list[str]:
+        ps = [p["p_stable"] for p in _json_points(out, controller)
+              if p["mach"] in machs and p["q_psf"] >= q_from]
+        return [_full(min(ps)), _full(max(ps))]
+    return get
+
+
+def _spearman(controller: str, error: str):
+    return lambda out: [_full(json.loads(out)["controllers"][controller]["sensitivity"][error])]
+
+
 _FUZZY_TABLE = r"^\s*Mach\s+q psf\s+stable"
 
 
@@ -219,6 +255,345 @@ def _tether_quick_start(out: str) -> list[str]:
     return [j, tau_f, theta, f"{math.degrees(float(theta)):.10f}", tmin]
 
 
+def _at_most(bound: str, pattern: str):
+    """The page's bound ``bound`` when the value the output prints at ``pattern`` (group 1)
+    is within it, else the printed value (which then differs from the page): for a
+    round-off-level number that the page states as a bound ("to 2e-15")."""
+    def get(out: str) -> list[str]:
+        got = find_once(pattern, out, "output").group(1)
+        return [bound] if abs(float(got)) <= float(bound) else [got]
+    return get
+
+
+def _at_most_of(bound: str, pattern: str):
+    """As :func:`_at_most`, for the largest size of the values printed at every match of
+    ``pattern``."""
+    def get(out: str) -> list[str]:
+        got = max(re.findall(pattern, out, re.M), key=lambda v: abs(float(v)))
+        return [bound] if abs(float(got)) <= float(bound) else [got]
+    return get
+
+
+def _range_of(pattern: str, by_size: bool = False):
+    """The smallest and largest of the comma-separated values of the line ``pattern``
+    matches (group 1); ``by_size``: smallest and largest in size."""
+    def get(out: str) -> list[str]:
+        vals = [v.strip() for v in find_once(pattern, out, "output").group(1).split(",")]
+        key = (lambda v: abs(float(v))) if by_size else float
+        return [min(vals, key=key), max(vals, key=key)]
+    return get
+
+
+def _largest_q_error_mach(out: str) -> str:
+    rows = list(zip(table_column(out, r"^\s*mach\s+a_ftps", 0),
+                    table_column(out, r"^\s*mach\s+a_ftps", 4), strict=True))
+    return max(rows, key=lambda r: abs(float(r[1])))[0]
+
+
+def _hsv_block(out: str) -> dict[str, list[str]]:
+    """The reduction example of docs/flutter_controllers.md: its HSVs, ``n_unstable``,
+    ``error_bound`` and the design's residuals."""
+    m = find_once(r"^\[([^\]]*)\] (\d+) (\S+)$", out, "output")
+    res = find_once(r"'regulator': (\S+), 'estimator': (\S+)\}", out, "output")
+    return {"hsv": m.group(1).split(), "n_unstable": [m.group(2)], "bound": [m.group(3)],
+            "residuals": list(res.groups())}
+
+
+def _orders(out: str, k: int) -> dict[int, int]:
+    """The ``k``-th printed dict of failing points per order (0: balanced truncation,
+    1: LQG balancing)."""
+    found = re.findall(r"^(\{\d+: .*\})$", out, re.M)
+    return {int(a): int(b) for a, b in re.findall(r"(\d+): (\d+)", found[k])}
+
+
+def _spell(orders: list[int]) -> str:
+    """Orders as the page writes them: runs as a-b, the last joined by "and"."""
+    runs: list[list[int]] = []
+    for o in orders:
+        if runs and o == runs[-1][-1] + 1:
+            runs[-1].append(o)
+        else:
+            runs.append([o])
+    parts = [f"{r[0]}-{r[-1]}" if len(r) > 2 else ", ".join(map(str, r)) for r in runs]
+    text = ", ".join(parts)
+    head, sep, last = text.rpartition(", ")
+    return f"{head} and {last}" if sep else text
+
+
+def _lqg_balancing(out: str) -> list[str]:
+    fails = _orders(out, 1)
+    bad = [o for o, n in fails.items() if n == 24]
+    good = [o for o, n in fails.items() if n == 0]
+    assert len(bad) + len(good) == len(fails), fails
+    chars = out.strip().splitlines()[-1].split()
+    return [_spell(bad), _spell(good), chars[0], chars[1]]
+
+
+def _balanced_truncation(out: str) -> list[str]:
+    fails = _orders(out, 0)
+    bad = sorted(o for o, n in fails.items() if n)
+    assert all(fails[o] == 24 for o in bad), fails
+    return [str(min(o for o in fails if o > bad[0] and fails[o] == 0)), str(bad[1]),
+            str(bad[0]), str(bad[1]), str(fails[bad[1]])]
+
+
+def _sensitivity_rows(out: str) -> dict[str, tuple[str, str]]:
+    rows = re.findall(r"^\s*(\d+)\s+(\d+)\s+(.+?)\s*$", out, re.M)
+    return {v: (a, b) for a, b, v in rows}
+
+
+def _sensitivity_paragraph(out: str) -> list[str]:
+    """The unit readings and the modelling variants of the claims section, in the page's
+    order: counts from ``gncbench flutter sensitivity``, and the variants' labels."""
+    rows = _sensitivity_rows(out)
+
+    def both(label: str) -> str:
+        (a, b), = [v for k, v in rows.items() if k.startswith(label)]
+        return a if a == b else f"{a}/{b}"
+
+    same = ["4 lags", "6 lags", "flap effectiveness", "structural damping 0.001",
+            "structural damping 0.002", "control surface at 0.5-0.8",
+            "control surface at 0.3-0.7", "sensor: three-quarter-chord"]
+    def one_of(values: set[str]) -> str:
+        return values.pop() if len(values) == 1 else "differ"
+
+    counts = {both(k) for k in same}
+    flap = re.search(r"flap effectiveness -(\d+) %", " ".join(rows)).group(1)
+    surf = {k: re.search(r"at (\S+)-(\S+) of", k).groups() for k in rows
+            if k.startswith("control surface")}
+    lags = [re.match(r"(\d) lags", k).group(1) for k in rows if k.endswith(" lags")]
+    damp = [k.split()[-1] for k in rows if k.startswith("structural damping")]
+    in_deg = next(v for k, v in rows.items() if k.startswith("Eq. (8) weights on in, deg"))
+    return [both("Eq. (8) weights on SI"), both("Eq. (8) weights on ft, deg"), *in_deg,
+            one_of(counts), *lags, flap, *damp,
+            *surf["control surface at 0.5-0.8 of the span"],
+            *surf["control surface at 0.3-0.7 of the span"],
+            one_of({both("control surface at 0.2-0.5"), both("sensor: leading-edge")}),
+            *surf["control surface at 0.2-0.5 of the span"], both("sensor: pitch angle")]
+
+
+_LINEAR_STUDY = r"python:check_claims\(study\)"
+_REDUCTION = r"python:balanced_reduction\(design\.controller, 6\)"
+
+
+def _design_file(name: str) -> dict:
+    """The design JSON that ``tune-fuzzy --design ... --out src/gncbench/data/NAME`` wrote in
+    the session's scratch folder (the command's output file; the shipped file is untouched)."""
+    from docs_commands import scratch
+
+    return json.loads((scratch() / "src" / "gncbench" / "data" / name).read_text())
+
+
+def _v(x) -> str:
+    """A JSON number with all its digits (``repr``; an integer as such)."""
+    return str(x) if isinstance(x, int) else repr(float(x))
+
+
+def _design_rows(name: str, with_counts: bool) -> tuple[Number, ...]:
+    """The rows of a design table of docs/flutter_fuzzy.md, against the design file its
+    command writes. ``with_counts``: also the rows the stdout Numbers do not check (the
+    envelope design's gains, influence, search record and 24-point verdict)."""
+    def get(*path):
+        def values(out: str) -> list[str]:
+            d = _design_file(name)
+            got = []
+            for p in path:
+                if callable(p):
+                    got.append(p(d))
+                    continue
+                x = d
+                for k in p.split("."):
+                    x = x[int(k)] if k.isdigit() else x[k]
+                got.append(_v(x))
+            return got
+        return values
+
+    v, r = "verification", "record"
+    rows = [
+        Number(r"\| Kfuzz range \(output centres equally spaced\) \| \[(\S+), (\S+)\] \|",
+               get(f"{v}.k_range.0", f"{v}.k_range.1")),
+        Number(r"\| x2hat PS peak / P saturation / universe \| (\S+) / (\S+) / \+-(\S+) rad \|",
+               get("membership.x2_small_rad", "membership.x2_large_rad",
+                   "membership.x2_max_rad")),
+        Number(r"\| x4hat PS peak / P saturation / universe \| (\S+) / (\S+) / \+-(\S+) rad/s \|",
+               get("membership.x4_small_rad_s", "membership.x4_large_rad_s",
+                   "membership.x4_max_rad_s")),
+        Number(r"\| influence R at (\S+) rad/s \|", get(f"{v}.flutter_frequency_rad_s")),
+        Number(r"\| max q: smallest disk margin over the range \((\d+) / 41 gains\) \| (\S+) / "
+               r"(\S+) \|", get(lambda d: _v(_search_gains()), f"{v}.disk_margin_min_search_gains",
+                                f"{v}.disk_margin_min_41_gains")),
+        Number(r"\| max q: largest frozen-gain real part \((\d+) gains\) \| (\S+) 1/s \|",
+               get(f"{v}.dense_gains", f"{v}.maxq_closed_loop_abscissa")),
+        Number(r"\| compensator: largest real part \((\d+) gains\) \| (\S+) 1/s \|",
+               get(f"{v}.dense_gains", f"{v}.compensator_abscissa")),
+        Number(r"\| fastest frozen-gain eigenvalue at max q, abs\(lambda\) h at (\d+) ms \| "
+               r"(\S+) 1/s, (\S+) \|",
+               get(lambda d: _v(1000 * d["verification"]["rk4_step_s"]), f"{v}.fastest_rad_s",
+                   f"{v}.rk4_h_lambda")),
+        Number(r"\| peak command after 1 deg at the 1 ms / 0\.5 ms step \| (\S+) / (\S+) deg "
+               r"\(limit (\d+)\) \|",
+               get(f"{v}.peak_command_deg_dt", f"{v}.peak_command_deg_half_dt",
+                   lambda d: _v(_flap_limit_deg()))),
+        Number(r"\| saturated fraction x2hat, x4hat: disturbance / turbulence \| (\S+), (\S+) / "
+               r"(\S+), (\S+) \|",
+               get(f"{v}.disturbance_saturation_x2hat", f"{v}.disturbance_saturation_x4hat",
+                   f"{v}.turbulence_saturation_x2hat", f"{v}.turbulence_saturation_x4hat")),
+        Number(r"\| Kfuzz met: disturbance / turbulence \| (\S+)-(\S+) / (\S+)-(\S+) \|",
+               get(f"{v}.disturbance_kfuzz_range.0", f"{v}.disturbance_kfuzz_range.1",
+                   f"{v}.turbulence_kfuzz_range.0", f"{v}.turbulence_kfuzz_range.1")),
+        Number(r"\| search: seed, popsize, generations, Nelder-Mead iterations, evaluations \| "
+               r"\d+, (\d+), (\d+), (\d+), \d+ \|",
+               get(f"{r}.popsize", f"{r}.de_maxiter", f"{r}.nm_maxiter")),
+        Number(r"\| membership fixed point: last relative change \| (\S+) \|",
+               get(f"{r}.membership_scaling.change")),
+    ]
+    if with_counts:
+        rows += [
+            Number(r"\| K1, K2, K3, K4 \| (\S+) 1/s, (\S+) 1/s\^2, (\S+) s\^2, (\S+) \|",
+                   get("gains.k1_per_s", "gains.k2_per_s2", "gains.k3_s2", "gains.k4")),
+            Number(r"\| influence R at \S+ rad/s \| (\S+) \|", get(f"{v}.influence")),
+            Number(r"\| (\d+) points, (\d+) gains: frozen-gain stable, worst real part \| (\d+) "
+                   r"of \d+, (\S+) 1/s \|",
+                   get(lambda d: "24", f"{v}.dense_gains", f"{v}.stable_points",
+                       f"{v}.envelope_worst_real")),
+            Number(r"\| search: seed, popsize, generations, Nelder-Mead iterations, evaluations "
+                   r"\| (\d+), \d+, \d+, \d+, (\d+) \|", get(f"{r}.seed", f"{r}.evaluations")),
+        ]
+    return tuple(rows)
+
+
+def _frozen_grid() -> int:
+    from gncbench.flutter.controllers.fuzzy.controller import FROZEN_GRID
+
+    return FROZEN_GRID
+
+
+def _search_gains() -> int:
+    """The frozen gains of the verification's disk-margin row (``SEARCH_GAINS``, the max-q
+    search's grid, for both designs)."""
+    from gncbench.flutter.controllers.fuzzy.design import SEARCH_GAINS
+
+    return SEARCH_GAINS
+
+
+def _flap_limit_deg() -> float:
+    from gncbench.flutter.evaluation.fuzzy_diagnostics import FLAP_LIMIT_DEG
+
+    return FLAP_LIMIT_DEG
+
+
+def _quantiles(out: str) -> list[str]:
+    """The robustness page's quantile block: its settings, then per Mach number the
+    quantiles, and the nominal pressures; then the largest half-spread 5-95 % over the
+    median in per cent."""
+    n, seed, levels = find_once(r"^(\d+) samples, seed (\d+), quantiles \[([\d, ]+)\] %$",
+                                out, "output").groups()
+    rows = re.findall(r"^(\S+) \[\s*(\S+)\s+(\S+)\s+(\S+)\s*\] (\S+)$", out, re.M)
+    spread = max((float(r[3]) - float(r[1])) / 2 / float(r[2]) for r in rows)
+    return [n, seed, *levels.split(", "), *rows[0][1:4], rows[0][0], *rows[1][1:4], rows[1][0],
+            rows[0][4], rows[1][4], f"{100 * spread:.6f}"]
+
+
+def _complex_arrays(out: str) -> list[list[complex]]:
+    """The complex NumPy arrays a line prints (``[a+bj c-dj ...] [...]``)."""
+    text = out.replace("\n", " ")
+    arrays = re.findall(r"\[([^\[\]]*j[^\[\]]*)\]", text)
+    joined = [re.sub(r"\s+([-+])\s*(?=[\d.]+(?:e[-+]?\d+)?j)", r"\1", a) for a in arrays]
+    return [[complex(v) for v in re.findall(r"[-+]?[\d.]+(?:e[-+]?\d+)?[-+][\d.]+(?:e[-+]?\d+)?j",
+                                             a)]
+            for a in joined]
+
+
+def _poles(values: list[complex]) -> list[str]:
+    """Poles as the page writes them, by increasing real part: a real pole's value, a
+    complex pair's real part and its positive imaginary part."""
+    out: list[str] = []
+    for z in sorted((z for z in values if z.imag >= 0), key=lambda z: z.real):
+        out += [repr(z.real), repr(z.imag)] if z.imag > 1e-9 else [repr(z.real)]
+    return out
+
+
+def _kept_poles(out: str) -> list[str]:
+    """The plant poles the fuzzy observer keeps (in both printed arrays)."""
+    plant_poles, observer = _complex_arrays(out)[:2]
+    return _poles([z for z in plant_poles if any(abs(z - w) < 1e-9 for w in observer)])
+
+
+def _moved_poles(out: str) -> list[str]:
+    """The observer poles that are not plant poles (flutter, then plunge: by real part,
+    the flutter pole's is the most negative)."""
+    plant_poles, observer = _complex_arrays(out)[:2]
+    moved = [z for z in observer if not any(abs(z - w) < 1e-9 for w in plant_poles)]
+    return _poles(moved)
+
+
+def _open_loop_thresholds(out: str) -> list[str]:
+    """Per run of Mach numbers with the same lowest unstable q (every q above it unstable
+    too): that q, then the first and the last Mach number of the run (one if alone)."""
+    rows = list(zip(table_column(out, _FUZZY_TABLE, 0), table_column(out, _FUZZY_TABLE, 1),
+                    table_column(out, _FUZZY_TABLE, 2), strict=True))
+    thresholds: dict[str, str] = {}
+    for mach in dict.fromkeys(r[0] for r in rows):
+        mine = [(q, st) for m, q, st in rows if m == mach]
+        bad = [q for q, st in mine if st == "NO"]
+        assert [st for _, st in mine[len(mine) - len(bad):]] == ["NO"] * len(bad), mach
+        thresholds[mach] = bad[0]
+    runs: list[list[str]] = []
+    for mach, q in thresholds.items():
+        if runs and runs[-1][0] == q:
+            runs[-1][2:] = [mach]
+        else:
+            runs.append([q, mach])
+    return [v for run in runs for v in run]
+
+
+def _max_re_range(machs: tuple[str, ...], q_from: float):
+    """The largest and the smallest "max Re" of an evaluate table at the Mach numbers
+    ``machs`` from ``q_from`` psf on (largest first, as the page writes the range)."""
+    def get(out: str) -> list[str]:
+        rows = zip(table_column(out, _FUZZY_TABLE, 0), table_column(out, _FUZZY_TABLE, 1),
+                   table_column(out, _FUZZY_TABLE, 3), strict=True)
+        vals = [v for m, q, v in rows if m in machs and float(q) >= q_from]
+        return [max(vals, key=float), min(vals, key=float)]
+    return get
+
+
+def _disk_meaning(out: str) -> list[str]:
+    """At the thinnest point of an evaluate run: its Mach and q, the gain factors and the
+    phase its balanced disk margin covers, and the loss of loop gain that destabilises it."""
+    m = find_once(r"thinnest disk margin (\S+) at Mach (\S+), (\d+) psf \(a (\d+) % loss", out,
+                  "output")
+    a = float(m.group(1))
+    lo, hi = (1 - a / 2) / (1 + a / 2), (1 + a / 2) / (1 - a / 2)
+    return [m.group(2), m.group(3), repr(lo), repr(hi), repr(math.degrees(2 * math.atan(a / 2))),
+            m.group(4)]
+
+
+_CTRL_BLOCK = r"python:print\(ctrl\.observer\.plant_poles"
+
+_BOUNDARY = r"^\s*mach\s+a_ftps\s+q_psf"
+
+_TETHER_ROW = r" \| ".join([r"(\S+)"] * 7) + r" \|"
+_TETHER_OUT = (r": tau_f (\S+), J (\S+), peak (\S+) deg, T (\S+) to (\S+), l_dot (\S+) to "
+               r"(\S+),")
+
+
+def _short_map(out: str) -> list[str]:
+    """The tether short map (the report's second map): at its shortest duration, the
+    duration and the range of the minimum tension (largest first, as the page writes it);
+    then the smallest ratio with negative tension at 0.275 orbits; then the shortest
+    duration from which the tension is positive at every ratio."""
+    rows = re.findall(r"^short map, (\S+) orbits: minimum tension (\S+) to (\S+), negative "
+                      r"at ratios (\S+)", out, re.M)
+    first, at_0275 = rows[0], next(r for r in rows if r[0] == "0.275")
+    positive = [o for k, (o, *_rest, neg) in enumerate(rows)
+                if all(r[3] == "none" for r in rows[k:])]
+    return [first[0], first[2], first[1], at_0275[3], positive[0]]
+
+
+_TETHER_PY = r"python:short = design_map\("
+_TETHER_AT = ("## Results (default tolerance", "## Performance")
+
 _CLAIMS = r"python:check_claims\(run_fuzzy_study\(\)\)"
 _CLAIMS_AT = ("## Results and the note's claims", "The per-point numbers")
 
@@ -237,6 +612,24 @@ SOURCES: tuple[Source, ...] = (
     ), where="## The note's claims on this model"),
     Source("flutter_controllers.md", r"evaluate --controller open-loop$", (
         Number(r"\| open loop \| (\d+) of (\d+) \(", r"stable at (\d+) of (\d+) points"),
+        Number(r"\(unstable: q >= (\d+) psf at Mach (\S+)-(\S+), q >= (\d+) psf at Mach (\S+)\)",
+               _open_loop_thresholds),
+    ), where="## The note's claims on this model"),
+    Source("flutter_controllers.md", r"evaluate --controller reduced$", (
+        Number(r"At Mach (\S+), (\d+) psf the disk covers only gain factors (\S+)-(\S+) or\s*"
+               r"(\S+) deg of phase \(and the combinations inside it\), and a (\d+) % loss of loop "
+               r"gain alone destabilises the loop", _disk_meaning),
+    ), where="## The note's claims on this model"),
+    Source("flutter_controllers.md", r"evaluate --controller lqg$", (
+        Number(r"\| `lqg` \(full order, (\d+) states, max-q design\) \|",
+               r"^controller lqg \(order (\d+)\)"),
+    ), where="## The note's claims on this model"),
+    Source("flutter_controllers.md", r"evaluate --controller reduced$", (
+        Number(r"\| `reduced` \(order (\d+)\) \|", r"^controller reduced \(order (\d+)\)"),
+    ), where="## The note's claims on this model"),
+    Source("flutter_controllers.md", r"evaluate --controller lqg$", (
+        Number(r"The full-order max-q LQG is the same \((\S+), (\d+) %\)",
+               r"thinnest disk margin (\S+) at Mach \S+, \d+ psf \(a (\d+) % loss"),
     ), where="## The note's claims on this model"),
     Source("flutter_controllers.md", r"evaluate --controller reduced$", (
         Number(r"disk margins (\S+), (\S+) and (\S+) at (\d+), (\d+) and (\d+) psf against "
@@ -247,9 +640,168 @@ SOURCES: tuple[Source, ...] = (
         Number(r"# ~\S+, ~\S+, (\S+) opt =", lambda out: _lines(out, 1)[2:]),
         Number(r"# (\S+), (\S+) dm =", lambda out: _lines(out, 2)),
     ), where=("## Quick start", "## Command line")),
+    Source("tether.md", r"law --l0 1 --lf 1000 --orbits 0\.05", (
+        Number(r"needs a minimum of about (\S+)\)",  # the printed integer in e-notation
+               lambda out: ["{:e}".format(float(find_once(r"^tension_min = (\S+)$", out,
+                                                          "output").group(1)))]),
+    ), where="## Command line"),
+    Source("tether.md", _TETHER_PY, (
+        *(Number(rf"\| {label} \| {_TETHER_ROW}", rf"^{name}{_TETHER_OUT}")
+          for label, name in (("deployment 1 -> 10, note", "deployment"),
+                              ("retrieval 1 -> 0.1, note", "retrieval"),
+                              ("deployment, fixed-duration optimum", "deployment optimum"),
+                              ("retrieval, fixed-duration optimum", "retrieval optimum"))),
+        Number(r"The note's H\* = (\S+) \(deployment\)", r"^deployment: .*? H\* (\S+),"),
+        Number(r"optimum has H\* = (\S+), p_t = (\S+) and a J (\S+) % lower, with a smaller "
+               r"peak libration \((\S+) vs (\S+) deg\)",
+               lambda out: [*find_once(r"^deployment optimum: .*? H\* (\S+), p_t (\S+),", out,
+                                       "output").groups(),
+                            find_once(r"^optimum: J (\S+) % lower", out, "output").group(1),
+                            find_once(r"^deployment optimum: .*? peak (\S+) deg", out,
+                                      "output").group(1),
+                            find_once(r"^deployment: .*? peak (\S+) deg", out,
+                                      "output").group(1)]),
+        Number(r"sqrt\(-2 p_t\) = (\S+) l0 Omega", r"sqrt\(-2 p_t\) = (\S+)$"),
+        Number(r"\*\*holds\*\* \(to (\S+) of the longest length\)",
+               _at_most("2e-15", r"^symmetry: (\S+) of the longest length")),
+        Number(r"the path is (\S+) l0 long \(the radial segment is (\S+) l0\) and "
+               r"length\^2/\(2 t\*_f\) = (\S+) < J = (\S+) \(",
+               lambda out: [find_once(r"^deployment: .*? path (\S+),", out, "output").group(1),
+                            find_once(r"radial segment (\S+)$", out, "output").group(1),
+                            find_once(r"^deployment: .*? length\^2/\(2 t\*_f\) (\S+),", out,
+                                      "output").group(1),
+                            find_once(r"^deployment: tau_f \S+, J (\S+),", out,
+                                      "output").group(1)]),
+        Number(r"swings out to \|Y\| = (\S+) lf\)", r"\|Y\| up to (\S+) lf"),
+        Number(r"fixed-duration optimum is (\S+) % better", r"^optimum: J (\S+) % lower"),
+        Number(r"deployment starts with l_dot = (\S+) l0 Omega, i\.e\. a push of (\S+) m Omega "
+               r"l0 \(an ejection, not a tether\), and the retrieval ends with a push of (\S+) "
+               r"m Omega l0",
+               lambda out: [find_once(r"^deployment: .*? l_dot (\S+) to", out, "output").group(1),
+                            find_once(r"^deployment: .*? pushes (\S+) ", out, "output").group(1),
+                            find_once(r"^retrieval: .*? pushes \S+ (\S+)$", out,
+                                      "output").group(1)]),
+        Number(r"Design map \((\d+) x (\d+), ratio (\S+)-(\S+), (\S+)-(\S+) orbits\): J from "
+               r"(\S+) \(ratio (\S+), (\S+) orbits\) to (\S+) \(ratio (\S+), half an orbit\) "
+               r"l0\^2; peak libration (\S+) to (\S+) deg; minimum tension during the "
+               r"manoeuvre never below (\S+) l0",
+               r"^map (\d+) x (\d+), ratio (\S+)-(\S+), (\S+)-(\S+) orbits: J (\S+) \(ratio "
+               r"(\S+), (\S+) orbits\) to (\S+) \(ratio (\S+), 0\.5 orbits\), peak libration "
+               r"(\S+) to (\S+) deg, minimum tension (\S+),"),
+        Number(r"on ratio (\S+)-(\S+) x (\S+)-(\S+) orbits \(the report's second map\)",
+               r"^short map: ratio (\S+)-(\S+), (\S+)-(\S+) orbits$"),
+        Number(r"negative at every ratio for (\S+) orbits \((\S+) to (\S+) l0\), still negative "
+               r"for ratios >= (\S+) at 0\.275 orbits, and positive everywhere from (\S+) "
+               r"orbits on", _short_map),
+        Number(r"deployment 1 -> 10 ends (\S+) deg off the vertical with theta_dot = (\S+) and "
+               r"(\S+) beyond lf, J = (\S+) \((\S+)x the geodesic's\); the retrieval 1 -> 0\.1 "
+               r"tumbles \((\S+) deg\)",
+               lambda out: [*find_once(r"^law deployment: theta end (\S+) deg, theta_dot end "
+                                       r"(\S+), length error (\S+), peak \S+ deg, J (\S+) "
+                                       r"\((\S+)x\)", out, "output").groups(),
+                            find_once(r"^law retrieval: theta end (\S+) deg", out,
+                                      "output").group(1)]),
+    ), where=_TETHER_AT),
+    Source("tether.md", _TETHER_PY, (
+        Number(r"a cold start \(`initial_guess=\"cold\"`, degrees (\d+), (\d+), (\d+)\) ends at "
+               r"degree (\d+) \((\d+) nodes\)",
+               lambda out: (lambda m: [*m.group(1).split(", "), m.group(1).split(", ")[-1],
+                                       m.group(2)])(
+                   find_once(r"^cold start: degrees \(([\d, ]+)\), nodes (\d+)$", out, "output"))),
+    ), where="### Numerical method"),
+    Source("flutter_controllers.md", _REDUCTION, (
+        Number(r"SciPy below (\S+) \(estimator below (\S+)\)",
+               lambda out: [b if float(v) <= float(b) else v for v, b in
+                            zip(_hsv_block(out)["residuals"], ("1e-12", "1e-13"), strict=True)]),
+    ), where="**Riccati solver.**"),
+    Source("flutter_controllers.md", _REDUCTION, (
+        Number(r"`red\.n_unstable`\s+prints (\d+)\)", lambda out: _hsv_block(out)["n_unstable"]),
+        Number(r"Hankel singular values of its (\d+)-state stable part \(`[^`]*` in the example "
+               r"above\) are (\S+), (\S+), (\S+) and (\S+), then (\S+), (\S+) and less: the "
+               r"sixth-order controller \((\d+) unstable \+ (\d+) stable states\) discards (\S+) "
+               r"and less, with the bound `red\.error_bound` = (\S+) rad",
+               lambda out: [str(len(_hsv_block(out)["hsv"])), *_hsv_block(out)["hsv"][:6],
+                            *_hsv_block(out)["n_unstable"],
+                            str(6 - int(_hsv_block(out)["n_unstable"][0])),
+                            _hsv_block(out)["hsv"][4], *_hsv_block(out)["bound"]]),
+        Number(r"and order \d+, which keeps (\S+) and drops the nearly as large (\S+), leave",
+               lambda out: _hsv_block(out)["hsv"][2:4]),
+        Number(r"kept exactly, so every order is at least (\d+)\.",
+               lambda out: _hsv_block(out)["n_unstable"]),
+    ), where="## Reduced-order controller"),
+    Source("flutter_controllers.md", _REDUCTION, (
+        Number(r"\(default \d+, (\d+) <= N <= (\d+): the max-q controller's unstable pair is\s+"
+               r"kept exactly, and (\d+) is the full order\)",
+               lambda out: [*_hsv_block(out)["n_unstable"],
+                            *[str(len(_hsv_block(out)["hsv"])
+                                  + int(_hsv_block(out)["n_unstable"][0]))] * 2]),
+    ), where="## CLI"),
+    Source("flutter_controllers.md", _LINEAR_STUDY, (
+        Number(r"on this plant it is worse: orders ([\d, and-]+?) leave all 24 points unstable, "
+               r"orders ([\d, and-]+?) stabilise all 24 \(the characteristic values decay "
+               r"slowly, (\S+) \.\.\. (\S+), and", _lqg_balancing),
+        Number(r"every order from (\d+) up except (\d+): order (\d+) \(the unstable pair alone\) "
+               r"and order (\d+), which keeps \S+ and drops the nearly as large \S+, leave "
+               r"all (\d+) unstable", _balanced_truncation),
+    ), where="## Reduced-order controller"),
+    Source("flutter_controllers.md", _LINEAR_STUDY, (
+        Number(r"\(discarded HSVs (\S+) and less against (\S+)\): over the (\d+) points where "
+               r"both are stable the median ratios full/reduced are (\S+) for RMS pitch and "
+               r"(\S+) for RMS plunge in turbulence and (\S+) for the RMS pitch of the "
+               r"disturbance response \(formally \"better\", by less than 1 %\), and (\S+) and "
+               r"(\S+) for the RMS and peak command \(not \"significantly more\", criterion "
+               r"(\S+)\)\. The scheduled designs perform worse than the reduced controller "
+               r"\(RMS pitch ratio (\S+), plunge (\S+), disturbance RMS pitch (\S+)\) and use "
+               r"less effort \(RMS command (\S+), peak command (\S+)\)",
+               lambda out: (lambda g: [*g[-2:], *g[:-2]])(find_once(
+               r"lqg vs reduced-6 over (\d+) commonly stable points \(median ratios "
+               r"full/reduced\): RMS pitch (\S+), RMS plunge (\S+), initial-response RMS pitch "
+               r"(\S+) \(performance better\); RMS command (\S+), peak command (\S+) \(effort "
+               r"not significantly higher, criterion >= (\S+)\); lqg-scheduled vs reduced-6 "
+               r"over \d+ commonly stable points \(median ratios full/reduced\): RMS pitch "
+               r"(\S+), RMS plunge (\S+), initial-response RMS pitch (\S+) \(performance not "
+               r"better\); RMS command (\S+), peak command (\S+) \(effort.*discards Hankel "
+               r"singular values (\S+), .*? against a largest of (\S+), so", out,
+               "output").groups())),
+    ), where="## The note's claims on this model"),
+    Source("flutter_controllers.md", r"flutter sensitivity$", (
+        Number(r"on SI units \(m, rad\) both controllers stabilise (\d+) of 24 \(Mach 0\.50 at "
+               r"\d+-\d+ psf unstable\), on ft and deg both (\d+), on in and deg the full-order "
+               r"(\d+) and the sixth-order (\d+)\. On ft and rad both stabilise (\d+) with (\d) "
+               r"or (\d) lags, with the flap effectiveness (\d+) % lower, with damping (\S+) or "
+               r"(\S+), with the control surface at (\S+)-(\S+) or (\S+)-(\S+) of the span and "
+               r"with the three-quarter-chord accelerometer; (\d+) with the control surface at "
+               r"(\S+)-(\S+) of the span and with the leading-edge accelerometer, (\d+) with "
+               r"pitch feedback", _sensitivity_paragraph),
+    ), where="## The note's claims on this model"),
+    Source("index.md", r"boundary --mach 0\.5 0\.77", (
+        Number(r"on the model, above (\d+) psf at Mach (\S+) rising to (\d+) psf at Mach (\S+)",
+               lambda out: [v for m, q in zip(table_column(out, _BOUNDARY, 0),
+                                              table_column(out, _BOUNDARY, 2), strict=True)
+                            for v in (q, m)]),
+    ), where="## The two problems"),
     Source("flutter_plant.md", r"calibration", (
         Number(r"prints `kappa = ([\d.]+)`", r"section factor kappa = (\S+) "),
+        Number(r"direct p-k solution on the table \(`[^`]*`, no approximation\) within (\S+) % at "
+               r"every measured Mach number",
+               _at_most_of("1", r"against p-k \S+ psf \((\S+) %\)")),
     ), where="## The aerodynamic model"),
+    Source("flutter_plant.md", r"calibration", (
+        Number(r"raises the flutter pressure by (\S+)-(\S+) % at the measured points",
+               _range_of(r"^\s*stiffness from measured frequencies: (.*)$")),
+        Number(r"; (\S+) or (\S+) moves the flutter pressure by (\S+) to (\S+) % / (\S+) to "
+               r"(\S+) % at the measured points",
+               lambda out: [*re.findall(r"^\s*structural damping (\S+):", out, re.M),
+                            *_range_of(r"^\s*structural damping 0\.001: (.*)$", True)(out),
+                            *_range_of(r"^\s*structural damping 0\.002: (.*)$")(out)]),
+    ), where="## Structure and its assumptions"),
+    Source("flutter_plant.md", r"boundary --compare-data", (
+        Number(r"within (\S+) % in q \(Mach (\S+) is the largest error\) and (\S+) % in "
+               r"frequency",
+               lambda out: [find_once(r"max \|q error\| (\S+) %", out, "output").group(1),
+                            _largest_q_error_mach(out),
+                            find_once(r"max \|f error\| (\S+) %", out, "output").group(1)]),
+    ), where="## Model against the measured flutter points"),
     Source("flutter_fuzzy.md", r"tune-fuzzy --design max-q", (
         Number(r"\| K1, K2, K3, K4 \| (\S+) 1/s, (\S+) 1/s\^2, (\S+) s\^2, (\S+) \|",
                r"K1 = (\S+) 1/s, K2 = (\S+) 1/s\^2, K3 = (\S+) s\^2, K4 = (\S+);"),
@@ -264,6 +816,76 @@ SOURCES: tuple[Source, ...] = (
     Source("flutter_fuzzy.md", r"evaluate --controller fuzzy$", (
         Number(r"finds the same (\d+) points stable", r"stable at (\d+) of 24 points"),
     ), where="### The max-q design"),
+    Source("flutter_fuzzy.md", _CTRL_BLOCK, (
+        Number(r"The poles the plant keeps are (\S+) \+- (\S+)j, (\S+) \+- (\S+)j, (\S+), (\S+), "
+               r"(\S+), (\S+), (\S+) \+- (\S+)j \(the actuator\), (\S+), (\S+) \(1/s\)",
+               _kept_poles),
+    ), where=("* **Observer (assumption).**", "* **Kfuzz.**")),
+    Source("flutter_fuzzy.md", _CTRL_BLOCK, (
+        Number(r"With 1\.5 the flutter pole becomes (\S+) \+- (\S+)j and the plunge pole\s*"
+               r"(\S+) \+- (\S+)j \(1/s\)", _moved_poles),
+    ), where=("and `test_observer_speed_2", "### The max-q design")),
+    Source("flutter_fuzzy.md", r"python:fastest = max\(", (
+        Number(r"spanning the output\s*range is (\S+) 1/s \(the aerodynamic lag states\), so "
+               r"`\|h lambda\|` is at most (\S+) at 1 ms, inside RK4's stability interval "
+               r"\(\S+ on the real axis\); at 2 ms it would be (\S+),",
+               lambda out: (lambda m: ["-" + m.group(1), m.group(2),
+                                       repr(2 * float(m.group(1)) * 1e-3)])(
+                   find_once(r"^fastest (\S+) 1/s, \|h lambda\| = (\S+) at 1 ms", out,
+                             "output"))),
+    ), where=("The fastest closed-loop eigenvalue over the 24 points", "```python")),
+    Source("flutter_fuzzy.md", _CLAIMS, (
+        Number(r"smallest (\S+) 1/s at\s+`Kfuzz` = (\S+) \(",
+               r"best largest real part over frozen Kfuzz in \[1e-9, 1\]: (\S+) 1/s \(at "
+               r"Kfuzz = (\S+);"),
+    ), where="## The note's constants do not fit this plant"),
+    Source("flutter_fuzzy.md", r"python:fuzzy_frontier\.json", (
+        Number(r"Only R_min = 1 \(no influence required\) gives 24/24, with a worst real part of "
+               r"(\S+) 1/s", r"^R_min 1: worst (\S+) "),
+        Number(r"changes the compensator gain\s*at the flutter frequency by (\S+) %",
+               lambda out: [repr(100 * (float(find_once(r"^R_min 1: .*?, R (\S+),", out,
+                                                        "output").group(1)) - 1))]),
+        Number(r"the seeds do not agree to better than about (\S+) 1/s",
+               lambda out: [repr(max(abs(float(a) - float(b)) for a, b in re.findall(
+                   r"per seed 1: (\S+), 2: (\S+),", out)[1:]))]),
+    ), where=("Only R_min = 1", "At six times")),
+    *(Source("flutter_fuzzy.md", rf"--min-influence {r} --seed 1 --popsize 10", (
+        Number(rf"\| {re.escape(r)} \| (\S+) 1/s \| (\d+)/24 \| (\S+) 1/s \|",
+               lambda out: [*find_once(r"frozen-gain stable at (\d+) of 24, worst real part (\S+) "
+                                       r"1/s", out, "output").groups()[::-1],
+                            find_once(r"compensator (\S+) 1/s \(401 gains\)", out,
+                                      "output").group(1)]),
+    ), where=("At six times the budget", "Both improve"),
+        expensive="an envelope search at six times the frontier's budget: 11-12 min each")
+      for r in ("1.5", "2")),
+    Source("flutter_fuzzy.md", r"tune-fuzzy --design max-q",
+           _design_rows("fuzzy_maxq.json", False), where="### The max-q design"),
+    Source("flutter_fuzzy.md", r"tune-fuzzy --design max-q", (
+        Number(r"The search ends on the influence constraint \(R = (\S+)\): it is active\. The "
+               r"other (\d+) points are an evaluation, never a tuning target: there the max-q "
+               r"design is frozen-gain stable at (\d+) of 24 points over (\d+) gains, and unstable "
+               r"at Mach \S+ at \d+, \d+ and \d+ psf and at Mach \S+ at \d+ and \d+ psf \(largest "
+               r"real part up to (\S+) 1/s\)",
+               lambda out: (lambda v: [_v(v["influence"]), "23", _v(v["stable_points"]),
+                                       _v(v["dense_gains"]), _v(v["envelope_worst_real"])])(
+                   _design_file("fuzzy_maxq.json")["verification"])),
+    ), where="### The max-q design"),
+    Source("flutter_fuzzy.md", r"evaluate --controller fuzzy$", (
+        Number(r"and unstable at Mach (\S+) at (\d+), (\d+) and (\d+) psf and at Mach (\S+) at "
+               r"(\d+) and (\d+) psf \(largest real part up to", _unstable_points),
+        Number(r"`gncbench flutter evaluate --controller fuzzy` \((\d+) gains,",
+               lambda out: [str(_frozen_grid())]),
+    ), where="### The max-q design"),
+    Source("flutter_fuzzy.md", r"python:fuzzy_frontier\.json", tuple(
+        Number(rf"\| ({r}) \| (\S+) 1/s \(seed (\d+)\) \| (\d+)/24 \| (\S+) \| (\S+) 1/s \| "
+               r"(\d+): (\S+), (\d+): (\S+) \| (\d+) \|",
+               rf"^R_min ({r}): worst (\S+) \(seed (\d+)\), stable (\d+)/24, R (\S+), "
+               r"compensator (\S+), per seed (\d+): (\S+), (\d+): (\S+), evaluations (\d+)$")
+        for r in ("1", "1.5", "2", "3", "5")),
+        where=("**Frontier**", "Only R_min = 1")),
+    Source("flutter_fuzzy.md", r"tune-fuzzy --design envelope --seed 1 --min-influence 1\.0",
+           _design_rows("fuzzy_envelope.json", True),
+           where=("It is regenerated by", "The report section")),
     Source("flutter_fuzzy.md", _CLAIMS, (
         Number(r"design stabilises (\d+) of (\d+) \(every frozen gain over Kfuzz in "
                r"\[(\S+), (\S+)\] stable",
@@ -304,6 +926,35 @@ SOURCES: tuple[Source, ...] = (
         Number(r"unstable at Mach (\S+) at (\d+), (\d+) and (\d+) psf and at Mach (\S+) at "
                r"(\d+) and (\d+) psf, the low-Mach", _unstable_points),
     ), where=_CLAIMS_AT),
+    Source("flutter_robustness.md", r"evaluate --controller lqg$", (
+        Number(r"although the nominal closed loop there is not close to the axis\s*\(largest real "
+               r"part (\S+) to (\S+) 1/s;", _max_re_range(("0.50", "0.60"), 125)),
+    ), where="Findings:"),
+    Source("flutter_robustness.md", r"evaluate --controller fuzzy$", (
+        Number(r"is stable on the nominal plant at\s*(\d+) points \(those of",
+               r"stable at (\d+) of 24 points"),
+    ), where="Findings:"),
+    Source("flutter_robustness.md", r"^gncbench flutter diagnostics$", (
+        Number(r"the doublet-lattice centre moves from (\S+) c to (\S+) c over Mach (\S+)-(\S+)",
+               lambda out: [table_column(out, r"^\s*mach\s+CL_alpha", "x_ac/c")[i]
+                            for i in (0, -1)]
+               + [table_column(out, r"^\s*mach\s+CL_alpha", "mach")[i] for i in (0, -1)]),
+    )),
+    Source("flutter_robustness.md", r"python:np\.percentile\(q, levels\)", (
+        Number(r"over (\d+) samples \(seed (\d+)\) its (\d+) / (\d+) / (\d+) % quantiles are "
+               r"(\S+) / (\S+) / (\S+) psf at Mach (\S+) and (\S+) / (\S+) / (\S+) psf at Mach "
+               r"(\S+) \(nominal (\S+) and (\S+) psf\), about \+-(\d+) %", _quantiles),
+    ), where=("**What the ranges mean.**", "### Conditioning")),
+    Source("flutter_robustness.md", r"flutter calibration$", (
+        Number(r"the calibrated model matches the five measured flutter points within (\S+) %",
+               r"\(rms q error \S+ %, max (\S+) %\)"),
+    ), where=("**What the ranges mean.**", "### Conditioning")),
+    Source("flutter_robustness.md", r"flutter calibration$", (
+        Number(r"its residuals are within (\S+) %\s*and its leave-one-out prediction errors "
+               r"within (\S+) %",
+               lambda out: [max(table_column(out, r"^\s*mach\s+q_err%", c),
+                                key=lambda v: abs(float(v))).lstrip("+-") for c in (1, 3)]),
+    ), where="### Conditioning"),
     Source("flutter_robustness.md", r"--samples 1000 --seed 1 --no-progress --json", (
         *(_robustness_row(c) for c in ("open-loop", "lqg", "reduced", "fuzzy")),
     ), where=("Two runs of 1000 samples", "Conditioned on the measured"),
@@ -326,6 +977,59 @@ SOURCES: tuple[Source, ...] = (
                *(_lqg_grid_row(m) for m in ("0.50", "0.60", "0.70", "0.77")),
            ), where=("Two runs of 1000 samples", "Conditioned on the measured"),
            expensive="1000 samples of 4 linear controllers: about 40 s idle"),
+    Source("flutter_robustness.md", r"--samples 1000 --seed 1 --no-progress --json", (
+        Number(r"`lqg` and `reduced` both at sample (\d+), Mach (\S+) / (\d+) psf, max Re "
+               r"(\S+) 1/s against (\S+) and (\S+) nominally \(flap effectiveness (\S+) %, "
+               r"aerodynamic centre (\S+) c forward, lag amplitude (\S+) %, actuator frequency "
+               r"(\S+) %\)",
+               _worst_case("lqg", "flap_effectiveness", "aerodynamic_centre", "lag_amplitude",
+                           "actuator_frequency", same_as=("reduced",))),
+        Number(r"`fuzzy` sample (\d+) at Mach (\S+) / (\d+) psf, (\S+) against (\S+) \(flap "
+               r"effectiveness (\S+) %, centre (\S+) c forward, lift slope (\S+) %\)",
+               _worst_case("fuzzy", "flap_effectiveness", "aerodynamic_centre",
+                           "lift_curve_slope")),
+    ), where=("Worst cases at nominally stable points", "Conditioned on the measured"),
+        expensive="1000 samples of 4 controllers: 93 s on the idle 2-core machine"),
+    Source("flutter_robustness.md",
+           r"--samples 1000 --seed 1 --controllers open-loop,lqg,lqg-scheduled,reduced "
+           r"--no-progress", (
+               Number(r"`lqg-scheduled` sample (\d+) at Mach (\S+) / (\d+) psf, (\S+) against "
+                      r"(\S+) \(centre (\S+) c forward, lift slope (\S+) %, lag amplitude (\S+) "
+                      r"%, pitch frequency (\S+) %, plunge frequency (\S+) %\)",
+                      _worst_case("lqg-scheduled", "aerodynamic_centre", "lift_curve_slope",
+                                  "lag_amplitude", "pitch_frequency", "plunge_frequency")),
+               Number(r"the same sample that is worst for the open loop \(Mach (\S+) / (\d+) "
+                      r"psf, (\S+) against (\S+)\)",
+                      lambda out: _worst_case("open-loop")(out)[1:]),
+           ), where=("Worst cases at nominally stable points", "Conditioned on the measured"),
+           expensive="1000 samples of 4 linear controllers: about 40 s idle"),
+    Source("flutter_robustness.md", r"--samples 1000 --seed 1 --no-progress --json", (
+        Number(r"from 125 psf on they hold (\S+)-(\S+) \(lowest",
+               _p_range("lqg", (0.5, 0.6), 125)),
+        Number(r"\(Spearman (\S+) for `lqg` and `reduced`,",
+               _spearman("lqg", "aerodynamic_centre")),
+        Number(r"The aerodynamic centre dominates here\s+too \(Spearman (\S+)\)",
+               _spearman("fuzzy", "aerodynamic_centre")),
+    ), where=("Findings:", "* **Conditioning"),
+        expensive="1000 samples of 4 controllers: 93 s on the idle 2-core machine"),
+    Source("flutter_robustness.md",
+           r"--samples 1000 --seed 1 --controllers open-loop,lqg,lqg-scheduled,reduced "
+           r"--no-progress", (
+               Number(r"P >= 0\.95 at\s+(\d+), mean (\S+)\), but it too loses up to (\d+) % of "
+                      r"the samples \(lowest (\S+) at Mach (\S+),\s+(\d+) psf\)",
+                      lambda out: (lambda v: [v[0], v[1], _full(100 * (1 - float(v[2]))), *v[2:]])(
+                          _robust("lqg-scheduled", "n_robust", "mean_nominal", "lowest")(out))),
+               Number(r"for `lqg` and `reduced`, (\S+) for the scheduled designs\)",
+                      _spearman("lqg-scheduled", "aerodynamic_centre")),
+           ), where=("Findings:", "* **Conditioning"),
+           expensive="1000 samples of 4 linear controllers: about 40 s idle"),
+    Source("flutter_robustness.md", r"--samples 1000 .*--match-flutter-data", (
+        Number(r"With the default ranges (\d+) % of the draws are accepted \((\S+) draws per "
+               r"accepted\s+sample;",
+               lambda out: [_full(100 * json.loads(out)["diagnostics"]["acceptance"]),
+                            _full(json.loads(out)["diagnostics"]["draws_per_sample"])]),
+    ), where="### Conditioning on the measured flutter data",
+        expensive="1000 accepted samples of 4 linear controllers: about 50 s idle"),
     Source("flutter_robustness.md", r"--samples 1000 .*--match-flutter-data", (
         Number(r"acceptance (\S+),",
                lambda out: [_full(json.loads(out)["diagnostics"]["acceptance"])]),

@@ -1,0 +1,1445 @@
+"""Every number of README.md and docs/*.md is checked in context, or is of a stated
+non-result kind, or is an input listed with its reason; what is neither is counted.
+
+A page's numbers are the number tokens of its prose and tables (fenced code blocks and inline
+code are commands and inputs, and left out). Each token must be
+
+(a) **checked**: inside a capture group of a declared :class:`docs_commands.Number` of its
+    page (``tests/test_docs_examples.py: SOURCES``, the README's result rows
+    ``tests/test_readme_numbers.py: ROWS``), or written literally in such a pattern's label
+    (``P >= 0.95`` in "keep P >= 0.95 at 23 of them"), or an input checked against the code's
+    constant (:data:`INPUTS`);
+(b) of a **non-result kind**, each recognised by a narrow pattern with its reason
+    (:data:`KINDS`): references to the notes' equations, figures, tables and sections, a
+    flight-condition label naming a design point of the code's grid, unit exponents, list
+    ordinals, versions, the cited literature's report numbers and years, link targets;
+(c) or else **uncovered**. :data:`KNOWN_GAPS` states, per page, how many uncovered numbers
+    are left; the test asserts that count exactly (so the gap can only shrink, and the
+    count is lowered with it) and prints the uncovered numbers with their lines::
+
+        python -m pytest tests/test_docs_number_coverage.py -q -s -p no:cacheprovider
+
+A number checked only by an ``expensive`` Source (the 1000-sample robustness runs, the
+six-times-budget envelope designs: minutes each) is checked only when those run
+(``GNCBENCH_DOCS_EXPENSIVE=1``), not in the slow suite; :data:`EXPENSIVE_ONLY` counts them per
+page, asserted exactly as the gap is, and the same command prints them.
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import pytest
+
+import test_docs_examples as ex
+import test_readme_numbers as rd
+from docs_commands import DOCS, covered_spans, find_once, numbers_in
+
+PAGES = {p.name: p for p in DOCS}
+
+
+# ------------------------------------------------------------------ tokens of a page
+
+def _mask(text: str, pattern: str, flags: int = 0) -> str:
+    """``text`` with the matches of ``pattern`` blanked (line breaks kept, offsets kept)."""
+    return re.sub(pattern, lambda m: re.sub(r"[^\n]", " ", m.group(0)), text, flags=flags)
+
+
+def _mask_indented(text: str) -> str:
+    """Indented code blocks (4 spaces after a blank line: the equations of docs/tether.md)
+    blanked."""
+    lines = text.split("\n")
+    out, inside = [], False
+    for i, line in enumerate(lines):
+        before = lines[i - 1] if i else ""
+        if line.startswith("    ") and (inside or not before.strip()):
+            inside = True
+            out.append(" " * len(line))
+            continue
+        inside = inside and not line.strip()
+        out.append(line)
+    return "\n".join(out)
+
+
+def prose(text: str) -> str:
+    """The page with fenced and indented code blocks and inline code blanked (same
+    offsets)."""
+    text = _mask(text, r"^\s*```.*?^\s*```[^\n]*$", re.M | re.S)
+    return _mask(_mask_indented(text), r"`[^`]*`")
+
+
+# a number (a sentence's full stop is not its decimal point; the sign of "+-0.02" is "+-")
+_TOKEN = re.compile(r"(?<![\w.+])[-+]?(?:\d+(?:\.\d+)?|\.\d+)(?:[eE][-+]?\d+)?"
+                    r"(?:(?![\w])|(?=j(?![\w])))")  # 30.49 of the imaginary part 30.49j
+
+
+@dataclass(frozen=True)
+class Token:
+    text: str
+    start: int
+    end: int
+    line: int
+
+
+def tokens(text: str) -> list[Token]:
+    """The numbers of a page's prose and tables, with offsets in the raw page."""
+    masked = prose(text)
+    return [Token(m.group(0), m.start(), m.end(), text.count("\n", 0, m.start()) + 1)
+            for m in _TOKEN.finditer(masked)]
+
+
+def _offsets(text: str) -> tuple[str, list[int]]:
+    """The whitespace-normalised text (as :func:`docs_commands.normalise`) and, for each of
+    its characters, the offset in ``text``."""
+    words = list(re.finditer(r"\S+", text))
+    parts, offs = [], []
+    for i, w in enumerate(words):
+        if i:
+            parts.append(" ")
+            offs.append(w.start() - 1)
+        parts.append(w.group(0))
+        offs.extend(range(w.start(), w.end()))
+    return "".join(parts), offs
+
+
+# ------------------------------------------------------------------ (a) checked spans
+
+Span = tuple[int, int]
+
+
+def _raw_spans(section_text: str, start: int, numbers) -> list[Span]:
+    """The raw-page spans of the numbers of the declared patterns: their capture groups,
+    and the numbers written literally in a pattern's label."""
+    norm, offs = _offsets(section_text)
+    out = []
+    for n in numbers:
+        for a, b in covered_spans(section_text, (n,)):
+            out.append((start + offs[a], start + offs[b - 1] + 1))
+        m = find_once(n.doc, norm, "page")
+        groups = [m.span(i) for i in range(1, (m.lastindex or 0) + 1)]
+        for tok, a, b in numbers_in(m.group(0)):
+            a, b = a + m.start(), b + m.start()
+            literal = re.search(r"(?<![\w\\])" + re.escape(re.escape(tok)) + r"(?![\w])",
+                                n.doc)
+            if literal and not any(s <= a and b <= e for s, e in groups):
+                out.append((start + offs[a], start + offs[b - 1] + 1))
+    return out
+
+
+def _section_start(text: str, where) -> int:
+    if where is None:
+        return 0
+    return text.index(where[0] if isinstance(where, tuple) else where)
+
+
+def checked_spans(page: str, expensive: bool = True) -> list[Span]:
+    """The spans of ``page`` that a declared Number checks against its command (with
+    ``expensive=False``, only those of the Sources the suite runs without
+    ``GNCBENCH_DOCS_EXPENSIVE=1``)."""
+    text = PAGES[page].read_text(encoding="utf-8")
+    spans: list[Span] = []
+    for src in ex.SOURCES:
+        if src.page == page and (expensive or src.expensive is None):
+            start = _section_start(text, src.where)
+            spans += _raw_spans(ex._page_text(src), start, src.numbers)
+    if page == "README.md":
+        for label, numbers in rd.ROWS.items():
+            cell, _ = rd._row(label)
+            spans += _raw_spans(cell, text.index(cell), numbers)
+    for inp in INPUTS.get(page, ()):
+        m = find_once(inp.doc, text, page)
+        spans += [m.span(i) for i in range(1, (m.lastindex or 0) + 1)]
+    return spans
+
+
+@dataclass(frozen=True)
+class Input:
+    """A number that is an input of the model or a definition, checked against the code:
+    ``doc`` captures it on the raw page (once), ``value`` returns the code's values, compared
+    at the page's digits."""
+
+    doc: str
+    value: Callable[[], tuple[float, ...]]
+    reason: str
+
+
+def _flap_limit() -> tuple[float, ...]:
+    from gncbench.flutter.evaluation.fuzzy_diagnostics import FLAP_LIMIT_DEG
+
+    return (FLAP_LIMIT_DEG,)
+
+
+def _wing():
+    from gncbench.flutter.model.wing import DEFAULT_ASSUMPTIONS, PUBLISHED
+
+    return PUBLISHED, DEFAULT_ASSUMPTIONS
+
+
+def _ranges() -> tuple[float, ...]:
+    from gncbench.flutter.model import conditions as c
+
+    return (c.MACH_MIN, c.MACH_MAX, c.Q_PSF_MAX, *c.SPEED_OF_SOUND_RANGE_FTPS)
+
+
+def _r12_speed() -> tuple[float, ...]:
+    from gncbench.flutter.model.conditions import R12
+
+    return (R12.speed_of_sound_ftps,)
+
+
+_R12 = Input(r"SF6 about \d+, R-12\s+about (\d+), R-134a", _r12_speed,
+             "conditions.R12.speed_of_sound_ftps (the package's R-12 medium)")
+
+
+def _chord_span_in() -> tuple[float, ...]:
+    from gncbench.units import INCH
+
+    pub, _ = _wing()
+    return (pub.chord / INCH, pub.span / INCH)
+
+
+def _wind_off_hz() -> tuple[float, ...]:
+    """The uncoupled wind-off frequencies of the published masses and stiffnesses (static
+    unbalance 0), then the measured ones."""
+    import math
+
+    pub, _ = _wing()
+    return (math.sqrt(pub.stiffness_plunge / pub.mass) / (2 * math.pi),
+            math.sqrt(pub.stiffness_pitch / pub.inertia_pitch) / (2 * math.pi),
+            pub.freq_plunge_measured_hz, pub.freq_pitch_measured_hz)
+
+
+def _mesh_and_table() -> tuple[float, ...]:
+    from gncbench.flutter.model.aero_tables import TABLE_MACHS, TABLE_REDUCED_FREQUENCIES
+    from gncbench.flutter.model.geometry import Mesh
+
+    m = Mesh()
+    return (m.n_chord, m.n_span, TABLE_MACHS[0], TABLE_MACHS[-1], len(TABLE_MACHS),
+            TABLE_REDUCED_FREQUENCIES[0], TABLE_REDUCED_FREQUENCIES[-1],
+            len(TABLE_REDUCED_FREQUENCIES))
+
+
+def _waszak_figures() -> tuple[float, ...]:
+    """The figures of Waszak's BACT model as the code cites them (NOTE_UNITS_SOURCE, quoted
+    for their units only), then the published data the plant uses (PUBLISHED, in slug and
+    slug ft^2)."""
+    from gncbench.flutter.controllers.note_units import NOTE_UNITS_SOURCE
+    from gncbench.units import SLUG, SLUG_FT2
+
+    m = re.search(r"mass (\S+) slug, pitch inertia (\S+) slug ft\^2, lift slope per rad, "
+                  r"flap limit \+-(\d+) deg", NOTE_UNITS_SOURCE)
+    pub, _ = _wing()
+    return (*(float(g) for g in m.groups()), pub.mass / SLUG, pub.inertia_pitch / SLUG_FT2)
+
+
+def _flap_geometry() -> tuple[float, ...]:
+    _, a = _wing()
+    return (100 * (1 - a.flap_chord_fraction), 100 * a.flap_span_start, 100 * a.flap_span_end)
+
+
+def _requires_python() -> tuple[float, ...]:
+    import tomllib
+
+    from docs_commands import ROOT
+
+    spec = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["requires-python"]
+    return (float(re.fullmatch(r">=\s*(\d+\.\d+)", spec).group(1)),)
+
+
+def _tether_ranges() -> tuple[float, ...]:
+    from gncbench.tether.dynamics import LENGTH_RANGE, ORBITS_RANGE, RATIO_RANGE
+    from gncbench.tether.problem import TOL_RANGE
+
+    return (*LENGTH_RANGE, 1 / RATIO_RANGE[0], RATIO_RANGE[1], *ORBITS_RANGE, *TOL_RANGE)
+
+
+def _file_limits_mib() -> tuple[float, ...]:
+    from gncbench.cli.fuzzy import CSV_MAX_BYTES
+    from gncbench.flutter.model.wing_file import WING_FILE_MAX_BYTES
+    from gncbench.fuzzy.fcl import FCL_FILE_MAX_BYTES
+    from gncbench.fuzzy.model import MAX_RULES
+
+    return (WING_FILE_MAX_BYTES / 2**20, FCL_FILE_MAX_BYTES / 2**20, CSV_MAX_BYTES / 2**20,
+            MAX_RULES)
+
+
+def _pool_restarts() -> int:
+    from gncbench.sweep.backends import MAX_POOL_RESTARTS
+
+    return MAX_POOL_RESTARTS
+
+
+def _dask_allowed_failures() -> int:
+    """Dask's default ``distributed.scheduler.allowed-failures`` (read from the installed
+    distributed's default configuration file, without importing it)."""
+    import importlib.util
+    from pathlib import Path
+
+    import yaml
+
+    loc = Path(importlib.util.find_spec("distributed").submodule_search_locations[0])
+    conf = yaml.safe_load((loc / "distributed.yaml").read_text(encoding="utf-8"))
+    return conf["distributed"]["scheduler"]["allowed-failures"]
+
+
+def _demo_states() -> int:
+    from gncbench.sweep.demo import DEMO_STATES
+
+    return DEMO_STATES
+
+
+def _connect_timeout() -> float:
+    from gncbench.sweep.arguments import DEFAULT_CONNECT_TIMEOUT
+
+    return DEFAULT_CONNECT_TIMEOUT
+
+
+def _sweep_limits() -> tuple[float, ...]:
+    from gncbench.sweep import arguments as a
+    from gncbench.sweep.seeding import MAX_SEED
+
+    assert MAX_SEED == 2**128 - 1  # the page writes it 2**128 - 1
+    return (a.MAX_CASES, a.MAX_WORKERS, a.MAX_CONNECT_TIMEOUT, a.MAX_CHUNK)
+
+
+def _sweep_engine() -> tuple[float, ...]:
+    from gncbench.sweep.engine import TARGET_CHUNK_SECONDS
+
+    return (TARGET_CHUNK_SECONDS,)
+
+
+def _fuzzy_limits() -> tuple[float, ...]:
+    from gncbench.fuzzy.fcl import MAX_NESTING
+    from gncbench.fuzzy.model import DEFAULT_SAMPLES, MAX_RULES
+
+    return (DEFAULT_SAMPLES, MAX_NESTING, MAX_RULES)
+
+
+def _in_test(path: str, *patterns: str) -> tuple[float, ...]:
+    """Numbers written in a test file (group 1 of each pattern, matched once): the
+    tolerances and settings the page states as the tests'."""
+    from docs_commands import ROOT
+
+    text = (ROOT / "tests" / path).read_text(encoding="utf-8")
+    out = []
+    for pat in patterns:
+        found = re.findall(pat, text, re.M)
+        assert len(found) == 1, (path, pat, found)
+        out.append(float(found[0].replace("_", "")))
+    return tuple(out)
+
+
+def _sampled_error() -> tuple[float, ...]:
+    """The sampled mode's error test (tests/fuzzy/test_fuzzy_engine.py): its sample counts,
+    its inputs and its bound, the bound at the default samples on a range of 1, and the
+    reference implementation's grid and the engine test's tolerances."""
+    from gncbench.fuzzy.model import DEFAULT_SAMPLES
+
+    f = "fuzzy/test_fuzzy_engine.py"
+    lo, hi, n_in, c = _in_test(f, r"for n in \((\d+), \d+, \d+, \d+\):",
+                               r"for n in \(\d+, \d+, \d+, (\d+)\):",
+                               r"x = rng\.uniform\(-1, 1, \((\d+), 2\)\) \* \[0\.012",
+                               r"assert np\.all\(errs <= (\S+) \* h\*\*2\)")
+    return (n_in, lo, hi, c, c / (DEFAULT_SAMPLES - 1) ** 2)
+
+
+def _shipped_rules() -> tuple[float, ...]:
+    from docs_commands import ROOT
+    from gncbench.fuzzy import read_fcl
+
+    counts = {len(read_fcl(ROOT / "src" / "gncbench" / "data" / f"fuzzy_{name}.fcl").rules)
+              for name in ("maxq", "envelope")}
+    assert len(counts) == 1, counts
+    return tuple(counts)
+
+
+def _uncertainty(name: str) -> Callable[[], tuple[float, ...]]:
+    def get() -> tuple[float, ...]:
+        from gncbench.flutter.studies.robustness.uncertainty import UncertaintyModel
+
+        r = getattr(UncertaintyModel(), name)
+        f = 100.0 if r.kind == "relative" else 1.0
+        return (r.low * f, r.high * f)
+    return get
+
+
+_UNCERTAIN = ("plunge_frequency", "pitch_frequency", "damping_plunge", "damping_pitch",
+              "lift_curve_slope", "aerodynamic_centre", "flap_effectiveness", "lag_amplitude",
+              "actuator_frequency", "actuator_damping")
+
+def _tether_consts() -> dict[str, float]:
+    from gncbench.tether import _elimination, _newton, dynamics, geodesic, guesses, laws, problem
+
+    return {"START_DEGREE": guesses.START_DEGREE, "COARSE_TOL": geodesic.COARSE_TOL,
+            "DEGREE_GROWTH": geodesic.DEGREE_GROWTH, "MAX_BROYDEN": _newton.MAX_BROYDEN,
+            "CHORD_CONTRACTION": _newton.CHORD_CONTRACTION,
+            "ELIMINATE_FROM_DEGREE": _elimination.ELIMINATE_FROM_DEGREE,
+            "WARM_DEGREE": guesses.WARM_DEGREE, "DEFAULT_TOL": problem.DEFAULT_TOL,
+            "GRAVITY_GRADIENT": dynamics.GRAVITY_GRADIENT,
+            "DEFAULT_OMEGA_N": laws.DEFAULT_OMEGA_N}
+
+
+def _in_test_function(path: str, name: str, *patterns: str) -> tuple[float, ...]:
+    """Numbers written in one test function (group 1 of each pattern, matched once in its
+    source): the tolerances and settings tether.md's validation table states as the test's."""
+    import ast
+
+    from docs_commands import ROOT
+
+    src = (ROOT / "tests" / path).read_text(encoding="utf-8")
+    fn = next(n for n in ast.parse(src).body
+              if isinstance(n, ast.FunctionDef) and n.name == name)
+    first = min([fn.lineno, *(d.lineno for d in fn.decorator_list)])
+    body = "\n".join(src.splitlines()[first - 1:fn.end_lineno])  # with its decorators
+    out = []
+    for pat in patterns:
+        found = [m.group(1) or m.group(m.lastindex) for m in re.finditer(pat, body, re.M)]
+        assert len(found) == 1, (name, pat, found)
+        out.append(float(found[0]))
+    return tuple(out)
+
+
+def _mirror_tolerances() -> tuple[float, ...]:
+    """The smallest and largest tolerance of the mirror-image test."""
+    import ast
+
+    from docs_commands import ROOT
+
+    src = (ROOT / "tests" / "tether" / "test_tether_geodesic.py").read_text(encoding="utf-8")
+    fn = next(n for n in ast.parse(src).body if isinstance(n, ast.FunctionDef)
+              and n.name == "test_deployment_and_retrieval_are_mirror_images")
+    tols = [float(v) for v in re.findall(r"\b(?:rel|atol|rtol)=([\d.e-]+)",
+                                          ast.get_source_segment(src, fn))]
+    return (min(tols), max(tols))
+
+
+_GEO = "tether/test_tether_geodesic.py"
+_TETHER_TESTS = (
+    Input(r"\| second library: `solve_bvp` on the same BVP \| tau_f and J agree to (\S+) \|",
+          lambda: _in_test_function(_GEO, "test_second_library_agrees",
+                                    r"note_deploy\.tau_f, rel=(\S+)\)"),
+          "test_second_library_agrees's tolerance"),
+    Input(r"\| mirror symmetry and re-simulation for random ratio (\S+)-(\S+), (\S+)-(\S+) orbits "
+          r"\| J, tau_f to (\S+); theta\(t_f\) <= (\S+) \|",
+          lambda: _in_test_function("tether/test_tether_realtime_ocp.py",
+                                    "test_mirror_symmetry_and_resimulation_property",
+                                    r"st\.floats\((\S+), \S+\), st",
+                                    r"st\.floats\(\S+, (\S+)\), st",
+                                    r"st\.floats\(\S+, \S+\), st\.floats\((\S+),",
+                                    r"st\.floats\(\S+, \S+\), st\.floats\(\S+, (\S+)\)\)",
+                                    r"ret\.J == pytest\.approx\(dep\.J, rel=(\S+)\)",
+                                    r"abs\(sim\.theta_end\) <= (\S+) and"),
+          "test_mirror_symmetry_and_resimulation_property's ranges and tolerances"),
+    Input(r"\| tolerance refinement \| J error <= tol and decreasing; (\S+) at tol (\S+) \|",
+          lambda: _in_test_function(_GEO, "test_convergence_under_tolerance_refinement",
+                                    r"assert errs\[-1\] < (\S+)$",
+                                    r"tols = \(\S+, \S+, \S+, ([^)]+)\)"),
+          "test_convergence_under_tolerance_refinement"),
+    Input(r"\| ratio (\S+) for l0 = (\S+), (\d+) \|",
+          lambda: _in_test_function(_GEO, "test_J_scales_with_l0_squared",
+                                    r"b\.J / a\.J == pytest\.approx\((\S+), rel",
+                                    r"a = solve_geodesic\((\S+), ", r"b = solve_geodesic\((\S+), "),
+          "test_J_scales_with_l0_squared's lengths and ratio"),
+    Input(r"\| deployment/retrieval mirror images \| tau_f, J and the states to (\S+), the "
+          r"costates and the tension history to (\S+) \|", _mirror_tolerances,
+          "test_deployment_and_retrieval_are_mirror_images's tolerances"),
+    Input(r"\| boundary conditions and duration \| residual < (\S+), t\*_f exact to (\S+) \|",
+          lambda: _in_test_function(_GEO, "test_boundary_conditions_and_duration",
+                                    r"0\.0, atol=(\S+)\)",
+                                    r"r\.t_f == pytest\.approx\(2 \* math\.pi \* orbits, "
+                                    r"rel=(\S+)\)"),
+          "test_boundary_conditions_and_duration's tolerances"),
+    Input(r"\| extremes to (\S+) \|",
+          lambda: _in_test_function(_GEO, "test_tension_history_is_eq1a_with_the_trajectory",
+                                    r"r\.tension_min, rel=(\S+)\)"),
+          "test_tension_history_is_eq1a_with_the_trajectory's tolerance"),
+)
+
+
+def _tc(*names: str) -> Callable[[], tuple[float, ...]]:
+    return lambda: tuple(_tether_consts()[n] for n in names)
+
+
+def _fd(*names: str) -> Callable[[], tuple[float, ...]]:
+    """Constants of gncbench.flutter.controllers.fuzzy.design (and its observer and law)."""
+    def get() -> tuple[float, ...]:
+        import math
+
+        from gncbench.flutter.controllers.fuzzy import controller, design, observer
+
+        b = design.BOUNDS
+        extra = {"omega_f": (math.exp(b[0][0]), math.exp(b[0][1])), "zeta_f": b[1],
+                 "g": (math.exp(b[2][0]), math.exp(b[2][1])),
+                 "k_min": (math.exp(b[4][0]), math.exp(b[4][1])),
+                 "NOTE_GAINS": (controller.NOTE_GAINS.k1, controller.NOTE_GAINS.k2,
+                                controller.NOTE_GAINS.k3, controller.NOTE_GAINS.k4),
+                 "ENVELOPE_BUDGET": (design.ENVELOPE_BUDGET.popsize,
+                                     design.ENVELOPE_BUDGET.maxiter,
+                                     design.ENVELOPE_BUDGET.nm_maxiter),
+                 "OBSERVER_SPEED_FACTOR": (observer.OBSERVER_SPEED_FACTOR,),
+                 "OBSERVER_MIN_DAMPING": (observer.OBSERVER_MIN_DAMPING,)}
+        out: list[float] = []
+        for n in names:
+            value = extra[n] if n in extra else getattr(design, n)
+            out += list(value) if isinstance(value, tuple) else [value]
+        return tuple(out)
+    return get
+
+
+def _maxq_constraints() -> tuple[float, ...]:
+    """The max-q design's constraints C1-C5 as docs/flutter_fuzzy.md states them."""
+    from gncbench.flutter.controllers import law
+    from gncbench.flutter.controllers.fuzzy import design
+    from gncbench.flutter.controllers.fuzzy.simulate import RK4_MAX_STEP_S
+    from gncbench.flutter.evaluation.fuzzy_diagnostics import RK4_REAL_AXIS_BOUND
+
+    h_ms = 1e3 * RK4_MAX_STEP_S
+    return (design.SEARCH_GAINS, -design.COMPENSATOR_MARGIN, -design.COMPENSATOR_MARGIN,
+            design.DENSE_GAINS, design.MAXQ_MIN_INFLUENCE, h_ms, RK4_REAL_AXIS_BOUND,
+            law.INITIAL_PITCH_DEG, design.PEAK_COMMAND_DESIGN_DEG, design.FLAP_LIMIT_DEG, h_ms,
+            h_ms / 2)
+
+
+def _fuzzy_sweep_defs() -> tuple[float, ...]:
+    """The settings of fuzzy_sweep.sweep as the evaluation section states them."""
+    import inspect
+
+    from gncbench.flutter.analysis.simulate import DrydenGust
+    from gncbench.flutter.controllers import law
+    from gncbench.flutter.evaluation import fuzzy_sweep as fs
+    from gncbench.units import FT
+
+    n_frozen = inspect.signature(fs.sweep).parameters["n_frozen"].default
+    g = DrydenGust()
+    return (n_frozen, fs.DECAY_CHECK_SECONDS, law.INITIAL_PITCH_DEG,
+            law.INITIAL_RESPONSE_SECONDS, 1e3 * law.INITIAL_RESPONSE_DT, g.sigma_mps / FT,
+            g.scale_length_m / FT, law.TURBULENCE_SIM_SECONDS, fs.TURBULENCE_BURN_IN_S)
+
+
+def _claims_consts(*names: str) -> Callable[[], tuple[float, ...]]:
+    """Constants the fuzzy claims and checks are judged with."""
+    def get() -> tuple[float, ...]:
+        from gncbench.flutter.controllers import law
+        from gncbench.flutter.controllers.fuzzy import design, tuning
+        from gncbench.flutter.controllers.fuzzy.simulate import RK4_MAX_STEP_S
+        from gncbench.flutter.evaluation.fuzzy_diagnostics import INFLUENCE_MIN
+        from gncbench.flutter.studies.fuzzy import RESEMBLANCE_FACTOR
+
+        v = {"K4": design.K4_NOTE, "R": INFLUENCE_MIN, "decay": tuning.REQUIRED_DECAY_RATE,
+             "resemblance": RESEMBLANCE_FACTOR, "pitch": law.INITIAL_PITCH_DEG,
+             "h_ms": 1e3 * RK4_MAX_STEP_S, "half_h_ms": 5e2 * RK4_MAX_STEP_S,
+             "dense": design.DENSE_GAINS, "margin": -design.ENVELOPE_MARGIN}
+        return tuple(v[n] for n in names)
+    return get
+
+
+def _diagnostic_gains() -> tuple[float, ...]:
+    """The frozen gains of diagnose: its default (controller.FROZEN_GRID), the sweep's too."""
+    import inspect
+
+    from gncbench.flutter.controllers.fuzzy.controller import FROZEN_GRID
+    from gncbench.flutter.evaluation import fuzzy_diagnostics, fuzzy_sweep
+
+    diag = inspect.signature(fuzzy_diagnostics.diagnose).parameters["n_frozen"].default
+    sweep = inspect.signature(fuzzy_sweep.sweep).parameters["n_frozen"].default
+    assert diag == sweep == FROZEN_GRID, (diag, sweep, FROZEN_GRID)
+    return (FROZEN_GRID,)
+
+
+def _plant_order() -> int:
+    """The plant's states with the default lag count (rfa.DEFAULT_LAGS)."""
+    from gncbench.flutter.model.plant import state_names
+    from gncbench.flutter.model.rfa import DEFAULT_LAGS
+
+    return len(state_names(DEFAULT_LAGS))
+
+
+def _steps_ms() -> tuple[float, ...]:
+    """The simulation table of docs/flutter_fuzzy.md: per row its settings (pitch step,
+    windows in s, sampling and RK4 step in ms)."""
+    from gncbench.flutter.controllers import law
+    from gncbench.flutter.controllers.fuzzy.simulate import RK4_MAX_STEP_S
+    from gncbench.flutter.evaluation import fuzzy_sweep as fs
+
+    return (law.INITIAL_PITCH_DEG, law.INITIAL_RESPONSE_SECONDS, 1e3 * law.INITIAL_RESPONSE_DT,
+            1e3 * RK4_MAX_STEP_S, fs.DECAY_CHECK_SECONDS, 1e3 * fs.DECAY_DT_S,
+            1e3 * fs.DECAY_MAX_STEP_S, fs.TURBULENCE_BURN_IN_S, law.TURBULENCE_SIM_SECONDS,
+            1e3 * law.TURBULENCE_SIM_DT, 1e3 * fs.TURBULENCE_MAX_STEP_S)
+
+
+def _diag_w_range() -> tuple[float, ...]:
+    from gncbench.flutter.evaluation import fuzzy_diagnostics as fd
+
+    return fd._W_RANGE
+
+
+def _dg(*names: str) -> Callable[[], tuple[float, ...]]:
+    """Constants of gncbench.flutter.evaluation.fuzzy_diagnostics."""
+    def get() -> tuple[float, ...]:
+        from gncbench.flutter.evaluation import fuzzy_diagnostics as fd
+
+        return tuple(float(getattr(fd, n)) for n in names)
+    return get
+
+
+def _disk_margin_meaning() -> tuple[float, ...]:
+    """What the disk-margin floor tolerates (balanced disk: gain factors (1 - a/2)/(1 + a/2)
+    to its inverse, phase 2 atan(a/2)), and the decibels of the influence floor."""
+    import math
+
+    (a,), (r,) = _dg("DISK_MARGIN_MIN")(), _dg("INFLUENCE_MIN")()
+    hi = (1 + a / 2) / (1 - a / 2)
+    return (a, 1 / hi, hi, 20 * math.log10(hi), math.degrees(2 * math.atan(a / 2)), r,
+            20 * math.log10(r))
+
+
+def _robustness_cli() -> dict[str, tuple[float, ...]]:
+    """The robustness command's defaults (its parser), its sample limit, the Wilson
+    half-width of the default at P = 0.5 and 95 %, and the worst-case default."""
+    from gncbench.cli.main import build_parser
+    from gncbench.flutter.studies.robustness.results import DEFAULT_N_WORST
+    from gncbench.flutter.studies.robustness.study import MAX_SAMPLES
+    from gncbench.sweep import wilson_interval
+
+    args = build_parser().parse_args(["flutter", "robustness"])
+    est = wilson_interval(args.samples // 2, args.samples, confidence=0.95)
+    assert args.worst == DEFAULT_N_WORST
+    return {"samples": (1, MAX_SAMPLES, args.samples, 100 * (est.high - est.low) / 2, 95),
+            "worst": (args.worst,)}
+
+
+_ROB_SAMPLES = Input(r"`--samples N`: (1) to (10 000 000) \(default (\d+): Wilson half-width <= "
+                     r"(\d+) % at (\d+) %\)", lambda: _robustness_cli()["samples"],
+                     "MAX_SAMPLES, the parser's default and its Wilson half-width")
+_ROB_WORST = Input(r"`--worst K`: worst cases per controller, 0 to 100 \(default (\d+)\)",
+                   lambda: _robustness_cli()["worst"], "DEFAULT_N_WORST, the parser's default")
+
+
+def _robustness_nominals() -> dict[str, tuple[float, ...]]:
+    """The nominal values the uncertainty table names: the published-data frequencies'
+    distance from the measured ones (%), the assumed damping with its range, the calibrated
+    section factor, the actuator's frequency and damping with the damping's range, and the
+    flutter-data filter's default tolerance and the Mach numbers of the data file."""
+    from gncbench.flutter.analysis.calibration import load_flutter_data
+    from gncbench.flutter.model.wing import SECTION_FACTOR
+    from gncbench.flutter.studies.robustness.data_filter import FlutterDataFilter
+    from gncbench.flutter.studies.robustness.uncertainty import UncertaintyModel
+
+    pub, a = _wing()
+    u = UncertaintyModel()
+    zeta, da = a.damping_ratio_plunge, u.damping_plunge
+    act = u.actuator_damping
+    machs = tuple(pt.mach for pt in load_flutter_data())
+    return {
+        "freq": (100 * abs(pub.freq_plunge_measured_hz / pub.freq_plunge_uncoupled_hz - 1),
+                 100 * abs(pub.freq_pitch_measured_hz / pub.freq_pitch_uncoupled_hz - 1)),
+        "damping": (zeta + da.low, zeta + da.high, zeta),
+        "section": (SECTION_FACTOR,),
+        "actuator": (a.actuator_natural_frequency_hz, a.actuator_damping_ratio,
+                     a.actuator_damping_ratio + act.low, a.actuator_damping_ratio + act.high),
+        "filter": (FlutterDataFilter().tolerance, *machs),
+        "machs": (machs[0], machs[-1]),
+    }
+
+
+def _rn(key: str) -> Callable[[], tuple[float, ...]]:
+    return lambda: _robustness_nominals()[key]
+
+
+_ROB_NOMINALS = (
+    Input(r"differ from the published-data ones by (\S+) % \(plunge\) and (\S+) % \(pitch\)",
+          _rn("freq"), "PUBLISHED: measured against sqrt(k/m) wind-off frequencies"),
+    Input(r"plunge damping ratio \((\S+) \.\. (\S+)\)[^|]*\|[^|]*around the assumed (\S+) \|",
+          _rn("damping"), "WingAssumptions.damping_ratio_plunge +- UncertaintyModel's range"),
+    Input(r"`AeroModel\.section_factor`, calibrated (\S+)\)", _rn("section"),
+          "wing.SECTION_FACTOR"),
+    Input(r"actuator natural frequency \((\d+) Hz nominal\)[\s\S]*?actuator damping ratio "
+          r"\((\S+) nominal\) \| assumed; (\S+)-(\S+) covers", _rn("actuator"),
+          "WingAssumptions.actuator_*, and the damping's range of UncertaintyModel"),
+    Input(r"`data_filter=FlutterDataFilter\(tolerance=(\S+)\)`[\s\S]*?file \(air, Mach "
+          r"(\S+), (\S+),\s+(\S+), (\S+), (\S+)\)", _rn("filter"),
+          "FlutterDataFilter().tolerance, the Mach numbers of calibration.load_flutter_data()"),
+)
+
+
+def _fg(*names: str) -> Callable[[], tuple[float, ...]]:
+    """Constants of gncbench.flutter.analysis.frozen_gain (the exact frozen-gain test)."""
+    def get() -> tuple[float, ...]:
+        from gncbench.flutter.analysis import frozen_gain
+
+        return tuple(float(getattr(frozen_gain, n)) for n in names)
+    return get
+
+
+_FROZEN_GAIN = (
+    Input(r"coarse grid of (\d+) gains refined at its maximum by a bounded scalar search",
+          _fg("COARSE_GAINS"), "frozen_gain.COARSE_GAINS"),
+    Input(r"`sum rho / mu = r\^T A\^-1 c`, relative error < (\S+), else an error\)",
+          _fg("RESIDUE_RTOL"), "frozen_gain.RESIDUE_RTOL"),
+    Input(r"Cells that survive down to (\S+) of the ranges are the crossings",
+          _fg("CELL_RTOL"), "frozen_gain.CELL_RTOL"),
+    Input(r"`trace A\(k\)\^2`, computed from the matrix, to (\S+) relative \(a lost or doubled",
+          _fg("SPECTRUM_RTOL"), "frozen_gain.SPECTRUM_RTOL"),
+)
+
+
+def _design_grid() -> tuple[float, ...]:
+    from gncbench.flutter import DESIGN_POINTS
+
+    machs = sorted({p.mach for p in DESIGN_POINTS.points})
+    qs = sorted({p.q_psf for p in DESIGN_POINTS.points})
+    a = {p.speed_of_sound_ftps for p in DESIGN_POINTS.points}
+    assert {p.medium for p in DESIGN_POINTS.points} == {"air"} and len(a) == 1
+    return (*machs, qs[0], qs[-1], a.pop())
+
+
+_GRID = Input(r"\(Mach\s+\{(\S+), (\S+), (\S+), (\S+)\} x q \{(\d+), \.\.\., (\d+)\} psf, air, "
+              r"a = (\d+) ft/s\)", _design_grid, "DESIGN_POINTS (Mach, q and a of the grid)")
+
+
+def _eq8() -> tuple[float, ...]:
+    """The note's Eq. (8) weights on the plant's 16 states, the unit scales of the reading
+    (ft per m) and the actuator's stiffness."""
+    import math
+
+    from gncbench.flutter.controllers.lqg import note_weights
+    from gncbench.units import FT
+
+    _, a = _wing()
+    n = 16
+    w = note_weights(n, 1, 1)
+    wn = 2 * math.pi * a.actuator_natural_frequency_hz
+    return {"Q": (w.q[0, 0], n, n, w.r[0, 0]), "FT": (FT,),
+            "weights": (w.q[0, 0], FT, w.q[0, 0] / FT**2, FT, FT**2, math.degrees(math.pi),
+                        (180 / math.pi) ** 2),
+            "actuator": (a.actuator_natural_frequency_hz, a.actuator_damping_ratio, wn**2)}
+
+
+def _controller_consts() -> dict[str, tuple[float, ...]]:
+    """The linear controllers' stated constants: the stability tolerance (as the bound on
+    Re), the Riccati residual bound, the evaluation's response and turbulence settings, the
+    gust intensity (ft/s), the reduced controller's default order and the disk-margin test's
+    frequency grid."""
+    from docs_commands import ROOT
+    from gncbench.flutter.analysis.simulate import DrydenGust
+    from gncbench.flutter.controllers import law, lqg
+    from gncbench.flutter.evaluation.registry import REDUCED_DEFAULT_ORDER
+    from gncbench.flutter.stability import STABILITY_TOL
+    from gncbench.units import FT
+
+    return {"tol": (-STABILITY_TOL,), "riccati": (lqg._RICCATI_RESIDUAL_TOL,),
+            "response": (law.INITIAL_PITCH_DEG, law.INITIAL_RESPONSE_SECONDS,
+                         1e3 * law.INITIAL_RESPONSE_DT),
+            "turbulence": (law.TURBULENCE_SIM_SECONDS,),
+            "sigma": (DrydenGust().sigma_mps / FT,),
+            "order": (REDUCED_DEFAULT_ORDER,), "grid": (float(re.search(
+                r"^W = np\.logspace\(\S+, \S+, (\d+)\)$", (ROOT / "tests" / "flutter" /
+                "evaluation" / "test_flutter_linear_evaluate.py").read_text(),
+                re.M).group(1)),)}
+
+
+def _note_scales() -> tuple[float, ...]:
+    """The NOTE_UNITS scales of theta, thetadot, lag1_fh, lag5_ftheta, delta, deltadot and the
+    command (the rows of the table whose scale is one number)."""
+    from gncbench.flutter.controllers.note_units import NOTE_UNITS, variable_scale
+
+    names = ("theta", "thetadot", "lag1_fh", "lag5_ftheta", "delta", "deltadot", "delta_cmd")
+    s = [variable_scale(n, NOTE_UNITS) for n in names]
+    assert s[0] == s[1] and s[2] == s[3] and s[4] == s[5], s
+    return (s[0], s[2], s[4], s[6])
+
+
+def _cc(key: str) -> Callable[[], tuple[float, ...]]:
+    return lambda: _controller_consts()[key]
+
+
+def _q_at_mach_085() -> tuple[float, ...]:
+    """``q = gamma p M^2 / 2`` of air (gamma 1.4) at Mach 0.85 (MACH_MAX), at one standard
+    atmosphere (101 325 Pa) and at 4.5 of them."""
+    from gncbench.flutter.model.conditions import MACH_MAX
+    from gncbench.units import PSF
+
+    q = 1.4 * (101325.0 / PSF) * MACH_MAX**2 / 2
+    return (MACH_MAX, q, 4.5 * q, 4.5)
+
+
+_Q_MAX = (r"at Mach (\S+) is about (\d+) psf at one\s+atmosphere, about (\S+) psf in a tunnel "
+          r"pressurised to (\S+) atm")
+
+def _boundary_scan() -> tuple[float, ...]:
+    """The defaults of closed_loop_boundary: q_min, q_max, step, tol (psf)."""
+    import inspect
+
+    from gncbench.flutter.evaluation.closed_loop_boundary import closed_loop_boundary
+
+    p = inspect.signature(closed_loop_boundary).parameters
+    return tuple(p[n].default for n in ("q_min_psf", "q_max_psf", "step_psf", "tol_psf"))
+
+
+def _study_steps() -> tuple[float, ...]:
+    """The linear study's boundary scan steps (psf): every law, the scheduled law."""
+    import inspect
+
+    from gncbench.flutter.studies.linear import run_linear_study
+
+    p = inspect.signature(run_linear_study).parameters
+    return (p["boundary_step_psf"].default, p["boundary_step_scheduled_psf"].default)
+
+
+def _kfuzz_calls() -> tuple[float, ...]:
+    """Kfuzz evaluations of a 24-point sweep, in millions (4 per RK4 step of the disturbance
+    record and of the turbulence burn-in and record), and those durations (s)."""
+    from gncbench.flutter.controllers import law
+    from gncbench.flutter.controllers.fuzzy.simulate import RK4_MAX_STEP_S
+    from gncbench.flutter.evaluation import fuzzy_sweep as fs
+
+    seconds = fs.DECAY_CHECK_SECONDS + fs.TURBULENCE_BURN_IN_S + law.TURBULENCE_SIM_SECONDS
+    return (4 * _n_points() * seconds / RK4_MAX_STEP_S / 1e6, fs.DECAY_CHECK_SECONDS,
+            fs.TURBULENCE_BURN_IN_S, law.TURBULENCE_SIM_SECONDS)
+
+
+INPUTS: dict[str, tuple[Input, ...]] = {
+    "flutter_controllers.md": (
+        Input(r"`closed_loop_boundary` scans q from (\d+) to (\d+) psf \((\S+) psf\s+steps;"
+              r"[\s\S]*?refines every change of\s+stability to (\S+) psf", _boundary_scan,
+              "closed_loop_boundary's defaults"),
+        Input(r"\((\S+) psf\s+steps; (\d+) psf for the scheduled law, redesigned at every q\)",
+              _study_steps, "run_linear_study's boundary_step_psf, boundary_step_scheduled_psf"),
+        _GRID,
+        Input(r"`Q = 100 I` \((\d+) x (\d+)\), `R = 1`", lambda: _eq8()["Q"][1:3],
+              "the note's Eq. (8) on the plant's states"),
+        Input(r"\| `theta`, `thetadot` \| rad, rad/s \| (\d+) \|\n\| `lag1_fh` \.\.\. "
+              r"`lag5_ftheta` \|[^\n]*\| (\d+) \|\n\| `delta`, `deltadot` \(actuator\) \| rad, "
+              r"rad/s \| (\d+) \|\n\| command `u` \| rad \| (\d+) \|", _note_scales,
+              "note_units.variable_scale on NOTE_UNITS"),
+        Input(r"\(Re >= (\S+) 1/s, the one stability test", _cc("tol"), "STABILITY_TOL"),
+        Input(r"\(all Re < (\S+) 1/s, `gncbench\.flutter\.stability`\)", _cc("tol"),
+              "STABILITY_TOL"),
+        Input(r"checked: residual below (\S+) and closed loop stable", _cc("riccati"),
+              "lqg._RICCATI_RESIDUAL_TOL"),
+        Input(r"response to a (\d+) deg initial pitch \(other states zero\), (\d+) s sampled "
+              r"at (\d+) ms", _cc("response"), "law.INITIAL_PITCH_DEG, INITIAL_RESPONSE_*"),
+        Input(r"peaks from a seeded (\d+) s\s+realisation", _cc("turbulence"),
+              "law.TURBULENCE_SIM_SECONDS"),
+        Input(r"in the Dryden turbulence \(sigma (\d+) ft/s\)", _cc("sigma"),
+              "DrydenGust().sigma_mps"),
+        Input(r"`--order` is for `reduced` \(default (\d+),", _cc("order"),
+              "registry.REDUCED_DEFAULT_ORDER"),
+        Input(r"`control\.disk_margins` on a (\d+)-point grid", _cc("grid"),
+              "tests/flutter/evaluation/test_flutter_linear_evaluate.py: W"),
+        Input(r"lift\s+slope per rad, flap limit \+-(\d+) deg", _flap_limit, "FLAP_LIMIT_DEG"),
+        Input(r"cites it: mass (\S+) slug, pitch inertia (\S+) slug ft\^2, lift\s+slope per "
+              r"rad, flap limit \+-(\d+) deg;[\s\S]*?mass (\S+) slug and pitch inertia (\S+)\s+"
+              r"slug ft\^2 \(`wing\.PUBLISHED`", _waszak_figures,
+              "note_units.NOTE_UNITS_SOURCE (Waszak's figures), PUBLISHED.mass, .inertia_pitch"),
+        Input(r"\| `h`, `hdot` \| ft, ft/s \| 1/(\S+) \|", lambda: _eq8()["FT"], "units.FT"),
+        Input(r"\| accelerometer `y` \| ft/s\^2 \| 1/(\S+) \|", lambda: _eq8()["FT"], "units.FT"),
+        Input(r"The design itself works on the plant's (\d+) SI states", lambda: (16,),
+              "the plant's states (checked by the plant tests)"),
+        Input(r"weight is `(\d+)/(\S+)\^2 = (\d+)` per m\^2 and the accelerometer noise intensity"
+              r"\s+`(\S+)\^2 = (\S+)` \(m/s\^2\)\^2 s\.[\s\S]*?in degrees an angle's weight is "
+              r"`\((\d+)/pi\)\^2 = (\d+)` times", lambda: _eq8()["weights"],
+              "Eq. (8)'s Q on ft, the foot, and the degree"),
+        Input(r"the actuator \((\d+) Hz, damping (\S+),\s+stiffness (\S+) s\^-2\)",
+              lambda: _eq8()["actuator"], "WingAssumptions.actuator_*, (2 pi f)^2"),
+    ),
+    "flutter_fuzzy.md": (
+        Input(r"on (\d+) frozen gains, and checked on\s+the result\):\s+\* C1: every frozen-gain "
+              r"loop at max q stable, largest real part at most (\S+) 1/s;\s+\* C2: [^;]*?at most "
+              r"(\S+) 1/s\s+\(checked on (\d+) gains:[\s\S]*?\) at least (\d+) "
+              r"\(`MAXQ_MIN_INFLUENCE`\)[\s\S]*?at the RK4 step h = (\d+) ms \(RK4's\s+stability "
+              r"interval is (\S+) on the real axis\);\s+\* C5: the peak command after the (\d+) "
+              r"deg disturbance \(observer at rest\) at most (\d+) deg[\s\S]*?within the \+-(\d+) "
+              r"deg\s+flap limit in the nonlinear response at the (\d+) ms step and at (\S+) ms",
+              _maxq_constraints, "design.SEARCH_GAINS, COMPENSATOR_MARGIN, DENSE_GAINS, "
+              "MAXQ_MIN_INFLUENCE, PEAK_COMMAND_DESIGN_DEG, FLAP_LIMIT_DEG; RK4_MAX_STEP_S, "
+              "RK4_REAL_AXIS_BOUND, law.INITIAL_PITCH_DEG"),
+        Input(r"K1-K3 are therefore retuned \(K4 = (\S+) kept\)", _claims_consts("K4"),
+              "design.K4_NOTE"),
+        Input(r"Both: K4 = (\S+) of the note", _claims_consts("K4"), "design.K4_NOTE"),
+        Input(r"instead of the rule's \d+: with (\d+) the compensator",
+              _fd("OBSERVER_SPEED_FACTOR"), "observer.OBSERVER_SPEED_FACTOR"),
+        Input(r"the factor (\d+) none of them has a stable compensator, with (\S+) \d+ of them do",
+              _fd("OBSERVER_SPEED_FACTOR", "OBSERVER_SPEED"),
+              "observer.OBSERVER_SPEED_FACTOR, design.OBSERVER_SPEED"),
+        Input(r"\| R_min \| worst real part, best seed \((\d+) gains x 24 points\)",
+              _claims_consts("dense"), "design.DENSE_GAINS"),
+        Input(r"\| R_min \| worst real part \((\d+) gains x 24 points\)", _claims_consts("dense"),
+              "design.DENSE_GAINS"),
+        Input(r"stable at 24/24 over (\d+) gains with a worst real part of at most (\S+) 1/s",
+              _claims_consts("dense", "margin"), "design.DENSE_GAINS, ENVELOPE_MARGIN"),
+        Input(r"in which Kfuzz does real work \(R >= (\S+)\)", _claims_consts("R"),
+              "fuzzy_diagnostics.INFLUENCE_MIN (the claim's R)"),
+        Input(r"\*an envelope design with Kfuzz influence R >= (\S+) was found\*",
+              _claims_consts("R"), "fuzzy_diagnostics.INFLUENCE_MIN (the claim's R)"),
+        Input(r"holds if a frozen Kfuzz gives\s+a decay rate above (\S+) 1/s",
+              _claims_consts("decay"), "tuning.REQUIRED_DECAY_RATE"),
+        Input(r"the peak command after the (\d+) deg disturbance within a factor (\d+) either way"
+              r"\s+\(`RESEMBLANCE_FACTOR`\)", _claims_consts("pitch", "resemblance"),
+              "law.INITIAL_PITCH_DEG, studies.fuzzy.RESEMBLANCE_FACTOR"),
+        Input(r"runs both designs at\s+(\d+) ms and (\S+) ms and requires the same stable points",
+              _claims_consts("h_ms", "half_h_ms"), "RK4_MAX_STEP_S and half of it"),
+        Input(r"\| `peak_command` \| `max \|u\|` after the (\d+) deg pitch disturbance",
+              _claims_consts("pitch"), "law.INITIAL_PITCH_DEG"),
+        Input(r"\*\*Observer \(assumption\)\.\*\* Full order \((\d+) states\)",
+              lambda: (_plant_order(),), "the plant's states (a full-order observer)"),
+        Input(r"the controller is linear \((\d+) states: the observer and `x9`, `x10`\)",
+              lambda: (_plant_order() + 2,), "the plant's states + x9, x10"),
+        Input(r"The frozen gains are the (\d+)\s+of the sweep", _diagnostic_gains,
+              "diagnose's n_frozen default (FROZEN_GRID), equal to the sweep's"),
+        Input(r"inside RK4's stability interval \((\S+) on the real axis\)",
+              _dg("RK4_REAL_AXIS_BOUND"), "RK4_REAL_AXIS_BOUND"),
+        Input(r"gives per point: the largest real\s+part over (\d+) frozen gains spanning the "
+              r"whole output range, the decay ratio of the disturbance\s+response \(peak pitch in "
+              r"the last second of (\d+) s over the first second\)[\s\S]*?definitions \((\d+) deg "
+              r"pitch disturbance, (\d+) s at (\d+) ms; Dryden gust sigma_w = (\d+) ft/s,\s+L_w = "
+              r"(\d+) ft\)\. One stated difference: the fuzzy RMS in turbulence is the RMS of a "
+              r"seeded (\d+) s\s+record after a (\d+) s burn-in", _fuzzy_sweep_defs,
+              "fuzzy_sweep.sweep's n_frozen, DECAY_CHECK_SECONDS, TURBULENCE_BURN_IN_S; "
+              "law.INITIAL_*, TURBULENCE_SIM_SECONDS; DrydenGust()"),
+        Input(r"\| >= (\S+) \(`INFLUENCE_MIN`\) \|", _dg("INFLUENCE_MIN"), "INFLUENCE_MIN"),
+        Input(r"\| >= (\S+) \(`DISK_MARGIN_MIN`\) \|", _dg("DISK_MARGIN_MIN"),
+              "DISK_MARGIN_MIN"),
+        Input(r"\| <= (\d+) deg, the BACT flap travel \(`FLAP_LIMIT_DEG`\) \|",
+              _dg("FLAP_LIMIT_DEG"), "FLAP_LIMIT_DEG"),
+        Input(r"\| <= (\S+) \(`SATURATION_MAX`\) \|", _dg("SATURATION_MAX"), "SATURATION_MAX"),
+        Input(r"\| <= (\S+) \(`TRACKING_MAX`\) \|", _dg("TRACKING_MAX"), "TRACKING_MAX"),
+        Input(r"\| <= (\S+), RK4's real-axis bound;.*?half-disc of radius (\S+) \|",
+              lambda: _dg("RK4_REAL_AXIS_BOUND")() * 2, "RK4_REAL_AXIS_BOUND"),
+        Input(r"The disk margin (\S+) tolerates loop-gain\s+factors (\S+)-(\S+) \(\+-(\S+) "
+              r"dB\) together with \+-(\S+) deg of phase[^|]*?Below R = (\S+) \((\S+) dB "
+              r"between the ends", _disk_margin_meaning,
+              "DISK_MARGIN_MIN and INFLUENCE_MIN, through the balanced disk's formulas"),
+        Input(r"a (\d+)-point logarithmic grid from (\S+) to\s+(\S+) rad/s",
+              lambda: (*_dg("MARGIN_FREQUENCIES")(), *_diag_w_range()),
+              "MARGIN_FREQUENCIES and the grid's range"),
+        Input(r"\| (\d+) deg pitch disturbance, the (\d+) s metrics window \| (\d+) ms \| (\d+) "
+              r"ms \(`[^`]*`\) \|\n\| its continuation to (\d+) s \(decay check only\) \| (\d+) "
+              r"ms \| (\d+) ms \(`[^`]*`\) \|\n\| Dryden turbulence, (\d+) s burn-in and a (\d+) "
+              r"s record \| (\d+) ms \| (\d+) ms \(`[^`]*`\) \|", _steps_ms,
+              "law.INITIAL_*, TURBULENCE_SIM_*, fuzzy simulate.RK4_MAX_STEP_S, "
+              "fuzzy_sweep.DECAY_*, TURBULENCE_*"),
+        Input(r"\(damping ratio below (\S+): the flutter and plunge modes\)",
+              _fd("OBSERVER_MIN_DAMPING"), "observer.OBSERVER_MIN_DAMPING"),
+        Input(r"with a damping ratio of (\S+) \(`OBSERVER_SPEED_FACTOR`",
+              _fd("OBSERVER_MIN_DAMPING"), "observer.OBSERVER_MIN_DAMPING"),
+        Input(r"The shipped designs use the multiple (\S+), not the rule's default (\d+)",
+              _fd("OBSERVER_SPEED", "OBSERVER_SPEED_FACTOR"),
+              "design.OBSERVER_SPEED, observer.OBSERVER_SPEED_FACTOR"),
+        Input(r"With K1 = (\S+), K2 = (\S+), K3 = (\S+), K4 = (\S+) the frozen-gain loop",
+              _fd("NOTE_GAINS"), "controller.NOTE_GAINS (the note's constants)"),
+        Input(r"Box: omega_f (\S+)-(\S+) rad/s, zeta_f (\S+)-(\S+),\s+g (\S+)-(\S+) "
+              r"rad/\(rad/s\), k_min (\S+)-(\S+) \(`design\.BOUNDS`\)",
+              _fd("omega_f", "zeta_f", "g", "k_min"), "design.BOUNDS"),
+        Input(r"four iterations, last relative\s+change recorded\), the PS peak (\S+) of it "
+              r"\(`SMALL_FRACTION`\), the universe (\S+) times it",
+              _fd("SMALL_FRACTION", "UNIVERSE_FACTOR"),
+              "design.SMALL_FRACTION, UNIVERSE_FACTOR"),
+        Input(r"with a speed factor of (\S+)\s+\(`design\.OBSERVER_SPEED`\) instead of the "
+              r"rule's (\d+):", _fd("OBSERVER_SPEED", "OBSERVER_SPEED_FACTOR"),
+              "design.OBSERVER_SPEED, observer.OBSERVER_SPEED_FACTOR"),
+        Input(r"over the 24 points x (\d+) frozen gains spanning the Kfuzz range",
+              _fd("ENVELOPE_SEARCH_GAINS"), "design.ENVELOPE_SEARCH_GAINS"),
+        Input(r"The\s+result\s+is\s+checked\s+on\s+(\d+)\s+gains", _fd("DENSE_GAINS"),
+              "design.DENSE_GAINS"),
+        Input(r"against R_min in\s+\((\S+), (\S+), (\S+), (\S+), (\S+)\), two seeds each",
+              _fd("FRONTIER_INFLUENCES"), "design.FRONTIER_INFLUENCES"),
+        Input(r"\(popsize (\d+), (\d+) generations, (\d+) Nelder-Mead iterations: at most",
+              _fd("ENVELOPE_BUDGET"), "design.ENVELOPE_BUDGET"),
+        Input(r"with a worst real part of at most (\S+) 1/s\s+\(`ENVELOPE_MARGIN`\)",
+              lambda: (-_fd("ENVELOPE_MARGIN")()[0],), "design.ENVELOPE_MARGIN"),
+    ),
+
+    "tether.md": (
+        *_TETHER_TESTS,
+        Input(r"\((\S+) <= tol <= (\S+); below (\S+) the n\^2 eps round-off",
+              lambda: (*_tether_ranges()[6:8], _tether_ranges()[6]), "problem.TOL_RANGE"),
+        Input(r"the residuals\s+at (\d+) and (\d+) give the decay rate",
+              lambda: (_tc("START_DEGREE")()[0],
+                       round(_tc("START_DEGREE")()[0] * _tc("DEGREE_GROWTH")()[0])),
+              "START_DEGREE and START_DEGREE x DEGREE_GROWTH"),
+        Input(r"Damped Newton at degree (\d+) \(`guesses\.START_DEGREE`\)", _tc("START_DEGREE"),
+              "guesses.START_DEGREE"),
+        Input(r"`geodesic\.COARSE_TOL` = (\S+) \(", _tc("COARSE_TOL"), "geodesic.COARSE_TOL"),
+        Input(r"interpolation to degree (\d+) \(`geodesic\.DEGREE_GROWTH` = (\S+)\)",
+              lambda: (round(_tc("START_DEGREE")()[0] * _tc("DEGREE_GROWTH")()[0]),
+                       *_tc("DEGREE_GROWTH")()),
+              "START_DEGREE x DEGREE_GROWTH, and DEGREE_GROWTH"),
+        Input(r"`_newton\.MAX_BROYDEN` = (\d+)\)", _tc("MAX_BROYDEN"), "_newton.MAX_BROYDEN"),
+        Input(r"`_newton\.CHORD_CONTRACTION` = (\S+);", _tc("CHORD_CONTRACTION"),
+              "_newton.CHORD_CONTRACTION"),
+        Input(r"Below degree (\d+) \(`ELIMINATE_FROM_DEGREE`\)", _tc("ELIMINATE_FROM_DEGREE"),
+              "_elimination.ELIMINATE_FROM_DEGREE"),
+        Input(r"\(at\s+least (\d+), `WARM_DEGREE`\)", _tc("WARM_DEGREE"), "guesses.WARM_DEGREE"),
+        Input(r"## Results \(default tolerance (\S+),", _tc("DEFAULT_TOL"), "problem.DEFAULT_TOL"),
+        Input(r"\| result \(note's deployment, tol (\S+)\) \|", _tc("DEFAULT_TOL"),
+              "problem.DEFAULT_TOL"),
+        Input(r"Hill / Clohessy-Wiltshire gradient (\d+) Omega\^2", _tc("GRAVITY_GRADIENT"),
+              "dynamics.GRAVITY_GRADIENT"),
+        Input(r"the equilibrium tension on the vertical is\s+(\d+) l0;", _tc("GRAVITY_GRADIENT"),
+              "dynamics.GRAVITY_GRADIENT (T = 3 m Omega^2 l at rest on the vertical)"),
+        Input(r"tension law gains omega_n = (\d+) Omega", _tc("DEFAULT_OMEGA_N"),
+              "laws.DEFAULT_OMEGA_N"),
+        Input(r"exponential profile, omega_n = (\d+), critical damping", _tc("DEFAULT_OMEGA_N"),
+              "laws.DEFAULT_OMEGA_N"),
+        Input(r"Outside lengths (\S+)-(\S+), ratio 1/(\d+)-(\d+) or (\S+)-(\S+) orbits",
+              lambda: _tether_ranges()[:6], "LENGTH_RANGE, RATIO_RANGE, ORBITS_RANGE"),
+    ),
+
+    "flutter_robustness.md": (_GRID, _ROB_SAMPLES, _ROB_WORST, *_ROB_NOMINALS, *_FROZEN_GAIN,
+                              Input(r"`--connect-timeout` seconds \(default (\d+) s;",
+                                    lambda: (_connect_timeout(),),
+                                    "gncbench.sweep.arguments.DEFAULT_CONNECT_TIMEOUT"), *(
+        Input(rf"\| `{name}` \| (?:relative|absolute) \| (\S+)(?: %)? \.\. (\S+)",
+              _uncertainty(name), f"UncertaintyModel().{name} (low, high; relative in %)")
+        for name in _UNCERTAIN)),
+    "fuzzy.md": (
+        Input(r"the scheduler about (\S+) million times per 24-point sweep \(four times per "
+              r"Runge-Kutta step\s+of the (\d+) s disturbance and the (\d+) s \+ (\d+) s "
+              r"turbulence",
+              _kfuzz_calls, "4 x 24 x the simulated seconds / RK4_MAX_STEP_S"),
+        Input(r"\(range 1, (\d+) random inputs,[\s\S]*?for (\d+) to (\d+) samples; the tests "
+              r"assert\s+\*\*\|error\| <= (\S+) h\^2 / \(hi - lo\)\*\* on it and on a Gaussian "
+              r"system\. With the default \d+ samples\s+on a range of 1 that is (\S+)\.",
+              _sampled_error, "test_sampled_mode_error_is_second_order's settings and bound"),
+        Input(r"`tests/fuzzy/fuzzy_reference_impl\.py`: trapezoid formula,\s+(100 001)-point grid"
+              r"[\s\S]*?agreement within (\S+) of the range \(centroid, bisector\) and (\S+) "
+              r"\(maxima, grid-limited\)",
+              lambda: (*_in_test("fuzzy/fuzzy_reference_impl.py",
+                                 r"def reference\(spec, x, n_grid=(\S+)\):"),
+                       *_in_test("fuzzy/test_fuzzy_engine.py", r"^TOL_INTEGRAL = (\S+)$",
+                                 r"^TOL_MAXIMUM = (\S+)$")),
+              "fuzzy_reference_impl.reference's n_grid, TOL_INTEGRAL, TOL_MAXIMUM"),
+        Input(r"sampled at `samples` \(default (\d+)\)", lambda: _fuzzy_limits()[:1],
+              "gncbench.fuzzy.model.DEFAULT_SAMPLES"),
+        Input(r"With the default (\d+) samples", lambda: _fuzzy_limits()[:1],
+              "gncbench.fuzzy.model.DEFAULT_SAMPLES"),
+        Input(r"nested deeper than (\d+) levels, more than (\d+)\s", lambda: _fuzzy_limits()[1:],
+              "gncbench.fuzzy.fcl.MAX_NESTING, gncbench.fuzzy.model.MAX_RULES"),
+        Input(r"text files of at most (\d+) MiB and (\d+) MiB", lambda: _file_limits_mib()[1:3],
+              "FCL_FILE_MAX_BYTES, CSV_MAX_BYTES"),
+        Input(r"`gncbench.fuzzy.MAX_RULES` = (\d+) rules", lambda: _fuzzy_limits()[2:],
+              "gncbench.fuzzy.model.MAX_RULES"),
+        Input(r"naming the line of rule (\d+)\)", lambda: (_fuzzy_limits()[2] + 1,),
+              "the first rule over MAX_RULES"),
+        Input(r"`fuzzy_envelope\.fcl`, has (\d+)\)", _shipped_rules,
+              "the rules of the shipped fuzzy_maxq.fcl and fuzzy_envelope.fcl"),
+    ),
+
+    "sweeps.md": (
+        Input(r"\| (1) to (10 000 000) cases \|[^\n]*\n\| `seed` \| seed of the sweep \| integer, "
+              r"(0) to (2)\*\*(128) - (1) \|[^\n]*\n[^\n]*\n\| `workers` \|[^\n]*\| (1) to (\d+) \|"
+              r"[\s\S]*?\| 0 < t <= (\d+) \|\n[^\n]*~(0\.25) s of work per chunk, measured\) \| "
+              r"(1) to (100 000) \|",
+              lambda: (1, _sweep_limits()[0], 0, 2, 128, 1, 1, *_sweep_limits()[1:3],
+                       *_sweep_engine(), 1, _sweep_limits()[3]),
+              "gncbench.sweep.arguments: MAX_CASES, MAX_WORKERS, MAX_CONNECT_TIMEOUT, "
+              "MAX_CHUNK; engine.TARGET_CHUNK_SECONDS (the seed's 2**128 - 1 is MAX_SEED)"),
+        Input(r"after (\d+) restarts of the local pool", lambda: (_pool_restarts(),),
+              "gncbench.sweep.backends.MAX_POOL_RESTARTS"),
+        Input(r"or (\d+) worker\s+deaths on Dask \(its `allowed-failures`\)",
+              lambda: (_dask_allowed_failures(),),
+              "Dask's default distributed.scheduler.allowed-failures"),
+        Input(r"a random (\d+)-state closed loop per sample", lambda: (_demo_states(),),
+              "gncbench.sweep.demo.DEMO_STATES"),
+        Input(r"`connect_timeout` \(default (\d+) s;", lambda: (_connect_timeout(),),
+              "gncbench.sweep.arguments.DEFAULT_CONNECT_TIMEOUT"),
+    ),
+
+    "cli.md": (
+        _R12,
+        Input(r"e\.g\. (0644) with umask (022)\)",
+              lambda: (float(f"{0o666 & ~0o022:o}"), float(f"{0o022:o}")),
+              "the mode 0666 & ~umask of the example umask (octal)"),
+        Input(_Q_MAX, _q_at_mach_085, "q = gamma p M^2 / 2 of air at MACH_MAX and 1 or 4.5 atm"),
+        Input(r"\| `tether --l0`, `--lf` \| (\S+) to (\S+) \(the user's length unit\)[^\n]*\n"
+              r"\| `tether` ratio `lf/l0` \(solve, map, law\) \| 1/(\d+) to (\d+) [^\n]*\n"
+              r"\| `tether --orbits` \| (\S+) to (\S+) \|[^\n]*\n"
+              r"\| `tether --tol` \| (\S+) to (\S+) \|", _tether_ranges,
+              "gncbench.tether: LENGTH_RANGE, RATIO_RANGE, ORBITS_RANGE, TOL_RANGE"),
+        Input(r"\| `flutter --mach` \| (\S+) to (\S+) \|[^\n]*\n"
+              r"\| `flutter --q-psf` \| 0 < q <= (10 000) psf \|[^\n]*\n"
+              r"\| `flutter --speed-of-sound` \| (\d+) to (\d+) ft/s \|", _ranges,
+              "the ranges of FlightCondition (MACH_MIN, MACH_MAX, Q_PSF_MAX, "
+              "SPEED_OF_SOUND_RANGE_FTPS)"),
+        Input(r"wing file (\d+) MiB \(`[^`]*`\), FCL file (\d+) MiB \(`[^`]*`\), CSV (\d+) MiB"
+              r"[^|]*?at most (\d+) rules", _file_limits_mib,
+              "WING_FILE_MAX_BYTES, FCL_FILE_MAX_BYTES, CSV_MAX_BYTES, MAX_RULES"),
+    ),
+
+    "README.md": (
+        Input(r"Python >= (\S+)\)", _requires_python, "pyproject.toml: requires-python"),
+    ),
+    "flutter_plant.md": (
+        _R12,
+        Input(_Q_MAX, _q_at_mach_085, "q = gamma p M^2 / 2 of air at MACH_MAX and 1 or 4.5 atm"),
+        Input(r"shocks on the 12 % thick section, above Mach (\S+)\)", lambda: _ranges()[1:2],
+              "MACH_MAX"),
+        Input(r"wing, (\d+) in chord, (\d+) in span", _chord_span_in,
+              "the published planform (PUBLISHED.chord, .span)"),
+        Input(r"Mach outside (\S+)-(\S+) \(the model is subsonic, not transonic\), a dynamic "
+              r"pressure\s+outside 0 < q <= (10 000) psf[^$]*?a speed of sound outside\s+"
+              r"(\d+)-(\d+) ft/s", _ranges,
+              "the ranges of FlightCondition (MACH_MIN, MACH_MAX, Q_PSF_MAX, "
+              "SPEED_OF_SOUND_RANGE_FTPS)"),
+        Input(r"\((\d+) chordwise x (\d+)\s+spanwise boxes[^$]*?covers Mach (\d+)-(\S+) "
+              r"\((\d+) values\) and reduced frequency (\d+)-(\S+) \((\d+)\s+values\)",
+              _mesh_and_table, "the default Mesh and the shipped table's grid"),
+        Input(r"the hinge line at (\d+) % chord and the control-surface edges\s+at (\d+) % and "
+              r"(\d+) % of the span", _flap_geometry,
+              "the control surface of DEFAULT_ASSUMPTIONS"),
+        Input(r"wind-off frequencies of (\S+) Hz and (\S+) Hz against the measured (\S+) Hz "
+              r"and\s+(\S+) Hz", _wind_off_hz,
+              "sqrt(k/m) of the published data, and the measured frequencies"),
+        Input(r"Static unbalance (\d+) \(", lambda: (_wing()[1].static_unbalance,),
+              "WingAssumptions.static_unbalance"),
+        Input(r"Structural damping (\S+) of critical in both modes",
+              lambda: (_wing()[1].damping_ratio_plunge,), "WingAssumptions.damping_ratio_*"),
+        Input(r"Control surface: (\d+) % chord, (\d+)-(\d+) % of the span",
+              lambda: (100 * _wing()[1].flap_chord_fraction, *_flap_geometry()[1:]),
+              "the control surface of DEFAULT_ASSUMPTIONS"),
+        Input(r"Actuator: second order, (\d+) Hz, damping (\S+) \(assumed\)",
+              lambda: (_wing()[1].actuator_natural_frequency_hz,
+                       _wing()[1].actuator_damping_ratio),
+              "WingAssumptions.actuator_*"),
+    ),
+}
+"""Per page: inputs and definitions written in prose, each checked against the code."""
+
+
+# ------------------------------------------------------------------ (b) non-result kinds
+
+def _grid() -> tuple[set[float], set[float]]:
+    from gncbench.flutter import DESIGN_POINTS
+
+    return ({p.mach for p in DESIGN_POINTS.points}, {p.q_psf for p in DESIGN_POINTS.points})
+
+
+@dataclass(frozen=True)
+class Kind:
+    """A kind of number that is not a result: a pattern whose group 1 (or whole match) is
+    the number's context, a test on the number itself, and the reason."""
+
+    pattern: str
+    reason: str
+    accepts: Callable[[str], bool] = lambda tok: True
+    flags: int = re.M
+
+
+_REF = (r"(?:Eqs?\.|Equations?|Figs?\.|Figures?|Tables?|Sections?|Secs?\.|Refs?\.|Appendix|"
+        r"issues?|item)")
+KINDS: tuple[Kind, ...] = (
+    Kind(_REF + r"\s*\(?\d+[a-z]?\)?(?:\s*(?:-|,|and|to|or)\s*\(?\d+[a-z]?\)?)*",
+         "a reference to an equation, figure, table or section of the notes, or an issue"),
+    Kind(r"\((\d{1,2}[a-f]?)\)|\((\d{1,2}[a-f]?)-(\d{1,2}[a-f]?)\)|\((\d{1,2}[a-f]?), as printed",
+         "an equation label of the notes ((1b), (8)-(10))"),
+    Kind(r"\^\(?-?\d+(?:/\d+)?\)?|\b1/(?=[a-zA-Z(\d])|(?<=[a-zA-Z])\d(?![\w.])",
+         "a unit exponent or the 1 of a reciprocal unit (ft^2, 1/s, m/s^2, x2)"),
+    Kind(r"^\s*(?:[-*] )?\d+\.(?=\s)", "a list ordinal"),
+    Kind(r"\b(?:max|min)\((\d+), |[-+] (1)\)|\[(0), (1)\]|\b(0) <=? \w+ <=? (1)\b|"
+         r"\b(0) < \w+ <=|\bsamples - (1)\b",
+         "a constant of a written formula or interval (max(0, a + b - 1), [0, 1])"),
+    Kind(r"\b(?:Python|NumPy|SciPy|version|v)\s*\d+(?:\.\d+)+(?:\s*or newer)?",
+         "a version number"),
+    Kind(r"\b(?:TP|TM|CR|NASA|AIAA|AGARD)[- ]\d[\d-]*\d\b|\((?:19|20)\d\d\)|"
+         r"\b(?:19|20)\d\d(?=[),.;])(?<=(?:, |\. | \()(?:19|20)\d\d)",
+         "a report number or a year of the cited literature"),
+    Kind(r"\]\([^)]*\)|https?://\S+", "a link target"),
+    Kind(r"\b[A-Z][A-Za-z]+ ((?:1[6-9]|20)\d\d)\b", "a year of the cited literature after its "
+         "author (Hill 1878, Brown, Cai and DasGupta 2001)"),
+    Kind(r"\b[A-Z][A-Za-z. ]+ (\d+) \(((?:1[6-9]|20)\d\d)\)\.?$|\bTM X-(\d+)",
+         "a volume and year, or a report number, of a reference"),
+    Kind(r"\bMach (\d\.\d+)(?:(?:-| and )(\d\.\d+))?",
+         "a Mach number of the design grid naming a point (or two: Mach 0.50-0.70, Mach 0.50 "
+         "and 0.60)", lambda tok: float(tok) in _grid()[0]),
+    Kind(r"\b(\d+)(?:-| and )(\d+) psf|\b(\d+) psf",
+         "a dynamic pressure of the design grid naming a point (or the ends of a run of them: "
+         "175-225 psf)", lambda tok: float(tok) in _grid()[1]),
+    Kind(r"^\| Mach \\ q psf \|.*$", "a dynamic pressure of the design grid heading a column",
+         lambda tok: float(tok) in _grid()[1]),
+)
+
+
+def _n_points() -> int:
+    from gncbench.flutter import DESIGN_POINTS
+
+    return len(DESIGN_POINTS.points)
+
+
+def _n_rules() -> int:
+    from gncbench.flutter.controllers.fuzzy.rules import TABLE1
+
+    return sum(len(row) for row in TABLE1.values())
+
+
+def _exit_statuses() -> set[int]:
+    from gncbench.cli._signals import EXIT_TERMINATED
+    from gncbench.cli.main import EXIT_INPUT, EXIT_NOT_CONVERGED, EXIT_OK
+
+    return {EXIT_OK, 1, EXIT_INPUT, EXIT_NOT_CONVERGED, 128 + 2, EXIT_TERMINATED}
+
+
+KINDS += (
+    Kind(r"\b(\d+)(?:-point| design points| points| flight conditions| design conditions)\b|"
+         r"\bof (\d+)\b|\b\d+/(\d+)\b|\ball (\d+)\b",
+         "the number of design points of the code's grid (DESIGN_POINTS)",
+         lambda tok: int(tok) == _n_points()),
+    Kind(r"\b(\d+)(?:-rule| rules\b)", "the number of rules of the note's Table 1 (TABLE1)",
+         lambda tok: int(tok) == _n_rules()),
+    Kind(r"\b[Ee]xit(?:\s+with)?\s+status\s+(?:\*\*)?(\d+)|\b(\d+) for a non-converged solve\b|"
+         r"\bexits (\d+)\b|\band (\d+) for (?:a )?(?:non-converged|a "
+         r"solve)|\bexit (\d+)\b|\(Ctrl-C:\s+, (\d+)\)|\bexit status\s+(\d+)",
+         "an exit status of the command line (gncbench.cli.main.EXIT_*)",
+         lambda tok: int(tok) in _exit_statuses()),
+    Kind(r"\bNACA \d{4}|\bR-\d+a?\b|\bSF6\b|\bIEC \d+-\d+|\bGPL[- ]\d(?:\.\d)?(?:-or-later)?"
+         r"(?: or \d)?|\bUTF-8|\bSHA-256|\b(?:float|int)\d\d",
+         "a name with a number in it (a section, a gas, a standard, a licence, an encoding)"),
+    Kind(r"\b(\d+(?:\.\d+)?) (?:min|s|ms)(?: (\d+) s)?(?= on (?:the |two |a )?(?:\d-core|\d "
+         r"|shared|same|two|idle|loaded))|\btook (\d+(?:\.\d+)?) (?:min|s)\b|"
+         r"\bload average (\d+(?:\.\d+)?)(?:(?:-| to )(\d+(?:\.\d+)?))?|"
+         r"\b(\d)(?:-core| cores| shared cores| CPUs)\b",
+         "a run time stated with its machine and load, the load average, the machine's cores "
+         "(measured, not reproducible by a test; tests/test_docs_times.py checks that README "
+         "and index state them)"),
+    Kind(r"\b(?:\d+(?:\.\d+)?|l0) -> (?:\d+(?:\.\d+)?)\b",
+         "a tether case label l0 -> lf (the case's inputs)"),
+)
+
+
+_OPTION = re.compile(r"--(?:samples|seed|seeds|popsize|maxiter|nm-maxiter|min-influence|"
+                     r"match-flutter-data|order|repeat|n|workers)[ =]([\d.,]+)")
+
+ECHO = Kind(r"\b(\d+) (?:accepted )?samples\b|\bsame seed \(?(\d+)|\bseed (\d+)\b|"
+            r"\btolerance (\d\.\d+)\b|\bpopsize (\d+)|\b(\d+) generations|"
+            r"\b(\d+) Nelder-Mead iterations|\bR_min = (\d+(?:\.\d+)?)",
+            "a command option's value echoed in prose (the same value follows the option in a "
+            "command of the page)")
+
+
+def _options(text: str) -> set[str]:
+    """The values of the options of the page's commands (code blocks and inline code)."""
+    code = re.findall(r"```.*?```|`[^`]*`", text, re.S)
+    return {v for c in code for m in _OPTION.finditer(c) for v in m.group(1).split(",") if v}
+
+
+def kind_spans(text: str) -> list[tuple[Span, str, Callable[[str], bool]]]:
+    masked = prose(text)
+    out = []
+    options = _options(text)
+    echo = Kind(ECHO.pattern, ECHO.reason,
+                lambda tok: tok in options or any(float(tok) == float(o) for o in options
+                                                  if re.fullmatch(r"\d+(?:\.\d+)?", o)))
+    for k in (*KINDS, echo):
+        for m in re.finditer(k.pattern, masked, k.flags):
+            spans = [m.span(g) for g in range(1, m.re.groups + 1) if m.group(g) is not None]
+            for span in spans or [m.span()]:
+                out.append((span, k.reason, k.accepts))
+    return out
+
+
+GENERATED: dict[str, str] = {
+    "assumptions.md": "the list `gncbench reproduce` writes, compared whole with what the "
+                      "reproduction writes by tests/report/test_reproduce_e2e.py::"
+                      "test_assumptions_page_matches_the_reproduction",
+}
+"""Pages whose whole text is a command's output, checked whole by the named test."""
+
+BENCHMARKS: dict[str, tuple[str | tuple[str, str], ...]] = {
+    "README.md": ("## Benchmarks",),
+    "fuzzy.md": ("## Performance",),
+    "sweeps.md": ("## Speed",),
+    "tether.md": ("## Performance",),
+    "index.md": ("## Reproducing both notes",),
+    "cli.md": (("| where the commands live |", "\n"),),
+    "flutter_fuzzy.md": ("## Speed",),
+    "flutter_controllers.md": ("## Performance",),
+    "flutter_robustness.md": ("## Speed",),
+}
+"""Benchmark sections: their numbers (times, rates and the settings they were measured with)
+are a benchmark script's output on the machine and load the section states, which a test
+cannot reproduce (tests/test_docs_times.py checks that the conditions are stated)."""
+
+
+DERIVATIONS: dict[str, tuple[str | tuple[str, str], ...]] = {
+    "tether.md": ("### Equations of motion (1), derived", "### Time transformation, (5) and (6)",
+                  "### Canonical equations: where the print differs",
+                  ("## The boundary-value problem", "### Numerical method")),
+}
+"""Sections that derive equations: their numbers are the equations' coefficients and the
+boundary values, written in prose; the derivation itself is checked by sympy
+(tests/tether/test_tether_sympy.py)."""
+
+
+def benchmark_spans(page: str) -> list[Span]:
+    """The benchmark sections of ``page``, and its references section (volumes, pages and
+    years of the cited literature)."""
+    text = PAGES[page].read_text(encoding="utf-8")
+    out = []
+    if "\n## References\n" in text:
+        start = text.index("\n## References\n")
+        out.append((start, start + len(ex.section(text, "## References\n"))))
+    for heading in (*BENCHMARKS.get(page, ()), *DERIVATIONS.get(page, ())):
+        start = text.index(heading[0] if isinstance(heading, tuple) else heading)
+        body = ex.section(text, heading)
+        if heading in BENCHMARKS.get(page, ()):
+            assert "load" in body and ("core" in body or "machine" in body), (page, heading)
+        out.append((start, start + len(body)))
+    return out
+
+
+# ------------------------------------------------------------------ (c) the gap
+
+KNOWN_GAPS: dict[str, int] = {
+    "cli.md": 11,
+    "flutter_controllers.md": 15,
+    "flutter_fuzzy.md": 87,
+    "flutter_plant.md": 13,
+    "flutter_robustness.md": 53,
+    "fuzzy.md": 26,
+    "sweeps.md": 19,
+    "tether.md": 42,
+}
+"""Per page, the numbers neither checked nor of a non-result kind (asserted exactly: lower a
+count when a number gets its check; a page not listed has none). The uncovered numbers are
+printed with their lines by ``pytest tests/test_docs_number_coverage.py -s``."""
+
+
+EXPENSIVE_ONLY: dict[str, int] = {
+    "flutter_fuzzy.md": 8,
+    "flutter_robustness.md": 224,
+}
+"""Per page, the numbers checked **only** by an ``expensive`` Source (the 1000-sample
+robustness runs, the six-times-budget envelope designs): they count as checked above, but
+their check runs only with ``GNCBENCH_DOCS_EXPENSIVE=1``, not in the slow suite (asserted
+exactly, as KNOWN_GAPS; a page not listed has none)."""
+
+
+def uncovered(page: str, expensive: bool = True) -> list[Token]:
+    """The numbers of ``page`` neither checked nor of a stated kind (with
+    ``expensive=False``, the numbers only an expensive Source checks count as unchecked)."""
+    text = PAGES[page].read_text(encoding="utf-8")
+    if page in GENERATED:
+        return []
+    checked = checked_spans(page, expensive) + benchmark_spans(page)
+    kinds = kind_spans(text)
+    out = []
+    for t in tokens(text):
+        if any(s <= t.start and t.end <= e for s, e in checked):
+            continue
+        if any(s <= t.start and t.end <= e and ok(t.text) for (s, e), _, ok in kinds):
+            continue
+        out.append(t)
+    return out
+
+
+def expensive_only(page: str) -> list[Token]:
+    """The numbers of ``page`` that only an expensive Source checks."""
+    full = {(t.start, t.end) for t in uncovered(page)}
+    return [t for t in uncovered(page, expensive=False) if (t.start, t.end) not in full]
+
+
+def _report(page: str, loose: list[Token]) -> str:
+    lines = PAGES[page].read_text(encoding="utf-8").splitlines()
+    rows = [f"  {page}:{t.line}: {t.text!r} in {lines[t.line - 1].strip()[:100]!r}"
+            for t in loose]
+    return f"{page}: {len(loose)} uncovered numbers\n" + "\n".join(rows)
+
+
+@pytest.mark.parametrize("page", list(PAGES))
+def test_every_number_is_checked_or_of_a_stated_kind(page):
+    loose = uncovered(page)
+    print(_report(page, loose))
+    assert len(loose) == KNOWN_GAPS.get(page, 0), _report(page, loose)
+
+
+@pytest.mark.parametrize("page", list(PAGES))
+def test_inputs_are_the_codes_constants(page):
+    text = PAGES[page].read_text(encoding="utf-8")
+    from docs_commands import same_number
+
+    for inp in INPUTS.get(page, ()):
+        docs = find_once(inp.doc, text, page).groups()
+        got = inp.value()
+        assert len(docs) == len(got), (inp.doc, docs, got)
+        bad = [(d, g) for d, g in zip(docs, got, strict=True)
+               if not same_number(d.replace(" ", ""), repr(float(g)))]
+        assert not bad, (inp.doc, inp.reason, bad)
+
+
+@pytest.mark.parametrize("page", list(PAGES))
+def test_numbers_checked_only_by_expensive_sources_are_counted(page):
+    only = expensive_only(page)
+    print(_report(page, only).replace("uncovered numbers", "numbers checked only by an "
+                                      "expensive Source (GNCBENCH_DOCS_EXPENSIVE=1)"))
+    assert len(only) == EXPENSIVE_ONLY.get(page, 0), _report(page, only)
+
+
+def test_known_gaps_name_pages():
+    assert set(KNOWN_GAPS) <= set(PAGES) and set(EXPENSIVE_ONLY) <= set(PAGES)
+
+
+def test_the_tokeniser_leaves_out_code_and_finds_prose():
+    text = ("Stable at 19 of 24 (Eq. (9), Fig. 3).\n```bash\ngncbench x --samples 1000\n```\n"
+            "1. `--seed 7` gives 0.25 1/s^2 at Mach 0.5, 100 psf and 110 psf.\n\n"
+            "    x = 3 y                (5)\n")
+    toks = [t.text for t in tokens(text)]
+    assert toks == ["19", "24", "9", "3", "1", "0.25", "1", "2", "0.5", "100", "110"]
+    assert [t.text for t in tokens("range +-0.02219 rad, -3 % and 2.5e-4, -1.5 +- 0.65j.")] == [
+        "0.02219", "-3", "2.5e-4", "-1.5", "0.65"]
+    kinds = kind_spans(text)
+    kept = [t.text for t in tokens(text)
+            if not any(s <= t.start and t.end <= e and ok(t.text) for (s, e), _, ok in kinds)]
+    # "of 24" is the grid's count; 110 psf is not a design point: it stays a number to check
+    assert kept == ["19", "0.25", "110"]
+
+
+def test_an_unchecked_number_is_counted(monkeypatch):
+    """A number added to a page without a check is uncovered; one inside a declared
+    Number's capture, or of a stated kind, is not."""
+    page = "flutter_plant.md"
+    text = PAGES[page].read_text(encoding="utf-8")
+    before = len(uncovered(page))
+    added = text.replace("## Diagnostics", "The model flutters at 123.4 psf.\n\n## Diagnostics")
+
+    class Page:
+        name = page
+
+        @staticmethod
+        def read_text(encoding="utf-8"):
+            return added
+
+    monkeypatch.setitem(PAGES, page, Page)
+    monkeypatch.setitem(ex.PAGES, page, Page)
+    loose = uncovered(page)
+    assert len(loose) == before + 1
+    assert [t.text for t in loose].count("123.4") == 1
+
+
+def test_an_input_that_differs_from_the_code_fails():
+    inp = INPUTS["flutter_plant.md"][-1]  # actuator 25 Hz, damping 0.7
+    from docs_commands import same_number
+
+    wrong = "Actuator: second order, 26 Hz, damping 0.7 (assumed)"
+    docs = find_once(inp.doc, wrong, "page").groups()
+    assert not all(same_number(d, repr(float(g))) for d, g in zip(docs, inp.value(), strict=True))
+
+
+def test_an_echoed_option_needs_its_command():
+    """"1000 samples" is an option's value only where a command of the page passes it."""
+    text = "Two runs of 1000 samples and one of 500 samples.\n```\ngncbench x --samples 1000\n```\n"
+    kinds = kind_spans(text)
+    kept = [t.text for t in tokens(text)
+            if not any(s <= t.start and t.end <= e and ok(t.text) for (s, e), _, ok in kinds)]
+    assert kept == ["500"]
+
+
+def test_a_run_of_design_points_names_grid_values_only():
+    """"175-225 psf" and "Mach 0.50-0.70" name design points; an end off the grid stays a
+    number to check."""
+    text = "At Mach 0.50 at 175-226 psf and Mach 0.50-0.65, and 125 and 200 psf.\n"
+    kinds = kind_spans(text)
+    kept = [t.text for t in tokens(text)
+            if not any(s <= t.start and t.end <= e and ok(t.text) for (s, e), _, ok in kinds)]
+    assert kept == ["226", "0.65"]
