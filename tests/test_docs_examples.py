@@ -958,7 +958,7 @@ SOURCES: tuple[Source, ...] = (
     Source("flutter_robustness.md", r"--samples 1000 --seed 1 --no-progress --json", (
         *(_robustness_row(c) for c in ("open-loop", "lqg", "reduced", "fuzzy")),
     ), where=("Two runs of 1000 samples", "Conditioned on the measured"),
-        expensive="1000 samples of 4 controllers: CPU 119.5 s, / 2 = 59.8 s (load 6.9)"),
+        expensive="1000 samples of 4 controllers: 46.8 s wall on the quiet 2-core machine"),
     Source("flutter_robustness.md", r"--samples 1000 --seed 1 --no-progress --json", (
         Number(r"stabilise all (\d+) points on the nominal plant and keep P\(stable\) >= 0\.95 "
                r"\(lower bound\) at (\d+) of them", _robust("lqg", "n_nominal", "n_robust")),
@@ -969,7 +969,7 @@ SOURCES: tuple[Source, ...] = (
         Number(r"mean (\S+) there, lowest (\S+) \(Mach (\S+), (\d+) psf\)",
                _robust("fuzzy", "mean_nominal", "lowest")),
     ), where=("Findings:", "* **Conditioning"),
-        expensive="1000 samples of 4 controllers: CPU 119.5 s, / 2 = 59.8 s (load 6.9)"),
+        expensive="1000 samples of 4 controllers: 46.8 s wall on the quiet 2-core machine"),
     Source("flutter_robustness.md",
            r"--samples 1000 --seed 1 --controllers open-loop,lqg,lqg-scheduled,reduced "
            r"--no-progress", (
@@ -1045,7 +1045,7 @@ SOURCES: tuple[Source, ...] = (
     Source("flutter_robustness.md", r"--samples 1000 --seed 1 --no-progress --json", (
         Number(r"against (\S+) unconditioned\)", _robust("lqg", "mean_nominal")),
     ), where=("* **Conditioning", "* None of these"),
-        expensive="1000 samples of 4 controllers: CPU 119.5 s, / 2 = 59.8 s (load 6.9)"),
+        expensive="1000 samples of 4 controllers: 46.8 s wall on the quiet 2-core machine"),
 )
 """The guide's numbers and the command (or Python block) that prints each."""
 
