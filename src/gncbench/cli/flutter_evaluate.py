@@ -47,7 +47,9 @@ def add_commands(cmds: argparse._SubParsersAction) -> None:
     p.add_argument("--controller", required=True, metavar="NAME",
                    help="one of: " + ", ".join(CONTROLLER_NAMES))
     p.add_argument("--order", type=int, default=None,
-                   help="order of the reduced controller (default 6; 1..full order)")
+                   help="order of the reduced controller (default 6; from the number of unstable "
+                   "controller modes, kept exactly, to the full order: 2..16 for the shipped "
+                   "max-q LQG)")
     p.add_argument("--fcl", metavar="FILE", default=None,
                    help="with --controller fuzzy: your own Kfuzz system (IEC 61131-7 FCL; "
                    "inputs x2hat in rad and x4hat in rad/s, output kfuzz) in place of the "

@@ -16,7 +16,7 @@ from ..flutter.controllers.law import (
     default_plant_fn,
     siso,
 )
-from ..flutter.controllers.note_units import NOTE_UNITS, NOTE_UNITS_SOURCE
+from ..flutter.controllers.note_units import NOTE_UNITS, NOTE_UNITS_REFERENCE, NOTE_UNITS_SOURCE
 from ..flutter.evaluation.evaluate import Evaluation
 from ..flutter.model.conditions import DESIGN_POINTS
 from ..flutter.studies.linear import (
@@ -131,9 +131,7 @@ def build(ctx: ReportContext) -> Section:
         "unit_variants": study.unit_variants,
         "weights_units": NOTE_UNITS.label,
         # the figures the cited source gives (NOTE_UNITS_SOURCE, printed beside the verdicts)
-        "weights_units_source": {"text": NOTE_UNITS_SOURCE, "report": "NASA/TP-1998-206270",
-                                 "year": 1998, "number": 206270, "mass_slug": 6.08,
-                                 "pitch_inertia_slug_ft2": 2.80, "flap_limit_deg": 12},
+        "weights_units_source": {"text": NOTE_UNITS_SOURCE, **NOTE_UNITS_REFERENCE},
         "claims": [{"claim": c.claim, "verdict": c.verdict, "evidence": c.evidence,
                     "numbers": c.numbers, "source": c.note} for c in claims],
         "study_seconds": study.seconds,

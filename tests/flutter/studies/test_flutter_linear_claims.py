@@ -399,3 +399,14 @@ def test_pitch_sensor_is_weighted_in_radians():
     assert nominal_note_weights(p, deg).theta[0, 0] == pytest.approx((np.pi / 180) ** 2)
     assert nominal_note_weights(plant(DESIGN_POINTS.max_q_point)).theta[0, 0] == pytest.approx(
         0.3048**2, rel=1e-14)
+
+
+def test_order_help_states_the_range_the_error_gives(run_cli):
+    """``--help`` and the out-of-range error name the same bounds of ``--order``."""
+    import re
+
+    _, help_text, _ = run_cli("flutter", "evaluate", "--help")
+    lo, hi = re.search(r"to the full order: (\d+)\.\.(\d+)", " ".join(help_text.split())).groups()
+    status, _, err = run_cli("flutter", "evaluate", "--controller", "reduced", "--order",
+                             str(int(lo) - 1))
+    assert status == 2 and f"{lo} <= order <= {hi}" in err

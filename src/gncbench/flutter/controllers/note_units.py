@@ -30,12 +30,14 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from types import MappingProxyType
+from typing import Any
 
 from gncbench.errors import InputError
 from gncbench.units import DEG, FT, INCH
 
 __all__ = [
     "NOTE_UNITS",
+    "NOTE_UNITS_REFERENCE",
     "NOTE_UNITS_SOURCE",
     "UNIT_SYSTEMS",
     "UnitSystem",
@@ -70,10 +72,18 @@ class UnitSystem:
 NOTE_UNITS: UnitSystem = UnitSystem("ft, rad; y in ft/s^2", _FT_PER_M, 1.0)
 """The nominal reading of the note's Eq. (8): ft, rad, accelerometer in ft/s^2."""
 
+NOTE_UNITS_REFERENCE: Mapping[str, Any] = MappingProxyType({
+    "report": "NASA/TP-1998-206270", "year": 1998, "number": 206270, "mass_slug": 6.08,
+    "pitch_inertia_slug_ft2": 2.80, "flap_limit_deg": 12})
+"""The cited source's figures (Waszak, NASA/TP-1998-206270): its BACT model's mass (slug),
+pitch inertia (slug ft^2) and flap limit (deg), quoted for their units (the plant's own mass and
+inertia are the Benchmark Models Program's, :data:`gncbench.flutter.model.wing.PUBLISHED`)."""
+
 NOTE_UNITS_SOURCE: str = (
-    "Waszak, NASA/TP-1998-206270 (NASA's BACT model in English units with angles in radians: "
-    "mass 6.08 slug, pitch inertia 2.80 slug ft^2, lift slope per rad, flap limit +-12 deg); "
-    "the note gives q in psf")
+    f"Waszak, {NOTE_UNITS_REFERENCE['report']} (NASA's BACT model in English units with angles "
+    f"in radians: mass {NOTE_UNITS_REFERENCE['mass_slug']:.2f} slug, pitch inertia "
+    f"{NOTE_UNITS_REFERENCE['pitch_inertia_slug_ft2']:.2f} slug ft^2, lift slope per rad, flap "
+    f"limit +-{NOTE_UNITS_REFERENCE['flap_limit_deg']} deg); the note gives q in psf")
 """Why :data:`NOTE_UNITS` is the nominal reading."""
 
 UNIT_SYSTEMS: Mapping[str, UnitSystem] = MappingProxyType({u.label: u for u in (
