@@ -989,7 +989,7 @@ SOURCES: tuple[Source, ...] = (
                _worst_case("fuzzy", "flap_effectiveness", "aerodynamic_centre",
                            "lift_curve_slope")),
     ), where=("Worst cases at nominally stable points", "Conditioned on the measured"),
-        expensive="1000 samples of 4 controllers: 93 s on the idle 2-core machine"),
+        expensive="1000 samples of 4 controllers: 46.8 s wall on the quiet 2-core machine"),
     Source("flutter_robustness.md",
            r"--samples 1000 --seed 1 --controllers open-loop,lqg,lqg-scheduled,reduced "
            r"--no-progress", (
@@ -1011,7 +1011,7 @@ SOURCES: tuple[Source, ...] = (
         Number(r"The aerodynamic centre dominates here\s+too \(Spearman (\S+)\)",
                _spearman("fuzzy", "aerodynamic_centre")),
     ), where=("Findings:", "* **Conditioning"),
-        expensive="1000 samples of 4 controllers: 93 s on the idle 2-core machine"),
+        expensive="1000 samples of 4 controllers: 46.8 s wall on the quiet 2-core machine"),
     Source("flutter_robustness.md",
            r"--samples 1000 --seed 1 --controllers open-loop,lqg,lqg-scheduled,reduced "
            r"--no-progress", (
