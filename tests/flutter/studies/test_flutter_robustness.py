@@ -212,7 +212,7 @@ def test_the_stacked_plants_and_linear_loops_are_the_per_point_ones_bit_for_bit(
     eigenvalues."""
     from gncbench.flutter.analysis.simulate import closed_loop_matrices
     from gncbench.flutter.studies.robustness import perturbed_closed_loops, perturbed_plants
-    from gncbench.flutter.studies.robustness.study import _linear_loops, _plant_stack
+    from gncbench.flutter.studies.robustness.study import _plant_stack
 
     p = sample_perturbation(setup.model, case_rng(123, 3))
     ap, bu, cy, dyu = _plant_stack(setup, p)
@@ -224,7 +224,8 @@ def test_the_stacked_plants_and_linear_loops_are_the_per_point_ones_bit_for_bit(
     loops = perturbed_closed_loops(setup, p)
     for ctrl in setup.controllers:
         if ctrl.systems[0] is not None:
-            stacked = _linear_loops(ap, bu, cy, dyu, ctrl.systems)
+            stacked = closed_loop_matrices(ap, bu, cy, dyu, *(  # plant i with controller i
+                np.concatenate([k[m] for k in ctrl.systems]) for m in range(4)))[0]
             for i, (a, b, c, d) in enumerate(plants):
                 ref = closed_loop_matrices(a, b, c, d, *ctrl.systems[i])[0]
                 assert ref.shape[0] == 1 and np.array_equal(stacked[i], ref[0])

@@ -200,30 +200,34 @@ def closed_loop_matrices(
     ap: NDArray[np.float64],
     bu: NDArray[np.float64],
     cy: NDArray[np.float64],
-    dyu: float,
+    dyu: float | NDArray[np.float64],
     ak: NDArray[np.float64],
     bk: NDArray[np.float64],
     ck: NDArray[np.float64],
     dk: NDArray[np.float64],
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """State matrices of one plant in the loop ``u = K(s) y`` with each of ``k`` controllers.
+    """State matrices of one plant in the loop ``u = K(s) y`` with each of ``k`` controllers
+    (or of ``k`` plants, each with its own controller).
 
     The interconnection of the study: the measurement ``y = Cy x + Dyu u`` (accelerometer,
     with feed-through of the command), the controller ``xk' = Ak xk + Bk y``,
     ``u = Ck xk + Dk y``, and the algebraic loop through the two feed-throughs solved as
     ``u = (1 - Dk Dyu)^-1 (Ck xk + Dk Cy x)``. Batched over a stack of SISO controllers of one
     order (the frozen-gain systems of a gain-scheduled law; a stack of one for a linear law);
-    the closed-loop state is ``[x, xk]``.
+    the closed-loop state is ``[x, xk]``. Given stacks of ``k`` plants (``ap`` of shape
+    ``(k, n, n)`` and so on), controller ``i`` closes the loop of plant ``i`` (the points of a
+    study at once): the same elementwise operations, so the same values bit for bit as one call
+    per plant.
 
     Parameters
     ----------
-    ap : ndarray, shape (n, n)
+    ap : ndarray, shape (n, n) or (k, n, n)
         Plant dynamics (1/s), SI states.
-    bu : ndarray, shape (n, 1)
+    bu : ndarray, shape (n, 1) or (k, n, 1)
         Plant input column of the command ``u`` = ``delta_cmd`` (state units per rad and s).
-    cy : ndarray, shape (1, n)
+    cy : ndarray, shape (1, n) or (k, 1, n)
         Measurement row (m/s^2 per state unit).
-    dyu : float
+    dyu : float or ndarray, shape (k,)
         Feed-through of the command to the measurement (m/s^2 per rad).
     ak : ndarray, shape (k, nk, nk)
         Controller dynamics (1/s); ``nk`` may be 0.
@@ -246,18 +250,22 @@ def closed_loop_matrices(
     InputError
         An ill-posed loop, ``|1 - Dk Dyu| < 1e-12``, for any controller of the stack.
     """
+    if np.ndim(ap) == 2:  # one plant for the whole stack of controllers
+        ap, bu, cy = ap[None], bu[None], cy[None]
+    else:
+        dyu = np.asarray(dyu)[:, None, None]
     loop = 1.0 - dk * dyu  # (k, 1, 1)
     if np.any(np.abs(loop) < 1e-12):
         raise InputError("controller", "an ill-posed loop", "1 - Dk Dp != 0")
     m_inv = 1.0 / loop
-    u_x = m_inv * dk * cy[None]  # (k, 1, n)
+    u_x = m_inv * dk * cy  # (k, 1, n)
     u_k = m_inv * ck  # (k, 1, nk)
-    y_x = cy[None] + dyu * u_x
+    y_x = cy + dyu * u_x
     y_k = dyu * u_k
-    n, nk, ns = ap.shape[0], ak.shape[1], ak.shape[0]
+    n, nk, ns = ap.shape[1], ak.shape[1], max(ak.shape[0], ap.shape[0])
     a = np.empty((ns, n + nk, n + nk))
-    a[:, :n, :n] = ap[None] + bu[None] @ u_x
-    a[:, :n, n:] = bu[None] @ u_k
+    a[:, :n, :n] = ap + bu @ u_x
+    a[:, :n, n:] = bu @ u_k
     a[:, n:, :n] = bk @ y_x
     a[:, n:, n:] = ak + bk @ y_k
     return a, np.concatenate([u_x, u_k], axis=2)

@@ -340,35 +340,6 @@ def _plant_stack(setup: RobustnessSetup, p: Perturbation
     return tuple(out)
 
 
-def _linear_loops(ap: NDArray[np.float64], bu: NDArray[np.float64], cy: NDArray[np.float64],
-                  dyu: NDArray[np.float64], systems: Sequence[tuple[NDArray[np.float64], ...]]
-                  ) -> NDArray[np.float64]:
-    """The closed loops of a linear law at every point, stacked: ``(P, n + nk, n + nk)`` (1/s).
-
-    :func:`gncbench.flutter.analysis.simulate.closed_loop_matrices` of each point's plant
-    (stacks of :func:`_plant_stack`) with its one controller ``systems[i]``, batched over the
-    points: the same elementwise operations and outer products, so the same values bit for
-    bit.
-    """
-    ak, bk, ck, dk = (np.concatenate([s[m] for s in systems]) for m in range(4))
-    d = dyu[:, None, None]
-    loop = 1.0 - dk * d
-    if np.any(np.abs(loop) < 1e-12):
-        raise InputError("controller", "an ill-posed loop", "1 - Dk Dp != 0")
-    m_inv = 1.0 / loop
-    u_x = m_inv * dk * cy
-    u_k = m_inv * ck
-    y_x = cy + d * u_x
-    y_k = d * u_k
-    n, nk = ap.shape[1], ak.shape[1]
-    a = np.empty((ap.shape[0], n + nk, n + nk))
-    a[:, :n, :n] = ap + bu @ u_x
-    a[:, :n, n:] = bu @ u_k
-    a[:, n:, :n] = bk @ y_x
-    a[:, n:, n:] = ak + bk @ y_k
-    return a
-
-
 def evaluate_perturbation(setup: RobustnessSetup, p: Perturbation) -> dict[str, list[float]]:
     """Largest closed-loop real eigenvalue (1/s) per controller at every point, for ``p``.
 
@@ -400,7 +371,8 @@ def evaluate_perturbation(setup: RobustnessSetup, p: Perturbation) -> dict[str, 
         elif all(k is None for k in c.systems):
             out[c.name] = [float(x) for x in np.linalg.eigvals(ap).real.max(axis=1)]
         elif all(k is not None and k[0].shape[0] == 1 for k in c.systems):
-            a = _linear_loops(ap, bu, cy, dyu, c.systems)  # type: ignore[arg-type]
+            a = closed_loop_matrices(ap, bu, cy, dyu, *(  # controller i at point i
+                np.concatenate([k[m] for k in c.systems]) for m in range(4)))[0]
             out[c.name] = [float(x) for x in np.linalg.eigvals(a).real.max(axis=1)]
         else:  # a grid-judged frozen-gain law: the largest over its systems at each point
             out[c.name] = [float(np.linalg.eigvals(closed_loop_matrices(
@@ -443,24 +415,6 @@ def evaluate_sample(setup: RobustnessSetup, case: Any, rng: np.random.Generator
     tol = math.nan if f is None else f.tolerance
     raise ConvergenceError(f"no draw of {n_max} matched the measured flutter data within "
                            f"{tol:g}", {"draws": n_max})
-
-
-class _SampleFunction:
-    """The sweep's case function of one study: :func:`evaluate_sample` bound to its setup.
-
-    A plain object rather than a ``functools.partial``: the study names it for the sweep
-    (``name=``, from the setup's digest), and the sweep takes a partial's arguments (the whole
-    setup, some 400 000 numbers) through a JSON digest of their own, several seconds of CPU
-    per run that the name makes useless.
-    """
-
-    __slots__ = ("setup",)
-
-    def __init__(self, setup: RobustnessSetup) -> None:
-        self.setup = setup
-
-    def __call__(self, case: Any, rng: np.random.Generator) -> dict[str, Any]:
-        return evaluate_sample(self.setup, case, rng)
 
 
 def run_robustness(
@@ -545,7 +499,7 @@ def run_robustness(
     # streamed: each outcome is reduced as it arrives and none is kept (memory independent
     # of the number of samples; the reduction does not depend on the order of arrival)
     acc = RobustnessAccumulator(st, nominal=nominal, n_worst=k, sensitivity_samples=m)
-    res = stream_sweep(_SampleFunction(st), n, acc.add, seed=seed,
+    res = stream_sweep(partial(evaluate_sample, st), n, acc.add, seed=seed,
                        name=f"gncbench.flutter.studies.robustness.evaluate_sample/v{STUDY_VERSION}:"
                        f"{st.digest[:20]}", **sweep_kwargs)
     t2 = time.perf_counter()
