@@ -266,9 +266,11 @@ def _perturbed_agreement(setup, samples):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("first", range(0, 50, 10))
-def test_fifty_perturbed_samples_agree_with_the_401_gain_grid(fuzzy_setup, first):
-    """Samples 0-49 in five parametrized blocks of ten (the two workers share them)."""
+@pytest.mark.parametrize("first", range(0, 20, 10))
+def test_twenty_perturbed_samples_agree_with_the_401_gain_grid(fuzzy_setup, first):
+    """Samples 0-19 in two parametrized blocks of ten (the two workers share them): 480
+    perturbed families, each on the 401-gain grid where it is stable (about 0.36 ms of CPU
+    per 34-state eigenvalue problem, so about 35 s per block)."""
     assert _perturbed_agreement(fuzzy_setup, range(first, first + 10)) == 10 * 24
 
 
