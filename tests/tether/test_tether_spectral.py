@@ -174,3 +174,31 @@ def test_eliminated_newton_step_equals_the_full_dense_step(n):
     scale = np.abs(ref).max()
     np.testing.assert_allclose(dy.ravel(), ref[: 7 * m1], rtol=0, atol=1e-10 * scale)
     np.testing.assert_allclose(dp, ref[7 * m1 :], rtol=0, atol=1e-10 * scale)
+
+
+def test_newton_matrix_sizes_at_degrees_54_and_16():
+    # docs/tether.md: at degree 54 the eliminated Newton matrix is 224 x 224 instead of the
+    # full 386 x 386 (7 states at 55 nodes and tau_f); below ELIMINATE_FROM_DEGREE, at 16, the
+    # dense 120 x 120 system is factorised as it is
+    from gncbench.tether._elimination import factorise as _factorise
+    from gncbench.tether.problem import make_bvp as _make_bvp
+
+    _, jac, _, bc_jac = _make_bvp(1.0, 10.0, 2.0 * np.pi, "note")
+    for n, full, reduced in ((54, 386, 224), (16, 120, 120)):
+        rng = np.random.default_rng(n)
+        y = 0.3 * rng.standard_normal((7, n + 1)) + np.array([0, 0, 1, 0, 0, 0, 0])[:, None]
+        y[2] += 9.0 * np.linspace(0.0, 1.0, n + 1)
+        fac = _factorise(jac, bc_jac, y, np.array([1.3]), n)
+        assert 7 * (n + 1) + 1 == full  # the unknowns of the full system
+        assert fac.lu[0].shape == (reduced, reduced)
+
+
+def test_diagnostics_record_the_residual_of_each_degree():
+    from gncbench.tether import solve_geodesic
+
+    r = solve_geodesic(1.0, 10.0, 1.0, initial_guess="cold")
+    d = r.diagnostics
+    assert len(d.residuals) == len(d.degrees) == 3
+    assert d.residuals[-1] == d.max_rel_residual <= d.tol
+    # the coarse degrees fail the test and the residual decays geometrically with the degree
+    assert d.residuals[0] > d.residuals[1] > d.tol

@@ -70,6 +70,11 @@ start needs two factorisations at degree 16 instead of three; smaller values sav
 larger ones cost iterations on other problems."""
 
 
+DEGREE_MARGIN: float = 2.0
+"""Degrees added to the degree predicted from the observed geometric decay of the residual
+(:func:`_next_degree`)."""
+
+
 MAX_BROYDEN: int = 8
 """Broyden updates at most on one factorisation before it is rebuilt (bounds the work and the
 memory of the update recursion, which grow with the number of updates)."""
@@ -99,6 +104,9 @@ class CollocationResult:
         What happened.
     seconds : float
         Wall-clock time of the solve [s].
+    residuals : tuple of float
+        Largest relative ODE residual (dimensionless) at each degree tried where Newton
+        converged, in order; the last is ``max_rel_residual`` when the solve converged.
     """
 
     converged: bool
@@ -110,6 +118,7 @@ class CollocationResult:
     degrees: tuple[int, ...]
     message: str
     seconds: float
+    residuals: tuple[float, ...] = ()
 
 
 def _max_abs(*arrays: FloatArray) -> float:
@@ -258,8 +267,8 @@ def _next_degree(history: list[tuple[int, float]], tol: float, growth: float) ->
         return fallback
     rate = (math.log(r1) - math.log(r2)) / (n2 - n1)  # decay per degree
     # no safety factor: the decay accelerates with the degree (measured on the geodesics), so
-    # the rate from lower degrees already overestimates the degree needed; 2 degrees margin
-    need = n2 + math.log(r2 / tol) / rate + 2.0
+    # the rate from lower degrees already overestimates the degree needed; a small margin
+    need = n2 + math.log(r2 / tol) / rate + DEGREE_MARGIN
     return int(min(max(math.ceil(need), n2 + 4), 2 * n2))
 
 
@@ -334,6 +343,7 @@ def solve_collocation(
     if traj.degree > max_degree:
         traj = traj.resample(max_degree)
     degrees: list[int] = []
+    residuals: list[float] = []
     history: list[tuple[int, float]] = []
     total_it = 0
     res, bcres = math.inf, math.inf
@@ -367,6 +377,7 @@ def solve_collocation(
                                "iterations")
                     break
                 res = _check_residual(fun, traj, p)
+        residuals.append(res)
         bcres = _max_abs(np.asarray(bc(y[:, 0], y[:, -1], p)))
         if res <= tol and bcres <= bc_tol:
             converged = True
@@ -395,4 +406,5 @@ def solve_collocation(
         degrees=tuple(degrees),
         message=message,
         seconds=time.perf_counter() - t0,
+        residuals=tuple(residuals),
     )

@@ -78,6 +78,9 @@ class SolveDiagnostics:
         Wall-clock time [s].
     message : str
         Solver message.
+    residuals : tuple of float
+        Largest relative ODE residual (dimensionless) at each degree tried where Newton
+        converged (the last is ``max_rel_residual``).
     """
 
     converged: bool
@@ -92,6 +95,7 @@ class SolveDiagnostics:
     guess: str
     seconds: float
     message: str
+    residuals: tuple[float, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -326,6 +330,7 @@ def package_result(problem: GeodesicProblem, formulation: Formulation, tol: floa
         guess=label,
         seconds=seconds,
         message=res.message,
+        residuals=res.residuals,
     )
     return GeodesicResult(
         problem=problem,
