@@ -661,7 +661,7 @@ SOURCES: tuple[Source, ...] = (
                                       "output").group(1),
                             find_once(r"^deployment: .*? peak (\S+) deg", out,
                                       "output").group(1)]),
-        Number(r"sqrt\(-2 p_t\) = (\S+) l0 Omega", r"sqrt\(-2 p_t\) = (\S+)$"),
+        Number(r"sqrt\(\-2 p_t\) = (\S+) l0 Omega", r"sqrt\(-2 p_t\) = (\S+)$"),
         Number(r"\*\*holds\*\* \(to (\S+) of the longest length\)",
                _at_most("2e-15", r"^symmetry: (\S+) of the longest length")),
         Number(r"the path is (\S+) l0 long \(the radial segment is (\S+) l0\) and "
@@ -701,13 +701,40 @@ SOURCES: tuple[Source, ...] = (
                                        r"\((\S+)x\)", out, "output").groups(),
                             find_once(r"^law retrieval: theta end (\S+) deg", out,
                                       "output").group(1)]),
+        Number(r"Extreme cases are wild: ratio (\S+) in (\S+) orbit needs J = (\S+), the length "
+               r"swings between (\S+) and (\S+) l0 and the tension reaches (\S+) —",
+               r"^extreme: ratio (\S+) in (\S+) orbit: J (\S+), length (\S+) to (\S+) l0, "
+               r"tension min (\S+)$"),
     ), where=_TETHER_AT),
+    Source("tether.md", _TETHER_PY, (
+        Number(r"\| theta\(t_f\) = (\S+) rad, theta_dot\(t_f\) = (\S+), J to (\S+) \(retrieval: "
+               r"(\S+) rad, (\S+)\) \|",
+               lambda out: [*find_once(r"^resimulation deployment: theta\(t_f\) (\S+) rad, "
+                                       r"theta_dot\(t_f\) (\S+), J rel\. difference (\S+)$", out,
+                                       "output").groups(),
+                            *find_once(r"^resimulation retrieval: theta\(t_f\) (\S+) rad, "
+                                       r"theta_dot\(t_f\) (\S+),", out, "output").groups()]),
+    ), where="## Validation (what does not trust the solver)"),
     Source("tether.md", _TETHER_PY, (
         Number(r"a cold start \(`initial_guess=\"cold\"`, degrees (\d+), (\d+), (\d+)\) ends at "
                r"degree (\d+) \((\d+) nodes\)",
                lambda out: (lambda m: [*m.group(1).split(", "), m.group(1).split(", ")[-1],
                                        m.group(2)])(
                    find_once(r"^cold start: degrees \(([\d, ]+)\), nodes (\d+)$", out, "output"))),
+        Number(r"is always the degree of the final polynomial \+ (1),",
+               lambda out: (lambda m: [str(int(m.group(2)) - int(m.group(1).split(", ")[-1]))])(
+                   find_once(r"^cold start: degrees \(([\d, ]+)\), nodes (\d+)$", out, "output"))),
+        Number(r"residual is far above tol: (\S+) in the cold start of the note's deployment, and "
+               r"(\S+) at the next degree,",
+               lambda out: find_once(r"^cold start residuals: (.*)$", out,
+                                     "output").group(1).split(", ")[:2]),
+        Number(r"`scipy\.integrate\.solve_bvp` is a 4th-order method: at tol = (\S+) it needs "
+               r"(\d+) mesh nodes on the note's deployment",
+               r"^solve_bvp: status 0, tol (\S+), (\d+) nodes$"),
+    ), where="### Numerical method"),
+    Source("tether.md", r"tether solve --l0 1 --lf 10$", (
+        Number(r"the note's solution stored at degree (\d+) and already passes",
+               r"\(degree (\d+), guess seed\)"),
     ), where="### Numerical method"),
     Source("flutter_controllers.md", _REDUCTION, (
         Number(r"SciPy below (\S+) \(estimator below (\S+)\)",

@@ -381,6 +381,31 @@ def _tether_consts() -> dict[str, float]:
             "DEFAULT_OMEGA_N": laws.DEFAULT_OMEGA_N}
 
 
+def _tether_newton():
+    from gncbench.tether import _newton
+
+    return _newton
+
+
+def _tether_validate():
+    from gncbench.tether import validate
+
+    return validate
+
+
+def _newton_sizes() -> tuple[float, ...]:
+    """The degrees and Newton matrix sizes test_newton_matrix_sizes_at_degrees_54_and_16
+    asserts (the factorised LU's shape): degree 54 reduced and full, then degree 16."""
+    f, name = "tether/test_tether_spectral.py", "test_newton_matrix_sizes_at_degrees_54_and_16"
+    n54, full54, red54, n16, red16 = _in_test_function(
+        f, name, r"in \(\((\d+), \d+, \d+\), \(\d+, \d+, \d+\)\)",
+        r"in \(\(\d+, (\d+), \d+\), \(\d+, \d+, \d+\)\)",
+        r"in \(\(\d+, \d+, (\d+)\), \(\d+, \d+, \d+\)\)",
+        r"in \(\(\d+, \d+, \d+\), \((\d+), \d+, \d+\)\)",
+        r"in \(\(\d+, \d+, \d+\), \(\d+, \d+, (\d+)\)\)")
+    return (n54, red54, red54, full54, full54, red16, red16, n16)
+
+
 def _in_test_function(path: str, name: str, *patterns: str) -> tuple[float, ...]:
     """Numbers written in one test function (group 1 of each pattern, matched once in its
     source): the tolerances and settings tether.md's validation table states as the test's."""
@@ -986,6 +1011,31 @@ INPUTS: dict[str, tuple[Input, ...]] = {
               "laws.DEFAULT_OMEGA_N"),
         Input(r"Outside lengths (\S+)-(\S+), ratio 1/(\d+)-(\d+) or (\S+)-(\S+) orbits",
               lambda: _tether_ranges()[:6], "LENGTH_RANGE, RATIO_RANGE, ORBITS_RANGE"),
+        Input(r"\((\d+) degrees of\s+margin, `_newton\.DEGREE_MARGIN`\)",
+              lambda: (_tether_newton().DEGREE_MARGIN,), "_newton.DEGREE_MARGIN"),
+        Input(r"At degree (\d+) the Newton matrix is\s+(\d+) x (\d+) instead of (\d+) x (\d+) "
+              r"\(a test[\s\S]*?the\s+(\d+) x (\d+) system at degree (\d+) is cheaper",
+              _newton_sizes, "test_newton_matrix_sizes_at_degrees_54_and_16 (factorise's LU)"),
+        Input(r"\| exact at random points \((\S+)\) \|",
+              lambda: _in_test_function("tether/test_tether_sympy.py",
+                                        "test_code_rhs_matches_derivation", r"rtol=(\S+),"),
+              "test_code_rhs_matches_derivation's tolerance"),
+        Input(r"\(DOP853, rtol (\S+)\) \|", lambda: (_tether_validate().RESIM_RTOL,),
+              "validate.RESIM_RTOL"),
+        Input(r"`solve_bvp` from costates perturbed by (\d+) %\) \| J agrees to (\S+) for "
+              r"deployment, retrieval, 4x in (\S+) orbits;",
+              lambda: (100 * (1 - _in_test("tether/test_tether_realtime_ocp.py",
+                                           r"-p_q \* (\S+), ")[0]),
+                       *_in_test_function("tether/test_tether_realtime_ocp.py",
+                                          "test_fixed_duration_optimum_equals_realtime_pontryagin",
+                                          r"j == pytest\.approx\(opt\.J, rel=(\S+)\)",
+                                          r"\(1\.0, 4\.0, (\S+)\)\]\)")),
+              "the real-time Pontryagin test's costate perturbation, tolerance and third case"),
+        Input(r"sqrt\(-2 p_t\) = \S+ l0 Omega \(checked to (\S+) in the tests\)",
+              lambda: _in_test_function("tether/test_tether_api.py",
+                                        "test_fixed_duration_optimum_is_mirror_symmetric_too",
+                                        r"\(-2\.0 \* dep\.p_t\) \*\* 0\.5, rel=(\S+)\)"),
+              "test_fixed_duration_optimum_is_mirror_symmetric_too's tolerance"),
     ),
 
     "flutter_robustness.md": (_GRID, _ROB_SAMPLES, _ROB_WORST, *_ROB_NOMINALS, *_FROZEN_GAIN,
@@ -1207,6 +1257,17 @@ KINDS += (
          "a tether case label l0 -> lf (the case's inputs)"),
 )
 
+KINDS += (  # PAGES: tether.md, fuzzy.md, sweeps.md
+    Kind(r"(?:\b(?:theta|theta_dot|q|p|l_dot)|\(A\^2/2 \+ p_t\))(?: = (?:theta_dot|p))* = "
+         r"(0)(?![\w.])|\bH\* = (0) reads\b",
+         "the zero of a boundary or end condition (theta = theta_dot = 0, q = p = 0, "
+         "l_dot = 0, H* = 0 at the ends)", lambda tok: tok == "0"),
+    Kind(r"\bl_dot\((0)\+\)", "the argument of a one-sided limit (l_dot(0+), just after the "
+         "start)", lambda tok: tok == "0"),
+    Kind(r"\((1) \+ \|f\|\)|\b1/(2) int\b|\bl_ref = (1) L\b",
+         "a constant of a written formula or unit (1 + |f|, the 1/2 of the energy form "
+         "1/2 int |v|^2, the reference length l_ref = 1 L)"),
+)
 
 _OPTION = re.compile(r"--(?:samples|seed|seeds|popsize|maxiter|nm-maxiter|min-influence|"
                      r"match-flutter-data|order|repeat|n|workers)[ =]([\d.,]+)")
@@ -1299,7 +1360,7 @@ KNOWN_GAPS: dict[str, int] = {
     "flutter_robustness.md": 53,
     "fuzzy.md": 26,
     "sweeps.md": 19,
-    "tether.md": 42,
+    "tether.md": 0,
 }
 """Per page, the numbers neither checked nor of a non-result kind (asserted exactly: lower a
 count when a number gets its check; a page not listed has none). The uncovered numbers are
