@@ -1504,3 +1504,16 @@ def test_a_run_of_design_points_names_grid_values_only():
     kept = [t.text for t in tokens(text)
             if not any(s <= t.start and t.end <= e and ok(t.text) for (s, e), _, ok in kinds)]
     assert kept == ["226", "0.65"]
+
+
+def test_condition_zeros_and_formula_constants_hide_no_result():
+    """The zeros of written end conditions and the constants of written formulas
+    (tether.md) are not results; a value beside the same symbols, or a zero of a result,
+    stays a number to check."""
+    text = ("At rest (theta = theta_dot = 0) the run gave J = 0 and theta = 0.5, H* = 0 reads "
+            "l = 0, l_dot(0+) = 4.17 and l_dot(1+); the energy 1/2 int |v|^2 and 3/2 int, "
+            "(1 + |f|) and (2 + |f|), l_ref = 1 L and l_ref = 2 L.\n")
+    kinds = kind_spans(text)
+    kept = [t.text for t in tokens(text)
+            if not any(s <= t.start and t.end <= e and ok(t.text) for (s, e), _, ok in kinds)]
+    assert kept == ["0", "0.5", "0", "4.17", "1", "3", "2", "2", "2"]
