@@ -736,6 +736,20 @@ SOURCES: tuple[Source, ...] = (
         Number(r"the note's solution stored at degree (\d+) and already passes",
                r"\(degree (\d+), guess seed\)"),
     ), where="### Numerical method"),
+    Source("fuzzy.md", r"python:samples=n\)", (
+        Number(r"the largest centroid error is (\S+) to (\S+) h\^2 for (\d+) to (\d+) samples",
+               r"largest centroid error (\S+) to (\S+) h\^2 for (\d+) to (\d+) samples$"),
+        Number(r"exact up to rounding \(~(\S+) relative, below\)",
+               _at_most("1e-15", r"relative error at the known centroids: (\S+)$")),
+    )),
+    Source("fuzzy.md", r"python:make_workspace\(FuzzySystem", (
+        Number(r"two-input system \(triangles, 25 terms on one input, five output terms\) is (\d+) "
+               r"MB at (\d+) rules and (\d+) MB at (\d+):",
+               lambda out: [v for m in re.finditer(r"^(\d+) rules: workspace (\d+) MB$", out, re.M)
+                            for v in (m.group(2), m.group(1))]),
+        Number(r"where (\d+) times more rules would ask for about (\S+) GB \(the square law\)",
+               r"^(\d+) times more rules \(square law\): (\S+) GB$"),
+    )),
     Source("flutter_controllers.md", _REDUCTION, (
         Number(r"SciPy below (\S+) \(estimator below (\S+)\)",
                lambda out: [b if float(v) <= float(b) else v for v, b in

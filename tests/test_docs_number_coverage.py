@@ -332,9 +332,9 @@ def _in_test(path: str, *patterns: str) -> tuple[float, ...]:
 
 
 def _sampled_error() -> tuple[float, ...]:
-    """The sampled mode's error test (tests/fuzzy/test_fuzzy_engine.py): its sample counts,
-    its inputs and its bound, the bound at the default samples on a range of 1, and the
-    reference implementation's grid and the engine test's tolerances."""
+    """The sampled mode's error test (tests/fuzzy/test_fuzzy_engine.py): the output range its
+    h assumes, its inputs, its sample counts and its bound, then that range again and the
+    bound at the default samples on it."""
     from gncbench.fuzzy.model import DEFAULT_SAMPLES
 
     f = "fuzzy/test_fuzzy_engine.py"
@@ -342,7 +342,26 @@ def _sampled_error() -> tuple[float, ...]:
                                r"for n in \(\d+, \d+, \d+, (\d+)\):",
                                r"x = rng\.uniform\(-1, 1, \((\d+), 2\)\) \* \[0\.012",
                                r"assert np\.all\(errs <= (\S+) \* h\*\*2\)")
-    return (n_in, lo, hi, c, c / (DEFAULT_SAMPLES - 1) ** 2)
+    (width,) = _in_test(f, r"h = (\S+) / \(np\.array\(\[101")
+    return (width, n_in, lo, hi, c, width, c * width / (DEFAULT_SAMPLES - 1) ** 2)
+
+
+_ENG = "fuzzy/test_fuzzy_engine.py"
+
+
+def _fuzzy_library_costs_ms() -> tuple[float, ...]:
+    """The fastest (scikit-fuzzy, us) and slowest (simpful, ms) per-evaluation times of the
+    Performance table of docs/fuzzy.md, in ms."""
+    text = PAGES["fuzzy.md"].read_text(encoding="utf-8")
+    sk = find_once(r"^\| scikit-fuzzy [^|]*\| ([\d.]+)-[\d.]+ us \|", text, "fuzzy.md").group(1)
+    sp = find_once(r"^\| simpful, [^|]*\| [\d.]+-([\d.]+) ms \|", text, "fuzzy.md").group(1)
+    return (float(sk) / 1e3, float(sp))
+
+
+def _numpy_major() -> tuple[float, ...]:
+    import numpy
+
+    return (float(numpy.__version__.split(".")[0]),)
 
 
 def _shipped_rules() -> tuple[float, ...]:
@@ -1050,9 +1069,9 @@ INPUTS: dict[str, tuple[Input, ...]] = {
               r"Runge-Kutta step\s+of the (\d+) s disturbance and the (\d+) s \+ (\d+) s "
               r"turbulence",
               _kfuzz_calls, "4 x 24 x the simulated seconds / RK4_MAX_STEP_S"),
-        Input(r"\(range 1, (\d+) random inputs,[\s\S]*?for (\d+) to (\d+) samples; the tests "
+        Input(r"\(range (1), (\d+) random inputs,[\s\S]*?for (\d+) to (\d+) samples; the tests "
               r"assert\s+\*\*\|error\| <= (\S+) h\^2 / \(hi - lo\)\*\* on it and on a Gaussian "
-              r"system\. With the default \d+ samples\s+on a range of 1 that is (\S+)\.",
+              r"system\. With the default \d+ samples\s+on a range of (1) that is (\S+)\.",
               _sampled_error, "test_sampled_mode_error_is_second_order's settings and bound"),
         Input(r"`tests/fuzzy/fuzzy_reference_impl\.py`: trapezoid formula,\s+(100 001)-point grid"
               r"[\s\S]*?agreement within (\S+) of the range \(centroid, bisector\) and (\S+) "
@@ -1076,6 +1095,34 @@ INPUTS: dict[str, tuple[Input, ...]] = {
               "the first rule over MAX_RULES"),
         Input(r"`fuzzy_envelope\.fcl`, has (\d+)\)", _shipped_rules,
               "the rules of the shipped fuzzy_maxq.fcl and fuzzy_envelope.fcl"),
+        Input(r"both cost\s+([\d.]+)-([\d.]+) ms per evaluation in Python \(see \*Performance\*\)",
+              _fuzzy_library_costs_ms,
+              "the scikit-fuzzy and simpful rows of the page's Performance table (fastest and "
+              "slowest), in ms"),
+        Input(r"gncbench uses NumPy (\d+);", _numpy_major, "the installed NumPy's major version"),
+        Input(r"Random systems \((\d+)-(\d+) inputs,",
+              lambda: (lambda lo, hi: (lo, hi - 1))(*_in_test(
+                  "fuzzy/fuzzy_reference_impl.py", r"n_in or int\(rng\.integers\((\d+), \d+\)\)",
+                  r"n_in or int\(rng\.integers\(\d+, (\d+)\)\)")),
+              "random_spec's number of inputs (rng.integers(lo, hi): lo to hi - 1)"),
+        Input(r"\(within (\d+) grid steps of\s+simpful's Riemann sum\) and against scikit-fuzzy "
+              r"with max aggregation \(within (\S+)\)\.",
+              lambda: (*_in_test_function(_ENG, "test_table1_against_simpful_bounded_sum",
+                                          r"<= (\d+) \* h, "),
+                       *_in_test_function(_ENG, "test_table1_against_scikit_fuzzy_max",
+                                          r"<= (\S+), \(x\[n\]")),
+              "the simpful and scikit-fuzzy tests' tolerances"),
+        Input(r"equals the NumPy path to (\S+) on random systems; the uncompiled kernel\s+"
+              r"\(`NUMBA_DISABLE_JIT=1`\) equals the compiled one to (\S+)\.",
+              lambda: (*_in_test_function(_ENG, "test_kernel_equals_numpy_path",
+                                          r"assert_allclose\(b, a, rtol=0, atol=(\S+)\)"),
+                       *_in_test_function(_ENG, "test_kernel_pure_python_equals_compiled",
+                                          r"rtol=0, atol=(\S+)\)$")),
+              "test_kernel_equals_numpy_path, test_kernel_pure_python_equals_compiled"),
+        Input(r"permuting\s+rules changes nothing \((\S+)\)",
+              lambda: _in_test_function(_ENG, "test_permuting_rules_changes_nothing",
+                                        r"rtol=0, atol=(\S+)\)$"),
+              "test_permuting_rules_changes_nothing's tolerance"),
     ),
 
     "sweeps.md": (
@@ -1267,6 +1314,11 @@ KINDS += (  # PAGES: tether.md, fuzzy.md, sweeps.md
     Kind(r"\((1) \+ \|f\|\)|\b1/(2) int\b|\bl_ref = (1) L\b",
          "a constant of a written formula or unit (1 + |f|, the 1/2 of the energy form "
          "1/2 int |v|^2, the reference length l_ref = 1 L)"),
+    Kind(r"\bbounded sum reaches (1)\b|\bactivated sets add up to more than (1)\b",
+         "the membership grade 1, the top of [0, 1] where a bounded sum is capped",
+         lambda tok: tok == "1"),
+    Kind(r"\bpyfuzzylite (\d+) requires NumPy < (\d+)\b",
+         "the major versions of another library and of its NumPy requirement"),
 )
 
 _OPTION = re.compile(r"--(?:samples|seed|seeds|popsize|maxiter|nm-maxiter|min-influence|"
@@ -1358,7 +1410,7 @@ KNOWN_GAPS: dict[str, int] = {
     "flutter_fuzzy.md": 87,
     "flutter_plant.md": 13,
     "flutter_robustness.md": 53,
-    "fuzzy.md": 26,
+    "fuzzy.md": 0,
     "sweeps.md": 19,
     "tether.md": 0,
 }
