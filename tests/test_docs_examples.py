@@ -750,6 +750,12 @@ SOURCES: tuple[Source, ...] = (
         Number(r"where (\d+) times more rules would ask for about (\S+) GB \(the square law\)",
                r"^(\d+) times more rules \(square law\): (\S+) GB$"),
     )),
+    Source("sweeps.md", r"python:def draw\(case, rng\)", (
+        Number(r"\(the first (\d+) cases of a (\d+)-case sweep are the (\d+) cases of a (\d+)-case "
+               r"sweep\)",
+               r"^the first (\d+) cases of a (\d+)-case sweep are the (\d+) cases of a (\d+)-case "
+               r"sweep: True$"),
+    ), where="## Reproducibility guarantees"),
     Source("flutter_controllers.md", _REDUCTION, (
         Number(r"SciPy below (\S+) \(estimator below (\S+)\)",
                lambda out: [b if float(v) <= float(b) else v for v, b in

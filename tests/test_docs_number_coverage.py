@@ -290,6 +290,38 @@ def _demo_states() -> int:
     return DEMO_STATES
 
 
+def _done_bitmap_mb() -> tuple[float, ...]:
+    from gncbench.sweep.arguments import MAX_CASES
+    from gncbench.sweep.store import IndexSet
+
+    return (len(IndexSet(MAX_CASES)._bits) / 1e6, MAX_CASES / 1e6)
+
+
+def _dask_default_port() -> int:
+    """``Scheduler.default_port`` of the installed distributed (read from its source, without
+    importing it)."""
+    import importlib.util
+    from pathlib import Path
+
+    loc = Path(importlib.util.find_spec("distributed").submodule_search_locations[0])
+    text = (loc / "scheduler.py").read_text(encoding="utf-8")
+    return int(find_once(r"^    default_port = (\d+)$", text, "distributed").group(1))
+
+
+def _perturbed_pair_probability() -> tuple[float, ...]:
+    """The perturbed_pair example of docs/sweeps.md: zeta (c + U(a, b)) stays positive unless
+    U < -c, i.e. P(unstable) = (-c - a) / (b - a); the page writes 1 - P as a fraction
+    (numerator, denominator), the threshold -c in per cent and P as (-c - a)/(b - a)."""
+    from fractions import Fraction
+
+    text = PAGES["sweeps.md"].read_text(encoding="utf-8")
+    c, a, b = (float(v) for v in find_once(
+        r"zeta = case\[\"zeta\"\] \* \((\S+) \+ rng\.uniform\((\S+), (\S+)\)\)", text,
+        "sweeps.md").groups())
+    p_stable = Fraction(1) - Fraction(-c - a) / Fraction(b - a)
+    return (p_stable.numerator, p_stable.denominator, -100.0 * c, -c - a, b - a)
+
+
 def _connect_timeout() -> float:
     from gncbench.sweep.arguments import DEFAULT_CONNECT_TIMEOUT
 
@@ -1143,6 +1175,24 @@ INPUTS: dict[str, tuple[Input, ...]] = {
               "gncbench.sweep.demo.DEMO_STATES"),
         Input(r"`connect_timeout` \(default (\d+) s;", lambda: (_connect_timeout(),),
               "gncbench.sweep.arguments.DEFAULT_CONNECT_TIMEOUT"),
+        Input(r"built by NumPy, (\d+) million in well under", lambda: (_sweep_limits()[0] / 1e6,),
+              "gncbench.sweep.arguments.MAX_CASES"),
+        Input(r"per worker in flight, each about (\S+) s of work\)", _sweep_engine,
+              "gncbench.sweep.engine.TARGET_CHUNK_SECONDS"),
+        Input(r"the cases done are one bit each \((\S+) MB for (\d+) million\)", _done_bitmap_mb,
+              "the bitmap of store.IndexSet at MAX_CASES, and MAX_CASES"),
+        Input(r"start the scheduler \(port (\d+) by default\)", lambda: (_dask_default_port(),),
+              "distributed.Scheduler.default_port"),
+        Input(r"a test bounds\s+the failure on a closed port with a (\d+) s timeout at (\d+) s\)",
+              lambda: _in_test_function(
+                  "sweep/test_sweep_dask.py",
+                  "test_unreachable_scheduler_is_a_clear_error_within_the_timeout",
+                  r"connect_timeout=(\S+), results_file", r"assert elapsed < (\S+)  #"),
+              "test_unreachable_scheduler_is_a_clear_error_within_the_timeout"),
+        Input(r"the exact probability is (\d+)/(\d+) for both groups: the damping stays positive "
+              r"unless the\s+perturbation is below (\S+) %, which has probability (\S+)/(\d+)\.",
+              _perturbed_pair_probability,
+              "the uniform perturbation of the page's perturbed_pair example"),
     ),
 
     "cli.md": (
@@ -1319,6 +1369,7 @@ KINDS += (  # PAGES: tether.md, fuzzy.md, sweeps.md
          lambda tok: tok == "1"),
     Kind(r"\bpyfuzzylite (\d+) requires NumPy < (\d+)\b",
          "the major versions of another library and of its NumPy requirement"),
+    Kind(r"\bprobabilities near (0) or (1)\b", "the ends of the range of a probability"),
 )
 
 _OPTION = re.compile(r"--(?:samples|seed|seeds|popsize|maxiter|nm-maxiter|min-influence|"
@@ -1411,7 +1462,7 @@ KNOWN_GAPS: dict[str, int] = {
     "flutter_plant.md": 13,
     "flutter_robustness.md": 53,
     "fuzzy.md": 0,
-    "sweeps.md": 19,
+    "sweeps.md": 0,
     "tether.md": 0,
 }
 """Per page, the numbers neither checked nor of a non-result kind (asserted exactly: lower a
