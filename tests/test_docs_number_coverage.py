@@ -1620,3 +1620,16 @@ def test_condition_zeros_and_formula_constants_hide_no_result():
     kept = [t.text for t in tokens(text)
             if not any(s <= t.start and t.end <= e and ok(t.text) for (s, e), _, ok in kinds)]
     assert kept == ["0", "0.5", "0", "4.17", "1", "3", "2", "2", "2"]
+
+
+def test_membership_cap_version_and_probability_kinds_hide_no_result():
+    """The grade 1 a bounded sum is capped at, another library's versions and a
+    probability's range ends (fuzzy.md, sweeps.md) are not results; the same words before
+    another number leave it to check."""
+    text = ("Where a bounded sum reaches 1 and a bounded sum reaches 0.8, the activated sets add "
+            "up to more than 1 or to 2; pyfuzzylite 8 requires NumPy < 2, it needs 8 s; for "
+            "probabilities near 0 or 1 and P near 0.9.\n")
+    kinds = kind_spans(text)
+    kept = [t.text for t in tokens(text)
+            if not any(s <= t.start and t.end <= e and ok(t.text) for (s, e), _, ok in kinds)]
+    assert kept == ["0.8", "2", "8", "0.9"]
