@@ -290,6 +290,38 @@ def _demo_states() -> int:
     return DEMO_STATES
 
 
+def _done_bitmap_mb() -> tuple[float, ...]:
+    from gncbench.sweep.arguments import MAX_CASES
+    from gncbench.sweep.store import IndexSet
+
+    return (len(IndexSet(MAX_CASES)._bits) / 1e6, MAX_CASES / 1e6)
+
+
+def _dask_default_port() -> int:
+    """``Scheduler.default_port`` of the installed distributed (read from its source, without
+    importing it)."""
+    import importlib.util
+    from pathlib import Path
+
+    loc = Path(importlib.util.find_spec("distributed").submodule_search_locations[0])
+    text = (loc / "scheduler.py").read_text(encoding="utf-8")
+    return int(find_once(r"^    default_port = (\d+)$", text, "distributed").group(1))
+
+
+def _perturbed_pair_probability() -> tuple[float, ...]:
+    """The perturbed_pair example of docs/sweeps.md: zeta (c + U(a, b)) stays positive unless
+    U < -c, i.e. P(unstable) = (-c - a) / (b - a); the page writes 1 - P as a fraction
+    (numerator, denominator), the threshold -c in per cent and P as (-c - a)/(b - a)."""
+    from fractions import Fraction
+
+    text = PAGES["sweeps.md"].read_text(encoding="utf-8")
+    c, a, b = (float(v) for v in find_once(
+        r"zeta = case\[\"zeta\"\] \* \((\S+) \+ rng\.uniform\((\S+), (\S+)\)\)", text,
+        "sweeps.md").groups())
+    p_stable = Fraction(1) - Fraction(-c - a) / Fraction(b - a)
+    return (p_stable.numerator, p_stable.denominator, -100.0 * c, -c - a, b - a)
+
+
 def _connect_timeout() -> float:
     from gncbench.sweep.arguments import DEFAULT_CONNECT_TIMEOUT
 
@@ -332,9 +364,9 @@ def _in_test(path: str, *patterns: str) -> tuple[float, ...]:
 
 
 def _sampled_error() -> tuple[float, ...]:
-    """The sampled mode's error test (tests/fuzzy/test_fuzzy_engine.py): its sample counts,
-    its inputs and its bound, the bound at the default samples on a range of 1, and the
-    reference implementation's grid and the engine test's tolerances."""
+    """The sampled mode's error test (tests/fuzzy/test_fuzzy_engine.py): the output range its
+    h assumes, its inputs, its sample counts and its bound, then that range again and the
+    bound at the default samples on it."""
     from gncbench.fuzzy.model import DEFAULT_SAMPLES
 
     f = "fuzzy/test_fuzzy_engine.py"
@@ -342,7 +374,26 @@ def _sampled_error() -> tuple[float, ...]:
                                r"for n in \(\d+, \d+, \d+, (\d+)\):",
                                r"x = rng\.uniform\(-1, 1, \((\d+), 2\)\) \* \[0\.012",
                                r"assert np\.all\(errs <= (\S+) \* h\*\*2\)")
-    return (n_in, lo, hi, c, c / (DEFAULT_SAMPLES - 1) ** 2)
+    (width,) = _in_test(f, r"h = (\S+) / \(np\.array\(\[101")
+    return (width, n_in, lo, hi, c, width, c * width / (DEFAULT_SAMPLES - 1) ** 2)
+
+
+_ENG = "fuzzy/test_fuzzy_engine.py"
+
+
+def _fuzzy_library_costs_ms() -> tuple[float, ...]:
+    """The fastest (scikit-fuzzy, us) and slowest (simpful, ms) per-evaluation times of the
+    Performance table of docs/fuzzy.md, in ms."""
+    text = PAGES["fuzzy.md"].read_text(encoding="utf-8")
+    sk = find_once(r"^\| scikit-fuzzy [^|]*\| ([\d.]+)-[\d.]+ us \|", text, "fuzzy.md").group(1)
+    sp = find_once(r"^\| simpful, [^|]*\| [\d.]+-([\d.]+) ms \|", text, "fuzzy.md").group(1)
+    return (float(sk) / 1e3, float(sp))
+
+
+def _numpy_major() -> tuple[float, ...]:
+    import numpy
+
+    return (float(numpy.__version__.split(".")[0]),)
 
 
 def _shipped_rules() -> tuple[float, ...]:
@@ -379,6 +430,31 @@ def _tether_consts() -> dict[str, float]:
             "WARM_DEGREE": guesses.WARM_DEGREE, "DEFAULT_TOL": problem.DEFAULT_TOL,
             "GRAVITY_GRADIENT": dynamics.GRAVITY_GRADIENT,
             "DEFAULT_OMEGA_N": laws.DEFAULT_OMEGA_N}
+
+
+def _tether_newton():
+    from gncbench.tether import _newton
+
+    return _newton
+
+
+def _tether_validate():
+    from gncbench.tether import validate
+
+    return validate
+
+
+def _newton_sizes() -> tuple[float, ...]:
+    """The degrees and Newton matrix sizes test_newton_matrix_sizes_at_degrees_54_and_16
+    asserts (the factorised LU's shape): degree 54 reduced and full, then degree 16."""
+    f, name = "tether/test_tether_spectral.py", "test_newton_matrix_sizes_at_degrees_54_and_16"
+    n54, full54, red54, n16, red16 = _in_test_function(
+        f, name, r"in \(\((\d+), \d+, \d+\), \(\d+, \d+, \d+\)\)",
+        r"in \(\(\d+, (\d+), \d+\), \(\d+, \d+, \d+\)\)",
+        r"in \(\(\d+, \d+, (\d+)\), \(\d+, \d+, \d+\)\)",
+        r"in \(\(\d+, \d+, \d+\), \((\d+), \d+, \d+\)\)",
+        r"in \(\(\d+, \d+, \d+\), \(\d+, \d+, (\d+)\)\)")
+    return (n54, red54, red54, full54, full54, red16, red16, n16)
 
 
 def _in_test_function(path: str, name: str, *patterns: str) -> tuple[float, ...]:
@@ -986,6 +1062,31 @@ INPUTS: dict[str, tuple[Input, ...]] = {
               "laws.DEFAULT_OMEGA_N"),
         Input(r"Outside lengths (\S+)-(\S+), ratio 1/(\d+)-(\d+) or (\S+)-(\S+) orbits",
               lambda: _tether_ranges()[:6], "LENGTH_RANGE, RATIO_RANGE, ORBITS_RANGE"),
+        Input(r"\((\d+) degrees of\s+margin, `_newton\.DEGREE_MARGIN`\)",
+              lambda: (_tether_newton().DEGREE_MARGIN,), "_newton.DEGREE_MARGIN"),
+        Input(r"At degree (\d+) the Newton matrix is\s+(\d+) x (\d+) instead of (\d+) x (\d+) "
+              r"\(a test[\s\S]*?the\s+(\d+) x (\d+) system at degree (\d+) is cheaper",
+              _newton_sizes, "test_newton_matrix_sizes_at_degrees_54_and_16 (factorise's LU)"),
+        Input(r"\| exact at random points \((\S+)\) \|",
+              lambda: _in_test_function("tether/test_tether_sympy.py",
+                                        "test_code_rhs_matches_derivation", r"rtol=(\S+),"),
+              "test_code_rhs_matches_derivation's tolerance"),
+        Input(r"\(DOP853, rtol (\S+)\) \|", lambda: (_tether_validate().RESIM_RTOL,),
+              "validate.RESIM_RTOL"),
+        Input(r"`solve_bvp` from costates perturbed by (\d+) %\) \| J agrees to (\S+) for "
+              r"deployment, retrieval, 4x in (\S+) orbits;",
+              lambda: (100 * (1 - _in_test("tether/test_tether_realtime_ocp.py",
+                                           r"-p_q \* (\S+), ")[0]),
+                       *_in_test_function("tether/test_tether_realtime_ocp.py",
+                                          "test_fixed_duration_optimum_equals_realtime_pontryagin",
+                                          r"j == pytest\.approx\(opt\.J, rel=(\S+)\)",
+                                          r"\(1\.0, 4\.0, (\S+)\)\]\)")),
+              "the real-time Pontryagin test's costate perturbation, tolerance and third case"),
+        Input(r"sqrt\(-2 p_t\) = \S+ l0 Omega \(checked to (\S+) in the tests\)",
+              lambda: _in_test_function("tether/test_tether_api.py",
+                                        "test_fixed_duration_optimum_is_mirror_symmetric_too",
+                                        r"\(-2\.0 \* dep\.p_t\) \*\* 0\.5, rel=(\S+)\)"),
+              "test_fixed_duration_optimum_is_mirror_symmetric_too's tolerance"),
     ),
 
     "flutter_robustness.md": (_GRID, _ROB_SAMPLES, _ROB_WORST, *_ROB_NOMINALS, *_FROZEN_GAIN,
@@ -1000,9 +1101,9 @@ INPUTS: dict[str, tuple[Input, ...]] = {
               r"Runge-Kutta step\s+of the (\d+) s disturbance and the (\d+) s \+ (\d+) s "
               r"turbulence",
               _kfuzz_calls, "4 x 24 x the simulated seconds / RK4_MAX_STEP_S"),
-        Input(r"\(range 1, (\d+) random inputs,[\s\S]*?for (\d+) to (\d+) samples; the tests "
+        Input(r"\(range (1), (\d+) random inputs,[\s\S]*?for (\d+) to (\d+) samples; the tests "
               r"assert\s+\*\*\|error\| <= (\S+) h\^2 / \(hi - lo\)\*\* on it and on a Gaussian "
-              r"system\. With the default \d+ samples\s+on a range of 1 that is (\S+)\.",
+              r"system\. With the default \d+ samples\s+on a range of (1) that is (\S+)\.",
               _sampled_error, "test_sampled_mode_error_is_second_order's settings and bound"),
         Input(r"`tests/fuzzy/fuzzy_reference_impl\.py`: trapezoid formula,\s+(100 001)-point grid"
               r"[\s\S]*?agreement within (\S+) of the range \(centroid, bisector\) and (\S+) "
@@ -1026,6 +1127,34 @@ INPUTS: dict[str, tuple[Input, ...]] = {
               "the first rule over MAX_RULES"),
         Input(r"`fuzzy_envelope\.fcl`, has (\d+)\)", _shipped_rules,
               "the rules of the shipped fuzzy_maxq.fcl and fuzzy_envelope.fcl"),
+        Input(r"both cost\s+([\d.]+)-([\d.]+) ms per evaluation in Python \(see \*Performance\*\)",
+              _fuzzy_library_costs_ms,
+              "the scikit-fuzzy and simpful rows of the page's Performance table (fastest and "
+              "slowest), in ms"),
+        Input(r"gncbench uses NumPy (\d+);", _numpy_major, "the installed NumPy's major version"),
+        Input(r"Random systems \((\d+)-(\d+) inputs,",
+              lambda: (lambda lo, hi: (lo, hi - 1))(*_in_test(
+                  "fuzzy/fuzzy_reference_impl.py", r"n_in or int\(rng\.integers\((\d+), \d+\)\)",
+                  r"n_in or int\(rng\.integers\(\d+, (\d+)\)\)")),
+              "random_spec's number of inputs (rng.integers(lo, hi): lo to hi - 1)"),
+        Input(r"\(within (\d+) grid steps of\s+simpful's Riemann sum\) and against scikit-fuzzy "
+              r"with max aggregation \(within (\S+)\)\.",
+              lambda: (*_in_test_function(_ENG, "test_table1_against_simpful_bounded_sum",
+                                          r"<= (\d+) \* h, "),
+                       *_in_test_function(_ENG, "test_table1_against_scikit_fuzzy_max",
+                                          r"<= (\S+), \(x\[n\]")),
+              "the simpful and scikit-fuzzy tests' tolerances"),
+        Input(r"equals the NumPy path to (\S+) on random systems; the uncompiled kernel\s+"
+              r"\(`NUMBA_DISABLE_JIT=1`\) equals the compiled one to (\S+)\.",
+              lambda: (*_in_test_function(_ENG, "test_kernel_equals_numpy_path",
+                                          r"assert_allclose\(b, a, rtol=0, atol=(\S+)\)"),
+                       *_in_test_function(_ENG, "test_kernel_pure_python_equals_compiled",
+                                          r"rtol=0, atol=(\S+)\)$")),
+              "test_kernel_equals_numpy_path, test_kernel_pure_python_equals_compiled"),
+        Input(r"permuting\s+rules changes nothing \((\S+)\)",
+              lambda: _in_test_function(_ENG, "test_permuting_rules_changes_nothing",
+                                        r"rtol=0, atol=(\S+)\)$"),
+              "test_permuting_rules_changes_nothing's tolerance"),
     ),
 
     "sweeps.md": (
@@ -1046,6 +1175,24 @@ INPUTS: dict[str, tuple[Input, ...]] = {
               "gncbench.sweep.demo.DEMO_STATES"),
         Input(r"`connect_timeout` \(default (\d+) s;", lambda: (_connect_timeout(),),
               "gncbench.sweep.arguments.DEFAULT_CONNECT_TIMEOUT"),
+        Input(r"built by NumPy, (\d+) million in well under", lambda: (_sweep_limits()[0] / 1e6,),
+              "gncbench.sweep.arguments.MAX_CASES"),
+        Input(r"per worker in flight, each about (\S+) s of work\)", _sweep_engine,
+              "gncbench.sweep.engine.TARGET_CHUNK_SECONDS"),
+        Input(r"the cases done are one bit each \((\S+) MB for (\d+) million\)", _done_bitmap_mb,
+              "the bitmap of store.IndexSet at MAX_CASES, and MAX_CASES"),
+        Input(r"start the scheduler \(port (\d+) by default\)", lambda: (_dask_default_port(),),
+              "distributed.Scheduler.default_port"),
+        Input(r"a test bounds\s+the failure on a closed port with a (\d+) s timeout at (\d+) s\)",
+              lambda: _in_test_function(
+                  "sweep/test_sweep_dask.py",
+                  "test_unreachable_scheduler_is_a_clear_error_within_the_timeout",
+                  r"connect_timeout=(\S+), results_file", r"assert elapsed < (\S+)  #"),
+              "test_unreachable_scheduler_is_a_clear_error_within_the_timeout"),
+        Input(r"the exact probability is (\d+)/(\d+) for both groups: the damping stays positive "
+              r"unless the\s+perturbation is below (\S+) %, which has probability (\S+)/(\d+)\.",
+              _perturbed_pair_probability,
+              "the uniform perturbation of the page's perturbed_pair example"),
     ),
 
     "cli.md": (
@@ -1207,6 +1354,23 @@ KINDS += (
          "a tether case label l0 -> lf (the case's inputs)"),
 )
 
+KINDS += (  # PAGES: tether.md, fuzzy.md, sweeps.md
+    Kind(r"(?:\b(?:theta|theta_dot|q|p|l_dot)|\(A\^2/2 \+ p_t\))(?: = (?:theta_dot|p))* = "
+         r"(0)(?![\w.])|\bH\* = (0) reads\b",
+         "the zero of a boundary or end condition (theta = theta_dot = 0, q = p = 0, "
+         "l_dot = 0, H* = 0 at the ends)", lambda tok: tok == "0"),
+    Kind(r"\bl_dot\((0)\+\)", "the argument of a one-sided limit (l_dot(0+), just after the "
+         "start)", lambda tok: tok == "0"),
+    Kind(r"\((1) \+ \|f\|\)|\b1/(2) int\b|\bl_ref = (1) L\b",
+         "a constant of a written formula or unit (1 + |f|, the 1/2 of the energy form "
+         "1/2 int |v|^2, the reference length l_ref = 1 L)"),
+    Kind(r"\bbounded sum reaches (1)\b|\bactivated sets add up to more than (1)\b",
+         "the membership grade 1, the top of [0, 1] where a bounded sum is capped",
+         lambda tok: tok == "1"),
+    Kind(r"\bpyfuzzylite (\d+) requires NumPy < (\d+)\b",
+         "the major versions of another library and of its NumPy requirement"),
+    Kind(r"\bprobabilities near (0) or (1)\b", "the ends of the range of a probability"),
+)
 
 _OPTION = re.compile(r"--(?:samples|seed|seeds|popsize|maxiter|nm-maxiter|min-influence|"
                      r"match-flutter-data|order|repeat|n|workers)[ =]([\d.,]+)")
@@ -1297,9 +1461,9 @@ KNOWN_GAPS: dict[str, int] = {
     "flutter_fuzzy.md": 87,
     "flutter_plant.md": 13,
     "flutter_robustness.md": 53,
-    "fuzzy.md": 26,
-    "sweeps.md": 19,
-    "tether.md": 42,
+    "fuzzy.md": 0,
+    "sweeps.md": 0,
+    "tether.md": 0,
 }
 """Per page, the numbers neither checked nor of a non-result kind (asserted exactly: lower a
 count when a number gets its check; a page not listed has none). The uncovered numbers are
@@ -1443,3 +1607,29 @@ def test_a_run_of_design_points_names_grid_values_only():
     kept = [t.text for t in tokens(text)
             if not any(s <= t.start and t.end <= e and ok(t.text) for (s, e), _, ok in kinds)]
     assert kept == ["226", "0.65"]
+
+
+def test_condition_zeros_and_formula_constants_hide_no_result():
+    """The zeros of written end conditions and the constants of written formulas
+    (tether.md) are not results; a value beside the same symbols, or a zero of a result,
+    stays a number to check."""
+    text = ("At rest (theta = theta_dot = 0) the run gave J = 0 and theta = 0.5, H* = 0 reads "
+            "l = 0, l_dot(0+) = 4.17 and l_dot(1+); the energy 1/2 int |v|^2 and 3/2 int, "
+            "(1 + |f|) and (2 + |f|), l_ref = 1 L and l_ref = 2 L.\n")
+    kinds = kind_spans(text)
+    kept = [t.text for t in tokens(text)
+            if not any(s <= t.start and t.end <= e and ok(t.text) for (s, e), _, ok in kinds)]
+    assert kept == ["0", "0.5", "0", "4.17", "1", "3", "2", "2", "2"]
+
+
+def test_membership_cap_version_and_probability_kinds_hide_no_result():
+    """The grade 1 a bounded sum is capped at, another library's versions and a
+    probability's range ends (fuzzy.md, sweeps.md) are not results; the same words before
+    another number leave it to check."""
+    text = ("Where a bounded sum reaches 1 and a bounded sum reaches 0.8, the activated sets add "
+            "up to more than 1 or to 2; pyfuzzylite 8 requires NumPy < 2, it needs 8 s; for "
+            "probabilities near 0 or 1 and P near 0.9.\n")
+    kinds = kind_spans(text)
+    kept = [t.text for t in tokens(text)
+            if not any(s <= t.start and t.end <= e and ok(t.text) for (s, e), _, ok in kinds)]
+    assert kept == ["0.8", "2", "8", "0.9"]
