@@ -391,12 +391,20 @@ def simulate_compiled(  # type: ignore[no-untyped-def]
     m2_b = np.empty((m2t.shape[1], n))
     m4_b = np.empty((m4t.shape[1], n))
     c_b = np.empty((3, n_out, n))
+    # (element loops, not slice assignments: Numba's broadcasting assignment compiles its
+    # shape-mismatch message formatting, about half of this function's first compile)
     for b in range(nb):
-        z[:] = z0[b]
-        a0_b[:, :] = a0[b]
-        m2_b[:, :] = m2t[b]
-        m4_b[:, :] = m4t[b]
-        c_b[:, :, :] = c_out[b]
+        for i in range(n):
+            z[i] = z0[b, i]
+            for j in range(n):
+                a0_b[i, j] = a0[b, i, j]
+            for c in range(m2_b.shape[0]):
+                m2_b[c, i] = m2t[b, c, i]
+            for c in range(m4_b.shape[0]):
+                m4_b[c, i] = m4t[b, c, i]
+            for o in range(n_out):
+                for r in range(3):
+                    c_b[r, o, i] = c_out[b, r, o, i]
         for step in range(n_steps + 1):
             k = _kfuzz(z[i2], z[i4], mode, k_const, idata, fdata, fws, iws)
             n_eval += 1
@@ -438,5 +446,6 @@ def simulate_compiled(  # type: ignore[no-untyped-def]
             if has_noise:
                 for j in range(noise.shape[2]):
                     z[g_start + j] += noise[b, step, j]
-        z0[b] = z
+        for j in range(n):
+            z0[b, j] = z[j]
     return n_eval
