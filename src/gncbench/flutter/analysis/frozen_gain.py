@@ -461,6 +461,15 @@ def _dist(zr, zi, v0, v1):  # type: ignore[no-untyped-def]
 
 
 @jit
+def _copy_rows(src, dst, n):  # type: ignore[no-untyped-def]
+    """``dst[:n] = src[:n]`` for (m, 4) arrays, element by element: Numba's slice assignment
+    compiles its shape-mismatch message formatting (about 10 s of the first compile)."""
+    for i in range(n):
+        for j in range(4):
+            dst[i, j] = src[i, j]
+
+
+@jit
 def _cells(mu, rho1, rho2, wt, k4, xr, kr, kmin, kmax, vmax, vfloor, rtol, max_cells,
            first):  # type: ignore[no-untyped-def]
     """Bisection of ``[0, vmax] x [kmin, kmax]``; returns the surviving leaf cells. Term ``j``
@@ -556,7 +565,7 @@ def _cells(mu, rho1, rho2, wt, k4, xr, kr, kmin, kmax, vmax, vfloor, rtol, max_c
         if small_v and small_k:
             if nleaf == leaves.shape[0]:
                 grown = np.empty((2 * nleaf, 4))
-                grown[:nleaf] = leaves
+                _copy_rows(leaves, grown, nleaf)
                 leaves = grown
             leaves[nleaf, 0] = v0
             leaves[nleaf, 1] = v1
@@ -568,7 +577,7 @@ def _cells(mu, rho1, rho2, wt, k4, xr, kr, kmin, kmax, vmax, vfloor, rtol, max_c
             continue
         if top + 2 > stack.shape[0]:
             grown = np.empty((2 * stack.shape[0], 4))
-            grown[:top] = stack[:top]
+            _copy_rows(stack, grown, top)
             stack = grown
         if (split_v and not small_v) or small_k:
             stack[top, 0] = v0
