@@ -299,6 +299,53 @@ def _hsv_block(out: str) -> dict[str, list[str]]:
             "residuals": list(res.groups())}
 
 
+def _unstable_pair(out: str) -> list[str]:
+    """The controller's unstable pair (docs/flutter_controllers.md, the split example): the
+    real part with its sign, and the positive imaginary part."""
+    zs = [complex(z) for z in find_once(r"^unstable pair (\S+) (\S+) 1/s$", out,
+                                        "output").groups()]
+    assert zs[0] == zs[1].conjugate(), zs
+    z = max(zs, key=lambda v: v.imag)
+    return [f"{z.real:+.6f}", f"{z.imag:.6f}"]
+
+
+def _orders_given(out: str) -> list[str]:
+    """The split example of docs/flutter_controllers.md: the count of round-off HSVs and the
+    largest of them, the stable part's minimal order, the range of orders that give fewer
+    states than asked, the order they give, and the full order (given as asked)."""
+    k, n, largest = find_once(r"^minimal order (\d+) of (\d+), largest round-off HSV (\S+)$",
+                              out, "output").groups()
+    given = {int(a): int(b) for a, b in re.findall(r"(\d+): 'reduced-(\d+)'", out)}
+    short = sorted(a for a, b in given.items() if b < a)
+    assert len({given[a] for a in short}) == 1, given
+    full = max(given)
+    assert given[full] == full == 2 + int(n), given  # the unstable pair and the stable part
+    return [str(int(n) - int(k)), largest, k, str(short[0]), str(short[-1]),
+            str(given[short[0]]), str(full)]
+
+
+def _lag_line(lags: int, out: str) -> tuple[str, str, str, str]:
+    """The lag-count example of docs/flutter_plant.md, for ``lags``: fit error (%) and its
+    Mach number, flutter-pressure difference from p-k (%) and its Mach number."""
+    return find_once(rf"^{lags} lags: fit error (\S+) % \(Mach (\S+)\), flutter pressure "
+                     r"(\S+) % from p-k \(Mach (\S+)\)$", out, "output").groups()
+
+
+def _lag_counts(out: str) -> list[str]:
+    """The fewest lags whose fit error is below 1 % at every table Mach number, its fit
+    error and Mach number, the fit error with one lag fewer; that count's flutter-pressure
+    miss (size) and Mach number, and the size of the miss with one lag fewer still."""
+    counts = sorted(int(n) for n in re.findall(r"^(\d+) lags:", out, re.M))
+    fewest = min(n for n in counts if float(_lag_line(n, out)[0]) < 1.0)
+    assert all(float(_lag_line(n, out)[0]) >= 1.0 for n in counts if n < fewest)
+    fit, fit_mach, _, _ = _lag_line(fewest, out)
+    fit_less = _lag_line(fewest - 1, out)[0]
+    _, _, miss, miss_mach = _lag_line(fewest - 1, out)
+    miss_less = _lag_line(fewest - 2, out)[2]
+    return [str(fewest), fit, fit_mach, str(fewest - 1), fit_less, str(fewest - 1),
+            miss.lstrip("+-"), miss_mach, str(fewest - 2), miss_less.lstrip("+-")]
+
+
 def _orders(out: str, k: int) -> dict[int, int]:
     """The ``k``-th printed dict of failing points per order (0: balanced truncation,
     1: LQG balancing)."""
@@ -729,12 +776,27 @@ SOURCES: tuple[Source, ...] = (
         Number(r"kept exactly, so every order is at least (\d+)\.",
                lambda out: _hsv_block(out)["n_unstable"]),
     ), where="## Reduced-order controller"),
+    Source("flutter_controllers.md", r'python:method="slycot"', (
+        Number(r"leaves a relative regulator residual of (\S+), SciPy below",
+               r"^regulator residual: SciPy \S+ SLICOT (\S+)$"),
+    ), where="**Riccati solver.**"),
+    Source("flutter_controllers.md", r"python:minimal_order\(hsv\)", (
+        Number(r"has one unstable mode pair, (\S+) \+- (\S+)j 1/s", _unstable_pair),
+        Number(r"The (\d+) smallest \((\S+) and less\) are round-off, below the tolerance of "
+               r"`[^`]*`: the stable part's numerical minimal order is (\d+), so orders (\d+) "
+               r"to (\d+) give the (\d+)-state controller \(named `reduced-12`: the name says "
+               r"the order it has\) and (\d+) the full one", _orders_given),
+    ), where="## Reduced-order controller"),
     Source("flutter_controllers.md", _REDUCTION, (
         Number(r"\(default \d+, (\d+) <= N <= (\d+): the max-q controller's unstable pair is\s+"
                r"kept exactly, and (\d+) is the full order\)",
                lambda out: [*_hsv_block(out)["n_unstable"],
                             *[str(len(_hsv_block(out)["hsv"])
                                   + int(_hsv_block(out)["n_unstable"][0]))] * 2]),
+    ), where="## CLI"),
+    Source("flutter_controllers.md", r"--order 6 --json > reduced\.json", (
+        Number(r"`points` \((\d+) objects with",
+               lambda out: [str(len(json.loads(out)["points"]))]),
     ), where="## CLI"),
     Source("flutter_controllers.md", _LINEAR_STUDY, (
         Number(r"on this plant it is worse: orders ([\d, and-]+?) leave all 24 points unstable, "
@@ -801,6 +863,20 @@ SOURCES: tuple[Source, ...] = (
                lambda out: [find_once(r"max \|q error\| (\S+) %", out, "output").group(1),
                             _largest_q_error_mach(out),
                             find_once(r"max \|f error\| (\S+) %", out, "output").group(1)]),
+    ), where="## Model against the measured flutter points"),
+    Source("flutter_plant.md", r"python:roger_fit\(table, lags\)", (
+        Number(r"(\d+) lags are the fewest whose fit stays within 1 % of each entry's peak at "
+               r"every Mach number of the table \(the largest error (\S+) %, at Mach (\S+); "
+               r"with (\d+) lags (\S+) %\),[^:]*?The flutter pressure alone would not pick the "
+               r"count: (\d+) lags miss it by (\S+) % at Mach (\S+), (\d+) agree within (\S+) %",
+               _lag_counts),
+    ), where="## The aerodynamic model"),
+    Source("flutter_plant.md", r'python:medium="r12"', (
+        Number(r"the R-12 boundary is a prediction, (\S+)-(\S+) % below air at the same Mach "
+               r"number over the design Mach numbers (\S+)-(\S+) \(",
+               lambda out: (lambda g: [g[2], g[3], g[0], g[1]])(find_once(
+                   r"^R-12 flutter pressure below air's at Mach (\S+)-(\S+): (\S+) % to (\S+) "
+                   r"%$", out, "output").groups())),
     ), where="## Model against the measured flutter points"),
     Source("flutter_fuzzy.md", r"tune-fuzzy --design max-q", (
         Number(r"\| K1, K2, K3, K4 \| (\S+) 1/s, (\S+) 1/s\^2, (\S+) s\^2, (\S+) \|",

@@ -768,6 +768,45 @@ def _q_at_mach_085() -> tuple[float, ...]:
 _Q_MAX = (r"at Mach (\S+) is about (\d+) psf at one\s+atmosphere, about (\S+) psf in a tunnel "
           r"pressurised to (\S+) atm")
 
+
+def _length_extremes() -> tuple[float, ...]:
+    """cli.md's example lengths outside LENGTH_RANGE, and the factor l^2 of the cost J at the
+    small one in double precision (``J = J(1) l^2``): a subnormal length squared underflows to
+    0; the large one squared overflows."""
+    import math
+    import sys
+
+    from gncbench.tether.dynamics import LENGTH_RANGE
+
+    small, big = 1e-320, 1e300
+    assert 0 < small < sys.float_info.min and small < LENGTH_RANGE[0]  # subnormal, refused
+    assert big > LENGTH_RANGE[1] and math.isinf(big * big)
+    return (small, small * small, big)
+
+
+def _density_at_tiny_a() -> tuple[float, ...]:
+    """The density (slug/ft^3) at the max-q point with a speed of sound of 0.001 ft/s: the
+    package's density at the lowest speed of sound it accepts, times ``(a_min / a)^2``
+    (``rho = 2 q / (M a)^2``)."""
+    import dataclasses
+
+    from gncbench.flutter import DESIGN_POINTS
+    from gncbench.flutter.model.conditions import SPEED_OF_SOUND_RANGE_FTPS
+
+    a, a_min = 0.001, SPEED_OF_SOUND_RANGE_FTPS[0]
+    p = DESIGN_POINTS.max_q_point
+    assert (p.mach, p.q_psf) == (0.77, 225.0), p
+    lowest = dataclasses.replace(p, speed_of_sound_ftps=a_min)
+    return (a, lowest.density_slugft3 * (a_min / a) ** 2)
+
+
+def _naca_thickness() -> tuple[float, ...]:
+    """The thickness (% of the chord) of the NACA 0012 section of the shipped flutter data
+    (a NACA four-digit section's last two digits)."""
+    from gncbench.flutter.analysis.calibration import DATA_FILE
+
+    return (float(re.fullmatch(r"papa_naca\d\d(\d\d)_flutter_air\.csv", DATA_FILE).group(1)),)
+
 def _boundary_scan() -> tuple[float, ...]:
     """The defaults of closed_loop_boundary: q_min, q_max, step, tol (psf)."""
     import inspect
@@ -844,6 +883,25 @@ INPUTS: dict[str, tuple[Input, ...]] = {
               "Eq. (8)'s Q on ft, the foot, and the degree"),
         Input(r"the actuator \((\d+) Hz, damping (\S+),\s+stiffness (\S+) s\^-2\)",
               lambda: _eq8()["actuator"], "WingAssumptions.actuator_*, (2 pi f)^2"),
+        Input(r"finds the same closed-loop poles \(relative (\S+)\) and the same `K\(s\)`\s+after "
+              r"the transformation back \(relative (\S+)\)",
+              lambda: _in_test_function("flutter/studies/test_flutter_linear_claims.py",
+                                        "test_default_design_is_eq8_on_feet_and_radians",
+                                        r"assert_allclose\(got, want, rtol=([^,]+),",
+                                        r"assert_allclose\(k_si, k_eng, rtol=([^)]+)\)"),
+              "test_default_design_is_eq8_on_feet_and_radians's tolerances"),
+        Input(r"separately generated gust\s+record \((\d+) % statistical tolerance\)",
+              lambda: tuple(100 * v for v in _in_test_function(
+                  "flutter/analysis/test_flutter_linear_simulate.py",
+                  "test_lyapunov_rms_matches_seeded_simulation", r"rtol=([^)]+)\)$")),
+              "test_lyapunov_rms_matches_seeded_simulation's tolerance (in %)"),
+        Input(r"a test finds the open-loop flutter point this way to (\S+) psf",
+              lambda: _in_test_function("flutter/test_flutter_one_definition.py",
+                                        "test_closed_loop_boundary_finds_the_open_loop_root",
+                                        r"ref\.q_psf, abs=([^)]+)\)"),
+              "test_closed_loop_boundary_finds_the_open_loop_root's tolerance"),
+        Input(r"`peak_\*` are peaks after the (\d+) deg pitch disturbance",
+              lambda: _cc("response")()[:1], "law.INITIAL_PITCH_DEG"),
     ),
     "flutter_fuzzy.md": (
         Input(r"on (\d+) frozen gains, and checked on\s+the result\):\s+\* C1: every frozen-gain "
@@ -1067,6 +1125,12 @@ INPUTS: dict[str, tuple[Input, ...]] = {
         Input(r"wing file (\d+) MiB \(`[^`]*`\), FCL file (\d+) MiB \(`[^`]*`\), CSV (\d+) MiB"
               r"[^|]*?at most (\d+) rules", _file_limits_mib,
               "WING_FILE_MAX_BYTES, FCL_FILE_MAX_BYTES, CSV_MAX_BYTES, MAX_RULES"),
+        Input(r"subnormal lengths \((\S+)\) would give J = (\d+) and no tau_f, huge ones "
+              r"\((\S+)\) overflow", _length_extremes,
+              "the example lengths outside LENGTH_RANGE and J's factor l^2 at the small one"),
+        Input(r"\(a = (\S+) ft/s at Mach 0\.77, 225 psf would be (\S+) slug/ft\^3\)",
+              _density_at_tiny_a, "FlightCondition.density_slugft3 at the max-q point, scaled "
+              "as 1/a^2 from the lowest speed of sound accepted"),
     ),
 
     "README.md": (
@@ -1104,6 +1168,14 @@ INPUTS: dict[str, tuple[Input, ...]] = {
               lambda: (_wing()[1].actuator_natural_frequency_hz,
                        _wing()[1].actuator_damping_ratio),
               "WingAssumptions.actuator_*"),
+        Input(r"of the span \(about (\d+) % in the literature;",
+              lambda: (_flap_geometry()[2] - _flap_geometry()[1],),
+              "the span fraction of DEFAULT_ASSUMPTIONS's control surface (sized as the "
+              "literature's)"),
+        Input(r"\(`mass = true` is refused, not read as (\d+)\)", lambda: (float(True),),
+              "float(True): the number a boolean would be read as"),
+        Input(r"shocks on the (\d+) % thick section", _naca_thickness,
+              "the NACA 0012 section of the shipped flutter data (calibration.DATA_FILE)"),
     ),
 }
 """Per page: inputs and definitions written in prose, each checked against the code."""
@@ -1208,6 +1280,26 @@ KINDS += (
 )
 
 
+def _in_speed_of_sound_range(tok: str) -> bool:
+    from gncbench.flutter.model.conditions import SPEED_OF_SOUND_RANGE_FTPS
+
+    lo, hi = SPEED_OF_SOUND_RANGE_FTPS
+    return lo <= float(tok) <= hi
+
+
+KINDS += (  # PAGES: flutter_controllers.md, flutter_plant.md, cli.md
+    Kind(r"\bloop gains above/below (1)\b",
+         "the nominal loop-gain factor 1 from which the gain margins are measured (a definition)",
+         lambda tok: tok == "1"),
+    Kind(r"\bMIL-F-8785C above (\d+) ft\b",
+         "the altitude above which the cited standard gives its scale length (MIL-F-8785C)"),
+    Kind(r"\bSF6 about (\d+)|\bR-134a about (\d+)|\bair (\d+)-(\d+) ft/s",
+         "a speed of sound of a test gas, cited as the reason of the speed-of-sound range and "
+         "inside it (handbook values: test_cited_speeds_of_sound_are_ideal_gas_values)",
+         _in_speed_of_sound_range),
+)
+
+
 _OPTION = re.compile(r"--(?:samples|seed|seeds|popsize|maxiter|nm-maxiter|min-influence|"
                      r"match-flutter-data|order|repeat|n|workers)[ =]([\d.,]+)")
 
@@ -1292,10 +1384,10 @@ def benchmark_spans(page: str) -> list[Span]:
 # ------------------------------------------------------------------ (c) the gap
 
 KNOWN_GAPS: dict[str, int] = {
-    "cli.md": 11,
-    "flutter_controllers.md": 15,
+    "cli.md": 0,
+    "flutter_controllers.md": 0,
     "flutter_fuzzy.md": 87,
-    "flutter_plant.md": 13,
+    "flutter_plant.md": 0,
     "flutter_robustness.md": 53,
     "fuzzy.md": 26,
     "sweeps.md": 19,
