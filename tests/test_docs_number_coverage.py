@@ -1535,3 +1535,39 @@ def test_a_run_of_design_points_names_grid_values_only():
     kept = [t.text for t in tokens(text)
             if not any(s <= t.start and t.end <= e and ok(t.text) for (s, e), _, ok in kinds)]
     assert kept == ["226", "0.65"]
+
+
+def test_the_controller_and_plant_kinds_leave_results():
+    """The kinds of flutter_controllers.md, flutter_plant.md and cli.md take only their
+    definition, standard or cited gas: a result beside them stays a number to check."""
+    text = ("The gain margins are the loop gains above/below 1 (a 1 % loss), MIL-F-8785C above "
+            "2000 ft (2000 ft/s), SF6 about 440 and R-134a about 3000, air 1000-1200 ft/s and "
+            "air at 1100 ft/s.\n")
+    kinds = kind_spans(text)
+    kept = [t.text for t in tokens(text)
+            if not any(s <= t.start and t.end <= e and ok(t.text) for (s, e), _, ok in kinds)]
+    assert kept == ["1", "2000", "3000", "1100"]
+
+
+def test_cited_speeds_of_sound_are_ideal_gas_values():
+    """The test gases' speeds of sound that flutter_plant.md and cli.md cite as the reason of
+    the speed-of-sound range are, within 3 %, the ideal-gas ``a = sqrt(gamma R T / M)`` at
+    295 K (molar masses; gamma = cp / (cp - R) of the ideal gas at 298 K, cp 97.0, 72.4 and
+    86.6 J/(mol K) for SF6, R-12 and R-134a: NIST-JANAF and the NIST Chemistry WebBook), and
+    air's range holds dry air (gamma 1.4, 287.05 J/(kg K)) from 0 to 50 C."""
+    import math
+
+    from gncbench.units import FT
+
+    r_u = 8.314462618
+    gases = {"SF6": (0.146055, 97.0), "R-12": (0.120914, 72.4), "R-134a": (0.102032, 86.6)}
+    ideal = {g: math.sqrt(cp / (cp - r_u) * r_u * 295.0 / m) / FT
+             for g, (m, cp) in gases.items()}
+    air = [math.sqrt(1.4 * 287.05 * t) / FT for t in (273.15, 323.15)]
+    for page in ("flutter_plant.md", "cli.md"):
+        m = find_once(r"SF6 about (\d+), R-12\s+about (\d+), R-134a about (\d+),\s+air "
+                      r"(\d+)-(\d+) ft/s", PAGES[page].read_text(encoding="utf-8"), page)
+        cited = [float(v) for v in m.groups()]
+        for g, v in zip(gases, cited[:3], strict=True):
+            assert v == pytest.approx(ideal[g], rel=0.03), (page, g, v, ideal[g])
+        assert cited[3] <= air[0] < air[1] <= cited[4], (page, cited, air)
