@@ -1164,10 +1164,6 @@ INPUTS: dict[str, tuple[Input, ...]] = {
         Input(r"Control surface: (\d+) % chord, (\d+)-(\d+) % of the span",
               lambda: (100 * _wing()[1].flap_chord_fraction, *_flap_geometry()[1:]),
               "the control surface of DEFAULT_ASSUMPTIONS"),
-        Input(r"Actuator: second order, (\d+) Hz, damping (\S+) \(assumed\)",
-              lambda: (_wing()[1].actuator_natural_frequency_hz,
-                       _wing()[1].actuator_damping_ratio),
-              "WingAssumptions.actuator_*"),
         Input(r"of the span \(about (\d+) % in the literature;",
               lambda: (_flap_geometry()[2] - _flap_geometry()[1],),
               "the span fraction of DEFAULT_ASSUMPTIONS's control surface (sized as the "
@@ -1176,6 +1172,10 @@ INPUTS: dict[str, tuple[Input, ...]] = {
               "float(True): the number a boolean would be read as"),
         Input(r"shocks on the (\d+) % thick section", _naca_thickness,
               "the NACA 0012 section of the shipped flutter data (calibration.DATA_FILE)"),
+        Input(r"Actuator: second order, (\d+) Hz, damping (\S+) \(assumed\)",
+              lambda: (_wing()[1].actuator_natural_frequency_hz,
+                       _wing()[1].actuator_damping_ratio),
+              "WingAssumptions.actuator_*"),
     ),
 }
 """Per page: inputs and definitions written in prose, each checked against the code."""
