@@ -844,6 +844,45 @@ def _q_at_mach_085() -> tuple[float, ...]:
 _Q_MAX = (r"at Mach (\S+) is about (\d+) psf at one\s+atmosphere, about (\S+) psf in a tunnel "
           r"pressurised to (\S+) atm")
 
+
+def _length_extremes() -> tuple[float, ...]:
+    """cli.md's example lengths outside LENGTH_RANGE, and the factor l^2 of the cost J at the
+    small one in double precision (``J = J(1) l^2``): a subnormal length squared underflows to
+    0; the large one squared overflows."""
+    import math
+    import sys
+
+    from gncbench.tether.dynamics import LENGTH_RANGE
+
+    small, big = 1e-320, 1e300
+    assert 0 < small < sys.float_info.min and small < LENGTH_RANGE[0]  # subnormal, refused
+    assert big > LENGTH_RANGE[1] and math.isinf(big * big)
+    return (small, small * small, big)
+
+
+def _density_at_tiny_a() -> tuple[float, ...]:
+    """The density (slug/ft^3) at the max-q point with a speed of sound of 0.001 ft/s: the
+    package's density at the lowest speed of sound it accepts, times ``(a_min / a)^2``
+    (``rho = 2 q / (M a)^2``)."""
+    import dataclasses
+
+    from gncbench.flutter import DESIGN_POINTS
+    from gncbench.flutter.model.conditions import SPEED_OF_SOUND_RANGE_FTPS
+
+    a, a_min = 0.001, SPEED_OF_SOUND_RANGE_FTPS[0]
+    p = DESIGN_POINTS.max_q_point
+    assert (p.mach, p.q_psf) == (0.77, 225.0), p
+    lowest = dataclasses.replace(p, speed_of_sound_ftps=a_min)
+    return (a, lowest.density_slugft3 * (a_min / a) ** 2)
+
+
+def _naca_thickness() -> tuple[float, ...]:
+    """The thickness (% of the chord) of the NACA 0012 section of the shipped flutter data
+    (a NACA four-digit section's last two digits)."""
+    from gncbench.flutter.analysis.calibration import DATA_FILE
+
+    return (float(re.fullmatch(r"papa_naca\d\d(\d\d)_flutter_air\.csv", DATA_FILE).group(1)),)
+
 def _boundary_scan() -> tuple[float, ...]:
     """The defaults of closed_loop_boundary: q_min, q_max, step, tol (psf)."""
     import inspect
@@ -920,6 +959,25 @@ INPUTS: dict[str, tuple[Input, ...]] = {
               "Eq. (8)'s Q on ft, the foot, and the degree"),
         Input(r"the actuator \((\d+) Hz, damping (\S+),\s+stiffness (\S+) s\^-2\)",
               lambda: _eq8()["actuator"], "WingAssumptions.actuator_*, (2 pi f)^2"),
+        Input(r"finds the same closed-loop poles \(relative (\S+)\) and the same `K\(s\)`\s+after "
+              r"the transformation back \(relative (\S+)\)",
+              lambda: _in_test_function("flutter/studies/test_flutter_linear_claims.py",
+                                        "test_default_design_is_eq8_on_feet_and_radians",
+                                        r"assert_allclose\(got, want, rtol=([^,]+),",
+                                        r"assert_allclose\(k_si, k_eng, rtol=([^)]+)\)"),
+              "test_default_design_is_eq8_on_feet_and_radians's tolerances"),
+        Input(r"separately generated gust\s+record \((\d+) % statistical tolerance\)",
+              lambda: tuple(100 * v for v in _in_test_function(
+                  "flutter/analysis/test_flutter_linear_simulate.py",
+                  "test_lyapunov_rms_matches_seeded_simulation", r"rtol=([^)]+)\)$")),
+              "test_lyapunov_rms_matches_seeded_simulation's tolerance (in %)"),
+        Input(r"a test finds the open-loop flutter point this way to (\S+) psf",
+              lambda: _in_test_function("flutter/test_flutter_one_definition.py",
+                                        "test_closed_loop_boundary_finds_the_open_loop_root",
+                                        r"ref\.q_psf, abs=([^)]+)\)"),
+              "test_closed_loop_boundary_finds_the_open_loop_root's tolerance"),
+        Input(r"`peak_\*` are peaks after the (\d+) deg pitch disturbance",
+              lambda: _cc("response")()[:1], "law.INITIAL_PITCH_DEG"),
     ),
     "flutter_fuzzy.md": (
         Input(r"on (\d+) frozen gains, and checked on\s+the result\):\s+\* C1: every frozen-gain "
@@ -1214,6 +1272,12 @@ INPUTS: dict[str, tuple[Input, ...]] = {
         Input(r"wing file (\d+) MiB \(`[^`]*`\), FCL file (\d+) MiB \(`[^`]*`\), CSV (\d+) MiB"
               r"[^|]*?at most (\d+) rules", _file_limits_mib,
               "WING_FILE_MAX_BYTES, FCL_FILE_MAX_BYTES, CSV_MAX_BYTES, MAX_RULES"),
+        Input(r"subnormal lengths \((\S+)\) would give J = (\d+) and no tau_f, huge ones "
+              r"\((\S+)\) overflow", _length_extremes,
+              "the example lengths outside LENGTH_RANGE and J's factor l^2 at the small one"),
+        Input(r"\(a = (\S+) ft/s at Mach 0\.77, 225 psf would be (\S+) slug/ft\^3\)",
+              _density_at_tiny_a, "FlightCondition.density_slugft3 at the max-q point, scaled "
+              "as 1/a^2 from the lowest speed of sound accepted"),
     ),
 
     "README.md": (
@@ -1247,6 +1311,14 @@ INPUTS: dict[str, tuple[Input, ...]] = {
         Input(r"Control surface: (\d+) % chord, (\d+)-(\d+) % of the span",
               lambda: (100 * _wing()[1].flap_chord_fraction, *_flap_geometry()[1:]),
               "the control surface of DEFAULT_ASSUMPTIONS"),
+        Input(r"of the span \(about (\d+) % in the literature;",
+              lambda: (_flap_geometry()[2] - _flap_geometry()[1],),
+              "the span fraction of DEFAULT_ASSUMPTIONS's control surface (sized as the "
+              "literature's)"),
+        Input(r"\(`mass = true` is refused, not read as (\d+)\)", lambda: (float(True),),
+              "float(True): the number a boolean would be read as"),
+        Input(r"shocks on the (\d+) % thick section", _naca_thickness,
+              "the NACA 0012 section of the shipped flutter data (calibration.DATA_FILE)"),
         Input(r"Actuator: second order, (\d+) Hz, damping (\S+) \(assumed\)",
               lambda: (_wing()[1].actuator_natural_frequency_hz,
                        _wing()[1].actuator_damping_ratio),
@@ -1372,6 +1444,26 @@ KINDS += (  # PAGES: tether.md, fuzzy.md, sweeps.md
     Kind(r"\bprobabilities near (0) or (1)\b", "the ends of the range of a probability"),
 )
 
+def _in_speed_of_sound_range(tok: str) -> bool:
+    from gncbench.flutter.model.conditions import SPEED_OF_SOUND_RANGE_FTPS
+
+    lo, hi = SPEED_OF_SOUND_RANGE_FTPS
+    return lo <= float(tok) <= hi
+
+
+KINDS += (  # PAGES: flutter_controllers.md, flutter_plant.md, cli.md
+    Kind(r"\bloop gains above/below (1)\b",
+         "the nominal loop-gain factor 1 from which the gain margins are measured (a definition)",
+         lambda tok: tok == "1"),
+    Kind(r"\bMIL-F-8785C above (\d+) ft\b",
+         "the altitude above which the cited standard gives its scale length (MIL-F-8785C)"),
+    Kind(r"\bSF6 about (\d+)|\bR-134a about (\d+)|\bair (\d+)-(\d+) ft/s",
+         "a speed of sound of a test gas, cited as the reason of the speed-of-sound range and "
+         "inside it (handbook values: test_cited_speeds_of_sound_are_ideal_gas_values)",
+         _in_speed_of_sound_range),
+)
+
+
 _OPTION = re.compile(r"--(?:samples|seed|seeds|popsize|maxiter|nm-maxiter|min-influence|"
                      r"match-flutter-data|order|repeat|n|workers)[ =]([\d.,]+)")
 
@@ -1456,10 +1548,10 @@ def benchmark_spans(page: str) -> list[Span]:
 # ------------------------------------------------------------------ (c) the gap
 
 KNOWN_GAPS: dict[str, int] = {
-    "cli.md": 11,
-    "flutter_controllers.md": 15,
+    "cli.md": 0,
+    "flutter_controllers.md": 0,
     "flutter_fuzzy.md": 87,
-    "flutter_plant.md": 13,
+    "flutter_plant.md": 0,
     "flutter_robustness.md": 53,
     "fuzzy.md": 0,
     "sweeps.md": 0,
@@ -1633,3 +1725,39 @@ def test_membership_cap_version_and_probability_kinds_hide_no_result():
     kept = [t.text for t in tokens(text)
             if not any(s <= t.start and t.end <= e and ok(t.text) for (s, e), _, ok in kinds)]
     assert kept == ["0.8", "2", "8", "0.9"]
+
+
+def test_the_controller_and_plant_kinds_leave_results():
+    """The kinds of flutter_controllers.md, flutter_plant.md and cli.md take only their
+    definition, standard or cited gas: a result beside them stays a number to check."""
+    text = ("The gain margins are the loop gains above/below 1 (a 1 % loss), MIL-F-8785C above "
+            "2000 ft (2000 ft/s), SF6 about 440 and R-134a about 3000, air 1000-1200 ft/s and "
+            "air at 1100 ft/s.\n")
+    kinds = kind_spans(text)
+    kept = [t.text for t in tokens(text)
+            if not any(s <= t.start and t.end <= e and ok(t.text) for (s, e), _, ok in kinds)]
+    assert kept == ["1", "2000", "3000", "1100"]
+
+
+def test_cited_speeds_of_sound_are_ideal_gas_values():
+    """The test gases' speeds of sound that flutter_plant.md and cli.md cite as the reason of
+    the speed-of-sound range are, within 3 %, the ideal-gas ``a = sqrt(gamma R T / M)`` at
+    295 K (molar masses; gamma = cp / (cp - R) of the ideal gas at 298 K, cp 97.0, 72.4 and
+    86.6 J/(mol K) for SF6, R-12 and R-134a: NIST-JANAF and the NIST Chemistry WebBook), and
+    air's range holds dry air (gamma 1.4, 287.05 J/(kg K)) from 0 to 50 C."""
+    import math
+
+    from gncbench.units import FT
+
+    r_u = 8.314462618
+    gases = {"SF6": (0.146055, 97.0), "R-12": (0.120914, 72.4), "R-134a": (0.102032, 86.6)}
+    ideal = {g: math.sqrt(cp / (cp - r_u) * r_u * 295.0 / m) / FT
+             for g, (m, cp) in gases.items()}
+    air = [math.sqrt(1.4 * 287.05 * t) / FT for t in (273.15, 323.15)]
+    for page in ("flutter_plant.md", "cli.md"):
+        m = find_once(r"SF6 about (\d+), R-12\s+about (\d+), R-134a about (\d+),\s+air "
+                      r"(\d+)-(\d+) ft/s", PAGES[page].read_text(encoding="utf-8"), page)
+        cited = [float(v) for v in m.groups()]
+        for g, v in zip(gases, cited[:3], strict=True):
+            assert v == pytest.approx(ideal[g], rel=0.03), (page, g, v, ideal[g])
+        assert cited[3] <= air[0] < air[1] <= cited[4], (page, cited, air)
