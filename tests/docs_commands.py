@@ -353,7 +353,10 @@ class Source:
     the one Python block of the page that matches REGEX (what it prints). ``where`` narrows
     the page (:func:`section`).
     ``expensive`` says why the source runs only on request (the command is then run as
-    written, not as its quick variant).
+    written, not as its quick variant). ``recorded`` names the stored per-sample records of
+    an expensive command (``tests/robustness_records.py: COMMANDS``): the slow suite checks
+    the numbers against the library's reduction of those records
+    (``tests/test_docs_robustness_records.py``), the expensive run against the command.
     """
 
     page: str
@@ -361,6 +364,7 @@ class Source:
     numbers: tuple[Number, ...]
     where: str | tuple[str, str] | None = None
     expensive: str | None = None
+    recorded: str | None = None
     reason: str = field(default="", compare=False)
 
 

@@ -14,7 +14,9 @@ from the page, run as written) or Python block that prints them, and for each nu
 on the page that captures it with its label and one on the output that captures the value
 printed beside the same label (:class:`docs_commands.Number`). Sources marked ``expensive``
 (the 1000-sample robustness runs, minutes each) run only with
-``GNCBENCH_DOCS_EXPENSIVE=1``; the others run in the slow suite.
+``GNCBENCH_DOCS_EXPENSIVE=1``; the others run in the slow suite. An expensive Source that names
+its ``recorded`` per-sample records is also checked in the slow suite, against the library's
+reduction of those records (``tests/test_docs_robustness_records.py``).
 
 Docstring examples of every module are run as doctests.
 """
@@ -127,6 +129,11 @@ def _json_points(out: str, controller: str) -> list[dict]:
     return json.loads(out)["controllers"][controller]["points"]
 
 
+P_ROBUST = 0.95
+"""The lower Wilson bound of P(stable) a point must reach to count as robust in
+docs/flutter_robustness.md's tables (the threshold their headers state)."""
+
+
 def _robustness_summary(controller: str):
     """The summary columns of docs/flutter_robustness.md's tables, from the JSON document:
     nominally stable points, of these with lower bound >= 0.95, mean P there, the lowest
@@ -135,7 +142,7 @@ def _robustness_summary(controller: str):
         pts = _json_points(out, controller)
         nom = [p for p in pts if p["nominal_stable"]]
         low = min(nom, key=lambda p: p["p_stable"])
-        return [str(len(nom)), str(sum(p["ci_low"] >= 0.95 for p in nom)),
+        return [str(len(nom)), str(sum(p["ci_low"] >= P_ROBUST for p in nom)),
                 _full(statistics.fmean(p["p_stable"] for p in nom)),
                 _full(low["p_stable"]), _full(low["ci_low"]), _full(low["ci_high"]),
                 _full(low["mach"]), _full(low["q_psf"]),
@@ -174,7 +181,7 @@ def _robust(controller: str, *fields: str):
         nom = [p for p in pts if p["nominal_stable"]]
         low = min(nom, key=lambda p: p["p_stable"])
         values = {"n_nominal": [str(len(nom))],
-                  "n_robust": [str(sum(p["ci_low"] >= 0.95 for p in nom))],
+                  "n_robust": [str(sum(p["ci_low"] >= P_ROBUST for p in nom))],
                   "mean_nominal": [_full(statistics.fmean(p["p_stable"] for p in nom))],
                   "lowest": [_full(low["p_stable"]), _full(low["mach"]), _full(low["q_psf"])]}
         return [v for f in fields for v in values[f]]
@@ -958,7 +965,8 @@ SOURCES: tuple[Source, ...] = (
     Source("flutter_robustness.md", r"--samples 1000 --seed 1 --no-progress --json", (
         *(_robustness_row(c) for c in ("open-loop", "lqg", "reduced", "fuzzy")),
     ), where=("Two runs of 1000 samples", "Conditioned on the measured"),
-        expensive="1000 samples of 4 controllers: 46.8 s wall on the quiet 2-core machine"),
+        expensive="1000 samples of 4 controllers: 46.8 s wall on the quiet 2-core machine",
+        recorded="default"),
     Source("flutter_robustness.md", r"--samples 1000 --seed 1 --no-progress --json", (
         Number(r"stabilise all (\d+) points on the nominal plant and keep P\(stable\) >= 0\.95 "
                r"\(lower bound\) at (\d+) of them", _robust("lqg", "n_nominal", "n_robust")),
@@ -969,14 +977,17 @@ SOURCES: tuple[Source, ...] = (
         Number(r"mean (\S+) there, lowest (\S+) \(Mach (\S+), (\d+) psf\)",
                _robust("fuzzy", "mean_nominal", "lowest")),
     ), where=("Findings:", "* **Conditioning"),
-        expensive="1000 samples of 4 controllers: 46.8 s wall on the quiet 2-core machine"),
+        expensive="1000 samples of 4 controllers: 46.8 s wall on the quiet 2-core machine",
+        recorded="default"),
     Source("flutter_robustness.md",
            r"--samples 1000 --seed 1 --controllers open-loop,lqg,lqg-scheduled,reduced "
            r"--no-progress", (
                _robustness_row("lqg-scheduled"),
                *(_lqg_grid_row(m) for m in ("0.50", "0.60", "0.70", "0.77")),
+               Number(r"1000 samples, Wilson (\d+) % intervals",
+                      lambda out: [_full(100 * json.loads(out)["confidence"])]),
            ), where=("Two runs of 1000 samples", "Conditioned on the measured"),
-           expensive="1000 samples of 4 linear controllers: about 40 s idle"),
+           expensive="1000 samples of 4 linear controllers", recorded="linear"),
     Source("flutter_robustness.md", r"--samples 1000 --seed 1 --no-progress --json", (
         Number(r"`lqg` and `reduced` both at sample (\d+), Mach (\S+) / (\d+) psf, max Re "
                r"(\S+) 1/s against (\S+) and (\S+) nominally \(flap effectiveness (\S+) %, "
@@ -989,7 +1000,8 @@ SOURCES: tuple[Source, ...] = (
                _worst_case("fuzzy", "flap_effectiveness", "aerodynamic_centre",
                            "lift_curve_slope")),
     ), where=("Worst cases at nominally stable points", "Conditioned on the measured"),
-        expensive="1000 samples of 4 controllers: 46.8 s wall on the quiet 2-core machine"),
+        expensive="1000 samples of 4 controllers: 46.8 s wall on the quiet 2-core machine",
+        recorded="default"),
     Source("flutter_robustness.md",
            r"--samples 1000 --seed 1 --controllers open-loop,lqg,lqg-scheduled,reduced "
            r"--no-progress", (
@@ -1002,7 +1014,7 @@ SOURCES: tuple[Source, ...] = (
                       r"psf, (\S+) against (\S+)\)",
                       lambda out: _worst_case("open-loop")(out)[1:]),
            ), where=("Worst cases at nominally stable points", "Conditioned on the measured"),
-           expensive="1000 samples of 4 linear controllers: about 40 s idle"),
+           expensive="1000 samples of 4 linear controllers", recorded="linear"),
     Source("flutter_robustness.md", r"--samples 1000 --seed 1 --no-progress --json", (
         Number(r"from 125 psf on they hold (\S+)-(\S+) \(lowest",
                _p_range("lqg", (0.5, 0.6), 125)),
@@ -1011,7 +1023,8 @@ SOURCES: tuple[Source, ...] = (
         Number(r"The aerodynamic centre dominates here\s+too \(Spearman (\S+)\)",
                _spearman("fuzzy", "aerodynamic_centre")),
     ), where=("Findings:", "* **Conditioning"),
-        expensive="1000 samples of 4 controllers: 46.8 s wall on the quiet 2-core machine"),
+        expensive="1000 samples of 4 controllers: 46.8 s wall on the quiet 2-core machine",
+        recorded="default"),
     Source("flutter_robustness.md",
            r"--samples 1000 --seed 1 --controllers open-loop,lqg,lqg-scheduled,reduced "
            r"--no-progress", (
@@ -1022,30 +1035,34 @@ SOURCES: tuple[Source, ...] = (
                Number(r"for `lqg` and `reduced`, (\S+) for the scheduled designs\)",
                       _spearman("lqg-scheduled", "aerodynamic_centre")),
            ), where=("Findings:", "* **Conditioning"),
-           expensive="1000 samples of 4 linear controllers: about 40 s idle"),
+           expensive="1000 samples of 4 linear controllers", recorded="linear"),
     Source("flutter_robustness.md", r"--samples 1000 .*--match-flutter-data", (
         Number(r"With the default ranges (\d+) % of the draws are accepted \((\S+) draws per "
                r"accepted\s+sample;",
                lambda out: [_full(100 * json.loads(out)["diagnostics"]["acceptance"]),
                             _full(json.loads(out)["diagnostics"]["draws_per_sample"])]),
     ), where="### Conditioning on the measured flutter data",
-        expensive="1000 accepted samples of 4 linear controllers: about 50 s idle"),
+        expensive="1000 accepted samples of 4 linear controllers",
+        recorded="conditioned"),
     Source("flutter_robustness.md", r"--samples 1000 .*--match-flutter-data", (
         Number(r"acceptance (\S+),",
                lambda out: [_full(json.loads(out)["diagnostics"]["acceptance"])]),
         *(_robustness_row(c) for c in ("open-loop", "lqg", "reduced", "lqg-scheduled")),
     ), where=("Conditioned on the measured flutter data (tolerance", "Findings:"),
-        expensive="1000 accepted samples of 4 linear controllers: about 50 s idle"),
+        expensive="1000 accepted samples of 4 linear controllers",
+        recorded="conditioned"),
     Source("flutter_robustness.md", r"--samples 1000 .*--match-flutter-data", (
         Number(r"keep P >= 0\.95 at only (\d+) of their (\d+) nominally stable points",
                _robust("lqg", "n_robust", "n_nominal")),
         Number(r"; mean (\S+) against", _robust("lqg", "mean_nominal")),
     ), where=("* **Conditioning", "* None of these"),
-        expensive="1000 accepted samples of 4 linear controllers: about 50 s idle"),
+        expensive="1000 accepted samples of 4 linear controllers",
+        recorded="conditioned"),
     Source("flutter_robustness.md", r"--samples 1000 --seed 1 --no-progress --json", (
         Number(r"against (\S+) unconditioned\)", _robust("lqg", "mean_nominal")),
     ), where=("* **Conditioning", "* None of these"),
-        expensive="1000 samples of 4 controllers: 46.8 s wall on the quiet 2-core machine"),
+        expensive="1000 samples of 4 controllers: 46.8 s wall on the quiet 2-core machine",
+        recorded="default"),
 )
 """The guide's numbers and the command (or Python block) that prints each."""
 

@@ -137,11 +137,11 @@ def _section_start(text: str, where) -> int:
 def checked_spans(page: str, expensive: bool = True) -> list[Span]:
     """The spans of ``page`` that a declared Number checks against its command (with
     ``expensive=False``, only those of the Sources the suite runs without
-    ``GNCBENCH_DOCS_EXPENSIVE=1``)."""
+    ``GNCBENCH_DOCS_EXPENSIVE=1``: not expensive, or checked against stored records)."""
     text = PAGES[page].read_text(encoding="utf-8")
     spans: list[Span] = []
     for src in ex.SOURCES:
-        if src.page == page and (expensive or src.expensive is None):
+        if src.page == page and (expensive or src.expensive is None or src.recorded):
             start = _section_start(text, src.where)
             spans += _raw_spans(ex._page_text(src), start, src.numbers)
     if page == "README.md":
@@ -613,8 +613,137 @@ def _robustness_cli() -> dict[str, tuple[float, ...]]:
 _ROB_SAMPLES = Input(r"`--samples N`: (1) to (10 000 000) \(default (\d+): Wilson half-width <= "
                      r"(\d+) % at (\d+) %\)", lambda: _robustness_cli()["samples"],
                      "MAX_SAMPLES, the parser's default and its Wilson half-width")
-_ROB_WORST = Input(r"`--worst K`: worst cases per controller, 0 to 100 \(default (\d+)\)",
-                   lambda: _robustness_cli()["worst"], "DEFAULT_N_WORST, the parser's default")
+_ROB_WORST = Input(r"`--worst K`: worst cases per controller, (\d+) to (\d+) \(default (\d+)\)",
+                   lambda: (*_robustness_worst_limits(), *_robustness_cli()["worst"]),
+                   "the limits the command's error states for --worst 101, DEFAULT_N_WORST")
+
+
+def _robustness_worst_limits() -> tuple[float, ...]:
+    """The ``--worst`` range as the robustness command's error for ``--worst 101`` states it
+    (checked before any work starts)."""
+    from gncbench.cli.main import build_parser
+    from gncbench.errors import InputError
+
+    args = build_parser().parse_args(["flutter", "robustness", "--worst", "101"])
+    with pytest.raises(InputError) as err:
+        args.func(args)
+    m = re.fullmatch(r"an integer (\d+) <= --worst <= (\d+)", err.value.allowed)
+    assert err.value.parameter == "--worst" and m, err.value
+    return tuple(float(g) for g in m.groups())
+
+
+def _robustness_filter_default() -> tuple[float, ...]:
+    """``--match-flutter-data`` without a value (the parser's constant), and
+    FlutterDataFilter's default tolerance in per cent (the two must agree)."""
+    from gncbench.cli.main import build_parser
+    from gncbench.flutter.studies.robustness.data_filter import FlutterDataFilter
+
+    const = build_parser().parse_args(["flutter", "robustness",
+                                       "--match-flutter-data"]).match_flutter_data
+    assert const == FlutterDataFilter().tolerance
+    return (const, 100 * FlutterDataFilter().tolerance)
+
+
+def _robustness_consts() -> dict[str, tuple[float, ...]]:
+    """MAX_SAMPLES; the standard error 1/sqrt(n) of a Spearman correlation near 0 at
+    n = SENSITIVITY_SAMPLES; the report section's sample counts."""
+    from gncbench.flutter.studies.robustness.results import SENSITIVITY_SAMPLES
+    from gncbench.flutter.studies.robustness.study import MAX_SAMPLES
+    from gncbench.report import flutter_robustness_section as rs
+
+    return {"max": (MAX_SAMPLES,), "se": (SENSITIVITY_SAMPLES ** -0.5,),
+            "report": (rs.FULL_SAMPLES, rs.QUICK_SAMPLES, rs.CONDITIONED_SAMPLES[1],
+                       rs.CONDITIONED_SAMPLES[0])}
+
+
+def _reason(name: str, pattern: str) -> Callable[[], tuple[float, ...]]:
+    """The numbers of UncertaintyModel().<name>.reason (the reason the JSON document prints
+    with the range) that ``pattern`` captures: the table's reason column states them."""
+    def get() -> tuple[float, ...]:
+        from gncbench.flutter.studies.robustness.uncertainty import UncertaintyModel
+
+        m = re.search(pattern, getattr(UncertaintyModel(), name).reason)
+        assert m, (name, pattern)
+        return tuple(float(g) for g in m.groups())
+    return get
+
+
+_FG_TEST = "flutter/analysis/test_flutter_frozen_gain_exact.py"
+_ROB_TEST = "flutter/studies/test_flutter_robustness.py"
+
+
+def _ft(*patterns: str) -> Callable[[], tuple[float, ...]]:
+    return lambda: _in_test(_FG_TEST, *patterns)
+
+
+_FG_GRID = r"^GRID = (\d+)$"
+_ROB_HEADER = (r"\| controller \| stable on the nominal plant \| of these with lower bound of "
+               r"P\(stable\) >= (\S+) \|")
+_ROB_STATED = (
+    Input(r"keep P\(stable\) >= (\S+) \(lower Wilson bound\) under the errors",
+          lambda: (ex.P_ROBUST,), "the threshold the tables' counts are checked with"),
+    Input(r"over all 24 points\.\s+" + _ROB_HEADER, lambda: (ex.P_ROBUST,),
+          "the threshold the table's column is checked with"),
+    Input(r"--match-flutter-data --no-progress --json\s+```\s+" + _ROB_HEADER,
+          lambda: (ex.P_ROBUST,), "the threshold the table's column is checked with"),
+    Input(r"section-slope measurements spread by a few per cent to about (\d+) % \|",
+          _reason("lift_curve_slope", r"to about (\d+) %"), "UncertaintyModel's reason"),
+    Input(r"thickness and viscous effects move a section's centre by about (\S+) c \|",
+          _reason("aerodynamic_centre", r"by about (\S+) c$"), "UncertaintyModel's reason"),
+    Input(r"overestimates real flap loads \(gap, boundary layer\) by (\d+)-(\d+) %;",
+          _reason("flap_effectiveness", r"\(gap, boundary layer\) by (\d+)-(\d+) %"),
+          "UncertaintyModel's reason"),
+    Input(r"oscillating-wing measurements differ by (\d+)-(\d+) % in the out-of-phase",
+          _reason("lag_amplitude", r"differs by (\d+)-(\d+) % in the out-of-phase"),
+          "UncertaintyModel's reason"),
+    Input(r"0 < TOL <= 1, (\S+) without a value\)[\s\S]*?The default (\d+) %\s+bounds",
+          _robustness_filter_default, "the parser's --match-flutter-data constant"),
+    Input(r"the accepted wings all\s+flutter within (\d+) % of the measured pressures",
+          lambda: _robustness_filter_default()[1:],
+          "the conditioned run's tolerance: --match-flutter-data without a value"),
+    Input(r"`simulate\.closed_loop_matrices` to (\S+) relative \(tested\)",
+          _ft(r"assert np\.abs\(fam\.a\(k\) - ref\)\.max\(\) <= (\S+) \* scale"),
+          "test_rank_one_form_is_the_assembled_loop_to_rounding's tolerance"),
+    Input(r"one to one to (\S+) relative, a wrong residue set",
+          _ft(r"assert cost\[rows, cols\]\.max\(\) <= (\S+) \* scale"),
+          "test_secular_spectra_are_the_eigenvalues's tolerance"),
+    Input(r"\(`worst_real_part`\) to (\S+) at the 24 design points",
+          _ft(r"assert j\.worst_real_part == pytest\.approx\(val, rel=(\S+), abs=\1\)"),
+          "_judge_matches_eigvals_path's tolerance"),
+    Input(r"against (\d+)-gain grids on random eighth-order",
+          _ft(r"_assert_agrees_with_grid\(_random_family\(seed\), (\d+)\)"),
+          "test_random_families_agree_with_a_dense_grid's grid"),
+    Input(r"families; against (\d+)-gain grids on the nominal plant at the 24 points, with the "
+          r"shipped\s+controller, with `K3` scaled by (\S+), (\S+) and (\S+), and",
+          _ft(_FG_GRID, r'parametrize\("scale", \[(\S+), \S+, \S+\]\)',
+              r'parametrize\("scale", \[\S+, (\S+), \S+\]\)',
+              r'parametrize\("scale", \[\S+, \S+, (\S+)\]\)'),
+          "the grid and K3 scales of the nominal-plant tests"),
+    Input(r"and against (\d+)-gain grids on (\d+) perturbed samples of the study",
+          _ft(_FG_GRID, r'parametrize\("first", range\(0, (\d+), 10\)\)'),
+          "test_fifty_perturbed_samples_agree_with_the_401_gain_grid's grid and samples"),
+    Input(r"its exact verdicts agree with\s+(\d+)-gain grids \(above\)", _ft(_FG_GRID),
+          "the frozen-gain tests' grid"),
+    Input(r"the largest real parts agree to (\S+),",
+          lambda: _in_test(_ROB_TEST, r"assert e\.nominal_max_real_eig == "
+                           r"pytest\.approx\(p\.max_real_eig, abs=(\S+)\)"),
+          "test_zero_width_uncertainty_reproduces_the_nominal_verdicts's tolerance"),
+    Input(r"at every design point farther than (\S+) psf from the boundary",
+          lambda: _in_test(_ROB_TEST, r"abs\(pt\.q_psf - qf\) > (\S+):"),
+          "test_open_loop_verdicts_match_the_flutter_boundary_solver's margin"),
+    Input(r"a test asserts the failure within (\d+) s\)",
+          lambda: _in_test(_ROB_TEST, r"assert time\.perf_counter\(\) - t0 < (\d+)$"),
+          "test_cli_unreachable_scheduler_fails_within_the_timeout's bound"),
+    Input(r"so a study of (10 000 000) samples takes the memory", lambda: _robustness_consts()["max"],
+          "MAX_SAMPLES, the largest study"),
+    Input(r"\(a standard error of about (\S+);", lambda: _robustness_consts()["se"],
+          "1/sqrt(SENSITIVITY_SAMPLES)"),
+    Input(r"matter \((\d+) samples with the report's fixed seed, local processes; (\d+) serial "
+          r"samples in the\s+quick setting\), and a table of the study conditioned on the "
+          r"flutter data for the linear\s+controllers \((\d+) samples; (\d+) quick\)",
+          lambda: _robustness_consts()["report"],
+          "report.flutter_robustness_section's FULL_SAMPLES, QUICK_SAMPLES, CONDITIONED_SAMPLES"),
+)
 
 
 def _robustness_nominals() -> dict[str, tuple[float, ...]]:
@@ -989,6 +1118,7 @@ INPUTS: dict[str, tuple[Input, ...]] = {
     ),
 
     "flutter_robustness.md": (_GRID, _ROB_SAMPLES, _ROB_WORST, *_ROB_NOMINALS, *_FROZEN_GAIN,
+                              *_ROB_STATED,
                               Input(r"`--connect-timeout` seconds \(default (\d+) s;",
                                     lambda: (_connect_timeout(),),
                                     "gncbench.sweep.arguments.DEFAULT_CONNECT_TIMEOUT"), *(
@@ -1296,7 +1426,7 @@ KNOWN_GAPS: dict[str, int] = {
     "flutter_controllers.md": 15,
     "flutter_fuzzy.md": 87,
     "flutter_plant.md": 13,
-    "flutter_robustness.md": 53,
+    "flutter_robustness.md": 0,
     "fuzzy.md": 26,
     "sweeps.md": 19,
     "tether.md": 42,
@@ -1308,7 +1438,7 @@ printed with their lines by ``pytest tests/test_docs_number_coverage.py -s``."""
 
 EXPENSIVE_ONLY: dict[str, int] = {
     "flutter_fuzzy.md": 8,
-    "flutter_robustness.md": 224,
+    "flutter_robustness.md": 0,
 }
 """Per page, the numbers checked **only** by an ``expensive`` Source (the 1000-sample
 robustness runs, the six-times-budget envelope designs): they count as checked above, but
