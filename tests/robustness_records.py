@@ -130,12 +130,20 @@ def setup(run: str) -> Any:
         return prepare_study(None)
     base = setup("default")
     have = {c.name: c for c in base.controllers}
-    extra = [n for n in o["controllers"] if n not in have]
-    if extra:
-        have.update({c.name: c for c in prepare_study(extra).controllers})
+    for n in o["controllers"]:
+        if n not in have:
+            have[n] = _designed(n)
     f = None if o["tolerance"] is None else FlutterDataFilter(tolerance=o["tolerance"])
     return dataclasses.replace(base, controllers=tuple(have[n] for n in o["controllers"]),
                                data_filter=f, measured=())
+
+
+@cache
+def _designed(name: str) -> Any:
+    """One controller's nominal systems, as ``prepare_study([name])`` designs them."""
+    from gncbench.flutter.studies.robustness import prepare_study
+
+    return prepare_study([name]).controllers[0]
 
 
 def outcomes(run: str) -> list[Any]:

@@ -56,6 +56,21 @@ def test_the_study_is_the_commands(run):
         "tests/data/robustness_seed1_1000.npz (tests/robustness_records.py)")
 
 
+def test_the_digest_is_the_sha256_of_the_studys_json_text():
+    """The setup's digest is the SHA-256 of ``dumps_json`` of the study (its digest field
+    empty), as the results-file fingerprint states."""
+    import hashlib
+
+    from gncbench._io import dumps_json, to_jsonable
+    from gncbench.flutter.studies.robustness.setup import STUDY_VERSION
+
+    st = rr.setup("conditioned")
+    doc = to_jsonable(st)
+    doc["digest"] = ""
+    text = dumps_json([STUDY_VERSION, doc], indent=None)
+    assert st.digest == hashlib.sha256(text.encode("utf-8")).hexdigest()
+
+
 @pytest.mark.parametrize("run", list(rr.COMMANDS))
 def test_stored_records_are_the_commands_samples(run):
     rs = rr.load()["sets"][rr.RECORD_SET[run]]

@@ -291,6 +291,8 @@ def to_jsonable(obj: Any) -> Any:
     if isinstance(obj, list | tuple):
         return [to_jsonable(v) for v in obj]
     if isinstance(obj, np.ndarray):
+        if obj.dtype.kind in "biu" or (obj.dtype.kind == "f" and np.isfinite(obj).all()):
+            return obj.tolist()  # already Python bools, ints and finite floats
         return to_jsonable(obj.tolist())
     if isinstance(obj, np.bool_ | bool):
         return bool(obj)
