@@ -734,8 +734,8 @@ _ROB_STATED = (
     Input(r"a test asserts the failure within (\d+) s\)",
           lambda: _in_test(_ROB_TEST, r"assert time\.perf_counter\(\) - t0 < (\d+)$"),
           "test_cli_unreachable_scheduler_fails_within_the_timeout's bound"),
-    Input(r"so a study of (10 000 000) samples takes the memory", lambda: _robustness_consts()["max"],
-          "MAX_SAMPLES, the largest study"),
+    Input(r"so a study of (10 000 000) samples takes the memory",
+          lambda: _robustness_consts()["max"], "MAX_SAMPLES, the largest study"),
     Input(r"\(a standard error of about (\S+);", lambda: _robustness_consts()["se"],
           "1/sqrt(SENSITIVITY_SAMPLES)"),
     Input(r"matter \((\d+) samples with the report's fixed seed, local processes; (\d+) serial "
