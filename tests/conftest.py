@@ -117,8 +117,10 @@ def quick_fuzzy_study(_quick_run):
 # one run in the same worker process, so that under pytest-xdist it is built once
 # (``--dist loadgroup``, pyproject.toml). What only prints (the docs' commands,
 # ``fuzzy_evaluate_json``) is shared between the workers by ``docs_commands.run`` instead.
-# (``study``: test_flutter_linear_claims.py's module fixture, the linear study, ~15 s.)
-_GROUPED_FIXTURES = {"_quick_run": "quick-reproduction", "study": "linear-study"}
+# (``study``: test_flutter_linear_claims.py's module fixture, the linear study, ~15 s;
+# ``robustness_runs``: test_docs_robustness_records.py's, the three robustness studies, ~4 s.)
+_GROUPED_FIXTURES = {"_quick_run": "quick-reproduction", "study": "linear-study",
+                     "robustness_runs": "robustness-records"}
 # Modules whose tests share processes or ports (a Dask cluster per module): one worker each.
 _GROUPED_MODULES = ("test_sweep_dask.py",)
 

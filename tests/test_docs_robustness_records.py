@@ -14,7 +14,8 @@ The runs take about a minute each; their numbers are checked end to end only wit
    by the same :class:`docs_commands.Number` declarations as the expensive check (the
    ``recorded`` Sources of ``test_docs_examples.SOURCES``).
 
-All in one worker process (one design of the studies).
+All in one worker process (one design of the studies: the ``robustness_runs`` fixture,
+grouped by tests/conftest.py).
 """
 
 from __future__ import annotations
@@ -28,7 +29,15 @@ import robustness_records as rr
 import test_docs_examples as ex
 from docs_commands import mismatches, normalise, parse_command
 
-pytestmark = [pytest.mark.slow, pytest.mark.xdist_group("robustness-records")]
+pytestmark = pytest.mark.slow
+
+
+@pytest.fixture(scope="module")
+def robustness_runs():
+    """The stored records and the runs' studies (:mod:`robustness_records`, designed once
+    per process): the tests using it share one worker (``tests/conftest.py``)."""
+    return rr
+
 
 RECOMPUTED = 6
 """Samples of each run recomputed from scratch, besides the page's worst cases."""
@@ -48,7 +57,7 @@ def _picked(run: str) -> list[int]:
 
 
 @pytest.mark.parametrize("run", list(rr.COMMANDS))
-def test_the_study_is_the_commands(run):
+def test_the_study_is_the_commands(robustness_runs, run):
     """The study the records are reduced with is the one the command ran (its digest covers
     the model, points, filter and every nominal controller matrix)."""
     assert rr.setup(run).digest == rr.load()["runs"][run]["setup_digest"], (
@@ -56,7 +65,7 @@ def test_the_study_is_the_commands(run):
         "tests/data/robustness_seed1_1000.npz (tests/robustness_records.py)")
 
 
-def test_the_digest_is_the_sha256_of_the_studys_json_text():
+def test_the_digest_is_the_sha256_of_the_studys_json_text(robustness_runs):
     """The setup's digest is the SHA-256 of ``dumps_json`` of the study (its digest field
     empty), as the results-file fingerprint states."""
     import hashlib
@@ -72,7 +81,7 @@ def test_the_digest_is_the_sha256_of_the_studys_json_text():
 
 
 @pytest.mark.parametrize("run", list(rr.COMMANDS))
-def test_stored_records_are_the_commands_samples(run):
+def test_stored_records_are_the_commands_samples(robustness_runs, run):
     rs = rr.load()["sets"][rr.RECORD_SET[run]]
     names = rr.setup(run).controller_names
     picked = _picked(run)
@@ -81,7 +90,7 @@ def test_stored_records_are_the_commands_samples(run):
         assert rr.recompute(run, i) == rs.value(i, names), (run, i)
 
 
-def test_a_changed_record_is_noticed():
+def test_a_changed_record_is_noticed(robustness_runs):
     """The comparison would see one stored eigenvalue off in its last stored digit."""
     rs = rr.load()["sets"]["unconditioned"]
     names = rr.setup("default").controller_names
@@ -92,7 +101,7 @@ def test_a_changed_record_is_noticed():
     assert rr.recompute("default", i) != v
 
 
-def test_the_records_summary_is_the_json_document():
+def test_the_records_summary_is_the_json_document(robustness_runs):
     """The reduction of the stored records has the command's JSON fields and counts."""
     doc = json.loads(rr.summary("conditioned"))
     assert doc["samples"] == 1000 and doc["seed"] == 1 and doc["n_failed"] == 0
@@ -106,7 +115,7 @@ _RECORDED = [s for s in ex.SOURCES if s.recorded]
 
 
 @pytest.mark.parametrize("src", _RECORDED, ids=ex._source_id)
-def test_docs_number_comes_from_its_records(src):
+def test_docs_number_comes_from_its_records(robustness_runs, src):
     """The page's numbers against the summary of the stored records of the page's command
     (the same Number declarations the expensive check runs against the command)."""
     cmd = ex._command_of(src)

@@ -40,6 +40,7 @@ def test_tests_of_one_session_fixture_are_in_one_group(request):
     quick = [i for i in items if "_quick_run" in i.fixturenames]
     linear = [i for i in items if "study" in i.fixturenames and i not in quick]
     dask = [i for i in items if i.path.name == "test_sweep_dask.py"]
+    records = [i for i in items if "robustness_runs" in i.fixturenames]
     # the docs test of the quick reproduction's command reads the session's run of it
     docs_quick = [i for i in items if "gncbench reproduce --quick" in i.nodeid]
     if len(items) > 1500 and not request.config.option.markexpr:  # the whole suite
@@ -48,7 +49,9 @@ def test_tests_of_one_session_fixture_are_in_one_group(request):
     assert {_group(i) for i in quick} <= {"quick-reproduction"}
     assert {_group(i) for i in linear} <= {"linear-study"}
     assert {_group(i) for i in dask} <= {"test_sweep_dask.py"}
-    others = [i for i in items if i not in quick and i not in linear and i not in dask]
+    assert {_group(i) for i in records} <= {"robustness-records"}
+    others = [i for i in items if i not in quick and i not in linear and i not in dask
+              and i not in records]
     assert all(_group(i) is None for i in others)
 
 
