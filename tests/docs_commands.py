@@ -353,7 +353,9 @@ class Source:
     the one Python block of the page that matches REGEX (what it prints). ``where`` narrows
     the page (:func:`section`).
     ``expensive`` says why the source runs only on request (the command is then run as
-    written, not as its quick variant).
+    written, not as its quick variant). ``stored`` names a file of ``tests/`` that holds what
+    the command wrote (a JSON document naming the command in its ``command``): the numbers
+    are read from it in place of a run (the same command's ``expensive`` Source reruns it).
     """
 
     page: str
@@ -362,6 +364,7 @@ class Source:
     where: str | tuple[str, str] | None = None
     expensive: str | None = None
     reason: str = field(default="", compare=False)
+    stored: str | None = None
 
 
 def normalise(text: str) -> str:

@@ -28,6 +28,7 @@ import math
 import os
 import pkgutil
 import re
+import shlex
 import statistics
 
 import pytest
@@ -527,6 +528,33 @@ def _moved_poles(out: str) -> list[str]:
     return _poles(moved)
 
 
+def _bound(printed: str, bound: str, above: bool) -> str:
+    """``bound`` when the printed value lies beyond it (above or below), else the value: a
+    page's "above 1e30" is then checked against what was printed."""
+    ok = float(printed) > float(bound) if above else float(printed) < float(bound)
+    return bound if ok else printed
+
+
+def _unstable_disk(out: str) -> list[str]:
+    """The disk column of an evaluate table at the points with a frozen gain unstable (max Re
+    > 0): one value if they all show the same."""
+    rows = zip(table_column(out, _FUZZY_TABLE, 3), table_column(out, _FUZZY_TABLE, 10),
+               strict=True)
+    return sorted({disk for re_, disk in rows if float(re_) > 0})
+
+
+def _stored_design_row(out: str) -> list[str]:
+    """A stored envelope design (the JSON its tune-fuzzy command wrote), evaluated from its
+    gains and Kfuzz range alone (its record is not read): the largest frozen-gain real part
+    over the 401-gain grid x the 24 points, the points stable, and the compensator's
+    largest real part over the grid (:func:`docs_stored_designs.evaluate_design`; the
+    stable points by the exact test over the continuous Kfuzz interval)."""
+    from docs_stored_designs import evaluate_design
+
+    e = evaluate_design(json.loads(out))
+    return [_full(e["worst_real"]), str(e["stable_points"]), _full(e["compensator_abscissa"])]
+
+
 def _open_loop_thresholds(out: str) -> list[str]:
     """Per run of Mach numbers with the same lowest unstable q (every q above it unstable
     too): that q, then the first and the last Mach number of the run (one if alone)."""
@@ -926,6 +954,43 @@ SOURCES: tuple[Source, ...] = (
         Number(r"unstable at Mach (\S+) at (\d+), (\d+) and (\d+) psf and at Mach (\S+) at "
                r"(\d+) and (\d+) psf, the low-Mach", _unstable_points),
     ), where=_CLAIMS_AT),
+    *(Source("flutter_fuzzy.md", rf"--min-influence {r} --seed 1 --popsize 10", (
+        Number(rf"\| {re.escape(r)} \| (\S+) 1/s \| (\d+)/24 \| (\S+) 1/s \|", _stored_design_row),
+    ), where=("At six times the budget", "Both improve"), stored=f)
+      for r, f in (("1.5", "data/fuzzy_envelope_r1.5_budget6.json"),
+                   ("2", "data/fuzzy_envelope_r2_budget6.json"))),
+    Source("flutter_fuzzy.md", _CTRL_BLOCK, (
+        Number(r"its condition number is above (\S+)\)",
+               lambda out: [_bound(find_once(r"^observability matrix: condition number (\S+)$",
+                                             out, "output").group(1), "1e30", above=True)]),
+    ), where=("* **Observer (assumption).**", "* **Kfuzz.**")),
+    Source("flutter_fuzzy.md", _CTRL_BLOCK, (
+        Number(r"is below (\S+) at (\d+) seeded points",
+               lambda out: (lambda m: [_bound(m.group(1), "1e-15", above=False), m.group(2)])(
+                   find_once(r"^kernel - engine: largest (\S+) at (\d+) seeded points$", out,
+                             "output"))),
+    ), where=("* **Kfuzz.**", "### The Table 1 rule base")),
+    Source("flutter_fuzzy.md", r"python:fastest = max\(", (
+        Number(r"over the 24 points and (\d+) frozen gains spanning the output",
+               r"at 1 ms \((\d+) gains\)$"),
+    ), where=("The fastest closed-loop eigenvalue over the 24 points", "```python")),
+    Source("flutter_fuzzy.md", r"tune-fuzzy --design max-q", (
+        Number(r"at the flutter frequency (\S+) rad/s\) at least",
+               lambda out: [_v(_design_file("fuzzy_maxq.json")["verification"]
+                               ["flutter_frequency_rad_s"])]),
+    ), where="### The max-q design"),
+    Source("flutter_fuzzy.md", r"tune-fuzzy --design max-q", (
+        Number(r"is nearly as good, (\S+) 1/s at (\d+)/24, with the same influence bound",
+               lambda out: (lambda v: [_v(v["envelope_worst_real"]), _v(v["stable_points"])])(
+                   _design_file("fuzzy_maxq.json")["verification"])),
+    ), where=("Both improve", "An envelope design of")),
+    Source("flutter_fuzzy.md", r"evaluate --controller fuzzy$", (
+        *(Number(rf"\| `{key}` \| [^|]+ \| < (\d+) 1/s \|",
+                 rf"^\s+(?:PASS|FAIL)\s+{key}\s+\S+ 1/s\s+< (\S+) 1/s")
+          for key in ("max_q_stable", "compensator_stable")),
+        Number(r"\(the definition of `margins\.py`; (\d+) if a frozen loop is unstable\)",
+               _unstable_disk),
+    ), where="## Design checks"),
     Source("flutter_robustness.md", r"evaluate --controller lqg$", (
         Number(r"although the nominal closed loop there is not close to the axis\s*\(largest real "
                r"part (\S+) to (\S+) 1/s;", _max_re_range(("0.50", "0.60"), 125)),
@@ -1084,7 +1149,25 @@ def _block_of(src: Source) -> int:
 
 
 def _source_id(src: Source) -> str:
-    return f"{src.page}:{src.command[:40]}"
+    return f"{src.page}:{src.command[:40]}" + (" (stored)" if src.stored else "")
+
+
+def _stored_output(src: Source) -> str:
+    """What a ``stored`` Source's command wrote (the file of tests/), after checking that the
+    file names the page's command: the same options and values, and an ``--out`` to the file
+    itself."""
+    from docs_commands import ROOT
+    from gncbench.cli.main import build_parser
+
+    text = (ROOT / "tests" / src.stored).read_text(encoding="utf-8")
+    recorded = shlex.split(json.loads(text)["command"])
+    page = parse_command(_command_of(src).line, src.page, as_written=True).argv
+    parser = build_parser()
+    got, want = vars(parser.parse_args(recorded[1:])), vars(parser.parse_args(list(page[1:])))
+    assert got.pop("out") == "tests/" + src.stored and want.pop("out") is None, recorded
+    assert {k: v for k, v in got.items() if k != "func"} == {
+        k: v for k, v in want.items() if k != "func"}, (recorded, page)
+    return text
 
 
 @pytest.mark.parametrize("src", SOURCES, ids=_source_id)
@@ -1099,6 +1182,8 @@ def test_declared_numbers_are_on_their_page(src):
     else:
         cmd = _command_of(src)
         assert cmd.as_written or src.expensive, cmd.line
+    if src.stored:
+        _stored_output(src)
 
 
 @pytest.mark.slow
@@ -1108,6 +1193,8 @@ def test_docs_number_comes_from_its_command(src):
         pytest.skip(f"expensive ({src.expensive}): set GNCBENCH_DOCS_EXPENSIVE=1")
     if src.command.startswith("python:"):
         out = run_python_blocks(PAGES[src.page])[_block_of(src)]
+    elif src.stored:
+        out = _stored_output(src)
     else:
         cmd = _command_of(src)
         argv = (parse_command(cmd.line, src.page, as_written=True).argv if src.expensive

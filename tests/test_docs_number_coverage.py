@@ -595,6 +595,183 @@ def _disk_margin_meaning() -> tuple[float, ...]:
             20 * math.log10(r))
 
 
+# -- docs/flutter_fuzzy.md: the settings and tolerances of the fuzzy tests, and definitions
+
+_FC = "flutter/controllers/test_flutter_fuzzy_controller.py"
+
+
+def _fc(name: str, *patterns: str) -> Callable[[], tuple[float, ...]]:
+    """Numbers written in one test function of tests/flutter/controllers/
+    test_flutter_fuzzy_controller.py."""
+    return lambda: _in_test_function(_FC, name, *patterns)
+
+
+def _kfuzz_top() -> tuple[float, ...]:
+    """The top of the Kfuzz output range of both shipped designs (their centres equally
+    spaced)."""
+    import numpy as np
+
+    from gncbench.flutter.controllers.fuzzy.tuning import DESIGNS, shipped_design
+
+    tops = set()
+    for name in DESIGNS:
+        k = np.array(shipped_design(name).params.k_centres)
+        assert np.allclose(np.diff(k), np.diff(k)[0], rtol=1e-9), (name, k)
+        tops.add(float(k[-1]))
+    assert len(tops) == 1, tops
+    return tuple(tops)
+
+
+def _placeholder_scales() -> tuple[float, ...]:
+    """The placeholder scales of Table1Parameters(): the pitch scale (deg), and the pitch-rate
+    scale 2 pi f a read as an amplitude a (deg) at f = 5 Hz and as a frequency f (Hz) at
+    a = 1 deg (each checked given the page's other)."""
+    import math
+
+    from gncbench.flutter.controllers.fuzzy import rules
+
+    rate = math.degrees(rules._X4_SCALE) / (2 * math.pi)  # a f, deg/s per (rad/s of 2 pi)
+    return (math.degrees(rules._X2_SCALE), rate / 5.0, rate / 1.0)
+
+
+def _note_scan() -> tuple[float, ...]:
+    """The frozen gains of test_note_gains_do_not_stabilise_the_design_point: their count and
+    range (np.logspace)."""
+    a, b, n = _fc("test_note_gains_do_not_stabilise_the_design_point",
+                  r"ks = np\.logspace\((\S+), \S+, \S+\)", r"ks = np\.logspace\(\S+, (\S+), \S+\)",
+                  r"ks = np\.logspace\(\S+, \S+, (\S+)\)")()
+    return (n, 10.0**a, 10.0**b)
+
+
+def _parametrisation() -> tuple[float, ...]:
+    """K1 / (zeta_f omega_f) of design.gains_from_vector, and the Kfuzz at which g is the
+    rate gain |K3| K1 Kfuzz^K4 (at a sample vector; K2 = omega_f^2 asserted)."""
+    import math
+
+    from gncbench.flutter.controllers.fuzzy.design import gains_from_vector
+
+    wf, zf, g = 30.0, 0.4, 0.2
+    gains, _ = gains_from_vector((math.log(wf), zf, math.log(g), -1.0, math.log(0.5)))
+    assert math.isclose(gains.k2, wf**2, rel_tol=1e-12) and gains.k3 < 0
+    return (gains.k1 / (zf * wf), (gains.k1 * abs(gains.k3) / g) ** (1.0 / gains.k4))
+
+
+def _membership_start() -> tuple[float, ...]:
+    """The disturbance of design.scale_memberships and the constant Kfuzz its fixed point
+    starts from (read from its source)."""
+    import inspect
+
+    from gncbench.flutter.controllers import law
+    from gncbench.flutter.controllers.fuzzy import design
+
+    src = inspect.getsource(design.scale_memberships)
+    assert "z0[1] = math.radians(INITIAL_PITCH_DEG)" in src
+    start = find_once(r"ctrl: FuzzyController = FuzzyController\(obs, ctrl_gains, "
+                      r"ConstantKfuzz\((\S+)\), \(kmin, 1\.0\)\)", src, "scale_memberships")
+    return (law.INITIAL_PITCH_DEG, float(start.group(1)))
+
+
+def _shipped_k3_sign() -> tuple[float, ...]:
+    """0 when both shipped designs have K3 < 0, else the largest K3 (s^2)."""
+    from gncbench.flutter.controllers.fuzzy.tuning import DESIGNS, shipped_design
+
+    k3 = max(shipped_design(name).gains.k3 for name in DESIGNS)
+    return (0.0,) if k3 < 0 else (k3,)
+
+
+def _envelope_budget_cost() -> tuple[float, ...]:
+    """The envelope budget's bound on the evaluations, the eigenvalue problems per evaluation
+    (search gains x points) and their order (plant + observer + x9, x10)."""
+    from gncbench.flutter.controllers.fuzzy import design
+
+    n = _plant_order()
+    return (design.ENVELOPE_BUDGET.evaluations, design.ENVELOPE_SEARCH_GAINS * _n_points(),
+            n + n + 2)
+
+
+def _k_min_top() -> tuple[float, ...]:
+    """The top of the k_min box (design.BOUNDS), where the shipped envelope design's k_min
+    sits."""
+    import math
+
+    from gncbench.flutter.controllers.fuzzy import design
+    from gncbench.flutter.controllers.fuzzy.tuning import shipped_design
+
+    top = math.exp(design.BOUNDS[4][1])
+    assert math.isclose(shipped_design("envelope").params.k_centres[0], top, rel_tol=1e-9)
+    return (top,)
+
+
+def _solve_ivp_check() -> tuple[float, ...]:
+    """test_nonlinear_simulation_matches_solve_ivp: DOP853's tolerances, the window, the
+    disturbance, the step, the bounds and the quarter-step ratio, and the step again."""
+    from gncbench.flutter.controllers.fuzzy.simulate import RK4_MAX_STEP_S
+
+    name = "test_nonlinear_simulation_matches_solve_ivp"
+    rtol, atol, t_end = _fc(name, r'method="DOP853", rtol=(\S+),$', r"atol=(\S+), t_eval",
+                            r"t_end = (\S+)$")()
+    (pitch,) = _fc("_z0", r"z\[1\] = math\.radians\((\S+)\)")()
+    bounds = _fc(name, *(r"\(\(0, (\S+)\), \(1,", r"\(1, (\S+)\), \(2,", r"\(2, (\S+)\), \(3,",
+                         r"\(3, (\S+)\), \(4,", r"\(4, (\S+)\)\):"))()
+    state, kfuzz, ratio = _fc(name, r"assert zerr\.max\(\) < (\S+)$",
+                              r"k_ref\)\.max\(\) < (\S+)$", r"assert e1 / e4 > (\S+), ")()
+    from docs_commands import ROOT
+
+    assert "sim = sims[RK4_MAX_STEP_S]" in (ROOT / "tests" / _FC).read_text(encoding="utf-8")
+    h_ms = 1e3 * RK4_MAX_STEP_S
+    return (rtol, atol, t_end, pitch, h_ms, *bounds, state, kfuzz, ratio, h_ms)
+
+
+def _turbulence_ivp_check() -> tuple[float, ...]:
+    """test_nonlinear_turbulence_matches_solve_ivp: the window (dt x steps), the step
+    (TURBULENCE_MAX_STEP_S) and its bounds."""
+    from gncbench.flutter.evaluation.fuzzy_sweep import TURBULENCE_MAX_STEP_S
+
+    name = "test_nonlinear_turbulence_matches_solve_ivp"
+    dt, n, pitch, state = _fc(name, r"dt, nst = (\S+), \S+$", r"dt, nst = \S+, (\S+)$",
+                              r"err\[:2\]\.max\(\) < (\S+) and",
+                              r"err\[:n - 2\]\.max\(\) < (\S+), err")()
+    return (dt * n, 1e3 * TURBULENCE_MAX_STEP_S, pitch, state)
+
+
+def _table1_vector_length() -> tuple[float, ...]:
+    from gncbench.flutter.controllers.fuzzy.rules import Table1Parameters
+
+    return (len(Table1Parameters().to_vector()),)
+
+
+def _six_times_budget() -> tuple[float, ...]:
+    """The bound on the evaluations of the budget of the six-times-budget commands."""
+    from gncbench.flutter.controllers.fuzzy.design import DesignBudget
+
+    return (DesignBudget(popsize=10, maxiter=30, nm_maxiter=200).evaluations,)
+
+
+def _x2hat_universe_limit() -> tuple[float, ...]:
+    """The n of pi/n, the largest accepted x2hat universe (tuning.X2HAT_UNIVERSE_MAX_RAD)."""
+    import math
+
+    from gncbench.flutter.controllers.fuzzy.tuning import X2HAT_UNIVERSE_MAX_RAD
+
+    return (math.pi / X2HAT_UNIVERSE_MAX_RAD,)
+
+
+def _degenerate_case() -> tuple[float, ...]:
+    """The degenerate design's values as test_degenerate_design_is_visible_at_a_glance pins
+    them (each to half a unit of the page's last digit): max-q real part, compensator real
+    part, disk margin, peak command, saturated fraction (in %), tracking ratio, checks passed
+    and checks."""
+    f = "flutter/evaluation/test_flutter_fuzzy_diagnostics.py"
+    name = "test_degenerate_design_is_visible_at_a_glance"
+    v = _in_test_function(f, name, *(rf'c\["{k}"\]\.value == pytest\.approx\((\S+), abs=' for k in
+                                     ("max_q_stable", "compensator_stable", "disk_margin_max_q",
+                                      "peak_command", "saturation_x2hat_disturbance",
+                                      "tracking_x2hat_disturbance")),
+                          r"assert sum\(x\.passed for x in d\.checks\) == (\d+) ",
+                          r"and len\(d\.checks\) == (\d+)$")
+    return (*v[:4], 100 * v[4], *v[5:])
+
+
 def _robustness_cli() -> dict[str, tuple[float, ...]]:
     """The robustness command's defaults (its parser), its sample limit, the Wilson
     half-width of the default at P = 0.5 and 95 %, and the worst-case default."""
@@ -868,7 +1045,8 @@ INPUTS: dict[str, tuple[Input, ...]] = {
               _claims_consts("dense"), "design.DENSE_GAINS"),
         Input(r"\| R_min \| worst real part \((\d+) gains x 24 points\)", _claims_consts("dense"),
               "design.DENSE_GAINS"),
-        Input(r"stable at 24/24 over (\d+) gains with a worst real part of at most (\S+) 1/s",
+        Input(r"stable at all 24 points over (\d+) gains with a worst real part of at most (\S+) "
+              r"1/s",
               _claims_consts("dense", "margin"), "design.DENSE_GAINS, ENVELOPE_MARGIN"),
         Input(r"in which Kfuzz does real work \(R >= (\S+)\)", _claims_consts("R"),
               "fuzzy_diagnostics.INFLUENCE_MIN (the claim's R)"),
@@ -950,6 +1128,97 @@ INPUTS: dict[str, tuple[Input, ...]] = {
               _fd("ENVELOPE_BUDGET"), "design.ENVELOPE_BUDGET"),
         Input(r"with a worst real part of at most (\S+) 1/s\s+\(`ENVELOPE_MARGIN`\)",
               lambda: (-_fd("ENVELOPE_MARGIN")()[0],), "design.ENVELOPE_MARGIN"),
+        Input(r"output triangles equally spaced from `k_VS` to (1)\.", _kfuzz_top,
+              "the shipped designs' Kfuzz centres (equally spaced, the last the top)"),
+        Input(r"`FuzzySystem\.evaluate` to (\S+) at random inputs "
+              r"\(`test_kfuzz_surface_is_the_exact_engine`",
+              _fc("test_kfuzz_surface_is_the_exact_engine",
+                  r"assert_allclose\(sf\(a, b\), exact\(a, b\), rtol=0, atol=(\S+)\)"),
+              "test_kfuzz_surface_is_the_exact_engine's tolerance"),
+        Input(r"loop equals the engine at the recorded states to (\S+) along a disturbance",
+              _fc("test_kfuzz_along_trajectory_equals_python_engine",
+                  r"assert_allclose\(sim\.kfuzz\[0\], k, rtol=0, atol=(\S+)\)$"),
+              "test_kfuzz_along_trajectory_equals_python_engine's tolerance"),
+        Input(r"The defaults are placeholders \((\d+) degree of\s+pitch and (\d+) degree at (\d+) "
+              r"Hz in pitch rate as scales\)", _placeholder_scales,
+              "rules._X2_SCALE, _X4_SCALE (the defaults of Table1Parameters)"),
+        Input(r"map them to an (\d+)-vector for optimisers",
+              _table1_vector_length,
+              "Table1Parameters.to_vector's length"),
+        Input(r"over (\d+) values of `Kfuzz` spread logarithmically\s+over \[(\S+), (\S+)\] the",
+              _note_scan, "test_note_gains_do_not_stabilise_the_design_point's gains"),
+        Input(r"K1 = (\d+) zeta_f omega_f, K3 = sign\(s\) g / K1, so that `g` is the "
+              r"high-frequency gain from the\s+pitch-rate estimate to the command at Kfuzz = "
+              r"(\d+) and", _parametrisation, "design.gains_from_vector at a sample vector"),
+        Input(r"in the nonlinear (\d+) deg pitch disturbance response at\s+max q \(a fixed-point "
+              r"iteration from the Kfuzz = (\d+) response", _membership_start,
+              "design.scale_memberships (its disturbance and its starting Kfuzz)"),
+        Input(r"\(sigma_w = (\d+) ft/s\)\. In turbulence the estimates",
+              lambda: _fuzzy_sweep_defs()[5:6], "DrydenGust().sigma_mps"),
+        Input(r"the sign\s+of its K3 = (\S+) cannot be compared",
+              lambda: _fd("NOTE_GAINS")()[2:3], "controller.NOTE_GAINS.k3"),
+        Input(r"both\s+shipped designs have K3 < (0)\.", _shipped_k3_sign,
+              "the shipped designs' K3 (tuning.shipped_design), both negative"),
+        Input(r"at most (\d+) evaluations, each (\d+)\s+eigenvalue problems of order (\d+)\)",
+              _envelope_budget_cost, "ENVELOPE_BUDGET.evaluations, ENVELOPE_SEARCH_GAINS x "
+              "the points, the closed loop's order"),
+        Input(r"pushes k_min to the top of its box \((\S+)\)", _k_min_top,
+              "design.BOUNDS (the shipped envelope design's k_min is at its top)"),
+        Input(r"For R_min >= (\S+) no design\s+stable at all 24 points was found",
+              lambda: _fd("FRONTIER_INFLUENCES")()[1:2], "design.FRONTIER_INFLUENCES[1]"),
+        Input(r"200 Nelder-Mead iterations: at most (\d+) evaluations; each took",
+              _six_times_budget,
+              "DesignBudget(10, 30, 200).evaluations (the commands' budget)"),
+        Input(r"compares \(gains to (\S+), memberships to (\S+): the search is",
+              lambda: _in_test("flutter/controllers/test_flutter_fuzzy_design.py",
+                               r"^SEARCH_RTOL = (\S+)$", r"^FASTMATH_RTOL = (\S+)$"),
+              "test_tuning_reproduces_the_shipped_design's SEARCH_RTOL, FASTMATH_RTOL"),
+        Input(r"one seeded draw per (\d+) ms interval", lambda: _steps_ms()[9:10],
+              "law.TURBULENCE_SIM_DT"),
+        Input(r"DOP853 \(rtol (\S+), atol (\S+)\) on\s+`nonlinear_rhs`[^*]*?over\s+the first "
+              r"(\S+) s of the (\d+) deg disturbance[^*]*?the compiled loop at the (\d+) ms step\. "
+              r"Bounds \(relative to\s+each signal's peak\): plunge (\S+), pitch (\S+), deflection "
+              r"(\S+), deflection rate (\S+),\s+command (\S+), every state (\S+), Kfuzz (\S+) "
+              r"absolute; a quarter of the step must reduce the\s+pitch error by more than "
+              r"(\d+)\. The (\d+) ms step does not resolve", _solve_ivp_check,
+              "test_nonlinear_simulation_matches_solve_ivp's settings and bounds"),
+        Input(r"between the same gust increments over (\S+) s at the (\d+) ms step\s+"
+              r"\(`test_nonlinear_turbulence_matches_solve_ivp`, slow: plunge and pitch within "
+              r"(\S+), every\s+state within (\S+) of its peak\)", _turbulence_ivp_check,
+              "test_nonlinear_turbulence_matches_solve_ivp's settings and bounds"),
+        Input(r"against the exact matrix exponential over (\S+) s \(within\s+(\S+) of the state "
+              r"peak; error ratio (\d+)-(\d+) for half the step",
+              _fc("test_frozen_gain_simulation_matches_matrix_exponential",
+                  r"expm\(loop\.a\(k\) \* (\S+)\) @ z0", r"atol=(\S+) \* np\.abs\(exact\)",
+                  r"assert (\S+) < e\[2e-3\] / e\[1e-3\]", r"e\[2e-3\] / e\[1e-3\] < (\S+)$"),
+              "test_frozen_gain_simulation_matches_matrix_exponential's window and bounds"),
+        Input(r"the `x2hat` universe lies within\s+\+-pi/(\d+) rad",
+              _x2hat_universe_limit,
+              "tuning.X2HAT_UNIVERSE_MAX_RAD"),
+        Input(r"scans\s+the whole of it \((\d+) gains\)", _diagnostic_gains,
+              "controller.FROZEN_GRID (the frozen-gain analysis of a custom system)"),
+        Input(r"they\s+agree to (\S+) relative in `tests/flutter/evaluation/"
+              r"test_flutter_fuzzy_diagnostics\.py`",
+              lambda: _in_test_function("flutter/evaluation/test_flutter_fuzzy_diagnostics.py",
+                                        "test_frozen_disk_margins_agree_with_slicot",
+                                        r"assert_allclose\(fast, ref, rtol=(\S+)\)"),
+              "test_frozen_disk_margins_agree_with_slicot's tolerance"),
+        Input(r"largest real part (\S+) 1/s, but its compensator is unstable \(largest real part "
+              r"(\S+) 1/s\),\s+its disk margin at max q is (\S+), its peak command (\S+) deg, "
+              r"`x2hat` sits on the flat part of\s+the surface (\d+) % of the time and its RMS "
+              r"error is (\S+) times the RMS pitch: (\d+) of (\d+) checks pass", _degenerate_case,
+              "the degenerate design's values pinned by "
+              "test_degenerate_design_is_visible_at_a_glance"),
+        Input(r"compares the frozen-gain `K\(jw\)` \(to (\S+) relative\)\s+and Kfuzz at sample "
+              r"inputs \(to (\S+)\)",
+              lambda: _in_test_function("flutter/controllers/test_flutter_fuzzy_export.py",
+                                        "test_round_trip_by_hand",
+                                        r"_freq\(k_of\(k\), W\), _freq\(c\.frozen\(k\), W\), "
+                                        r"rtol=(\S+)\)", r"assert_allclose\(got, ref, rtol=0, "
+                                        r"atol=(\S+)\)"),
+              "test_round_trip_by_hand's tolerances"),
+        Input(r"\(criterion: within a\s+factor (\d+) in turbulence RMS pitch",
+              _claims_consts("resemblance"), "studies.fuzzy.RESEMBLANCE_FACTOR"),
     ),
 
     "tether.md": (
@@ -1208,6 +1477,16 @@ KINDS += (
 )
 
 
+KINDS += (  # PAGES: flutter_fuzzy.md
+    Kind(r"\bNS, Z, PS peaking at -\s+, (0), |\buniverses \(\s+\) contain (0), the equilibrium\b",
+         "zero as the equilibrium of the plant's states, where the symmetric input partitions "
+         "centre their Z term (a definition)", lambda tok: tok == "0"),
+    Kind(r"\bthe\s+classical \+-(6) dB, (45) deg requirement",
+         "the classical gain and phase margin requirement of the literature (6 dB, 45 deg), "
+         "cited for comparison", lambda tok: tok in ("6", "45")),
+)
+
+
 _OPTION = re.compile(r"--(?:samples|seed|seeds|popsize|maxiter|nm-maxiter|min-influence|"
                      r"match-flutter-data|order|repeat|n|workers)[ =]([\d.,]+)")
 
@@ -1294,7 +1573,7 @@ def benchmark_spans(page: str) -> list[Span]:
 KNOWN_GAPS: dict[str, int] = {
     "cli.md": 11,
     "flutter_controllers.md": 15,
-    "flutter_fuzzy.md": 87,
+    "flutter_fuzzy.md": 3,
     "flutter_plant.md": 13,
     "flutter_robustness.md": 53,
     "fuzzy.md": 26,
@@ -1307,7 +1586,6 @@ printed with their lines by ``pytest tests/test_docs_number_coverage.py -s``."""
 
 
 EXPENSIVE_ONLY: dict[str, int] = {
-    "flutter_fuzzy.md": 8,
     "flutter_robustness.md": 224,
 }
 """Per page, the numbers checked **only** by an ``expensive`` Source (the 1000-sample

@@ -168,25 +168,28 @@ def test_frozen_disk_margins_on_a_stable_loop_everywhere():
 @pytest.mark.slow
 def test_degenerate_design_is_visible_at_a_glance(degenerate_diag):
     """The issue's measurements of the degenerate design, each read off one check:
-    compensator unstable up to +114.5 1/s, disk margin 0.03 at max q, peak command 17.7 deg
+    compensator unstable up to +114.5 1/s, disk margin 0.030 at max q, peak command 17.7 deg
     at 1 ms, x2hat on the flat part 86 % of the time, RMS error of x2hat 1.85 times the
-    pitch."""
+    pitch, 5 of 14 checks passing. Each value to half a unit of the digits
+    docs/flutter_fuzzy.md gives it (tests/test_docs_number_coverage.py reads them here)."""
     d = degenerate_diag
     assert tuple(c.key for c in d.checks) == CHECK_KEYS
     assert not d.all_pass
     c = {k: d.check(k) for k in CHECK_KEYS}
-    assert c["max_q_stable"].passed and c["max_q_stable"].value == pytest.approx(-0.051,
-                                                                               abs=2e-3)
+    assert c["max_q_stable"].passed
+    assert c["max_q_stable"].value == pytest.approx(-0.051, abs=5e-4)
     assert not c["compensator_stable"].passed
-    assert c["compensator_stable"].value == pytest.approx(114.5, rel=0.01)
+    assert c["compensator_stable"].value == pytest.approx(114.5, abs=0.05)
     assert not c["disk_margin_max_q"].passed
-    assert 0.02 < c["disk_margin_max_q"].value < 0.04 < DISK_MARGIN_MIN
+    assert c["disk_margin_max_q"].value == pytest.approx(0.030, abs=5e-4)
+    assert c["disk_margin_max_q"].value < DISK_MARGIN_MIN
     assert not c["peak_command"].passed
-    assert c["peak_command"].value == pytest.approx(17.7, rel=0.01) and FLAP_LIMIT_DEG == 12.0
-    assert c["saturation_x2hat_disturbance"].value == pytest.approx(0.86, abs=0.01)
+    assert c["peak_command"].value == pytest.approx(17.7, abs=0.05) and FLAP_LIMIT_DEG == 12.0
+    assert c["saturation_x2hat_disturbance"].value == pytest.approx(0.86, abs=0.005)
     assert not c["saturation_x2hat_disturbance"].passed
-    assert c["tracking_x2hat_disturbance"].value == pytest.approx(1.85, rel=0.01)
+    assert c["tracking_x2hat_disturbance"].value == pytest.approx(1.85, abs=0.005)
     assert not c["tracking_x2hat_disturbance"].passed
+    assert sum(x.passed for x in d.checks) == 5 and len(d.checks) == 14
     assert c["rk4_step"].passed and d.rk4_step_s == RK4_MAX_STEP_S
     # the unstable low-q point: no margin
     assert d.points[0].frozen_max_real > 0 and d.points[0].disk_margin_min == 0.0
