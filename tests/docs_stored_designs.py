@@ -17,6 +17,8 @@ searches themselves (``GNCBENCH_DOCS_EXPENSIVE=1``).
 
 from __future__ import annotations
 
+import functools
+import json
 from typing import Any
 
 import numpy as np
@@ -27,6 +29,27 @@ STORED_DESIGNS = {1.5: "data/fuzzy_envelope_r1.5_budget6.json",
 
 DENSE_GAINS = 401
 """The frozen gains of the page's table, uniform over the design's Kfuzz range."""
+
+
+def evaluate_document(text: str) -> dict[str, Any]:
+    """:func:`evaluate_design` of a JSON document's text, once per process and text.
+
+    Parameters
+    ----------
+    text : str
+        The design document (JSON).
+
+    Returns
+    -------
+    dict
+        As :func:`evaluate_design`.
+    """
+    return _evaluate_text(text)
+
+
+@functools.cache
+def _evaluate_text(text: str) -> dict[str, Any]:
+    return evaluate_design(json.loads(text))
 
 
 def evaluate_design(doc: dict[str, Any], n_gains: int = DENSE_GAINS) -> dict[str, Any]:

@@ -549,9 +549,9 @@ def _stored_design_row(out: str) -> list[str]:
     over the 401-gain grid x the 24 points, the points stable, and the compensator's
     largest real part over the grid (:func:`docs_stored_designs.evaluate_design`; the
     stable points by the exact test over the continuous Kfuzz interval)."""
-    from docs_stored_designs import evaluate_design
+    from docs_stored_designs import evaluate_document
 
-    e = evaluate_design(json.loads(out))
+    e = evaluate_document(out)
     return [_full(e["worst_real"]), str(e["stable_points"]), _full(e["compensator_abscissa"])]
 
 
@@ -1152,14 +1152,15 @@ def _source_id(src: Source) -> str:
     return f"{src.page}:{src.command[:40]}" + (" (stored)" if src.stored else "")
 
 
-def _stored_output(src: Source) -> str:
-    """What a ``stored`` Source's command wrote (the file of tests/), after checking that the
-    file names the page's command: the same options and values, and an ``--out`` to the file
-    itself."""
+def _stored_output(src: Source, text: str | None = None) -> str:
+    """What a ``stored`` Source's command wrote (the file of tests/, or ``text`` in its
+    place), after checking that it names the page's command: the same options and values, and
+    an ``--out`` to the file itself."""
     from docs_commands import ROOT
     from gncbench.cli.main import build_parser
 
-    text = (ROOT / "tests" / src.stored).read_text(encoding="utf-8")
+    if text is None:
+        text = (ROOT / "tests" / src.stored).read_text(encoding="utf-8")
     recorded = shlex.split(json.loads(text)["command"])
     page = parse_command(_command_of(src).line, src.page, as_written=True).argv
     parser = build_parser()

@@ -1487,6 +1487,19 @@ KINDS += (  # PAGES: flutter_fuzzy.md
 )
 
 
+def test_the_zero_and_classical_margin_kinds_name_only_their_constants():
+    """The flutter_fuzzy.md kinds: the Z term's 0, the universes' 0 and the classical 6 dB /
+    45 deg; any other number in the same words stays a number to check."""
+    text = ("Triangles NS, Z, PS peaking at -`small`, 0, `small`; and NS, Z, PS peaking at "
+            "-`small`, 0.3, `small`. Input universes (`RANGE`) contain 0, the equilibrium; "
+            "universes (`RANGE`) contain 1, the equilibrium. Half the classical +-6 dB, 45 deg "
+            "requirement; the classical +-7 dB, 40 deg requirement.\n")
+    kinds = kind_spans(text)
+    kept = [t.text for t in tokens(text)
+            if not any(s <= t.start and t.end <= e and ok(t.text) for (s, e), _, ok in kinds)]
+    assert kept == ["0.3", "1", "7", "40"]
+
+
 _OPTION = re.compile(r"--(?:samples|seed|seeds|popsize|maxiter|nm-maxiter|min-influence|"
                      r"match-flutter-data|order|repeat|n|workers)[ =]([\d.,]+)")
 
