@@ -756,6 +756,24 @@ def _x2hat_universe_limit() -> tuple[float, ...]:
     return (math.pi / X2HAT_UNIVERSE_MAX_RAD,)
 
 
+def _observer_speed_sample() -> tuple[float, ...]:
+    """The stored classification of docs/examples/fuzzy_observer_speed.py
+    (tests/data/fuzzy_observer_speed.json, re-checked in part by
+    tests/test_docs_stored_designs.py): the sample size, the stable loops (the same with both
+    speed factors: separation), none of them with a stable compensator at 2, and how many at
+    1.5; then the two speed factors."""
+    import json
+
+    from docs_commands import ROOT
+
+    doc = json.loads((ROOT / "tests" / "data" / "fuzzy_observer_speed.json").read_text())
+    by = doc["speed_factors"]
+    assert by["2.0"]["stable_loop"] == by["1.5"]["stable_loop"] and not by["2.0"][
+        "stable_compensator"]
+    return (doc["samples"], len(by["1.5"]["stable_loop"]), 2.0, 1.5,
+            len(by["1.5"]["stable_compensator"]))
+
+
 def _degenerate_case() -> tuple[float, ...]:
     """The degenerate design's values as test_degenerate_design_is_visible_at_a_glance pins
     them (each to half a unit of the page's last digit): max-q real part, compensator real
@@ -1217,6 +1235,10 @@ INPUTS: dict[str, tuple[Input, ...]] = {
                                         r"rtol=(\S+)\)", r"assert_allclose\(got, ref, rtol=0, "
                                         r"atol=(\S+)\)"),
               "test_round_trip_by_hand's tolerances"),
+        Input(r"in a seeded sample of (\d+) designs\s+of the search box, (\d+) give a stable loop "
+              r"at five frozen gains; with\s+the factor (\d+) none of them has a stable "
+              r"compensator, with (\S+) (\d+) of them do", _observer_speed_sample,
+              "tests/data/fuzzy_observer_speed.json, what the page's script writes"),
         Input(r"\(criterion: within a\s+factor (\d+) in turbulence RMS pitch",
               _claims_consts("resemblance"), "studies.fuzzy.RESEMBLANCE_FACTOR"),
     ),
@@ -1586,7 +1608,6 @@ def benchmark_spans(page: str) -> list[Span]:
 KNOWN_GAPS: dict[str, int] = {
     "cli.md": 11,
     "flutter_controllers.md": 15,
-    "flutter_fuzzy.md": 3,
     "flutter_plant.md": 13,
     "flutter_robustness.md": 53,
     "fuzzy.md": 26,
