@@ -548,10 +548,15 @@ def _stored_design_row(out: str) -> list[str]:
     gains and Kfuzz range alone (its record is not read): the largest frozen-gain real part
     over the 401-gain grid x the 24 points, the points stable, and the compensator's
     largest real part over the grid (:func:`docs_stored_designs.evaluate_design`; the
-    stable points by the exact test over the continuous Kfuzz interval)."""
+    stable points by the exact test over the continuous Kfuzz interval). The exact test's
+    worst real part at each point must also be the one the command recorded on its grid."""
     from docs_stored_designs import evaluate_document
 
     e = evaluate_document(out)
+    per = json.loads(out)["verification"]["per_point_max_real"]
+    assert all(math.isclose(a, b, rel_tol=1e-6, abs_tol=1e-9)
+               for a, b in zip(e["exact_worst"], per, strict=True)), (e["exact_worst"], per)
+    assert e["exact_stable"] == [r < 0 for r in per], (e["exact_stable"], per)
     return [_full(e["worst_real"]), str(e["stable_points"]), _full(e["compensator_abscissa"])]
 
 

@@ -11,7 +11,7 @@ import pytest
 
 import test_docs_examples as ex
 from docs_commands import ROOT, mismatches
-from docs_stored_designs import STORED_DESIGNS, evaluate_document
+from docs_stored_designs import STORED_DESIGNS
 
 
 def _text(r_min: float) -> str:
@@ -23,34 +23,39 @@ def _source(r_min: float):
     return src
 
 
-@pytest.mark.slow
 @pytest.mark.parametrize("r_min", sorted(STORED_DESIGNS))
-def test_stored_design_is_what_its_command_verified(r_min) -> None:
-    """The evaluation from the gains alone equals the command's own verification (its
-    401-gain grid at all 24 points, its compensator abscissa); the exact test over the
-    continuous Kfuzz interval finds the same stable points and per-point worst real parts."""
+def test_stored_design_is_the_pages_design(r_min) -> None:
+    """Each stored document is the envelope design at its R_min, meets its influence bound,
+    and was searched on the page's budget (its evaluation against the page is the docs test
+    of the table, ``test_docs_examples.py``, which also checks the document's per-point
+    record against the exact frozen-gain test)."""
     doc = json.loads(_text(r_min))
-    assert doc["record"]["r_min"] == r_min
-    ver = doc["verification"]
-    e = evaluate_document(_text(r_min))
-    assert e["worst_real"] == pytest.approx(ver["envelope_worst_real"], rel=1e-9)
-    assert e["stable_points"] == ver["stable_points"]
-    assert e["compensator_abscissa"] == pytest.approx(ver["compensator_abscissa"], rel=1e-9)
-    np.testing.assert_allclose(e["exact_worst"], ver["per_point_max_real"], rtol=1e-6,
-                               atol=1e-9)
-    assert e["exact_stable"] == [r < 0 for r in ver["per_point_max_real"]]
-    assert ver["influence"] >= r_min * (1 - 1e-9)
+    assert doc["design"] == "envelope" and doc["record"]["r_min"] == r_min
+    assert doc["verification"]["influence"] >= r_min * (1 - 1e-9)
+    assert (doc["record"]["popsize"], doc["record"]["de_maxiter"],
+            doc["record"]["nm_maxiter"]) == (10, 30, 200)
+    assert doc["record"]["evaluations"] <= 1956
 
 
 @pytest.mark.slow
 def test_a_changed_stored_design_fails_the_docs_check() -> None:
-    """K3 changed by 5 % in the stored document: the page's row no longer matches."""
+    """The stored document with K3 changed by 5 % (its record no longer that of its gains),
+    or the page's row changed in its last digit: the docs check of the table fails."""
     src = _source(1.5)
+    page = ex._page_text(src)
+
+    def fails(page_text: str, stored: str) -> bool:
+        try:
+            return bool([m for n in src.numbers for m in mismatches(n, page_text, stored)])
+        except AssertionError:
+            return True
+
+    assert not fails(page, _text(1.5))
     doc = json.loads(_text(1.5))
     doc["gains"]["k3_s2"] *= 1.05
-    page = ex._page_text(src)
-    assert not [m for n in src.numbers for m in mismatches(n, page, _text(1.5))]
-    assert [m for n in src.numbers for m in mismatches(n, page, json.dumps(doc))]
+    assert fails(page, json.dumps(doc))
+    assert "| 1.5 | +0.1202 1/s |" in page
+    assert fails(page.replace("| 1.5 | +0.1202 1/s |", "| 1.5 | +0.1203 1/s |"), _text(1.5))
 
 
 @pytest.mark.slow
@@ -81,8 +86,9 @@ def test_stored_observer_speed_sample_rechecked_in_part() -> None:
     """tests/data/fuzzy_observer_speed.json (docs/flutter_fuzzy.md, "Observer"), what the
     page's script writes: its sample is the script's seeded sample, the stable loops are the
     same for both speed factors (separation: the loop's poles at the design point are the
-    controller's on the true states and the observer's, both stable), and at every stored
-    stable loop and 20 seeded other samples the classification is recomputed here from the
+    controller's on the true states and the observer's, both stable), and at 30 seeded samples
+    (10 stored with a stable loop and compensator at 1.5, 10 with a stable loop only, 10
+    unstable) the classification is recomputed here from the
     frozen-gain eigenvalues (the loop by the K3-affine parts of the max-q loop, the
     compensator by ``controller_matrices``, at both speed factors)."""
     from gncbench.flutter.controllers.fuzzy import design as fd
@@ -104,7 +110,11 @@ def test_stored_observer_speed_sample_rechecked_in_part() -> None:
     assert len(loop) == 1
     loop = set(loop.pop())
     rng = np.random.default_rng(7)
-    picked = sorted(loop | set(rng.choice(len(vs), 20, replace=False).tolist()))
+    comp = set(by[1.5]["stable_compensator"])
+    others = [i for i in range(len(vs)) if i not in loop]
+    picked = sorted(set(rng.choice(sorted(comp), 10, replace=False).tolist())
+                    | set(rng.choice(sorted(loop - comp), 10, replace=False).tolist())
+                    | set(rng.choice(others, 10, replace=False).tolist()))
     dp = plant(DESIGN_POINTS.max_q_point)
     observers = {s: design_observer(dp, speed_factor=s, min_damping=fd.OBSERVER_DAMPING)
                  for s in by}
