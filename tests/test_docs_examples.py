@@ -889,7 +889,8 @@ SOURCES: tuple[Source, ...] = (
                             find_once(r"compensator (\S+) 1/s \(401 gains\)", out,
                                       "output").group(1)]),
     ), where=("At six times the budget", "Both improve"),
-        expensive="an envelope search at six times the frontier's budget: 11-12 min each")
+        expensive="an envelope search at six times the frontier's budget: 18 min each on two "
+                  "cores at load average 6-12")
       for r in ("1.5", "2")),
     Source("flutter_fuzzy.md", r"tune-fuzzy --design max-q",
            _design_rows("fuzzy_maxq.json", False), where="### The max-q design"),
