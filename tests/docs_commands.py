@@ -357,6 +357,9 @@ class Source:
     an expensive command (``tests/robustness_records.py: COMMANDS``): the slow suite checks
     the numbers against the library's reduction of those records
     (``tests/test_docs_robustness_records.py``), the expensive run against the command.
+    ``stored`` names a file of ``tests/`` that holds what the command wrote (a JSON document
+    naming the command in its ``command``): the numbers are read from it in place of a run
+    (the same command's ``expensive`` Source reruns it).
     """
 
     page: str
@@ -366,6 +369,7 @@ class Source:
     expensive: str | None = None
     recorded: str | None = None
     reason: str = field(default="", compare=False)
+    stored: str | None = None
 
 
 def normalise(text: str) -> str:
