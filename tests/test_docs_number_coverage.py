@@ -992,7 +992,7 @@ _ROB_STATED = (
           "the grid and K3 scales of the nominal-plant tests"),
     Input(r"and against (\d+)-gain grids on (\d+) perturbed samples of the study",
           _ft(_FG_GRID, r'parametrize\("first", range\(0, (\d+), 10\)\)'),
-          "test_fifty_perturbed_samples_agree_with_the_401_gain_grid's grid and samples"),
+          "test_twenty_perturbed_samples_agree_with_the_401_gain_grid's grid and samples"),
     Input(r"its exact verdicts agree with\s+(\d+)-gain grids \(above\)", _ft(_FG_GRID),
           "the frozen-gain tests' grid"),
     Input(r"the largest real parts agree to (\S+),",
