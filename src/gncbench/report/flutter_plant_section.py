@@ -60,8 +60,9 @@ def assumptions() -> list[str]:
         "mid-chord and flap rotation; Mach 0-0.85, reduced frequency 0-0.5.",
         f"Rational approximation: Roger's method with {w.aero.n_lags} lags (poles shared by "
         "every Mach number, coefficients spline-interpolated in Mach); the fewest lags whose "
-        "state-space flutter pressure agrees with the direct p-k solution within 1 % at every "
-        "measured Mach number.",
+        "fit stays within 1 % of each entry's peak at every Mach number of the table; with "
+        "them the state-space flutter pressure agrees with the direct p-k solution within "
+        "1 % at every measured Mach number.",
         f"Calibrated: one section factor kappa = {SECTION_FACTOR:g} on every aerodynamic force "
         "(thin lifting surface to the NACA 0012 section), fitted to the five measured flutter "
         "pressures (gncbench.flutter.analysis.calibration.calibrate_section_factor); no Mach or "

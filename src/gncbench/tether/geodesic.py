@@ -51,7 +51,8 @@ cheap Newton system (measured over 37 problems)."""
 
 COARSE_TOL: float = 1e-4
 """Relative Newton step at which the first (coarse) degree stops iterating: its truncation
-error is 1e-5 to 1e-1, so iterating it to round-off buys nothing for the finer degrees."""
+residual is far above the tolerance (3.5e-2 in the cold start of the note's deployment,
+docs/tether.md), so iterating it to round-off buys nothing for the finer degrees."""
 
 
 MAX_DEGREE: int = 200

@@ -9,7 +9,8 @@ python-control (:func:`control.lqr`, :func:`control.lqe`) with its SciPy back en
 (``method="scipy"``, :func:`scipy.linalg.solve_continuous_are`, which balances the
 Hamiltonian pencil): on the BACT plant, whose actuator pole (about -220 rad/s, stiffness
 2.5e4 s^-2) makes the problem badly scaled, SLICOT's ``SB02MD`` (python-control's default with
-slycot) leaves a relative residual of 6e-6 against 1e-12 for SciPy. The tests check the gains
+slycot) leaves a relative residual of 1.5e-5 at the max-q point against below 1e-12 for
+SciPy (docs/flutter_controllers.md prints both). The tests check the gains
 against SLICOT refined by Newton-Kleinman iterations, and every solution is accepted only if
 its residual is below :data:`_RICCATI_RESIDUAL_TOL` and the closed loop is stable.
 Only the assembly of the controller is written here, because python-control has no LQG

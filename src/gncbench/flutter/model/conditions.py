@@ -57,7 +57,8 @@ sulphur hexafluoride about 440, R-12 about 500, R-134a about 530, air 1000-1200 
 temperatures; 100 ft/s would be a gas far below its boiling point and 2000 ft/s is hotter
 than any tunnel's air (helium, about 3300, is used only in hypersonic facilities). Outside
 the range the density ``2 q / (M a)**2`` and the aerodynamic matrices reach values no test
-has (a = 0.001 ft/s gives 4.6e9 slug/ft^3) and the numerics overflow."""
+has (a = 0.001 ft/s at Mach 0.77, 225 psf would give 7.6e8 slug/ft^3) and the numerics
+overflow."""
 Q_PSF_MAX: float = 10000.0
 """Highest dynamic pressure accepted, psf: ``q = gamma p M**2 / 2`` at Mach 0.85 is about
 1070 psf at one atmosphere and about 5000 psf in a tunnel pressurised to 4.5 atmospheres, so

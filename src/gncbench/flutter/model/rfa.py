@@ -50,9 +50,9 @@ __all__ = [
 ]
 
 DEFAULT_LAGS: int = 5
-"""Lag terms of the default fit: the fewest for which the state-space flutter pressure agrees
-with the direct p-k solution on the table within 1 % at every measured Mach number (four
-lags: 1.3 % at Mach 0.82; ``tests/flutter/test_flutter_dlm.py``)."""
+"""Lag terms of the default fit: the fewest whose fit stays within 1 % of each entry's peak
+at every Mach number of the table (docs/flutter_plant.md prints the fit error and the flutter
+pressure against the direct p-k solution for 1 to 6 lags: with 5, both within 1 %)."""
 
 K_MAX: float = 0.5
 """Largest reduced frequency fitted (-): the table's range; the actuator's 25 Hz lies at

@@ -18,7 +18,7 @@ the acceleration depend on the commanded deflection through the actuator), so th
 
 Observability is checked by the Popov-Belevitch-Hautus test (``|C v| / |v|`` for every
 eigenvector ``v`` of ``A``): the rank of the Krylov observability matrix is numerically
-meaningless here (its condition number is about 1e16, because the states span
+meaningless here (its condition number is above 1e30, because the states span
 six orders of magnitude in their natural units).
 
 Hand-written around :func:`control.place` only for the pole rule, the checks and the result
