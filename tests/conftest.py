@@ -60,17 +60,23 @@ def _quick_run() -> tuple[Path, dict[str, BuiltSection], Any]:
     section ran. It is the run of the documented command (:data:`QUICK_REPRODUCE`,
     ``docs_commands.run``): the docs test of that line reads it."""
     import docs_commands
-    from gncbench.report import flutter_fuzzy_section
+    from gncbench.report import flutter_fuzzy_section, flutter_linear_section
     from gncbench.report.build import SECTION_BUILDERS
 
     built: dict[str, BuiltSection] = {}
     studies: list[Any] = []
+    linear: list[Any] = []
     with pytest.MonkeyPatch.context() as mp:
         def study(*args, _run=flutter_fuzzy_section.run_fuzzy_study, **kwargs):
             studies.append(_run(*args, **kwargs))
             return studies[-1]
 
+        def linear_study(*args, _run=flutter_linear_section.run_linear_study, **kwargs):
+            linear.append(_run(*args, **kwargs))
+            return linear[-1]
+
         mp.setattr(flutter_fuzzy_section, "run_fuzzy_study", study)
+        mp.setattr(flutter_linear_section, "run_linear_study", linear_study)
         for name in SECTION_BUILDERS:
             module = importlib.import_module(name)
 
@@ -87,8 +93,8 @@ def _quick_run() -> tuple[Path, dict[str, BuiltSection], Any]:
     assert not res.warnings, res.warnings
     # the builders ran here (not a result read from another process: see the xdist group)
     assert len(built) == len(SECTION_BUILDERS), sorted(built)
-    assert len(studies) == 1
-    return res.folder / QUICK_REPRODUCE[-1], built, studies[0]
+    assert len(studies) == 1 and len(linear) == 1
+    return res.folder / QUICK_REPRODUCE[-1], built, studies[0], linear[0]
 
 
 @pytest.fixture(scope="session")
@@ -106,6 +112,15 @@ def quick_sections(_quick_run) -> dict[str, BuiltSection]:
 
 
 @pytest.fixture(scope="session")
+def quick_linear_study(_quick_run):
+    """The ``gncbench.flutter.studies.linear.LinearStudy`` of the session's quick reproduction
+    (its ``flutter_linear`` section: the five linear laws designed and evaluated at the 24
+    points, with the closed-loop boundaries at the quick scan steps). Tests must not modify
+    it."""
+    return _quick_run[3]
+
+
+@pytest.fixture(scope="session")
 def quick_fuzzy_study(_quick_run):
     """The ``gncbench.flutter.studies.fuzzy.FuzzyStudy`` of the session's quick reproduction
     (both shipped designs at the 24 points, the default RK4 step: the full study, which
@@ -117,10 +132,8 @@ def quick_fuzzy_study(_quick_run):
 # one run in the same worker process, so that under pytest-xdist it is built once
 # (``--dist loadgroup``, pyproject.toml). What only prints (the docs' commands,
 # ``fuzzy_evaluate_json``) is shared between the workers by ``docs_commands.run`` instead.
-# (``study``: test_flutter_linear_claims.py's module fixture, the linear study, ~15 s;
-# ``robustness_runs``: test_docs_robustness_records.py's, the three robustness studies, ~4 s.)
-_GROUPED_FIXTURES = {"_quick_run": "quick-reproduction", "study": "linear-study",
-                     "robustness_runs": "robustness-records"}
+# (``robustness_runs``: test_docs_robustness_records.py's, the three robustness studies, ~4 s.)
+_GROUPED_FIXTURES = {"_quick_run": "quick-reproduction", "robustness_runs": "robustness-records"}
 # Modules whose tests share processes or ports (a Dask cluster per module): one worker each.
 _GROUPED_MODULES = ("test_sweep_dask.py",)
 

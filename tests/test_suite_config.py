@@ -38,7 +38,8 @@ def _group(item: pytest.Item) -> str | None:
 def test_tests_of_one_session_fixture_are_in_one_group(request):
     items = request.session.items
     quick = [i for i in items if "_quick_run" in i.fixturenames]
-    linear = [i for i in items if "study" in i.fixturenames and i not in quick]
+    # the linear claims' tests read the quick reproduction's linear study
+    linear = [i for i in items if "quick_linear_study" in i.fixturenames]
     dask = [i for i in items if i.path.name == "test_sweep_dask.py"]
     records = [i for i in items if "robustness_runs" in i.fixturenames]
     # the docs test of the quick reproduction's command reads the session's run of it
@@ -47,11 +48,10 @@ def test_tests_of_one_session_fixture_are_in_one_group(request):
         assert len(quick) >= 10 and len(linear) >= 5 and dask and docs_quick
     assert all(i in quick for i in docs_quick)
     assert {_group(i) for i in quick} <= {"quick-reproduction"}
-    assert {_group(i) for i in linear} <= {"linear-study"}
+    assert all(i in quick for i in linear)
     assert {_group(i) for i in dask} <= {"test_sweep_dask.py"}
     assert {_group(i) for i in records} <= {"robustness-records"}
-    others = [i for i in items if i not in quick and i not in linear and i not in dask
-              and i not in records]
+    others = [i for i in items if i not in quick and i not in dask and i not in records]
     assert all(_group(i) is None for i in others)
 
 

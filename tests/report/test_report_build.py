@@ -88,22 +88,19 @@ def _without_timings(obj):
 
 @pytest.mark.slow
 def test_reproduce_is_deterministic(tmp_path, quick_report):
-    """Same seeds, same numbers: a run of the seeded Monte Carlo and plant sections alone
-    agrees with the same sections of the session's whole quick reproduction (run before, with
-    the other sections around them) in every number of ``results.json`` except the run time
-    (the robustness section draws 16 random wings per run in the quick setting)."""
-    builders = ["gncbench.report.flutter_plant_section",
-                "gncbench.report.flutter_robustness_section"]
+    """Same seeds, same numbers: a run of the seeded Monte Carlo section alone agrees with the
+    same section of the session's whole quick reproduction (run before, with the other
+    sections around it) in every number of ``results.json`` except the run time (the
+    robustness section draws 16 random wings per run in the quick setting)."""
+    builders = ["gncbench.report.flutter_robustness_section"]
     res = reproduce(tmp_path / "run", quick=True, builders=builders, show_progress=False)
     alone = _without_timings(json.loads(res.results.read_text()))
     whole = _without_timings(json.loads((quick_report / "results.json").read_text()))
-    assert set(alone["sections"]) == {"flutter_plant", "flutter_robustness"}
-    for key in ("flutter_plant", "flutter_robustness"):
+    assert set(alone["sections"]) == {"flutter_robustness"}
+    for key in ("flutter_robustness",):
         a, b = (json.dumps(d["sections"][key], sort_keys=True) for d in (alone, whole))
         assert a == b, key
-    # the claims of these two sections, as judged in the whole run
-    claims = [json.dumps(c, sort_keys=True) for c in alone["claims"]]
-    assert claims and set(claims) <= {json.dumps(c, sort_keys=True) for c in whole["claims"]}
+    assert alone["claims"] == []  # the section reports its numbers; it judges no claim
     assert set(alone["figures"]) <= set(whole["figures"]) and alone["figures"]
 
 

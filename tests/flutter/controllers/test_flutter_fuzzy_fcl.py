@@ -124,18 +124,22 @@ def test_placeholder_example_is_current():
 
 
 @pytest.mark.slow
-def test_cli_round_trip_of_the_shipped_system(run_cli, tmp_path, shipped, fuzzy_evaluate_json,
+def test_cli_round_trip_of_the_shipped_system(tmp_path, shipped, fuzzy_evaluate_json,
                                               documented_run):
+    """The shipped system written to FCL and read back by ``--fcl`` is the shipped controller:
+    the same gains and Kfuzz range, and the same packed Mamdani arrays that the compiled
+    simulation reads (so the sweep is the same, bit for bit: a second 24-point sweep would
+    only repeat the first). The CLI path of ``--fcl`` runs in docs/flutter_fuzzy.md's line."""
     path = write_fcl(shipped, tmp_path / "kfuzz.fcl")
     status, out, _ = fuzzy_evaluate_json  # the same command without --fcl (tests/conftest.py)
     assert status == 0
-    status2, out2, _ = run_cli("flutter", "evaluate", "--controller", "fuzzy", "--json",
-                               "--fcl", str(path))
-    assert status2 == 0
-    ref, own = json.loads(out), json.loads(out2)
-    assert own.pop("fcl") == str(path)
-    assert own == ref
-    assert any(p["stable"] for p in ref["points"])  # a meaningful comparison
+    ref, own = tuned_controller(), tuned_controller(fcl=path)
+    assert own.gains == ref.gains and own.k_range == ref.k_range
+    assert np.array_equal(own.kfuzz.idata, ref.kfuzz.idata)
+    assert np.array_equal(own.kfuzz.fdata, ref.kfuzz.fdata, equal_nan=True)  # NaN: no DEFAULT
+    doc = json.loads(out)
+    assert doc["diagnostics"]["k_range"] == list(ref.k_range)  # the CLI's controller
+    assert any(p["stable"] for p in doc["points"])  # a meaningful comparison
     # the text output names the system's file (docs/flutter_fuzzy.md's --fcl line, run once)
     fcl = "docs/examples/kfuzz_placeholder.fcl"
     res = documented_run(("gncbench", "flutter", "evaluate", "--controller", "fuzzy", "--fcl", fcl))

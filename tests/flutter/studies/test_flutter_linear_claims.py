@@ -21,12 +21,15 @@ from gncbench.flutter.controllers.law import siso
 from gncbench.flutter.evaluation.evaluate import closed_loop_max_real_eig
 from gncbench.flutter.model.conditions import DESIGN_POINTS
 from gncbench.flutter.model.plant import STATE_NAMES, plant
-from gncbench.flutter.studies.linear import EFFORT_SIGNIFICANT_RATIO, check_claims, run_linear_study
+from gncbench.flutter.studies.linear import EFFORT_SIGNIFICANT_RATIO, check_claims
 
 
 @pytest.fixture(scope="module")
-def study():
-    return run_linear_study(boundaries=False)
+def study(quick_linear_study):
+    """The five linear laws designed and evaluated at the 24 points: the study of the
+    session's quick reproduction (its closed-loop boundaries, at the quick scan steps, are not
+    read here)."""
+    return quick_linear_study
 
 
 @pytest.fixture(scope="module")
