@@ -27,6 +27,7 @@ page, asserted exactly as the gap is, and the same command prints them.
 
 from __future__ import annotations
 
+import functools
 import re
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -2013,6 +2014,13 @@ def uncovered(page: str, expensive: bool = True) -> list[Token]:
     text = PAGES[page].read_text(encoding="utf-8")
     if page in GENERATED:
         return []
+    return list(_uncovered(page, text, expensive))
+
+
+@functools.cache
+def _uncovered(page: str, text: str, expensive: bool) -> tuple[Token, ...]:
+    """:func:`uncovered` of ``page`` whose text is ``text`` (computed once per text: the
+    three tests of a page ask for it)."""
     checked = checked_spans(page, expensive) + benchmark_spans(page)
     kinds = kind_spans(text)
     out = []
@@ -2022,7 +2030,7 @@ def uncovered(page: str, expensive: bool = True) -> list[Token]:
         if any(s <= t.start and t.end <= e and ok(t.text) for (s, e), _, ok in kinds):
             continue
         out.append(t)
-    return out
+    return tuple(out)
 
 
 def expensive_only(page: str) -> list[Token]:

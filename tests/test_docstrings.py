@@ -118,12 +118,36 @@ def undocumented(func: Callable[..., object]) -> list[str]:
 FUNCTIONS = public_functions(PACKAGES)
 
 
-@pytest.mark.parametrize("name", sorted(FUNCTIONS))
-def test_every_parameter_is_documented(name):
+def _by_module(names: dict[str, object]) -> dict[str, list[str]]:
+    """The qualified names grouped by their module (one test item per module: the message
+    names every function that fails)."""
+    out: dict[str, list[str]] = {}
+    for name in sorted(names):
+        obj = names[name]
+        func = getattr(obj, "fget", None) or getattr(obj, "func", None) or obj
+        out.setdefault(func.__module__, []).append(name)
+    return out
+
+
+MODULES = _by_module(FUNCTIONS)
+
+
+def _problems(names: list[str], check: Callable[[str], list[str]]) -> str:
+    return "\n".join(f"{name}: {p}" for name in names for p in check(name))
+
+
+def _parameter_problems(name: str) -> list[str]:
     func = FUNCTIONS[name]
-    assert (inspect.getdoc(func) or "").strip(), f"{name} has no docstring"
+    if not (inspect.getdoc(func) or "").strip():
+        return ["no docstring"]
     missing = undocumented(func)
-    assert not missing, f"{name}: parameters not in its Parameters section: {missing}"
+    return [f"parameters not in its Parameters section: {missing}"] if missing else []
+
+
+@pytest.mark.parametrize("module", sorted(MODULES))
+def test_every_parameter_is_documented(module):
+    problems = _problems(MODULES[module], _parameter_problems)
+    assert not problems, problems
 
 
 # ----------------------------------------------------------------------------------------
@@ -217,10 +241,10 @@ def returns_problems(func: Callable[..., object]) -> list[str]:
             if _NUMERIC.match(_entry_type(head)) and not states_unit(desc)]
 
 
-@pytest.mark.parametrize("name", sorted(FUNCTIONS))
-def test_every_return_is_documented(name):
-    problems = returns_problems(FUNCTIONS[name])
-    assert not problems, f"{name}: {problems}"
+@pytest.mark.parametrize("module", sorted(MODULES))
+def test_every_return_is_documented(module):
+    problems = _problems(MODULES[module], lambda name: returns_problems(FUNCTIONS[name]))
+    assert not problems, problems
 
 
 def parameter_unit_problems(func: Callable[..., object]) -> list[str]:
@@ -230,10 +254,11 @@ def parameter_unit_problems(func: Callable[..., object]) -> list[str]:
             if _NUMERIC.match(_entry_type(head)) and not states_unit(desc)]
 
 
-@pytest.mark.parametrize("name", sorted(FUNCTIONS))
-def test_every_numeric_parameter_states_its_unit(name):
-    problems = parameter_unit_problems(FUNCTIONS[name])
-    assert not problems, f"{name}: {problems}"
+@pytest.mark.parametrize("module", sorted(MODULES))
+def test_every_numeric_parameter_states_its_unit(module):
+    problems = _problems(MODULES[module],
+                         lambda name: parameter_unit_problems(FUNCTIONS[name]))
+    assert not problems, problems
 
 
 def _speed_documented() -> float:
@@ -365,13 +390,49 @@ def public_properties(packages: list[str]) -> dict[str, property | functools.cac
 PROPERTIES = public_properties(PACKAGES)
 
 
-@pytest.mark.parametrize("name", sorted(PROPERTIES))
-def test_every_property_says_what_it_is(name):
+def _property_problems(name: str) -> list[str]:
     prop = PROPERTIES[name]
     doc = (inspect.getdoc(prop) or "").strip()
-    assert doc, f"{name} has no docstring"
+    if not doc:
+        return ["no docstring"]
     getter = prop.fget if isinstance(prop, property) else prop.func
     ann = inspect.signature(getter).return_annotation
-    if isinstance(ann, str) and _NUMERIC_ANNOTATION.match(ann):
-        assert states_unit(doc), f"{name} ({ann}) states no unit (write [unit], [-] or " \
-                                 "'dimensionless')"
+    if isinstance(ann, str) and _NUMERIC_ANNOTATION.match(ann) and not states_unit(doc):
+        return [f"({ann}) states no unit (write [unit], [-] or 'dimensionless')"]
+    return []
+
+
+@pytest.mark.parametrize("module", sorted(_by_module(PROPERTIES)))
+def test_every_property_says_what_it_is(module):
+    problems = _problems(_by_module(PROPERTIES)[module], _property_problems)
+    assert not problems, problems
+
+
+def test_a_module_item_names_each_failing_function(monkeypatch):
+    """One item per module: its message names every function of the module that fails."""
+    def bad(x: float) -> float:
+        """No sections."""
+        return x
+
+    def good(x: float) -> float:
+        """Twice.
+
+        Parameters
+        ----------
+        x : float
+            A length [m].
+
+        Returns
+        -------
+        float
+            Twice x [m].
+        """
+        return 2 * x
+
+    monkeypatch.setitem(FUNCTIONS, "m.bad", bad)
+    monkeypatch.setitem(FUNCTIONS, "m.good", good)
+    assert _problems(["m.good"], _parameter_problems) == ""
+    msg = _problems(["m.bad", "m.good"], _parameter_problems)
+    assert msg == "m.bad: parameters not in its Parameters section: ['x']"
+    assert _problems(["m.bad", "m.good"], lambda n: returns_problems(FUNCTIONS[n])).startswith(
+        "m.bad: ")
