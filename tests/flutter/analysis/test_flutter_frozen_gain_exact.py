@@ -245,6 +245,12 @@ def fuzzy_setup():
     return prepare_study(["fuzzy"])
 
 
+def _max_real(fam: FrozenGainFamily, ks: np.ndarray) -> np.ndarray:
+    """Largest real part of the frozen loop's eigenvalues at each gain of ``ks`` (1/s)."""
+    return np.linalg.eigvals(np.stack([fam.a0 + np.outer(fam.c, fam.r(k))
+                                       for k in ks])).real.max(axis=1)
+
+
 def _perturbed_agreement(setup, samples):
     fz = setup.controllers[0]
     assert fz.rank_one is not None
@@ -257,9 +263,13 @@ def _perturbed_agreement(setup, samples):
             # every 10th gain of the 401 first: an unstable one there settles an unstable
             # verdict; otherwise (and for every stable verdict) all 401 gains are checked
             ks = np.linspace(*fam.k_range, GRID)
-            coarse = np.linalg.eigvals(np.stack([fam.a0 + np.outer(fam.c, fam.r(k))
-                                                 for k in ks[::10]])).real.max(axis=1)
-            grid = coarse if not (coarse < 0.0).all() else _grid_verdicts(fam)[1]
+            coarse = _max_real(fam, ks[::10])
+            if (coarse < 0.0).all():  # the other 360 gains
+                rest = np.ones(GRID, bool)
+                rest[::10] = False
+                grid = np.concatenate([coarse, _max_real(fam, ks[rest])])
+            else:
+                grid = coarse
             assert (got[i] < 0.0) == bool((grid < 0.0).all()), (s, i)
             checked += 1
     return checked
