@@ -684,6 +684,12 @@ _TETHER_AT = ("## Results (default tolerance", "## Performance")
 _CLAIMS = r"python:check_claims\(run_fuzzy_study\(\)\)"
 _CLAIMS_AT = ("## Results and the note's claims", "The per-point numbers")
 
+
+def _cold_start(out: str) -> tuple[list[int], int]:
+    """The degrees tried and the node count that tether.md's block prints for the cold start."""
+    m = find_once(r"^cold start: degrees \(([\d, ]+)\), nodes (\d+)$", out, "output")
+    return [int(v) for v in m.group(1).split(", ")], int(m.group(2))
+
 SOURCES: tuple[Source, ...] = (
     *(Source("flutter_controllers.md", rf"evaluate --controller {name}$", (
         Number(rf"\| `{name}` \([^|]*\) \| (\d+) of (\d+) \| (\S+) at Mach (\S+), (\d+) "
@@ -805,12 +811,9 @@ SOURCES: tuple[Source, ...] = (
     Source("tether.md", _TETHER_PY, (
         Number(r"a cold start \(`initial_guess=\"cold\"`, degrees (\d+), (\d+), (\d+)\) ends at "
                r"degree (\d+) \((\d+) nodes\)",
-               lambda out: (lambda m: [*m.group(1).split(", "), m.group(1).split(", ")[-1],
-                                       m.group(2)])(
-                   find_once(r"^cold start: degrees \(([\d, ]+)\), nodes (\d+)$", out, "output"))),
+               lambda out: (lambda d, n: [*map(str, d), str(d[-1]), str(n)])(*_cold_start(out))),
         Number(r"is always the degree of the final polynomial \+ (1),",
-               lambda out: (lambda m: [str(int(m.group(2)) - int(m.group(1).split(", ")[-1]))])(
-                   find_once(r"^cold start: degrees \(([\d, ]+)\), nodes (\d+)$", out, "output"))),
+               lambda out: (lambda d, n: [str(n - d[-1])])(*_cold_start(out))),
         Number(r"residual is far above tol: (\S+) in the cold start of the note's deployment, and "
                r"(\S+) at the next degree,",
                lambda out: find_once(r"^cold start residuals: (.*)$", out,

@@ -1903,9 +1903,7 @@ def test_the_zero_and_classical_margin_kinds_name_only_their_constants():
             "-`small`, 0.3, `small`. Input universes (`RANGE`) contain 0, the equilibrium; "
             "universes (`RANGE`) contain 1, the equilibrium. Half the classical +-6 dB, 45 deg "
             "requirement; the classical +-7 dB, 40 deg requirement.\n")
-    kinds = kind_spans(text)
-    kept = [t.text for t in tokens(text)
-            if not any(s <= t.start and t.end <= e and ok(t.text) for (s, e), _, ok in kinds)]
+    kept = not_of_a_kind(text)
     assert kept == ["0.3", "1", "7", "40"]
 
 
@@ -1938,6 +1936,16 @@ def kind_spans(text: str) -> list[tuple[Span, str, Callable[[str], bool]]]:
             for span in spans or [m.span()]:
                 out.append((span, k.reason, k.accepts))
     return out
+
+
+def _of_a_kind(t: Token, kinds: list[tuple[Span, str, Callable[[str], bool]]]) -> bool:
+    return any(s <= t.start and t.end <= e and ok(t.text) for (s, e), _, ok in kinds)
+
+
+def not_of_a_kind(text: str) -> list[str]:
+    """The number tokens of ``text`` that no stated kind takes (the kinds' tests)."""
+    kinds = kind_spans(text)
+    return [t.text for t in tokens(text) if not _of_a_kind(t, kinds)]
 
 
 GENERATED: dict[str, str] = {
@@ -2027,7 +2035,7 @@ def _uncovered(page: str, text: str, expensive: bool) -> tuple[Token, ...]:
     for t in tokens(text):
         if any(s <= t.start and t.end <= e for s, e in checked):
             continue
-        if any(s <= t.start and t.end <= e and ok(t.text) for (s, e), _, ok in kinds):
+        if _of_a_kind(t, kinds):
             continue
         out.append(t)
     return tuple(out)
@@ -2087,9 +2095,7 @@ def test_the_tokeniser_leaves_out_code_and_finds_prose():
     assert toks == ["19", "24", "9", "3", "1", "0.25", "1", "2", "0.5", "100", "110"]
     assert [t.text for t in tokens("range +-0.02219 rad, -3 % and 2.5e-4, -1.5 +- 0.65j.")] == [
         "0.02219", "-3", "2.5e-4", "-1.5", "0.65"]
-    kinds = kind_spans(text)
-    kept = [t.text for t in tokens(text)
-            if not any(s <= t.start and t.end <= e and ok(t.text) for (s, e), _, ok in kinds)]
+    kept = not_of_a_kind(text)
     # "of 24" is the grid's count; 110 psf is not a design point: it stays a number to check
     assert kept == ["19", "0.25", "110"]
 
@@ -2128,9 +2134,7 @@ def test_an_input_that_differs_from_the_code_fails():
 def test_an_echoed_option_needs_its_command():
     """"1000 samples" is an option's value only where a command of the page passes it."""
     text = "Two runs of 1000 samples and one of 500 samples.\n```\ngncbench x --samples 1000\n```\n"
-    kinds = kind_spans(text)
-    kept = [t.text for t in tokens(text)
-            if not any(s <= t.start and t.end <= e and ok(t.text) for (s, e), _, ok in kinds)]
+    kept = not_of_a_kind(text)
     assert kept == ["500"]
 
 
@@ -2138,9 +2142,7 @@ def test_a_run_of_design_points_names_grid_values_only():
     """"175-225 psf" and "Mach 0.50-0.70" name design points; an end off the grid stays a
     number to check."""
     text = "At Mach 0.50 at 175-226 psf and Mach 0.50-0.65, and 125 and 200 psf.\n"
-    kinds = kind_spans(text)
-    kept = [t.text for t in tokens(text)
-            if not any(s <= t.start and t.end <= e and ok(t.text) for (s, e), _, ok in kinds)]
+    kept = not_of_a_kind(text)
     assert kept == ["226", "0.65"]
 
 
@@ -2151,9 +2153,7 @@ def test_condition_zeros_and_formula_constants_hide_no_result():
     text = ("At rest (theta = theta_dot = 0) the run gave J = 0 and theta = 0.5, H* = 0 reads "
             "l = 0, l_dot(0+) = 4.17 and l_dot(1+); the energy 1/2 int |v|^2 and 3/2 int, "
             "(1 + |f|) and (2 + |f|), l_ref = 1 L and l_ref = 2 L.\n")
-    kinds = kind_spans(text)
-    kept = [t.text for t in tokens(text)
-            if not any(s <= t.start and t.end <= e and ok(t.text) for (s, e), _, ok in kinds)]
+    kept = not_of_a_kind(text)
     assert kept == ["0", "0.5", "0", "4.17", "1", "3", "2", "2", "2"]
 
 
@@ -2164,9 +2164,7 @@ def test_membership_cap_version_and_probability_kinds_hide_no_result():
     text = ("Where a bounded sum reaches 1 and a bounded sum reaches 0.8, the activated sets add "
             "up to more than 1 or to 2; pyfuzzylite 8 requires NumPy < 2, it needs 8 s; for "
             "probabilities near 0 or 1 and P near 0.9.\n")
-    kinds = kind_spans(text)
-    kept = [t.text for t in tokens(text)
-            if not any(s <= t.start and t.end <= e and ok(t.text) for (s, e), _, ok in kinds)]
+    kept = not_of_a_kind(text)
     assert kept == ["0.8", "2", "8", "0.9"]
 
 
@@ -2176,9 +2174,7 @@ def test_the_controller_and_plant_kinds_leave_results():
     text = ("The gain margins are the loop gains above/below 1 (a 1 % loss), MIL-F-8785C above "
             "2000 ft (2000 ft/s), SF6 about 440 and R-134a about 3000, air 1000-1200 ft/s and "
             "air at 1100 ft/s.\n")
-    kinds = kind_spans(text)
-    kept = [t.text for t in tokens(text)
-            if not any(s <= t.start and t.end <= e and ok(t.text) for (s, e), _, ok in kinds)]
+    kept = not_of_a_kind(text)
     assert kept == ["1", "2000", "3000", "1100"]
 
 

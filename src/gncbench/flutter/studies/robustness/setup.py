@@ -10,14 +10,13 @@ the study's computation in its results file.
 from __future__ import annotations
 
 import hashlib
-import json
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
-from gncbench._io import to_jsonable
+from gncbench._io import dumps_json
 from gncbench.flutter.analysis.frozen_gain import RankOneController
 from gncbench.flutter.model.conditions import FlightCondition
 from gncbench.flutter.model.wing import Wing
@@ -97,7 +96,8 @@ class RobustnessSetup:
         if self.data_filter is not None and not self.measured:
             object.__setattr__(self, "measured", measured_flutter_points())
         object.__setattr__(self, "digest", "")
-        object.__setattr__(self, "digest", _digest([STUDY_VERSION, to_jsonable(self)]))
+        # the setup itself, not to_jsonable(self): dumps_json converts it (once)
+        object.__setattr__(self, "digest", _digest([STUDY_VERSION, self]))
 
     @property
     def controller_names(self) -> tuple[str, ...]:
@@ -106,8 +106,4 @@ class RobustnessSetup:
 
 
 def _digest(obj: Any) -> str:
-    """SHA-256 of ``dumps_json(obj, indent=None)`` for an ``obj`` already converted by
-    :func:`~gncbench._io.to_jsonable`: the same text, without converting the few hundred
-    thousand matrix entries a second time."""
-    text = json.dumps(obj, indent=None, allow_nan=False) + "\n"
-    return hashlib.sha256(text.encode("utf-8")).hexdigest()
+    return hashlib.sha256(dumps_json(obj, indent=None).encode("utf-8")).hexdigest()
