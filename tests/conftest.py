@@ -195,15 +195,21 @@ def documented_run():
 
 @pytest.fixture(scope="session")
 def fuzzy_evaluate_json() -> tuple[int, str, str]:
-    """``gncbench flutter evaluate --controller fuzzy --json`` (the 24-point sweep and the
-    design checks of the shipped max-q design), run once per session in-process (the run of
-    the README's line, ``docs_commands.run``): (status, out, err)."""
+    """``gncbench flutter evaluate --controller fuzzy --json --export-mat fuzzy.mat
+    --frozen-kfuzz 0.5`` (the 24-point sweep and the design checks of the shipped max-q
+    design, and its export), run once per session in-process (the run of the README's and
+    docs/flutter_fuzzy.md's line, ``docs_commands.run``; the files it wrote are in
+    ``docs_commands.scratch()``): (status, out, err)."""
     import docs_commands
 
-    res = docs_commands.run(("gncbench", "flutter", "evaluate", "--controller", "fuzzy",
-                             "--json"))
+    res = docs_commands.run(FUZZY_EVALUATE_JSON)
     assert not res.warnings, res.warnings
     return res.status, res.stdout, res.stderr
+
+
+FUZZY_EVALUATE_JSON = ("gncbench", "flutter", "evaluate", "--controller", "fuzzy", "--json",
+                       "--export-mat", "fuzzy.mat", "--frozen-kfuzz", "0.5")
+"""The documented line of :func:`fuzzy_evaluate_json` (README.md, docs/flutter_fuzzy.md)."""
 
 
 @pytest.fixture(scope="session")

@@ -681,7 +681,7 @@ def _short_map(out: str) -> list[str]:
 _TETHER_PY = r"python:short = design_map\("
 _TETHER_AT = ("## Results (default tolerance", "## Performance")
 
-_CLAIMS = r"python:check_claims\(run_fuzzy_study\(\)\)"
+_CLAIMS = r"python:check_claims\(study\)"
 _CLAIMS_AT = ("## Results and the note's claims", "The per-point numbers")
 
 

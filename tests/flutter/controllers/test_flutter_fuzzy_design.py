@@ -193,6 +193,38 @@ def test_frontier_file_names_the_shipped_envelope() -> None:
     assert env.record["r_min"] == max(ok)
 
 
+def test_frontier_checks_each_distinct_best_design_once(monkeypatch) -> None:
+    """Rows whose searches end on the same design vector share one dense check (at the quick
+    budget three of the five R_min end on one vector), and every row still gets the numbers
+    of its own design's check."""
+    vectors = {1.0: (0.1, 0.2, 0.3, -1.0, -0.1), 1.5: (0.5, 0.2, 0.3, -1.0, -2.0),
+               2.0: (0.5, 0.2, 0.3, -1.0, -2.0), 3.0: (0.5, 0.2, 0.3, -1.0, -2.0),
+               5.0: (0.7, 0.2, 0.3, -1.0, -3.0)}
+
+    def tune(r, seed, budget, progress=None, problem=None):
+        rec = {"search_measures": {"worst_real": -0.1 * r, "influence": 10.0},
+               "objective": 0.0, "evaluations": 1, "de_history": [], "seconds": 0.0}
+        return fd.DesignResult("envelope", None, None, vectors[r], rec)
+
+    dense_calls = []
+
+    def measures(prob, g, kmin, n_gains):
+        assert n_gains == fd.DENSE_GAINS
+        dense_calls.append((g, kmin))
+        return {"worst_real": g.k1 - 100.0, "per_point": [-1.0] * 24, "influence": 1 / kmin,
+                "compensator_abscissa": -g.k2}
+
+    monkeypatch.setattr(fd, "design_problem", lambda envelope: type("P", (), {"parts": [0] * 24}))
+    monkeypatch.setattr(fd, "tune_envelope", tune)
+    monkeypatch.setattr(fd, "envelope_measures", measures)
+    doc = fd.run_frontier(tuple(vectors), (1,), fd.DesignBudget(2, 1, 0))
+    assert len(dense_calls) == 3  # the distinct vectors, not the five rows
+    for row in doc["rows"]:
+        g, kmin = fd.gains_from_vector(vectors[row["r_min"]])
+        assert row["worst_real_dense"] == g.k1 - 100.0
+        assert row["influence"] == 1 / kmin and row["compensator_abscissa"] == -g.k2
+
+
 def test_disk_margin_matches_slicot(problem, maxq_plant) -> None:
     g = TUNED.gains
     for k in TUNED.params.k_centres[::2]:

@@ -164,18 +164,21 @@ def test_cli_export_usage_errors_exit_2_first(run_cli, tmp_path, monkeypatch, ar
 
 
 @pytest.mark.slow
-def test_cli_export_round_trip_and_what_was_written(run_cli, tmp_path):
-    target = tmp_path / "fz.mat"
-    status, out, err = run_cli("flutter", "evaluate", "--controller", "fuzzy", "--json",
-                               "--export-mat", str(target), "--frozen-kfuzz", "0.5")
+def test_cli_export_round_trip_and_what_was_written(documented_run):
+    """README.md's and docs/flutter_fuzzy.md's export line, run once per session (the same
+    run as the ``fuzzy_evaluate_json`` fixture: one 24-point sweep), in the session's scratch
+    folder, where it wrote ``fuzzy.mat`` and ``fuzzy.fcl``."""
+    res = documented_run(("gncbench", "flutter", "evaluate", "--controller", "fuzzy", "--json",
+                          "--export-mat", "fuzzy.mat", "--frozen-kfuzz", "0.5"))
+    status, out, err = res.status, res.stdout, res.stderr
     assert status == 0, err
     doc = json.loads(out)
-    assert doc["exported_mat"] == str(target) and doc["exported_fcl"] == str(tmp_path / "fz.fcl")
+    assert doc["exported_mat"] == "fuzzy.mat" and doc["exported_fcl"] == "fuzzy.fcl"
     assert doc["exported_frozen_kfuzz"] == 0.5
-    assert f"wrote {target}" in err and "fz.fcl" in err  # --json: said on stderr
+    assert "wrote fuzzy.mat" in err and "fuzzy.fcl" in err  # --json: said on stderr
     ctrl = tuned_controller(plant(DESIGN_POINTS.max_q_point))
-    raw = scipy.io.loadmat(target, squeeze_me=False, struct_as_record=True)
-    k_of, fis, _ = _rebuild_by_hand(raw["fuzzy"][0, 0], tmp_path / "fz.fcl")
+    raw = scipy.io.loadmat(res.folder / "fuzzy.mat", squeeze_me=False, struct_as_record=True)
+    k_of, fis, _ = _rebuild_by_hand(raw["fuzzy"][0, 0], res.folder / "fuzzy.fcl")
     np.testing.assert_allclose(_freq(k_of(0.5), W), _freq(ctrl.frozen(0.5), W), rtol=1e-12)
     np.testing.assert_allclose(fis.evaluate({"x2hat": X2, "x4hat": X4})["kfuzz"],
                                ctrl.kfuzz(X2, X4), atol=1e-13)

@@ -901,7 +901,8 @@ def run_frontier(influences: Sequence[float] = FRONTIER_INFLUENCES,
     """The envelope frontier: best worst-case real part against the required influence.
 
     For each ``R_min`` and seed, :func:`tune_envelope`; the best seed of each ``R_min`` is
-    checked on :data:`DENSE_GAINS` frozen gains at the 24 points.
+    checked on :data:`DENSE_GAINS` frozen gains at the 24 points (once per distinct design:
+    several ``R_min`` whose searches end on the same design vector share its check).
 
     Parameters
     ----------
@@ -924,6 +925,7 @@ def run_frontier(influences: Sequence[float] = FRONTIER_INFLUENCES,
     """
     prob = design_problem(True)
     rows = []
+    dense_of: dict[tuple[float, ...], dict[str, Any]] = {}  # a best design met again: checked once
     for r in influences:
         runs = []
         for s in seeds:
@@ -937,7 +939,10 @@ def run_frontier(influences: Sequence[float] = FRONTIER_INFLUENCES,
         best = min(runs, key=lambda x: x["worst_real_search"]
                    + _PENALTY * max(0.0, 1.0 - x["influence"] / float(r)))
         g, kmin = gains_from_vector(best["vector"])
-        dense = envelope_measures(prob, g, kmin, DENSE_GAINS)
+        key = tuple(best["vector"])
+        if key not in dense_of:
+            dense_of[key] = envelope_measures(prob, g, kmin, DENSE_GAINS)
+        dense = dense_of[key]
         rows.append({"r_min": float(r), "runs": runs, "best_seed": best["seed"],
                      "worst_real_dense": dense["worst_real"],
                      "stable_points_dense": int(sum(x < 0 for x in dense["per_point"])),
