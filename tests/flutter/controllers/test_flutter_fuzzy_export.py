@@ -182,3 +182,35 @@ def test_cli_export_round_trip_and_what_was_written(documented_run):
     np.testing.assert_allclose(_freq(k_of(0.5), W), _freq(ctrl.frozen(0.5), W), rtol=1e-12)
     np.testing.assert_allclose(fis.evaluate({"x2hat": X2, "x4hat": X4})["kfuzz"],
                                ctrl.kfuzz(X2, X4), atol=1e-13)
+
+
+class _Evaluated(Exception):
+    """Raised in place of the 24-point evaluation."""
+
+
+def test_cli_exports_the_envelope_design_before_its_evaluation(run_cli, tmp_path, monkeypatch):
+    """``--controller fuzzy-envelope --export-mat FILE --frozen-kfuzz 0.95`` writes the envelope
+    design (struct ``fuzzy_envelope``, its frozen-gain controller and its FCL) before the
+    evaluation starts: checked here without the 24-point sweep, which the README's line
+    ``gncbench flutter evaluate --controller fuzzy-envelope`` runs once per session."""
+    def evaluated(*a, **k):
+        raise _Evaluated
+
+    monkeypatch.setattr("gncbench.flutter.evaluation.evaluate.evaluate_controller", evaluated)
+    target = tmp_path / "env.mat"
+    with pytest.raises(_Evaluated):
+        run_cli("flutter", "evaluate", "--controller", "fuzzy-envelope", "--export-mat",
+                str(target), "--frozen-kfuzz", "0.95")
+    env = tuned_controller(plant(DESIGN_POINTS.max_q_point), design="envelope")
+    raw = scipy.io.loadmat(target, squeeze_me=False, struct_as_record=True)
+    rec = raw["fuzzy_envelope"][0, 0]
+    assert str(rec["design"][0]) == "envelope" and str(rec["fcl_file"][0]) == "env.fcl"
+    k_of, fis, k_range = _rebuild_by_hand(rec, tmp_path / "env.fcl")
+    np.testing.assert_array_equal(k_range, env.k_range)
+    np.testing.assert_allclose(_freq(k_of(0.95), W), _freq(env.frozen(0.95), W), rtol=1e-12)
+    np.testing.assert_allclose(fis.evaluate({"x2hat": X2, "x4hat": X4})["kfuzz"],
+                               env.kfuzz(X2, X4), atol=1e-13)
+    fr = raw["fuzzy_envelope_frozen"][0, 0]
+    frozen = control.ss(*(np.asarray(fr[k], float) for k in ("A", "B", "C", "D")))
+    np.testing.assert_allclose(_freq(frozen, W), _freq(env.frozen(0.95), W), rtol=1e-12)
+    assert float(np.asarray(fr["kfuzz"]).item()) == 0.95
