@@ -74,7 +74,7 @@ def test_docs_commands_are_collected():
                      "docs/examples/kfuzz_placeholder.fcl",
                      "gncbench reproduce --quick --no-progress --out reproduce-out",
                      "gncbench flutter calibration",
-                     "gncbench flutter evaluate --controller lqg --export-mat lqg.mat"):
+                     "gncbench flutter evaluate --controller lqg --json --export-mat lqg.mat"):
         assert expected in cmds, expected
     assert any("calibration" in c for c in cmds)
     assert not any("[--" in c or "|" in c or "10.0.0.5" in c for c in cmds)
