@@ -201,7 +201,7 @@ def test_frontier_checks_each_distinct_best_design_once(monkeypatch) -> None:
                2.0: (0.5, 0.2, 0.3, -1.0, -2.0), 3.0: (0.5, 0.2, 0.3, -1.0, -2.0),
                5.0: (0.7, 0.2, 0.3, -1.0, -3.0)}
 
-    def tune(r, seed, budget, progress=None, problem=None):
+    def tune(r, seed, budget, progress=None, problem=None, measures=None):
         rec = {"search_measures": {"worst_real": -0.1 * r, "influence": 10.0},
                "objective": 0.0, "evaluations": 1, "de_history": [], "seconds": 0.0}
         return fd.DesignResult("envelope", None, None, vectors[r], rec)
@@ -223,6 +223,38 @@ def test_frontier_checks_each_distinct_best_design_once(monkeypatch) -> None:
         g, kmin = fd.gains_from_vector(vectors[row["r_min"]])
         assert row["worst_real_dense"] == g.k1 - 100.0
         assert row["influence"] == 1 / kmin and row["compensator_abscissa"] == -g.k2
+
+
+def test_frontier_searches_measure_each_design_once(monkeypatch) -> None:
+    """The searches of one seed start from the same population for every R_min: the frontier
+    measures each design once per grid, and its rows are those of the searches run alone."""
+    calls = []
+
+    def measures(prob, g, kmin, n_gains):
+        calls.append((g.k1, g.k2, g.k3, g.k4, kmin, n_gains))
+        w = math.sin(g.k1) + 0.1 * math.cos(g.k2) + g.k3 + kmin
+        return {"worst_real": w, "per_point": [w] * 24, "fastest_rad_s": 1.0,
+                "influence": 1.0 / kmin, "compensator_abscissa": -1.0}
+
+    prob = type("P", (), {"parts": [0] * 24, "observer": None, "design_plant": None})
+    monkeypatch.setattr(fd, "envelope_measures", measures)
+    monkeypatch.setattr(fd, "scale_memberships", lambda *a, **k: (None, {}))
+    monkeypatch.setattr(fd, "_restore_influence", lambda problem, g, kmin, r_min: kmin)
+    monkeypatch.setattr(fd, "design_problem", lambda envelope: prob)
+    budget = fd.DesignBudget(2, 1, 0)
+    doc = fd.run_frontier(fd.FRONTIER_INFLUENCES, (1,), budget)
+    shared = list(calls)
+    calls.clear()
+    alone = [fd.tune_envelope(float(r), 1, budget, problem=prob) for r in fd.FRONTIER_INFLUENCES]
+    assert len(set(calls)) < len(calls)  # run alone, the searches repeat designs
+    assert len(set(shared)) == len(shared)  # the frontier measures each once
+    assert set(shared) >= set(calls)
+    for row, res in zip(doc["rows"], alone, strict=True):
+        (run,) = row["runs"]
+        assert run["vector"] == list(res.vector)
+        assert run["evaluations"] == res.record["evaluations"]  # every evaluation counted
+        assert run["worst_real_search"] == res.record["search_measures"]["worst_real"]
+        assert run["objective"] == res.record["objective"]
 
 
 def test_disk_margin_matches_slicot(problem, maxq_plant) -> None:

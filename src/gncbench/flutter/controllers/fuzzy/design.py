@@ -722,7 +722,9 @@ def tune_maxq(seed: int = 1, budget: DesignBudget | None = None, *,
 
 def tune_envelope(r_min: float, seed: int = 1, budget: DesignBudget | None = None, *,
                   progress: Callable[[int], None] | None = None,
-                  problem: DesignProblem | None = None) -> DesignResult:
+                  problem: DesignProblem | None = None,
+                  measures: Callable[[Eq9Gains, float, int], dict[str, Any]] | None = None
+                  ) -> DesignResult:
     """Tune the envelope design for ``R >= r_min`` (module docstring).
 
     Parameters
@@ -737,6 +739,9 @@ def tune_envelope(r_min: float, seed: int = 1, budget: DesignBudget | None = Non
         Called with 1 after every objective evaluation.
     problem : DesignProblem, optional
         Prebuilt :func:`design_problem` ``(True)``.
+    measures : callable, optional
+        ``measures(gains, kmin, n_gains)``: :func:`envelope_measures` on ``problem`` (the
+        default), or a cache of it that several searches share (:func:`run_frontier`).
 
     Returns
     -------
@@ -749,10 +754,14 @@ def tune_envelope(r_min: float, seed: int = 1, budget: DesignBudget | None = Non
     budget = DesignBudget() if budget is None else budget
     prob = design_problem(True) if problem is None else problem
 
+    def measure(g: Eq9Gains, kmin: float, n_gains: int) -> dict[str, Any]:
+        if measures is not None:
+            return measures(g, kmin, n_gains)
+        return envelope_measures(prob, g, kmin, n_gains)
+
     def cost(v: NDArray[np.float64]) -> float:
         g, kmin = gains_from_vector(v)
-        return _envelope_cost(envelope_measures(prob, g, kmin, ENVELOPE_SEARCH_GAINS),
-                              float(r_min))
+        return _envelope_cost(measure(g, kmin, ENVELOPE_SEARCH_GAINS), float(r_min))
 
     x, rec = _search(cost, seed, budget, progress)
     gains, kmin = gains_from_vector(x)
@@ -761,7 +770,7 @@ def tune_envelope(r_min: float, seed: int = 1, budget: DesignBudget | None = Non
     params, mrec = scale_memberships(gains, kmin, prob.observer, prob.design_plant)
     rec.update({"r_min": float(r_min), "membership_scaling": mrec,
                 "search_gains": ENVELOPE_SEARCH_GAINS,
-                "search_measures": envelope_measures(prob, gains, kmin, ENVELOPE_SEARCH_GAINS)})
+                "search_measures": measure(gains, kmin, ENVELOPE_SEARCH_GAINS)})
     return DesignResult("envelope", gains, params, tuple(float(a) for a in x), rec)
 
 
@@ -901,8 +910,9 @@ def run_frontier(influences: Sequence[float] = FRONTIER_INFLUENCES,
     """The envelope frontier: best worst-case real part against the required influence.
 
     For each ``R_min`` and seed, :func:`tune_envelope`; the best seed of each ``R_min`` is
-    checked on :data:`DENSE_GAINS` frozen gains at the 24 points (once per distinct design:
-    several ``R_min`` whose searches end on the same design vector share its check).
+    checked on :data:`DENSE_GAINS` frozen gains at the 24 points. Each design is measured
+    once on each grid: the searches of one seed start from the same population for every
+    ``R_min``, and several ``R_min`` may end on the same design (they share its dense check).
 
     Parameters
     ----------
@@ -925,11 +935,19 @@ def run_frontier(influences: Sequence[float] = FRONTIER_INFLUENCES,
     """
     prob = design_problem(True)
     rows = []
-    dense_of: dict[tuple[float, ...], dict[str, Any]] = {}  # a best design met again: checked once
+    measured: dict[tuple[float, ...], dict[str, Any]] = {}
+
+    def measures(g: Eq9Gains, kmin: float, n_gains: int) -> dict[str, Any]:
+        key = (g.k1, g.k2, g.k3, g.k4, kmin, float(n_gains))
+        if key not in measured:
+            measured[key] = envelope_measures(prob, g, kmin, n_gains)
+        return measured[key]
+
     for r in influences:
         runs = []
         for s in seeds:
-            res = tune_envelope(float(r), int(s), budget, progress=progress, problem=prob)
+            res = tune_envelope(float(r), int(s), budget, progress=progress, problem=prob,
+                                measures=measures)
             m = res.record["search_measures"]
             runs.append({"seed": int(s), "worst_real_search": m["worst_real"],
                          "influence": m["influence"], "objective": res.record["objective"],
@@ -939,10 +957,7 @@ def run_frontier(influences: Sequence[float] = FRONTIER_INFLUENCES,
         best = min(runs, key=lambda x: x["worst_real_search"]
                    + _PENALTY * max(0.0, 1.0 - x["influence"] / float(r)))
         g, kmin = gains_from_vector(best["vector"])
-        key = tuple(best["vector"])
-        if key not in dense_of:
-            dense_of[key] = envelope_measures(prob, g, kmin, DENSE_GAINS)
-        dense = dense_of[key]
+        dense = measures(g, kmin, DENSE_GAINS)
         rows.append({"r_min": float(r), "runs": runs, "best_seed": best["seed"],
                      "worst_real_dense": dense["worst_real"],
                      "stable_points_dense": int(sum(x < 0 for x in dense["per_point"])),
