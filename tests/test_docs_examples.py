@@ -884,7 +884,7 @@ SOURCES: tuple[Source, ...] = (
                             *[str(len(_hsv_block(out)["hsv"])
                                   + int(_hsv_block(out)["n_unstable"][0]))] * 2]),
     ), where="## CLI"),
-    Source("flutter_controllers.md", r"--order 6 --json > reduced\.json", (
+    Source("flutter_controllers.md", r"--json --export-mat reduced6\.mat > reduced\.json", (
         Number(r"`points` \((\d+) objects with",
                lambda out: [str(len(json.loads(out)["points"]))]),
     ), where="## CLI"),
