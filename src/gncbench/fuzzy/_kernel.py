@@ -16,6 +16,11 @@ closed form over its breakpoints, which are the term points, the points where a 
 max accumulation) the points where two activated sets cross. Between consecutive breakpoints
 every activated set is linear; its values at the interval ends are recovered from two interior
 evaluations, which stays exact across vertical edges of the membership functions.
+
+The scratch sections of one evaluation (firing strengths, memberships, breakpoints, pieces)
+are offsets into the one workspace array of :func:`make_workspace`, not array views: at this
+size a view per section per call costs a sixth of the evaluation
+(``benchmarks/bench_flutter_fuzzy.py``).
 """
 
 from __future__ import annotations
@@ -137,18 +142,19 @@ def _act(act, w, m):  # type: ignore[no-untyped-def]
 
 
 @jit
-def _defuzz(meth, lo, hi, ya, yb, fa, fb, npc):  # type: ignore[no-untyped-def]
-    """Defuzzify npc linear pieces; returns NaN when the area is zero."""
+def _defuzz(meth, lo, hi, ws, ya, yb, fa, fb, npc):  # type: ignore[no-untyped-def]
+    """Defuzzify npc linear pieces (ends at ``ws[ya:]``, ``ws[yb:]``, values at ``ws[fa:]``,
+    ``ws[fb:]``); returns NaN when the area is zero."""
     c = 0.5 * (lo + hi)
     area = 0.0
     mom = 0.0
     for k in range(npc):
-        h = yb[k] - ya[k]
+        h = ws[yb + k] - ws[ya + k]
         if h > 0.0:
-            area += 0.5 * h * (fa[k] + fb[k])
-            ua = ya[k] - c
-            ub = yb[k] - c
-            mom += h / 6.0 * (fa[k] * (2.0 * ua + ub) + fb[k] * (ua + 2.0 * ub))
+            area += 0.5 * h * (ws[fa + k] + ws[fb + k])
+            ua = ws[ya + k] - c
+            ub = ws[yb + k] - c
+            mom += h / 6.0 * (ws[fa + k] * (2.0 * ua + ub) + ws[fb + k] * (ua + 2.0 * ub))
     if not area > 0.0:
         return math.nan
     if meth == DEF_CENTROID:
@@ -157,43 +163,43 @@ def _defuzz(meth, lo, hi, ya, yb, fa, fb, npc):  # type: ignore[no-untyped-def]
         half = 0.5 * area
         acc = 0.0
         for k in range(npc):
-            h = yb[k] - ya[k]
+            h = ws[yb + k] - ws[ya + k]
             if h <= 0.0:
                 continue
-            a = 0.5 * h * (fa[k] + fb[k])
+            a = 0.5 * h * (ws[fa + k] + ws[fb + k])
             if acc + a >= half:
                 r = half - acc
-                kq = (fb[k] - fa[k]) / (2.0 * h)
-                disc = fa[k] * fa[k] + 4.0 * kq * r
+                kq = (ws[fb + k] - ws[fa + k]) / (2.0 * h)
+                disc = ws[fa + k] * ws[fa + k] + 4.0 * kq * r
                 disc = max(disc, 0.0)
-                den = fa[k] + math.sqrt(disc)
+                den = ws[fa + k] + math.sqrt(disc)
                 s = 2.0 * r / den if den > 0.0 else 0.0
-                return ya[k] + min(max(s, 0.0), h)
+                return ws[ya + k] + min(max(s, 0.0), h)
             acc += a
-        return yb[npc - 1]
+        return ws[yb + npc - 1]
     # maxima
     fmax = 0.0
     for k in range(npc):
-        if yb[k] - ya[k] > 0.0:
-            fmax = max(fmax, fa[k], fb[k])
+        if ws[yb + k] - ws[ya + k] > 0.0:
+            fmax = max(fmax, ws[fa + k], ws[fb + k])
     thr = fmax * (1.0 - MAX_REL_TOL)
     left = math.inf
     right = -math.inf
     plen = 0.0
     pmom = 0.0
     for k in range(npc):
-        h = yb[k] - ya[k]
+        h = ws[yb + k] - ws[ya + k]
         if h <= 0.0:
             continue
-        if fa[k] >= thr:
-            left = min(left, ya[k])
-            right = max(right, ya[k])
-        if fb[k] >= thr:
-            left = min(left, yb[k])
-            right = max(right, yb[k])
-        if fa[k] >= thr and fb[k] >= thr:
+        if ws[fa + k] >= thr:
+            left = min(left, ws[ya + k])
+            right = max(right, ws[ya + k])
+        if ws[fb + k] >= thr:
+            left = min(left, ws[yb + k])
+            right = max(right, ws[yb + k])
+        if ws[fa + k] >= thr and ws[fb + k] >= thr:
             plen += h
-            pmom += h * 0.5 * (ya[k] + yb[k])
+            pmom += h * 0.5 * (ws[ya + k] + ws[yb + k])
     if meth == DEF_LM:
         return left
     if meth == DEF_RM:
@@ -204,19 +210,21 @@ def _defuzz(meth, lo, hi, ya, yb, fa, fb, npc):  # type: ignore[no-untyped-def]
 
 
 @jit
-def _insertion_sort(a, n):  # type: ignore[no-untyped-def]
-    for i in range(1, n):
+def _insertion_sort(a, off, n):  # type: ignore[no-untyped-def]
+    """Sort ``a[off:off + n]`` in place (short arrays: a few tens of breakpoints)."""
+    for i in range(off + 1, off + n):
         v = a[i]
         j = i - 1
-        while j >= 0 and a[j] > v:
+        while j >= off and a[j] > v:
             a[j + 1] = a[j]
             j -= 1
         a[j + 1] = v
 
 
 @jit
-def _output(idata, fdata, o, firing, work_w, work_t, pts, vals, fa_s, fb_s, tb, ya, yb, fa,  # type: ignore[no-untyped-def]
-            fb):
+def _output(idata, fdata, o, ws, iws, firing, work_w, fa_s, fb_s, pts, tb, ya, yb, fa, fb,  # type: ignore[no-untyped-def]
+            vals):
+    """Crisp value of output ``o``; the scratch sections are offsets into ``ws``."""
     nr = idata[H_NR]
     nout = idata[H_NOUT]
     tmax = idata[H_TMAX]
@@ -229,41 +237,41 @@ def _output(idata, fdata, o, firing, work_w, work_t, pts, vals, fa_s, fb_s, tb, 
     pyo = idata[F_OUTPY]
     cons = idata[I_CONS]
     nto = idata[I_OUTNP]
-    # 1. activated sets
+    # 1. activated sets (weights at ws[work_w:], terms at iws[:])
     nj = 0
     if accu == ACCU_MAX:
         # Merging rules with the same consequent by max is exact for min and prod activation.
         for t in range(tmax):
-            work_w[t] = 0.0
+            ws[work_w + t] = 0.0
         for r in range(nr):
             t = idata[cons + r * nout + o]
-            if t >= 0 and firing[r] > work_w[t]:
-                work_w[t] = firing[r]
+            if t >= 0 and ws[firing + r] > ws[work_w + t]:
+                ws[work_w + t] = ws[firing + r]
         for t in range(tmax):
-            if work_w[t] > 0.0:
-                work_w[nj] = work_w[t]
-                work_t[nj] = t
+            if ws[work_w + t] > 0.0:
+                ws[work_w + nj] = ws[work_w + t]
+                iws[nj] = t
                 nj += 1
     else:
         for r in range(nr):
             t = idata[cons + r * nout + o]
-            if t >= 0 and firing[r] > 0.0:
-                work_w[nj] = firing[r]
-                work_t[nj] = t
+            if t >= 0 and ws[firing + r] > 0.0:
+                ws[work_w + nj] = ws[firing + r]
+                iws[nj] = t
                 nj += 1
     if nj == 0:
         return math.nan
     # 2. breakpoints
     npts = 0
-    pts[npts] = lo
+    ws[pts + npts] = lo
     npts += 1
-    pts[npts] = hi
+    ws[pts + npts] = hi
     npts += 1
     for j in range(nj):
-        t = work_t[j]
+        t = iws[j]
         seen = False
         for i in range(j):
-            if work_t[i] == t:
+            if iws[i] == t:
                 seen = True
         base = (o * tmax + t) * pmax
         n = idata[nto + o * tmax + t]
@@ -271,10 +279,10 @@ def _output(idata, fdata, o, firing, work_w, work_t, pts, vals, fa_s, fb_s, tb, 
             for k in range(n):
                 x = fdata[pxo + base + k]
                 if lo < x < hi:
-                    pts[npts] = x
+                    ws[pts + npts] = x
                     npts += 1
         if act == ACT_MIN:
-            w = work_w[j]
+            w = ws[work_w + j]
             for k in range(n - 1):
                 y0 = fdata[pyo + base + k]
                 y1 = fdata[pyo + base + k + 1]
@@ -283,31 +291,31 @@ def _output(idata, fdata, o, firing, work_w, work_t, pts, vals, fa_s, fb_s, tb, 
                     x1 = fdata[pxo + base + k + 1]
                     x = x0 + (w - y0) / (y1 - y0) * (x1 - x0)
                     if lo < x < hi:
-                        pts[npts] = x
+                        ws[pts + npts] = x
                         npts += 1
-    _insertion_sort(pts, npts)
+    _insertion_sort(ws, pts, npts)
     cont = idata[H_CONT] == 1
     if cont:
         # continuous terms: the set values at the breakpoints are the piece end values
         for j in range(nj):
-            t = work_t[j]
+            t = iws[j]
             base = (o * tmax + t) * pmax
             n = idata[nto + o * tmax + t]
-            w = work_w[j]
+            w = ws[work_w + j]
             # support of a term that vanishes at its ends (else unbounded)
             s_lo = fdata[pxo + base] if fdata[pyo + base] == 0.0 else -math.inf
             s_hi = fdata[pxo + base + n - 1] if fdata[pyo + base + n - 1] == 0.0 else math.inf
             for q in range(npts):
-                y = pts[q]
+                y = ws[pts + q]
                 if y <= s_lo or y >= s_hi:
-                    vals[q * nj + j] = 0.0
+                    ws[vals + q * nj + j] = 0.0
                 else:
-                    vals[q * nj + j] = _act(act, w, _pl(fdata, pxo + base, pyo + base, n, y))
+                    ws[vals + q * nj + j] = _act(act, w, _pl(fdata, pxo + base, pyo + base, n, y))
     # 3. linear pieces of the aggregated set
     npc = 0
     for q in range(npts - 1):
-        a = pts[q]
-        b = pts[q + 1]
+        a = ws[pts + q]
+        b = ws[pts + q + 1]
         h = b - a
         if h <= 0.0:
             continue
@@ -315,82 +323,83 @@ def _output(idata, fdata, o, firing, work_w, work_t, pts, vals, fa_s, fb_s, tb, 
         y2 = a + 2.0 * h / 3.0
         for j in range(nj):
             if cont:
-                fa_s[j] = vals[q * nj + j]
-                fb_s[j] = vals[(q + 1) * nj + j]
+                ws[fa_s + j] = ws[vals + q * nj + j]
+                ws[fb_s + j] = ws[vals + (q + 1) * nj + j]
                 continue
-            t = work_t[j]
+            t = iws[j]
             base = (o * tmax + t) * pmax
             n = idata[nto + o * tmax + t]
             # outside the support of a term that vanishes at its ends the set is zero
             if (fdata[pyo + base] == 0.0 and b <= fdata[pxo + base]) or (
                 fdata[pyo + base + n - 1] == 0.0 and a >= fdata[pxo + base + n - 1]
             ):
-                fa_s[j] = 0.0
-                fb_s[j] = 0.0
+                ws[fa_s + j] = 0.0
+                ws[fb_s + j] = 0.0
                 continue
-            w = work_w[j]
+            w = ws[work_w + j]
             v1 = _act(act, w, _pl(fdata, pxo + base, pyo + base, n, y1))
             v2 = _act(act, w, _pl(fdata, pxo + base, pyo + base, n, y2))
-            fa_s[j] = 2.0 * v1 - v2
-            fb_s[j] = 2.0 * v2 - v1
+            ws[fa_s + j] = 2.0 * v1 - v2
+            ws[fb_s + j] = 2.0 * v2 - v1
         if accu == ACCU_MAX:
             nt = 0
             for i in range(nj):
                 for j in range(i + 1, nj):
-                    da = fa_s[i] - fa_s[j]
-                    db = fb_s[i] - fb_s[j]
+                    da = ws[fa_s + i] - ws[fa_s + j]
+                    db = ws[fb_s + i] - ws[fb_s + j]
                     if da * db < 0.0:
-                        tb[nt] = da / (da - db)
+                        ws[tb + nt] = da / (da - db)
                         nt += 1
-            _insertion_sort(tb, nt)
+            _insertion_sort(ws, tb, nt)
             s0 = 0.0
             for m in range(nt + 1):
-                s1 = tb[m] if m < nt else 1.0
+                s1 = ws[tb + m] if m < nt else 1.0
                 g0 = 0.0
                 g1 = 0.0
                 for j in range(nj):
-                    g0 = max(g0, fa_s[j] + s0 * (fb_s[j] - fa_s[j]))
-                    g1 = max(g1, fa_s[j] + s1 * (fb_s[j] - fa_s[j]))
-                ya[npc] = a + s0 * h
-                yb[npc] = a + s1 * h if m < nt else b
-                fa[npc] = g0
-                fb[npc] = g1
+                    g0 = max(g0, ws[fa_s + j] + s0 * (ws[fb_s + j] - ws[fa_s + j]))
+                    g1 = max(g1, ws[fa_s + j] + s1 * (ws[fb_s + j] - ws[fa_s + j]))
+                ws[ya + npc] = a + s0 * h
+                ws[yb + npc] = a + s1 * h if m < nt else b
+                ws[fa + npc] = g0
+                ws[fb + npc] = g1
                 npc += 1
                 s0 = s1
         else:
             sa = 0.0
             sb = 0.0
             for j in range(nj):
-                sa += fa_s[j]
-                sb += fb_s[j]
+                sa += ws[fa_s + j]
+                sb += ws[fb_s + j]
             if accu == ACCU_BSUM and (sa - 1.0) * (sb - 1.0) < 0.0:
                 s = (1.0 - sa) / (sb - sa)
                 m = a + s * h
-                ya[npc] = a
-                yb[npc] = m
-                fa[npc] = min(sa, 1.0)
-                fb[npc] = 1.0
+                ws[ya + npc] = a
+                ws[yb + npc] = m
+                ws[fa + npc] = min(sa, 1.0)
+                ws[fb + npc] = 1.0
                 npc += 1
-                ya[npc] = m
-                yb[npc] = b
-                fa[npc] = 1.0
-                fb[npc] = min(sb, 1.0)
+                ws[ya + npc] = m
+                ws[yb + npc] = b
+                ws[fa + npc] = 1.0
+                ws[fb + npc] = min(sb, 1.0)
                 npc += 1
             else:
                 if accu == ACCU_BSUM:
                     sa = min(sa, 1.0)
                     sb = min(sb, 1.0)
-                ya[npc] = a
-                yb[npc] = b
-                fa[npc] = sa
-                fb[npc] = sb
+                ws[ya + npc] = a
+                ws[yb + npc] = b
+                ws[fa + npc] = sa
+                ws[fb + npc] = sb
                 npc += 1
     meth = idata[idata[I_OUTMETH] + o]
-    return _defuzz(meth, lo, hi, ya, yb, fa, fb, npc)
+    return _defuzz(meth, lo, hi, ws, ya, yb, fa, fb, npc)
 
 
 @jit
-def _fuzzify_and_fire(x, idata, fdata, firing, mu):  # type: ignore[no-untyped-def]
+def _fuzzify_and_fire(xs, xo, idata, fdata, ws, firing, mu):  # type: ignore[no-untyped-def]
+    """Rule firing strengths into ``ws[firing:]`` for the inputs ``xs[xo:xo + n_in]``."""
     nin = idata[H_NIN]
     nr = idata[H_NR]
     tmax = idata[H_TMAX]
@@ -413,7 +422,7 @@ def _fuzzify_and_fire(x, idata, fdata, firing, mu):  # type: ignore[no-untyped-d
     neg = idata[I_NEG]
     conn = idata[I_CONN]
     for i in range(nin):
-        xi = x[i]
+        xi = xs[xo + i]
         if math.isnan(xi):
             raise InputError("x", "NaN", "a real number, not NaN")
         lo = fdata[f_inlo + i]
@@ -427,9 +436,9 @@ def _fuzzify_and_fire(x, idata, fdata, firing, mu):  # type: ignore[no-untyped-d
             k = i * tmax + t
             if idata[i_inkind + k] == KIND_GAUSS:
                 z = (xi - fdata[f_ingm + k]) / fdata[f_ings + k]
-                mu[k] = math.exp(-0.5 * z * z)
+                ws[mu + k] = math.exp(-0.5 * z * z)
             else:
-                mu[k] = _pl(fdata, f_inpx + k * pmax, f_inpy + k * pmax, idata[i_innp + k], xi)
+                ws[mu + k] = _pl(fdata, f_inpx + k * pmax, f_inpy + k * pmax, idata[i_innp + k], xi)
     for r in range(nr):
         conj = idata[conn + r] == 0
         started = False
@@ -438,7 +447,7 @@ def _fuzzify_and_fire(x, idata, fdata, firing, mu):  # type: ignore[no-untyped-d
             t = idata[ant + r * nin + i]
             if t < 0:
                 continue
-            m = mu[i * tmax + t]
+            m = ws[mu + i * tmax + t]
             if idata[neg + r * nin + i] != 0:
                 m = 1.0 - m
             if not started:
@@ -457,7 +466,7 @@ def _fuzzify_and_fire(x, idata, fdata, firing, mu):  # type: ignore[no-untyped-d
                 v = min(1.0, v + m)
             else:
                 v = v + m - v * m
-        firing[r] = v * fdata[f_rw + r]
+        ws[firing + r] = v * fdata[f_rw + r]
 
 
 @jit
@@ -483,48 +492,44 @@ def make_workspace(idata):  # type: ignore[no-untyped-def]
 
 
 @jit
+def _eval_ws(xs, xo, idata, fdata, out, oo, fws, iws):  # type: ignore[no-untyped-def]
+    """Evaluate at ``xs[xo:xo + n_in]`` into ``out[oo:oo + n_out]`` (scratch in fws, iws)."""
+    nr = idata[H_NR]
+    tmax = idata[H_TMAX]
+    nout = idata[H_NOUT]
+    nbuf, npmax, npcmax, _ = _sizes(idata)
+    # scratch sections: offsets into fws (no array views: a view costs more than the work
+    # it holds at this size)
+    firing = 0
+    mu = firing + nr
+    work_w = mu + idata[H_NIN] * tmax
+    fa_s = work_w + nbuf
+    fb_s = fa_s + nbuf
+    pts = fb_s + nbuf
+    tb = pts + npmax
+    ya = tb + tmax * tmax + 1
+    yb = ya + npcmax
+    fa = yb + npcmax
+    fb = fa + npcmax
+    vals = fb + npcmax
+    _fuzzify_and_fire(xs, xo, idata, fdata, fws, firing, mu)
+    for o in range(nout):
+        v = _output(idata, fdata, o, fws, iws, firing, work_w, fa_s, fb_s, pts, tb, ya, yb, fa,
+                    fb, vals)
+        if math.isnan(v):
+            v = fdata[idata[F_OUTDEF] + o]
+            if math.isnan(v):
+                raise InputError("x", NO_RULE_FIRES, "inputs where a rule fires (or a DEFAULT)")
+        out[oo + o] = v
+
+
+@jit
 def eval_point_ws(x, idata, fdata, out, fws, iws):  # type: ignore[no-untyped-def]
     """:func:`eval_point` with caller-owned scratch arrays from :func:`make_workspace`.
 
     No allocation: the form to call inside a compiled simulation loop.
     """
-    nr = idata[H_NR]
-    tmax = idata[H_TMAX]
-    nout = idata[H_NOUT]
-    nbuf, npmax, npcmax, _ = _sizes(idata)
-    o0 = 0
-    firing = fws[o0:o0 + nr]
-    o0 += nr
-    mu = fws[o0:o0 + idata[H_NIN] * tmax]
-    o0 += idata[H_NIN] * tmax
-    work_w = fws[o0:o0 + nbuf]
-    o0 += nbuf
-    fa_s = fws[o0:o0 + nbuf]
-    o0 += nbuf
-    fb_s = fws[o0:o0 + nbuf]
-    o0 += nbuf
-    pts = fws[o0:o0 + npmax]
-    o0 += npmax
-    tb = fws[o0:o0 + tmax * tmax + 1]
-    o0 += tmax * tmax + 1
-    ya = fws[o0:o0 + npcmax]
-    o0 += npcmax
-    yb = fws[o0:o0 + npcmax]
-    o0 += npcmax
-    fa = fws[o0:o0 + npcmax]
-    o0 += npcmax
-    fb = fws[o0:o0 + npcmax]
-    o0 += npcmax
-    vals = fws[o0:o0 + npmax * nbuf]
-    _fuzzify_and_fire(x, idata, fdata, firing, mu)
-    for o in range(nout):
-        v = _output(idata, fdata, o, firing, work_w, iws, pts, vals, fa_s, fb_s, tb, ya, yb, fa,
-                    fb)
-        if math.isnan(v):
-            v = fdata[idata[F_OUTDEF] + o]
-            if math.isnan(v):
-                raise InputError("x", NO_RULE_FIRES, "inputs where a rule fires (or a DEFAULT)")
-        out[o] = v
+    _eval_ws(x, 0, idata, fdata, out, 0, fws, iws)
 
 
 @jit
@@ -566,12 +571,11 @@ def eval_point2_ws(x0, x1, idata, fdata, fws, iws):  # type: ignore[no-untyped-d
     every output, so a system with more outputs is safe, its other outputs discarded)."""
     n = fws.shape[0]
     nout = idata[H_NOUT]
-    x = fws[n - nout - 2:n - nout]
-    out = fws[n - nout:n]
-    x[0] = x0
-    x[1] = x1
-    eval_point_ws(x, idata, fdata, out, fws, iws)
-    return out[0]
+    xo = n - nout - 2
+    fws[xo] = x0
+    fws[xo + 1] = x1
+    _eval_ws(fws, xo, idata, fdata, fws, n - nout, fws, iws)
+    return fws[n - nout]
 
 
 @jit
