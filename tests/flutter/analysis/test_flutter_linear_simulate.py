@@ -179,3 +179,25 @@ def test_turbulence_needs_stable_loop():
     p = synth_plant(MAX_Q, gust=True)
     with pytest.raises(InputError):
         turbulence_rms(closed_loop(p, None, gust=DrydenGust(), airspeed_mps=V))
+
+
+def test_seeded_record_is_the_recursion_of_its_draws(ctrl):
+    """The compiled recursion against ``x_k = Phi x_(k-1) + w_k`` in NumPy (matrix products,
+    another summation order), rebuilt from the same seeded draws: equal to round-off."""
+    from gncbench.flutter.analysis.simulate import _psd_factor, exact_noise_discretisation
+
+    cl = closed_loop(synth_plant(MAX_Q, gust=True), ctrl, gust=DrydenGust(), airspeed_mps=V)
+    dt, nt, seed = 2e-3, 801, 11
+    sim = simulate_turbulence(cl, t_final_s=(nt - 1) * dt, dt_s=dt, seed=seed)
+    disc = exact_noise_discretisation(cl.a, cl.b_noise, dt)
+    rng = np.random.default_rng(seed)
+    lq = _psd_factor(disc.q_d)
+    w = lq @ rng.standard_normal((lq.shape[1], nt))
+    x = np.empty_like(w)
+    x[:, 0] = _psd_factor(disc.x_stationary) @ rng.standard_normal(cl.a.shape[0])
+    for k in range(1, nt):
+        x[:, k] = disc.phi @ x[:, k - 1] + w[:, k]
+    y = cl.c_out @ x
+    assert sim.y.shape == y.shape
+    scale = np.abs(y).max(axis=1, keepdims=True)
+    np.testing.assert_allclose(sim.y / scale, y / scale, rtol=0, atol=1e-11)
