@@ -32,7 +32,6 @@ from gncbench._validate import check_positive
 from gncbench.errors import InputError
 from gncbench.flutter._control import python_control
 from gncbench.flutter.stability import is_stable
-from gncbench.fuzzy import jit
 from gncbench.units import FT
 
 if TYPE_CHECKING:  # python-control imports matplotlib; imported in the functions
@@ -583,29 +582,11 @@ def simulate_turbulence(
     # Row-major recursion x_k = x_{k-1} Phi' + w_k (contiguous rows, no temporaries).
     xs = np.ascontiguousarray(noise.T)
     xs[0] = _psd_factor(x_stat) @ rng.standard_normal(n)
-    _noise_recursion(xs, np.ascontiguousarray(phi.T))
+    # compiled (Numba): imported here, so that importing the flutter package loads no JIT
+    from gncbench.flutter.analysis._recursion import noise_recursion
+
+    noise_recursion(xs, np.ascontiguousarray(phi.T))
     return TurbulenceSimulation(t=np.arange(nt) * dt_s, y=cl.c_out @ xs.T, seed=seed)
-
-
-@jit
-def _noise_recursion(xs: NDArray[np.float64], phi_t: NDArray[np.float64]) -> None:
-    """``xs[k] += xs[k - 1] @ phi_t`` for k = 1, 2, ... in place (rows: samples; C order).
-
-    Compiled: in a Python loop the per-sample NumPy calls took most of the time of the
-    5000-sample records of the 24-point evaluations. Each element of the product is summed
-    over the state in index order (the loop over the columns vectorises without reordering a
-    sum).
-    """
-    nt, n = xs.shape
-    acc = np.empty(n)
-    for k in range(1, nt):
-        acc[:] = 0.0
-        for i in range(n):
-            xi = xs[k - 1, i]
-            for j in range(n):
-                acc[j] += xi * phi_t[i, j]
-        for j in range(n):
-            xs[k, j] += acc[j]
 
 
 def _psd_factor(m: np.ndarray) -> np.ndarray:
