@@ -183,3 +183,30 @@ def test_robustness_map_is_colour_blind_safe_and_readable():
                 assert _contrast(fg, cell) >= 4.5  # WCAG AA for text
                 n_text += 1
     assert n_text == 12
+
+
+def test_pole_plot_draws_one_collection_per_marker_run_in_point_order():
+    """The eigenvalues of consecutive points with the same marker share one collection, whose
+    markers are those of the points in order (the drawing order of one collection per point),
+    coloured by each point's q; the unstable ones stay one collection per point."""
+    e = [np.array([-1.0 + 6j, -2.0 - 6j, -3.0 + 12j]), np.array([-4.0 + 18j]),
+         np.array([0.2 + 24j, -5.0 + 30j]), np.array([-6.0 + 36j])]
+    pts = [NS(mach=m, q_psf=q, eigenvalues=v, stable=bool(v.real.max() < 0),
+              max_real_eig=float(v.real.max()))
+           for (m, q), v in zip([(0.5, 100.0), (0.6, 150.0), (0.7, 200.0), (0.5, 250.0)], e,
+                                strict=True)]
+    ev = NS(order=4, points=pts)
+    fig = figs_lin.fig_poles(NS(evaluations={n: ev for n in figs_lin.LINEAR_CONTROLLERS}))
+    for ax in fig.axes[:-1]:  # the last axes is the colour bar
+        main = [c for c in ax.collections if c.get_gid() is None]
+        assert len(main) == 3  # runs: Mach 0.5-0.6 (circles), 0.7 (triangles), 0.5 (circles)
+        upper = [v[v.imag >= 0] for v in e]
+        runs = ([0, 1], [2], [3])
+        for c, run in zip(main, runs, strict=True):
+            z = np.concatenate([upper[i] for i in run])
+            np.testing.assert_array_equal(c.get_offsets(), np.column_stack(
+                [z.real, z.imag / (2 * np.pi)]))
+            np.testing.assert_array_equal(c.get_array(), np.concatenate(
+                [np.full(upper[i].size, pts[i].q_psf) for i in run]))
+        marked = [c.get_gid() for c in ax.collections if c.get_gid() is not None]
+        assert len(marked) == 1 and marked[0].startswith("unstable:")  # the unstable point

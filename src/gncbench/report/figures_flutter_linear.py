@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from types import MappingProxyType
 from typing import Any
 
@@ -83,6 +83,22 @@ HSV_FLOOR_DECADES: float = 3.0
 """How far (decades) below the smallest nonzero Hankel singular value a zero one is drawn."""
 
 
+def _pole_marker(point: Any) -> str:
+    """Marker of a design point's eigenvalues in :func:`fig_poles` (by Mach number)."""
+    return "o" if point.mach < 0.65 else "^"
+
+
+def _marker_runs(points: Sequence[Any]) -> list[list[int]]:
+    """Indices of ``points`` in runs of consecutive points with the same marker."""
+    runs: list[list[int]] = []
+    for i, p in enumerate(points):
+        if runs and _pole_marker(points[runs[-1][0]]) == _pole_marker(p):
+            runs[-1].append(i)
+        else:
+            runs.append([i])
+    return runs
+
+
 def fig_poles(study: LinearStudy) -> Any:
     """Closed-loop eigenvalues over the 24 points: per controller, the whole flutter region
     and a zoom near the imaginary axis (:data:`POLE_ZOOM_REAL`).
@@ -111,12 +127,16 @@ def fig_poles(study: LinearStudy) -> Any:
     sc = None
     for row, name in zip(axes, names, strict=True):
         ev = study.evaluations[name]
+        upper = [p.eigenvalues[p.eigenvalues.imag >= 0] for p in ev.points]
         for ax in row:
-            for p in ev.points:
-                e = p.eigenvalues[p.eigenvalues.imag >= 0]
-                sc = ax.scatter(e.real, e.imag / (2 * np.pi), c=np.full(e.size, p.q_psf), s=22,
-                                cmap="viridis", vmin=vmin, vmax=vmax,
-                                marker="o" if p.mach < 0.65 else "^")
+            # one collection per run of points with the same marker: drawn in the same order
+            # as one per point (they share the z-order), with far fewer artists to draw
+            for run in _marker_runs(ev.points):
+                e = np.concatenate([upper[i] for i in run])
+                q = np.concatenate([np.full(upper[i].size, ev.points[i].q_psf) for i in run])
+                sc = ax.scatter(e.real, e.imag / (2 * np.pi), c=q, s=22, cmap="viridis",
+                                vmin=vmin, vmax=vmax, marker=_pole_marker(ev.points[run[0]]))
+            for e in upper:
                 u = e[e.real >= 0.0]
                 if u.size:
                     ax.scatter(u.real, u.imag / (2 * np.pi), s=110, marker="D",
