@@ -582,11 +582,10 @@ def simulate_turbulence(
     # Row-major recursion x_k = x_{k-1} Phi' + w_k (contiguous rows, no temporaries).
     xs = np.ascontiguousarray(noise.T)
     xs[0] = _psd_factor(x_stat) @ rng.standard_normal(n)
-    phi_t = np.ascontiguousarray(phi.T)
-    step = np.empty(n)
-    for k in range(1, nt):
-        np.dot(xs[k - 1], phi_t, out=step)
-        xs[k] += step
+    # compiled (Numba): imported here, so that importing the flutter package loads no JIT
+    from gncbench.flutter.analysis._recursion import noise_recursion
+
+    noise_recursion(xs, np.ascontiguousarray(phi.T))
     return TurbulenceSimulation(t=np.arange(nt) * dt_s, y=cl.c_out @ xs.T, seed=seed)
 
 
