@@ -772,8 +772,9 @@ def _disk_margins(resp: _Response, w: NDArray[np.float64], parts_w: NDArray[np.c
         brackets.append(_peaks(ww[order], ff[order], 2))
         out[i] = 1.0 / float(ff.max())
     for _zoom in range(_N_ZOOMS):
-        grids = [np.concatenate([np.geomspace(lo, hi, _ZOOM) for lo, hi in br])
-                 for br in brackets]
+        # each bracket's geometric grid (rows of one vectorised call: the same numbers as a
+        # call per bracket, without its per-call overhead)
+        grids = [np.geomspace(br[:, 0], br[:, 1], _ZOOM, axis=1).ravel() for br in brackets]
         wz = np.concatenate(grids)
         pz, kz = pm(wz)[:, 0, 0], resp.parts(wz)
         start = 0
