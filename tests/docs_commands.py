@@ -23,6 +23,7 @@ from __future__ import annotations
 import atexit
 import contextlib
 import fcntl
+import functools
 import hashlib
 import io
 import json
@@ -415,8 +416,16 @@ def same_number(doc: str, printed: str, scale: float = 1.0) -> bool:
     return abs(got - want) <= 0.5 * 10.0 ** -n * (1 + 1e-9) + 1e-12 * abs(want)
 
 
+@functools.cache
+def compiled(pattern: str, flags: int = 0) -> re.Pattern[str]:
+    """``re.compile(pattern, flags)``, kept for the process: the docs' tests use more
+    patterns (about 1400) than :mod:`re`'s own cache holds (512), which would compile most of
+    them again at each use."""
+    return re.compile(pattern, flags)
+
+
 def find_once(pattern: str, text: str, what: str) -> re.Match[str]:
-    found = list(re.finditer(pattern, text, re.M))
+    found = list(compiled(pattern, re.M).finditer(text))
     assert len(found) == 1, f"{what}: {pattern!r} matches {len(found)} times"
     return found[0]
 

@@ -27,7 +27,10 @@ page, asserted exactly as the gap is, and the same command prints them.
 
 from __future__ import annotations
 
+import bisect
 import functools
+import itertools
+import random
 import re
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -36,9 +39,13 @@ import pytest
 
 import test_docs_examples as ex
 import test_readme_numbers as rd
-from docs_commands import DOCS, covered_spans, find_once, numbers_in
+from docs_commands import DOCS, compiled, covered_spans, find_once, numbers_in
 
 PAGES = {p.name: p for p in DOCS}
+
+# one worker runs them all: the three tests of a page share its tokens, spans and kinds
+# (computed once per process)
+pytestmark = pytest.mark.xdist_group("docs-number-coverage")
 
 
 # ------------------------------------------------------------------ tokens of a page
@@ -86,14 +93,21 @@ class Token:
 
 def tokens(text: str) -> list[Token]:
     """The numbers of a page's prose and tables, with offsets in the raw page."""
+    return list(_tokens(text))
+
+
+@functools.cache
+def _tokens(text: str) -> tuple[Token, ...]:
+    """:func:`tokens` of ``text`` (computed once per text)."""
     masked = prose(text)
-    return [Token(m.group(0), m.start(), m.end(), text.count("\n", 0, m.start()) + 1)
-            for m in _TOKEN.finditer(masked)]
+    return tuple(Token(m.group(0), m.start(), m.end(), text.count("\n", 0, m.start()) + 1)
+                 for m in _TOKEN.finditer(masked))
 
 
-def _offsets(text: str) -> tuple[str, list[int]]:
+@functools.cache
+def _offsets(text: str) -> tuple[str, tuple[int, ...]]:
     """The whitespace-normalised text (as :func:`docs_commands.normalise`) and, for each of
-    its characters, the offset in ``text``."""
+    its characters, the offset in ``text`` (computed once per text)."""
     words = list(re.finditer(r"\S+", text))
     parts, offs = [], []
     for i, w in enumerate(words):
@@ -102,7 +116,7 @@ def _offsets(text: str) -> tuple[str, list[int]]:
             offs.append(w.start() - 1)
         parts.append(w.group(0))
         offs.extend(range(w.start(), w.end()))
-    return "".join(parts), offs
+    return "".join(parts), tuple(offs)
 
 
 # ------------------------------------------------------------------ (a) checked spans
@@ -122,8 +136,8 @@ def _raw_spans(section_text: str, start: int, numbers) -> list[Span]:
         groups = [m.span(i) for i in range(1, (m.lastindex or 0) + 1)]
         for tok, a, b in numbers_in(m.group(0)):
             a, b = a + m.start(), b + m.start()
-            literal = re.search(r"(?<![\w\\])" + re.escape(re.escape(tok)) + r"(?![\w])",
-                                n.doc)
+            literal = compiled(r"(?<![\w\\])" + re.escape(re.escape(tok)) + r"(?![\w])"
+                               ).search(n.doc)
             if literal and not any(s <= a and b <= e for s, e in groups):
                 out.append((start + offs[a], start + offs[b - 1] + 1))
     return out
@@ -1924,6 +1938,12 @@ def _options(text: str) -> set[str]:
 
 
 def kind_spans(text: str) -> list[tuple[Span, str, Callable[[str], bool]]]:
+    return list(_kind_spans(text))
+
+
+@functools.cache
+def _kind_spans(text: str) -> tuple[tuple[Span, str, Callable[[str], bool]], ...]:
+    """:func:`kind_spans` of ``text`` (computed once per text: :data:`KINDS` are constants)."""
     masked = prose(text)
     out = []
     options = _options(text)
@@ -1931,11 +1951,11 @@ def kind_spans(text: str) -> list[tuple[Span, str, Callable[[str], bool]]]:
                 lambda tok: tok in options or any(float(tok) == float(o) for o in options
                                                   if re.fullmatch(r"\d+(?:\.\d+)?", o)))
     for k in (*KINDS, echo):
-        for m in re.finditer(k.pattern, masked, k.flags):
+        for m in compiled(k.pattern, k.flags).finditer(masked):
             spans = [m.span(g) for g in range(1, m.re.groups + 1) if m.group(g) is not None]
             for span in spans or [m.span()]:
                 out.append((span, k.reason, k.accepts))
-    return out
+    return tuple(out)
 
 
 def _of_a_kind(t: Token, kinds: list[tuple[Span, str, Callable[[str], bool]]]) -> bool:
@@ -2025,15 +2045,28 @@ def uncovered(page: str, expensive: bool = True) -> list[Token]:
     return list(_uncovered(page, text, expensive))
 
 
+def _within(spans: list[Span]) -> Callable[[int, int], bool]:
+    """``inside(a, b)``: some span ``(s, e)`` of ``spans`` has ``s <= a`` and ``b <= e`` (the
+    spans sorted by start, with the running largest end: one bisection per token)."""
+    ordered = sorted(spans)
+    starts = [s for s, _ in ordered]
+    ends = list(itertools.accumulate((e for _, e in ordered), max))
+
+    def inside(a: int, b: int) -> bool:
+        k = bisect.bisect_right(starts, a)
+        return k > 0 and ends[k - 1] >= b
+    return inside
+
+
 @functools.cache
 def _uncovered(page: str, text: str, expensive: bool) -> tuple[Token, ...]:
     """:func:`uncovered` of ``page`` whose text is ``text`` (computed once per text: the
     three tests of a page ask for it)."""
-    checked = checked_spans(page, expensive) + benchmark_spans(page)
+    inside = _within(checked_spans(page, expensive) + benchmark_spans(page))
     kinds = kind_spans(text)
     out = []
     for t in tokens(text):
-        if any(s <= t.start and t.end <= e for s, e in checked):
+        if inside(t.start, t.end):
             continue
         if _of_a_kind(t, kinds):
             continue
@@ -2081,6 +2114,18 @@ def test_numbers_checked_only_by_expensive_sources_are_counted(page):
     print(_report(page, only).replace("uncovered numbers", "numbers checked only by an "
                                       "expensive Source (GNCBENCH_DOCS_EXPENSIVE=1)"))
     assert len(only) == EXPENSIVE_ONLY.get(page, 0), _report(page, only)
+
+
+def test_within_is_the_brute_force_containment():
+    """The bisection of :func:`_within` answers as the scan over every span."""
+    rng = random.Random(7)
+    for _ in range(40):
+        spans = [(a, a + rng.randint(0, 20))
+                 for a in (rng.randint(0, 100) for _ in range(rng.randint(0, 8)))]
+        inside = _within(spans)
+        for a in range(0, 125, 3):
+            for b in range(a, a + 25, 2):
+                assert inside(a, b) == any(s <= a and b <= e for s, e in spans), (spans, a, b)
 
 
 def test_known_gaps_name_pages():
