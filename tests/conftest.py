@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import ast
 import dataclasses
 import importlib
 import os
@@ -160,6 +161,28 @@ def pytest_unconfigure(config):
         if os.environ.get(docs_commands.SHARED_ENV) == folder:
             del os.environ[docs_commands.SHARED_ENV]
         shutil.rmtree(folder, ignore_errors=True)
+
+
+def marked_slow_whole(path: Path) -> bool:
+    """The test module at ``path`` marks all its tests slow: a module-level
+    ``pytestmark = pytest.mark.slow`` (read from its source, without importing it)."""
+    tree = ast.parse(path.read_bytes(), str(path))
+    for node in tree.body:
+        if (isinstance(node, ast.Assign)
+                and any(isinstance(t, ast.Name) and t.id == "pytestmark" for t in node.targets)):
+            return ast.unparse(node.value) == "pytest.mark.slow"
+    return False
+
+
+def pytest_ignore_collect(collection_path: Path, config) -> bool | None:
+    """With ``-m "not slow"`` (the quick loop), a module whose tests are all marked slow is
+    not imported: none of its tests would run (each worker would otherwise import it, and
+    sympy with tests/tether/test_tether_sympy.py, for nothing)."""
+    if (config.option.markexpr.strip() == "not slow" and collection_path.suffix == ".py"
+            and collection_path.name.startswith("test_")
+            and marked_slow_whole(collection_path)):
+        return True
+    return None
 
 
 def _runs_command(item: pytest.Item, argv: tuple[str, ...]) -> bool:

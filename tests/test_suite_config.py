@@ -102,3 +102,32 @@ def test_a_command_runs_once_per_session_in_any_process(monkeypatch, tmp_path):
     _fresh_state(monkeypatch, docs_commands, tmp_path / "other-session")
     (tmp_path / "other-session").mkdir()
     assert docs_commands.run(argv).stdout == "printed 3\n"  # another session runs it again
+
+
+def _root_conftest():
+    """tests/conftest.py as pytest imported it."""
+    import sys
+
+    path = str(TESTS / "conftest.py")
+    return next(m for m in list(sys.modules.values())
+                if getattr(m, "__file__", None) == path)
+
+
+def test_the_quick_loop_skips_only_modules_marked_slow_whole(tmp_path):
+    """``-m "not slow"`` leaves out a module only when its module-level ``pytestmark`` is
+    ``pytest.mark.slow`` alone (read from the source); any other mark, a list of marks or a
+    slow test function keeps the module collected."""
+    whole = _root_conftest().marked_slow_whole
+    cases = {
+        "import pytest\npytestmark = pytest.mark.slow  # why\n\ndef test_a():\n    pass\n": True,
+        "import pytest\npytestmark = [pytest.mark.slow]\n": False,
+        "import pytest\npytestmark = pytest.mark.xdist_group('x')\n": False,
+        "import pytest\n\n@pytest.mark.slow\ndef test_a():\n    pytestmark = 1\n": False,
+        "def test_a():\n    pass\n": False,
+    }
+    for i, (source, expected) in enumerate(cases.items()):
+        path = tmp_path / f"test_case_{i}.py"
+        path.write_text(source)
+        assert whole(path) is expected, source
+    slow = {str(p.relative_to(TESTS)) for p in TESTS.rglob("test_*.py") if whole(p)}
+    assert {"sweep/test_sweep_dask.py", "tether/test_tether_sympy.py"} <= slow, slow
