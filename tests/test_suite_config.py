@@ -42,6 +42,8 @@ def test_tests_of_one_session_fixture_are_in_one_group(request):
     linear = [i for i in items if "quick_linear_study" in i.fixturenames]
     dask = [i for i in items if i.path.name == "test_sweep_dask.py"]
     records = [i for i in items if "robustness_runs" in i.fixturenames]
+    # the three tests of a page share its computed spans (test_docs_number_coverage.py)
+    coverage = [i for i in items if i.path.name == "test_docs_number_coverage.py"]
     # the docs test of the quick reproduction's command reads the session's run of it
     docs_quick = [i for i in items if "gncbench reproduce --quick" in i.nodeid]
     if len(items) > 1500 and not request.config.option.markexpr:  # the whole suite
@@ -51,7 +53,9 @@ def test_tests_of_one_session_fixture_are_in_one_group(request):
     assert all(i in quick for i in linear)
     assert {_group(i) for i in dask} <= {"test_sweep_dask.py"}
     assert {_group(i) for i in records} <= {"robustness-records"}
-    others = [i for i in items if i not in quick and i not in dask and i not in records]
+    assert {_group(i) for i in coverage} <= {"docs-number-coverage"}
+    others = [i for i in items if i not in quick and i not in dask and i not in records
+              and i not in coverage]
     assert all(_group(i) is None for i in others)
 
 
