@@ -108,20 +108,19 @@ def test_a_command_runs_once_per_session_in_any_process(monkeypatch, tmp_path):
     assert docs_commands.run(argv).stdout == "printed 3\n"  # another session runs it again
 
 
-def _root_conftest():
-    """tests/conftest.py as pytest imported it."""
-    import sys
+def _root_conftest(config: pytest.Config):
+    """tests/conftest.py as pytest registered it (a plugin: other conftest.py files share its
+    module name)."""
+    path = TESTS / "conftest.py"
+    return next(m for m in config.pluginmanager.get_plugins()
+                if getattr(m, "__file__", None) and Path(m.__file__).resolve() == path)
 
-    path = str(TESTS / "conftest.py")
-    return next(m for m in list(sys.modules.values())
-                if getattr(m, "__file__", None) == path)
 
-
-def test_the_quick_loop_skips_only_modules_marked_slow_whole(tmp_path):
+def test_the_quick_loop_skips_only_modules_marked_slow_whole(tmp_path, pytestconfig):
     """``-m "not slow"`` leaves out a module only when its module-level ``pytestmark`` is
     ``pytest.mark.slow`` alone (read from the source); any other mark, a list of marks or a
     slow test function keeps the module collected."""
-    whole = _root_conftest().marked_slow_whole
+    whole = _root_conftest(pytestconfig).marked_slow_whole
     cases = {
         "import pytest\npytestmark = pytest.mark.slow  # why\n\ndef test_a():\n    pass\n": True,
         "import pytest\npytestmark = [pytest.mark.slow]\n": False,
