@@ -166,7 +166,10 @@ def pytest_unconfigure(config):
 def marked_slow_whole(path: Path) -> bool:
     """The test module at ``path`` marks all its tests slow: a module-level
     ``pytestmark = pytest.mark.slow`` (read from its source, without importing it)."""
-    tree = ast.parse(path.read_bytes(), str(path))
+    source = path.read_bytes()
+    if b"pytestmark" not in source:  # most modules: no parse (0.6 s for all of them)
+        return False
+    tree = ast.parse(source, str(path))
     for node in tree.body:
         if (isinstance(node, ast.Assign)
                 and any(isinstance(t, ast.Name) and t.id == "pytestmark" for t in node.targets)):
