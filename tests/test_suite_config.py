@@ -42,6 +42,8 @@ def test_tests_of_one_session_fixture_are_in_one_group(request):
     linear = [i for i in items if "quick_linear_study" in i.fixturenames]
     dask = [i for i in items if i.path.name == "test_sweep_dask.py"]
     records = [i for i in items if "robustness_runs" in i.fixturenames]
+    # the three tests of a page share its computed spans (test_docs_number_coverage.py)
+    coverage = [i for i in items if i.path.name == "test_docs_number_coverage.py"]
     # the docs test of the quick reproduction's command reads the session's run of it
     docs_quick = [i for i in items if "gncbench reproduce --quick" in i.nodeid]
     if len(items) > 1500 and not request.config.option.markexpr:  # the whole suite
@@ -51,7 +53,9 @@ def test_tests_of_one_session_fixture_are_in_one_group(request):
     assert all(i in quick for i in linear)
     assert {_group(i) for i in dask} <= {"test_sweep_dask.py"}
     assert {_group(i) for i in records} <= {"robustness-records"}
-    others = [i for i in items if i not in quick and i not in dask and i not in records]
+    assert {_group(i) for i in coverage} <= {"docs-number-coverage"}
+    others = [i for i in items if i not in quick and i not in dask and i not in records
+              and i not in coverage]
     assert all(_group(i) is None for i in others)
 
 
@@ -102,3 +106,31 @@ def test_a_command_runs_once_per_session_in_any_process(monkeypatch, tmp_path):
     _fresh_state(monkeypatch, docs_commands, tmp_path / "other-session")
     (tmp_path / "other-session").mkdir()
     assert docs_commands.run(argv).stdout == "printed 3\n"  # another session runs it again
+
+
+def _root_conftest(config: pytest.Config):
+    """tests/conftest.py as pytest registered it (a plugin: other conftest.py files share its
+    module name)."""
+    path = TESTS / "conftest.py"
+    return next(m for m in config.pluginmanager.get_plugins()
+                if getattr(m, "__file__", None) and Path(m.__file__).resolve() == path)
+
+
+def test_the_quick_loop_skips_only_modules_marked_slow_whole(tmp_path, pytestconfig):
+    """``-m "not slow"`` leaves out a module only when its module-level ``pytestmark`` is
+    ``pytest.mark.slow`` alone (read from the source); any other mark, a list of marks or a
+    slow test function keeps the module collected."""
+    whole = _root_conftest(pytestconfig).marked_slow_whole
+    cases = {
+        "import pytest\npytestmark = pytest.mark.slow  # why\n\ndef test_a():\n    pass\n": True,
+        "import pytest\npytestmark = [pytest.mark.slow]\n": False,
+        "import pytest\npytestmark = pytest.mark.xdist_group('x')\n": False,
+        "import pytest\n\n@pytest.mark.slow\ndef test_a():\n    pytestmark = 1\n": False,
+        "def test_a():\n    pass\n": False,
+    }
+    for i, (source, expected) in enumerate(cases.items()):
+        path = tmp_path / f"test_case_{i}.py"
+        path.write_text(source)
+        assert whole(path) is expected, source
+    slow = {str(p.relative_to(TESTS)) for p in TESTS.rglob("test_*.py") if whole(p)}
+    assert {"sweep/test_sweep_dask.py", "tether/test_tether_sympy.py"} <= slow, slow
