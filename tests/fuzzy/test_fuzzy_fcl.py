@@ -230,6 +230,18 @@ def test_triangle_validation_property(pts):
             Triangular(a, b, c)
 
 
+def test_a_segment_of_subnormal_width_keeps_its_membership_in_range():
+    """``np.interp`` forms the slope first, which overflows to inf on a segment narrower than
+    1/DBL_MAX (found by the property test above): there the membership is the kernel's
+    formula, (x - a) / (b - a) on the rising edge."""
+    a, b = -2.2250738585e-313, 2.225073858507203e-309
+    f = Triangular(a, b, 1.0)
+    assert float(f(0.0)) == pytest.approx((0.0 - a) / (b - a), rel=1e-12)  # 1.0e-4
+    m = f(np.linspace(-11, 11, 101))
+    assert np.all((m >= 0) & (m <= 1))
+    assert np.isnan(f(np.nan))
+
+
 def test_membership_values():
     from gncbench.fuzzy import PiecewiseLinear, Trapezoidal
     assert float(Triangular(0, 1, 3)(2.0)) == 0.5

@@ -129,11 +129,33 @@ def _pl_eval(points: tuple[tuple[float, float], ...], x: NDArray[np.float64]) ->
     xp = np.array([p[0] for p in points])
     fp = np.array([p[1] for p in points])
     y = np.interp(x, xp, fp)
+    # np.interp forms the slope (f1 - f0) / (x1 - x0) first, which overflows to inf on a
+    # segment narrower than about 1/DBL_MAX (subnormal widths): there, the kernel's form
+    # f0 + (f1 - f0) (x - x0) / (x1 - x0), which stays within [f0, f1].
+    off = ~np.isnan(x) & ~((y >= fp.min()) & (y <= fp.max()))
+    if off.any():
+        y = np.array(y, dtype=float)
+        y[off] = [_pl_point(xp, fp, float(v)) for v in np.broadcast_to(x, y.shape)[off]]
     # Vertical edges: at a repeated abscissa take the larger value (upper semi-continuous).
     for k in range(1, len(xp)):
         if xp[k] == xp[k - 1]:
             y = np.where(x == xp[k], np.maximum(y, max(fp[k], fp[k - 1])), y)
     return y
+
+
+def _pl_point(xp: NDArray[np.float64], fp: NDArray[np.float64], x: float) -> float:
+    """Membership at one ``x`` by the kernel's formula: the largest value over the segments
+    that hold ``x`` (``gncbench.fuzzy._kernel._pl``)."""
+    if x < xp[0]:
+        return float(fp[0])
+    if x > xp[-1]:
+        return float(fp[-1])
+    best = 0.0
+    for k in range(xp.size - 1):
+        if xp[k] <= x <= xp[k + 1] and xp[k + 1] > xp[k]:
+            best = max(best, float(fp[k] + (fp[k + 1] - fp[k]) * (x - xp[k])
+                                   / (xp[k + 1] - xp[k])))
+    return best
 
 
 @dataclass(frozen=True)
