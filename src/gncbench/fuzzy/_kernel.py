@@ -529,7 +529,8 @@ def eval_point_ws(x, idata, fdata, out, fws, iws):  # type: ignore[no-untyped-de
 
     No allocation: the form to call inside a compiled simulation loop.
     """
-    _eval_ws(x, 0, idata, fdata, out, 0, fws, iws)
+    start = np.int64(0)  # typed as eval_point2_ws's offsets: one compiled _eval_ws, not two
+    _eval_ws(x, start, idata, fdata, out, start, fws, iws)
 
 
 @jit
